@@ -1,0 +1,31 @@
+# The two set-up commands of the README: `make check` and `make test`.
+# Both create .venv when it is missing and install the project into it.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.fredholm-installed
+
+.PHONY: check test test-all bench clean
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
+	@touch $(STAMP)
+
+# The main job: the quick validation gate and its report.
+check: $(STAMP)
+	$(VENV)/bin/fredholm check --out reports/latest
+
+# The default test suite (long renders marked `slow` are left out).
+test: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
+
+# Everything, slow renders included.
+test-all: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(VENV)/bin/fredholm bench
+
+clean:
+	rm -rf $(VENV) reports/latest .pytest_cache

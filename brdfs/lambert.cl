@@ -1,0 +1,22 @@
+/* lambert.cl — Lambertian reflection, two-sided.
+ * f(ω_i, ω_o) = ρ/π when ω_i and ω_o are on the same side of the surface, else 0.
+ * Sampling: cosine-weighted hemisphere on the side of ω_o (Malley's method), pdf = |cos θ_i|/π, so that
+ * weight = f |cos θ_i| / pdf = ρ exactly. Parameters: albedo ρ ∈ [0, 1] per channel. Twin: lambert.py. */
+
+INLINE spec lambert_eval(const Bsdf* b, real3 wi, real3 wo) {
+    return (wi.z * wo.z > 0) ? b->albedo * (real)INV_PI : (spec)(0);
+}
+
+INLINE real lambert_pdf(const Bsdf* b, real3 wi, real3 wo) {
+    return (wi.z * wo.z > 0) ? fabs(wi.z) * (real)INV_PI : 0;
+}
+
+INLINE BsdfSample lambert_sample(const Bsdf* b, real3 wo, real3 u) {
+    BsdfSample s;
+    s.wi = square_to_cosine_hemisphere(u.xy);
+    if (wo.z < 0) s.wi.z = -s.wi.z;
+    s.pdf = fabs(s.wi.z) * (real)INV_PI;
+    s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);
+    s.flags = 0;
+    return s;
+}

@@ -1,0 +1,110 @@
+"""Feature detection and program assembly.
+
+A scene's needs decide what is compiled: the kernel is assembled from the ``kernels/*.cl`` pieces (and the
+``brdfs/<model>.cl`` files) that the scene uses, with ``-D`` flags for the switches inside shared files. Code for
+absent features is neither included nor compiled; the flags a render used are part of its output.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import brdfs
+
+from .scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+
+KERNELS = Path(__file__).resolve().parent / "kernels"
+
+
+@dataclass(frozen=True)
+class Features:
+    precision: str = "f32"
+    acc_fp64: bool = True
+    spheres: bool = False
+    disks: bool = False
+    rects: bool = False
+    meshes: bool = False
+    bsdfs: tuple[str, ...] = ()
+    area_emitters: bool = False
+    emit_cap: bool = False
+    env: bool = False
+    point_lights: bool = False
+    nee: bool = False
+    rr: bool = False
+    sensor: str = "perspective"
+
+    def defines(self) -> list[str]:
+        flags = []
+        if self.precision == "f64":
+            flags.append("REAL_FP64")
+        if self.acc_fp64:
+            flags.append("ACC_FP64")
+        for on, name in ((self.spheres, "HAS_SPHERES"), (self.disks, "HAS_DISKS"), (self.rects, "HAS_RECTS"),
+                         (self.meshes, "HAS_MESHES"), (self.area_emitters, "HAS_AREA_EMITTERS"),
+                         (self.emit_cap, "EMIT_CAP"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
+                         (self.nee, "NEE"), (self.rr, "RR")):
+            if on:
+                flags.append(name)
+        flags += [brdfs.get(b).flag for b in self.bsdfs]
+        flags.append({"perspective": "CAMERA_PERSPECTIVE", "orthographic": "CAMERA_ORTHOGRAPHIC",
+                      "probe": "SENSOR_PROBE"}[self.sensor])
+        return flags
+
+    def build_options(self) -> list[str]:
+        opts = [f"-D{f}" for f in self.defines()]
+        if self.precision == "f32":
+            opts.append("-cl-single-precision-constant")
+        return opts
+
+    def files(self) -> list[Path]:
+        """The .cl pieces, in dependency order."""
+        k = lambda n: KERNELS / n  # noqa: E731
+        out = [k("real.cl"), k("rng.cl"), k("frame.cl"), k("warp.cl"), k("hit.cl")]
+        out += [k(f) for on, f in ((self.spheres, "shape_sphere.cl"), (self.disks, "shape_disk.cl"),
+                                    (self.rects, "shape_rect.cl"), (self.meshes, "shape_mesh.cl")) if on]
+        out.append(k("scene.cl"))
+        if self.area_emitters or self.env:
+            out.append(k("emitters.cl"))
+        out.append(k("bsdf.cl"))
+        out += [brdfs.get(b).cl_file for b in self.bsdfs]
+        out += [k("bsdf_dispatch.cl"), k("camera.cl"), k("integrator.cl"), k("render.cl")]
+        return out
+
+    def source(self) -> str:
+        parts = []
+        for f in self.files():
+            parts.append(f"/* ---- {f.name} ---- */\n" + f.read_text())
+        return "\n".join(parts)
+
+
+def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Features:
+    """Exactly what this scene needs."""
+    shapes = scene.shapes
+    used = sorted({scene.materials[s.material].type for s in shapes})
+    irradiance = isinstance(scene.sensor, Probe) and bool(scene.sensor.irradiance)
+    if irradiance and "lambert" not in used:  # the irradiance probe's virtual vertex is white Lambertian
+        used = sorted(set(used) | {"lambert"})
+    area = any(s.emission is not None for s in shapes)
+    env = scene.environment is not None
+    if isinstance(scene.sensor, Probe):
+        sensor = "probe"
+    else:
+        assert isinstance(scene.sensor, Camera)
+        sensor = scene.sensor.type
+    return Features(
+        precision=precision,
+        acc_fp64=acc_fp64,
+        spheres=any(isinstance(s, Sphere) for s in shapes),
+        disks=any(isinstance(s, Disk) for s in shapes),
+        rects=any(isinstance(s, Rectangle) for s in shapes),
+        meshes=any(isinstance(s, Mesh) for s in shapes),
+        bsdfs=tuple(used),
+        area_emitters=area,
+        emit_cap=any(s.emission is not None and s.emission.profile == "cap" for s in shapes),
+        env=env,
+        point_lights=bool(scene.point_lights),
+        nee=scene.integrator.nee and (area or env),
+        rr=scene.integrator.rr != "off",
+        sensor=sensor,
+    )

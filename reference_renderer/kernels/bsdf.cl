@@ -1,0 +1,14 @@
+/* bsdf.cl — the BSDF interface (DESIGN.md) and the dispatch to the models this scene uses (BSDF_* flags).
+ * All directions are local (z = normal) and point away from the surface.
+ *   bsdf_eval(b, wi, wo)   f(ω_i, ω_o)
+ *   bsdf_pdf(b, wi, wo)    solid-angle density of sampling ω_i given ω_o
+ *   bsdf_sample(b, wo, u)  ω_i, weight = f |cos θ_i| / pdf exactly as returned, pdf, flags (delta lobes flagged)
+ * Material record (MATERIAL_STRIDE reals): type id, albedo rgb, up to 12 model parameters. */
+#define MATERIAL_STRIDE 16
+#define BSDF_FLAG_DELTA 1
+#define BSDF_FLAG_TRANSMISSION 2
+
+typedef struct { int type; spec albedo; real p[12]; } Bsdf;
+typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
+
+#define BSDF_ID_LAMBERT 0

@@ -1,0 +1,37 @@
+/* bsdf_dispatch.cl — route the interface of bsdf.cl to the models compiled in (BSDF_* flags). */
+
+INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
+    __global const real* r = sc->materials + MATERIAL_STRIDE * m;
+    Bsdf b;
+    b.type = (int)r[0];
+    b.albedo = load3(r + 1);
+    for (int i = 0; i < 12; ++i) b.p[i] = r[4 + i];
+    return b;
+}
+
+INLINE spec bsdf_eval(const Bsdf* b, real3 wi, real3 wo) {
+    switch (b->type) {
+#ifdef BSDF_LAMBERT
+    case BSDF_ID_LAMBERT: return lambert_eval(b, wi, wo);
+#endif
+    default: return (spec)(0);
+    }
+}
+
+INLINE real bsdf_pdf(const Bsdf* b, real3 wi, real3 wo) {
+    switch (b->type) {
+#ifdef BSDF_LAMBERT
+    case BSDF_ID_LAMBERT: return lambert_pdf(b, wi, wo);
+#endif
+    default: return 0;
+    }
+}
+
+INLINE BsdfSample bsdf_sample(const Bsdf* b, real3 wo, real3 u) {
+    switch (b->type) {
+#ifdef BSDF_LAMBERT
+    case BSDF_ID_LAMBERT: return lambert_sample(b, wo, u);
+#endif
+    default: { BsdfSample s; s.wi = (real3)(0, 0, 1); s.weight = (spec)(0); s.pdf = 0; s.flags = 0; return s; }
+    }
+}

@@ -1,0 +1,21 @@
+/* camera.cl — sensors. A pixel is the mean radiance over its square footprint (box filter): the sample
+ * position is uniform in the pixel. Perspective: pinhole at `position`, vertical field of view fov, so the
+ * image plane at distance 1 spans ±tan(fov/2) vertically and ±aspect·tan(fov/2) horizontally. Orthographic:
+ * parallel rays along the view direction through a window view_width wide. Probe: one output per probe. */
+#define CAMERA_STRIDE 16  /* type, position, forward, right, up, half extent x, half extent y */
+#define CAMERA_PERSPECTIVE_ID 0
+#define CAMERA_ORTHOGRAPHIC_ID 1
+#define PROBE_STRIDE 8    /* kind (0 radiance ray, 1 irradiance point), origin/point, direction/normal */
+
+INLINE Ray camera_ray(__global const real* cam, int px, int py, int width, int height, real2 u) {
+    real x = (2 * (px + u.x) / width - 1) * cam[13];
+    real y = (1 - 2 * (py + u.y) / height) * cam[14];
+    real3 pos = load3(cam + 1), fwd = load3(cam + 4), right = load3(cam + 7), up = load3(cam + 10);
+    Ray r; r.skip = NO_PRIM;
+#ifdef CAMERA_ORTHOGRAPHIC
+    r.o = pos + x * right + y * up; r.d = fwd;
+#else
+    r.o = pos; r.d = normalize(fwd + x * right + y * up);
+#endif
+    return r;
+}

@@ -1,0 +1,87 @@
+/* emitters.cl — area emitters (uniform or a spherical cap), the constant environment, and their sampling
+ * for next-event estimation. An area emitter emits on its front side (the side of its oriented normal), or
+ * on both when two-sided; its NEE samples are uniform over the emitting area A (pdf_A = 1/A), and the solid-
+ * angle density at a shading point x is pdf_ω = pdf_A · |x − q|² / |cos θ_q| (Veach 1997, eq. 8.10). */
+#define EMITTER_STRIDE 16  /* radiance rgb, axis xyz, cos cap, area, centre xyz, -, two-sided, - ... */
+#define EMIT_AREA 0
+#define EMIT_ENV  2
+#define PROFILE_UNIFORM 0
+#define PROFILE_CAP     1
+#define EMIT_TRI_STRIDE 10 /* v0, e1, e2, triangle id in the BVH order */
+
+INLINE __global const real* emitter_rec(const SceneData* sc, int e) { return sc->emitters + EMITTER_STRIDE * e; }
+
+/* Radiance leaving emitter e at point p (normal n) in the unit direction w. */
+INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3 w) {
+    __global const real* er = emitter_rec(sc, e);
+    real c = dot(n, w);
+    if (!(c > 0 || (er[12] != 0 && c < 0))) return (spec)(0);
+#ifdef EMIT_CAP
+    /* cap profile: emits where the direction from the centre is within the cap around the axis */
+    if (sc->emitter_info[4 * e + 2] == PROFILE_CAP && dot(normalize(p - load3(er + 8)), load3(er + 3)) < er[6])
+        return (spec)(0);
+#endif
+    return load3(er);
+}
+
+typedef struct { real3 p, n; int prim; real pdf_area; } AreaSample;
+
+INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real u3) {
+    __global const real* er = emitter_rec(sc, e);
+    int prim = sc->emitter_info[4 * e + 1];
+    AreaSample a;
+    a.pdf_area = 1 / er[7];
+    a.prim = prim;
+    switch (PRIM_KIND(prim)) {
+#ifdef HAS_SPHERES
+    case PRIM_SPHERE: {
+        __global const real* s = sc->spheres + SPHERE_STRIDE * PRIM_INDEX(prim);
+        real3 dir = square_to_sphere(u);
+#ifdef EMIT_CAP
+        if (sc->emitter_info[4 * e + 2] == PROFILE_CAP) {
+            Frame f = frame_from_normal(load3(er + 3));
+            dir = to_world(&f, square_to_cap(u, er[6]));
+        }
+#endif
+        a.p = load3(s) + s[3] * dir; a.n = s[4] * dir;
+        break;
+    }
+#endif
+#ifdef HAS_DISKS
+    case PRIM_DISK: {
+        __global const real* s = sc->disks + DISK_STRIDE * PRIM_INDEX(prim);
+        Frame f = frame_from_normal(load3(s + 3));
+        real2 d = s[6] * square_to_disk(u);
+        a.p = load3(s) + d.x * f.t + d.y * f.b; a.n = f.n;
+        break;
+    }
+#endif
+#ifdef HAS_RECTS
+    case PRIM_RECT: {
+        __global const real* s = sc->rects + RECT_STRIDE * PRIM_INDEX(prim);
+        a.p = load3(s) + u.x * load3(s + 3) + u.y * load3(s + 6); a.n = load3(s + 9);
+        break;
+    }
+#endif
+#ifdef HAS_MESHES
+    case PRIM_TRI: {
+        /* a triangle by area (binary search of the emitter's CDF), then a uniform point on it */
+        int lo = PRIM_INDEX(prim), hi = lo + sc->emitter_info[4 * e + 3] - 1;
+        while (lo < hi) { int mid = (lo + hi) / 2; if (sc->emit_cdf[mid] <= u3) lo = mid + 1; else hi = mid; }
+        __global const real* tr = sc->emit_tris + EMIT_TRI_STRIDE * lo;
+        real2 b = square_to_triangle(u);
+        real3 e1 = load3(tr + 3), e2 = load3(tr + 6);
+        a.p = load3(tr) + b.x * e1 + b.y * e2; a.n = normalize(cross(e1, e2));
+        a.prim = PRIM_ID(PRIM_TRI, (int)tr[9]);
+        break;
+    }
+#endif
+    default: a.pdf_area = 0; a.p = (real3)(0); a.n = (real3)(0, 0, 1);
+    }
+    return a;
+}
+
+/* Solid-angle density with which NEE picks the direction that hit emitter e at distance t, cosine cos_l. */
+INLINE real emitter_pdf_solid_angle(const SceneData* sc, int e, real t, real cos_l) {
+    return sc->env_pdf_select * t * t / (emitter_rec(sc, e)[7] * fabs(cos_l));
+}

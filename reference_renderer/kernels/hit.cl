@@ -1,0 +1,45 @@
+/* hit.cl — rays, hits, and the scene's buffers.
+ * A primitive id is kind << 28 | index. A ray remembers the primitive it leaves from (`skip`), and each
+ * shape uses that to drop the root at t = 0 exactly instead of with an epsilon: planar primitives cannot
+ * hit themselves again, and a sphere's second root is known in closed form. That keeps rays robust whatever
+ * the scene's scale. */
+#define PRIM_SPHERE 0
+#define PRIM_DISK   1
+#define PRIM_RECT   2
+#define PRIM_TRI    3
+#define PRIM_ID(kind, i) (((kind) << 28) | (i))
+#define PRIM_KIND(id)    ((id) >> 28)
+#define PRIM_INDEX(id)   ((id) & 0x0fffffff)
+#define NO_PRIM (-1)
+
+typedef struct { real3 o, d; int skip; } Ray;   /* |d| = 1 */
+
+typedef struct {
+    real t;
+    real3 p;       /* hit point */
+    real3 n;       /* oriented unit normal: the side that emits */
+    int prim, material, emitter;
+} Hit;
+
+/* Record layouts (reals per record; integers are stored as exact reals, < 2^24). */
+#define SPHERE_STRIDE 8    /* center xyz, radius, orientation ±1, material, emitter, - */
+#define DISK_STRIDE   12   /* center xyz, normal xyz, radius, material, emitter, area, -, - */
+#define RECT_STRIDE   24   /* corner, edge u, edge v, normal, dual u, dual v, area, material, emitter, ... */
+#define TRI_STRIDE    9    /* v0, e1 = v1 − v0, e2 = v2 − v0 */
+#define NODE_STRIDE   6    /* bounding box min xyz, max xyz */
+
+typedef struct {
+    __global const real* spheres; int n_spheres;
+    __global const real* disks;   int n_disks;
+    __global const real* rects;   int n_rects;
+    __global const real* tris;    __global const int* tri_info;    /* (material, emitter) per triangle */
+    __global const real* nodes;   __global const int* node_info;   /* (first child or first tri, tri count) */
+    int n_nodes;
+    __global const real* emitters; __global const int* emitter_info; int n_emitters;
+    __global const real* emit_tris; __global const real* emit_cdf;
+    __global const real* points;  int n_points;
+    __global const real* materials;
+    int env_emitter;       /* index of the environment among the emitters, or −1 */
+    real env_pdf_select;   /* 1 / number of emitters NEE chooses among */
+    real offset_rel;       /* relative origin offset for triangle meshes */
+} SceneData;

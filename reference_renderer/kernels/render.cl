@@ -1,0 +1,77 @@
+/* render.cl — the kernel entry: one work-item per pixel (or probe), looping over its samples
+ * [sample_begin, sample_begin + sample_count). Per channel it keeps shifted sums S1 = Σ(x − K), S2 = Σ(x − K)²
+ * about K = the pixel's first finite sample (so the variance does not cancel catastrophically), the count of
+ * finite samples, and the NaN and Inf counts: such samples are counted, never added or replaced. The host
+ * turns the sums into mean and M2 and merges launches exactly (Chan, Golub & LeVeque 1979). */
+
+__kernel void render(
+    __global const real* spheres, int n_spheres,
+    __global const real* disks, int n_disks,
+    __global const real* rects, int n_rects,
+    __global const real* tris, __global const int* tri_info,
+    __global const real* nodes, __global const int* node_info, int n_nodes,
+    __global const real* emitters, __global const int* emitter_info, int n_emitters, int env_emitter,
+    __global const real* emit_tris, __global const real* emit_cdf,
+    __global const real* points, int n_points,
+    __global const real* materials,
+    __global const real* sensor, int width, int height,
+    uint seed, uint sample_begin, uint sample_count,
+    int max_depth, int rr_start, real offset_rel, real probe_offset,
+    __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
+    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices)
+{
+    int pix = get_global_id(0);
+    if (pix >= width * height) return;
+    SceneData sc;
+    sc.spheres = spheres; sc.n_spheres = n_spheres;
+    sc.disks = disks; sc.n_disks = n_disks;
+    sc.rects = rects; sc.n_rects = n_rects;
+    sc.tris = tris; sc.tri_info = tri_info; sc.nodes = nodes; sc.node_info = node_info; sc.n_nodes = n_nodes;
+    sc.emitters = emitters; sc.emitter_info = emitter_info; sc.n_emitters = n_emitters;
+    sc.env_emitter = env_emitter;
+    sc.emit_tris = emit_tris; sc.emit_cdf = emit_cdf;
+    sc.points = points; sc.n_points = n_points;
+    sc.materials = materials;
+    sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
+    sc.offset_rel = offset_rel;
+
+        acc_t K[3] = {0, 0, 0}, S1[3] = {0, 0, 0}, S2[3] = {0, 0, 0};
+    uint n[3] = {0, 0, 0}, nn[3] = {0, 0, 0}, ni[3] = {0, 0, 0};
+    uint verts = 0;
+    for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
+        Sampler rng;
+        sampler_init(&rng, (uint)pix, s, seed);
+        Ray ray; Hit start; bool virt = false;
+        start.prim = NO_PRIM; start.emitter = -1; start.material = 0; start.t = 0;
+#ifdef SENSOR_PROBE
+        __global const real* pr = sensor + PROBE_STRIDE * pix;
+        if (pr[0] == 0) { ray.o = load3(pr + 1); ray.d = load3(pr + 4); ray.skip = NO_PRIM; }
+        else {
+            virt = true;
+            start.n = load3(pr + 4);
+            start.p = load3(pr + 1) + probe_offset * start.n;
+            ray.o = start.p; ray.d = start.n; ray.skip = NO_PRIM;
+        }
+#else
+        U4 uc = next4(&rng);
+        ray = camera_ray(sensor, pix % width, pix / width, width, height, (real2)(uc.a, uc.b));
+#endif
+        spec L = path_trace(&sc, &rng, ray, virt, start, max_depth, rr_start, &verts);
+#ifdef SENSOR_PROBE
+        if (virt) L *= (real)PI;
+#endif
+        real v[3] = {L.x, L.y, L.z};
+        for (int c = 0; c < 3; ++c) {
+            if (isnan(v[c])) { nn[c]++; continue; }
+            if (isinf(v[c])) { ni[c]++; continue; }
+            if (n[c] == 0) K[c] = (acc_t)v[c];
+            acc_t d = (acc_t)v[c] - K[c];
+            S1[c] += d; S2[c] += d * d; n[c]++;
+        }
+    }
+    for (int c = 0; c < 3; ++c) {
+        out_shift[3 * pix + c] = K[c]; out_s1[3 * pix + c] = S1[c]; out_s2[3 * pix + c] = S2[c];
+        out_n[3 * pix + c] = n[c]; out_nan[3 * pix + c] = nn[c]; out_inf[3 * pix + c] = ni[c];
+    }
+    out_vertices[pix] = verts;
+}

@@ -1,0 +1,88 @@
+/* scene.cl — closest hit and visibility over the shape kinds this scene has (HAS_* flags). */
+
+INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
+    real tmax = REAL_INF, t;
+    int kind = -1, index = -1;
+#ifdef HAS_SPHERES
+    for (int i = 0; i < sc->n_spheres; ++i)
+        if (sphere_intersect(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), ray, tmax, &t)) {
+            tmax = t; kind = PRIM_SPHERE; index = i;
+        }
+#endif
+#ifdef HAS_DISKS
+    for (int i = 0; i < sc->n_disks; ++i)
+        if (disk_intersect(sc->disks + DISK_STRIDE * i, PRIM_ID(PRIM_DISK, i), ray, tmax, &t)) {
+            tmax = t; kind = PRIM_DISK; index = i;
+        }
+#endif
+#ifdef HAS_RECTS
+    for (int i = 0; i < sc->n_rects; ++i)
+        if (rect_intersect(sc->rects + RECT_STRIDE * i, PRIM_ID(PRIM_RECT, i), ray, tmax, &t)) {
+            tmax = t; kind = PRIM_RECT; index = i;
+        }
+#endif
+#ifdef HAS_MESHES
+    {
+        int tri = bvh_traverse(sc, ray, &tmax, false);
+        if (tri >= 0) { kind = PRIM_TRI; index = tri; }
+    }
+#endif
+    switch (kind) {
+#ifdef HAS_SPHERES
+    case PRIM_SPHERE: sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), ray, tmax, hit); return true;
+#endif
+#ifdef HAS_DISKS
+    case PRIM_DISK: disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), ray, tmax, hit); return true;
+#endif
+#ifdef HAS_RECTS
+    case PRIM_RECT: rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), ray, tmax, hit); return true;
+#endif
+#ifdef HAS_MESHES
+    case PRIM_TRI: tri_fill_hit(sc, index, ray, tmax, hit); return true;
+#endif
+    default: return false;
+    }
+}
+
+/* Is the open segment from o (on primitive skip_o) to o + dist·d (on skip_q, or at infinity) blocked? */
+INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int skip_o, int skip_q) {
+    Ray r; r.o = o; r.d = d; r.skip = skip_o;
+    real t;
+#ifdef HAS_SPHERES
+    for (int i = 0; i < sc->n_spheres; ++i)
+        if (sphere_blocks(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), o, d, dist, skip_o, skip_q))
+            return true;
+#endif
+#ifdef HAS_DISKS
+    for (int i = 0; i < sc->n_disks; ++i) {
+        int id = PRIM_ID(PRIM_DISK, i);
+        if (id != skip_q && disk_intersect(sc->disks + DISK_STRIDE * i, id, &r, dist, &t)) return true;
+    }
+#endif
+#ifdef HAS_RECTS
+    for (int i = 0; i < sc->n_rects; ++i) {
+        int id = PRIM_ID(PRIM_RECT, i);
+        if (id != skip_q && rect_intersect(sc->rects + RECT_STRIDE * i, id, &r, dist, &t)) return true;
+    }
+#endif
+#ifdef HAS_MESHES
+    {
+        /* A target on a triangle: stop short of it by the same relative offset the origins use. */
+        real tm = dist;
+        if (PRIM_KIND(skip_q) == PRIM_TRI && skip_q != NO_PRIM)
+            tm = dist - sc->offset_rel * maxabs3(o + dist * d);
+        if (tm > 0 && bvh_traverse(sc, &r, &tm, true) >= 0) return true;
+    }
+#endif
+    return false;
+}
+
+/* Start a ray at a hit towards w: skip the primitive; for triangles also step off the plane. */
+INLINE Ray spawn_ray(const SceneData* sc, const Hit* h, real3 w) {
+    Ray r; r.o = h->p; r.d = w; r.skip = h->prim;
+#ifdef HAS_MESHES
+    if (h->prim != NO_PRIM && PRIM_KIND(h->prim) == PRIM_TRI)
+        r.o += copysign(sc->offset_rel * maxabs3(h->p), dot(w, h->n)) * h->n;
+#endif
+    return r;
+}

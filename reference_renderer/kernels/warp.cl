@@ -1,0 +1,40 @@
+/* warp.cl — maps from [0,1)² to directions and points, with their densities. */
+
+/* Concentric map of the square onto the unit disk (Shirley & Chiu, "A Low Distortion Map Between Disk and
+ * Square", JGT 2(3), 1997): area preserving, so a uniform square gives a uniform disk (pdf 1/π). */
+INLINE real2 square_to_disk(real2 u) {
+    real a = 2 * u.x - 1, b = 2 * u.y - 1;
+    if (a == 0 && b == 0) return (real2)(0, 0);
+    real r, phi;
+    if (fabs(a) > fabs(b)) { r = a; phi = (real)(PI / 4) * (b / a); }
+    else                   { r = b; phi = (real)(PI / 2) - (real)(PI / 4) * (a / b); }
+    return (real2)(r * cos(phi), r * sin(phi));
+}
+
+/* Cosine-weighted hemisphere around +z (Malley's method): lift a uniform disk point; pdf = cos θ / π. */
+INLINE real3 square_to_cosine_hemisphere(real2 u) {
+    real2 d = square_to_disk(u);
+    return v3(d.x, d.y, sqrt(fmax((real)0, 1 - d.x * d.x - d.y * d.y)));
+}
+
+/* Uniform direction on the unit sphere: z uniform in [−1, 1] (Archimedes); pdf = 1/(4π). */
+INLINE real3 square_to_sphere(real2 u) {
+    real z = 1 - 2 * u.x;
+    real r = sqrt(fmax((real)0, 1 - z * z));
+    real phi = (real)(2 * PI) * u.y;
+    return v3(r * cos(phi), r * sin(phi), z);
+}
+
+/* Uniform direction in the cone cos θ ≥ c around +z: z uniform in [c, 1]; pdf = 1/(2π(1 − c)). */
+INLINE real3 square_to_cap(real2 u, real c) {
+    real z = 1 - u.x * (1 - c);
+    real r = sqrt(fmax((real)0, 1 - z * z));
+    real phi = (real)(2 * PI) * u.y;
+    return v3(r * cos(phi), r * sin(phi), z);
+}
+
+/* Uniform barycentrics on a triangle: (1 − √u₁, u₂√u₁) (Turk 1990; pbrt-v4 §A.5.5 uses another fold). */
+INLINE real2 square_to_triangle(real2 u) {
+    real s = sqrt(u.x);
+    return (real2)(1 - s, u.y * s);
+}

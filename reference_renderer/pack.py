@@ -1,0 +1,205 @@
+"""Scene → flat device records (layouts in kernels/hit.cl, emitters.cl, bsdf.cl, camera.cl)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import brdfs
+
+from . import bvh
+from .scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+
+PRIM_SPHERE, PRIM_DISK, PRIM_RECT, PRIM_TRI = 0, 1, 2, 3
+EMIT_AREA, EMIT_ENV = 0, 2
+MAX_RECORDS = 1 << 24  # indices are stored as exact fp32 reals
+
+
+def prim_id(kind: int, i: int) -> int:
+    return (kind << 28) | i
+
+
+@dataclass
+class Packed:
+    reals: dict[str, np.ndarray] = field(default_factory=dict)
+    ints: dict[str, np.ndarray] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+    offset_rel: float = 0.0
+    probe_offset: float = 0.0
+    bvh_depth: int = 0
+    triangles: int = 0
+
+
+def _unit(v):
+    v = np.asarray(v, np.float64)
+    return v / np.linalg.norm(v)
+
+
+def pack(scene: Scene, precision: str) -> Packed:
+    dt = np.float64 if precision == "f64" else np.float32
+    mat_index = {k: i for i, k in enumerate(scene.materials)}
+    emit_rec: list[np.ndarray] = []
+    emit_info: list[list[int]] = []
+    emit_tris: list[np.ndarray] = []
+    emit_cdf: list[np.ndarray] = []
+
+    def add_emitter(em, prim: int, area: float, center=(0, 0, 0), count: int = 0) -> int:
+        r = np.zeros(16)
+        r[0:3] = em.radiance
+        r[3:6] = em.axis
+        r[6] = em.cos_theta
+        r[7] = area
+        r[8:11] = center
+        r[12] = 1.0 if em.two_sided else 0.0
+        emit_rec.append(r)
+        emit_info.append([EMIT_AREA, prim, 1 if em.profile == "cap" else 0, count])
+        return len(emit_rec) - 1
+
+    spheres, disks, rects, meshes = [], [], [], []
+    for sh in scene.shapes:
+        (spheres if isinstance(sh, Sphere) else disks if isinstance(sh, Disk) else
+         rects if isinstance(sh, Rectangle) else meshes).append(sh)
+
+    sph = np.zeros((max(len(spheres), 1), 8))
+    for i, s in enumerate(spheres):
+        e = -1
+        if s.emission is not None:
+            a = 4 * np.pi * s.radius ** 2
+            if s.emission.profile == "cap":
+                a = 2 * np.pi * s.radius ** 2 * (1 - s.emission.cos_theta)
+            e = add_emitter(s.emission, prim_id(PRIM_SPHERE, i), a, s.center)
+        sph[i] = [*s.center, s.radius, -1.0 if s.orientation == "inward" else 1.0, mat_index[s.material], e, 0]
+    dsk = np.zeros((max(len(disks), 1), 12))
+    for i, d in enumerate(disks):
+        a = np.pi * d.radius ** 2
+        e = add_emitter(d.emission, prim_id(PRIM_DISK, i), a, d.center) if d.emission else -1
+        dsk[i] = [*d.center, *_unit(d.normal), d.radius, mat_index[d.material], e, a, 0, 0]
+    rct = np.zeros((max(len(rects), 1), 24))
+    for i, r in enumerate(rects):
+        u, v = np.asarray(r.edge_u, np.float64), np.asarray(r.edge_v, np.float64)
+        c = np.cross(u, v)
+        a = float(np.linalg.norm(c))
+        n = c / a
+        vn, nu = np.cross(v, n), np.cross(n, u)
+        ud, vd = vn / np.dot(u, vn), nu / np.dot(v, nu)
+        e = add_emitter(r.emission, prim_id(PRIM_RECT, i), a, r.corner) if r.emission else -1
+        rct[i, :21] = [*r.corner, *u, *v, *n, *ud, *vd, a, mat_index[r.material], e]
+
+    # Triangle meshes: all in one BVH.
+    tri_list, tri_meta = [], []
+    for mi, m in enumerate(meshes):
+        t = m.triangles()
+        tri_list.append(t)
+        tri_meta.append((mi, mat_index[m.material]))
+    out = Packed()
+    if tri_list:
+        all_t = np.concatenate(tri_list)
+        owner = np.concatenate([np.full(len(t), mi) for t, (mi, _) in zip(tri_list, tri_meta)])
+        e1, e2 = all_t[:, 1] - all_t[:, 0], all_t[:, 2] - all_t[:, 0]
+        areas = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+        order, boxes, info, depth = bvh.build(all_t)
+        out.bvh_depth = depth
+        inv = np.empty_like(order)
+        inv[order] = np.arange(len(order))
+        t_sorted = all_t[order]
+        tris = np.concatenate([t_sorted[:, 0], t_sorted[:, 1] - t_sorted[:, 0], t_sorted[:, 2] - t_sorted[:, 0]],
+                              axis=1)
+        mesh_emitter = np.full(len(meshes), -1)
+        for mi, m in enumerate(meshes):
+            if m.emission is None:
+                continue
+            sel = np.nonzero(owner == mi)[0]
+            a = areas[sel]
+            start = sum(len(x) for x in emit_tris)
+            rec = np.concatenate([all_t[sel, 0], e1[sel], e2[sel], inv[sel][:, None].astype(np.float64)], axis=1)
+            emit_tris.append(rec)
+            cdf = np.cumsum(a) / a.sum()
+            cdf[-1] = 1.0
+            emit_cdf.append(cdf)
+            mesh_emitter[mi] = add_emitter(m.emission, prim_id(PRIM_TRI, start), float(a.sum()), (0, 0, 0),
+                                           len(sel))
+        tinfo = np.stack([np.array([tri_meta[o][1] for o in owner[order]]), mesh_emitter[owner[order]]],
+                         axis=1).astype(np.int32)
+        out.reals["tris"], out.ints["tri_info"] = tris, tinfo
+        out.reals["nodes"], out.ints["node_info"] = boxes, info
+        out.counts["n_nodes"] = len(boxes)
+        out.triangles = len(all_t)
+    else:
+        out.reals["tris"], out.ints["tri_info"] = np.zeros((1, 9)), np.zeros((1, 2), np.int32)
+        out.reals["nodes"], out.ints["node_info"] = np.zeros((1, 6)), np.zeros((1, 2), np.int32)
+        out.counts["n_nodes"] = 0
+
+    env_index = -1
+    if scene.environment is not None:
+        r = np.zeros(16)
+        r[0:3] = scene.environment.radiance
+        r[7] = 4 * np.pi
+        emit_rec.append(r)
+        emit_info.append([EMIT_ENV, -1, 0, 0])
+        env_index = len(emit_rec) - 1
+    pts = np.zeros((max(len(scene.point_lights), 1), 6))
+    for i, p in enumerate(scene.point_lights):
+        pts[i] = [*p.position, *p.intensity]
+
+    mats = np.zeros((len(scene.materials), brdfs.MATERIAL_STRIDE))
+    for i, (k, m) in enumerate(scene.materials.items()):
+        model = brdfs.get(m.type)
+        params = model.pack(m)
+        mats[i, 0] = model.type_id
+        mats[i, 1:4] = m.albedo
+        mats[i, 4:4 + len(params)] = params
+
+    for name, n in (("spheres", len(spheres)), ("disks", len(disks)), ("rects", len(rects)),
+                    ("emitters", len(emit_rec)), ("triangles", out.triangles)):
+        if n >= MAX_RECORDS:
+            raise ValueError(f"too many {name}: {n}")
+
+    # Sensor
+    s = scene.sensor
+    if isinstance(s, Camera):
+        cam = np.zeros(16)
+        pos = np.asarray(s.position, np.float64)
+        fwd = _unit(np.subtract(s.look_at, pos))
+        right = _unit(np.cross(fwd, s.up))
+        up = np.cross(right, fwd)
+        aspect = s.width / s.height
+        if s.type == "perspective":
+            hy = np.tan(np.radians(s.fov) / 2)
+            hx = hy * aspect
+        else:
+            hx = s.view_width / 2
+            hy = hx / aspect
+        cam[0] = 0 if s.type == "perspective" else 1
+        cam[1:4], cam[4:7], cam[7:10], cam[10:13], cam[13], cam[14] = pos, fwd, right, up, hx, hy
+        sensor = cam
+    else:
+        assert isinstance(s, Probe)
+        sensor = np.zeros((s.count, 8))
+        for i, r in enumerate(s.rays):
+            sensor[i] = [0, *r.origin, *_unit(r.direction), 0]
+        for j, q in enumerate(s.irradiance):
+            sensor[len(s.rays) + j] = [1, *q.point, *_unit(q.normal), 0]
+
+    lo, hi = scene.bounds()
+    extent = float(max(np.max(np.abs(lo)), np.max(np.abs(hi)), np.max(hi - lo), 1e-300))
+    eps = np.finfo(dt).eps
+    out.offset_rel = float(64 * eps)
+    out.probe_offset = float(256 * eps * extent)
+
+    def f(a):
+        return np.ascontiguousarray(np.asarray(a, np.float64).ravel(), dtype=dt)
+
+    out.reals.update(spheres=f(sph), disks=f(dsk), rects=f(rct), points=f(pts), materials=f(mats),
+                     sensor=f(sensor))
+    out.reals["tris"], out.reals["nodes"] = f(out.reals["tris"]), f(out.reals["nodes"])
+    out.reals["emitters"] = f(np.array(emit_rec) if emit_rec else np.zeros((1, 16)))
+    out.ints["emitter_info"] = np.ascontiguousarray(
+        np.array(emit_info, np.int32) if emit_info else np.zeros((1, 4), np.int32)).ravel()
+    out.reals["emit_tris"] = f(np.concatenate(emit_tris) if emit_tris else np.zeros((1, 10)))
+    out.reals["emit_cdf"] = f(np.concatenate(emit_cdf) if emit_cdf else np.zeros(1))
+    out.ints["tri_info"] = np.ascontiguousarray(out.ints["tri_info"], np.int32).ravel()
+    out.ints["node_info"] = np.ascontiguousarray(out.ints["node_info"], np.int32).ravel()
+    out.counts.update(n_spheres=len(spheres), n_disks=len(disks), n_rects=len(rects), n_emitters=len(emit_rec),
+                      env_emitter=env_index, n_points=len(scene.point_lights))
+    return out

@@ -1,0 +1,159 @@
+"""Rendering: build the scene's program (once per feature set, cached), launch sample batches, merge moments.
+
+Each launch covers every pixel for a fixed slice of sample indices; the slicing depends only on the sample
+range and the image size, so a render is bitwise reproducible for a given device and precision. Sample ranges
+are global indices: ``--samples 0:512`` and ``512:1024`` are disjoint, independent and merge into the same
+moments as one 0:1024 render (to rounding).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import device as devmod
+from .errors import InputError
+from .features import Features, detect
+from .moments import Moments
+from .pack import pack
+from .scene import Scene
+
+SAMPLES_PER_LAUNCH = 1 << 20
+_PROGRAMS: dict[tuple, object] = {}
+
+
+@dataclass
+class BuildInfo:
+    options: list[str]
+    seconds: float
+    cached: bool
+    source_sha1: str
+
+
+def build_program(dev: devmod.Device, feats: Features):
+    """Compile (or fetch from the in-process and on-disk caches) the program for this feature set."""
+    import pyopencl as cl
+
+    src = feats.source()
+    opts = feats.build_options()
+    key = (id(dev.context), src, tuple(opts))
+    t0 = time.perf_counter()
+    if key in _PROGRAMS:
+        return _PROGRAMS[key], BuildInfo(opts, time.perf_counter() - t0, True,
+                                         hashlib.sha1(src.encode()).hexdigest())
+    prg = cl.Program(dev.context, src).build(options=opts, cache_dir=str(devmod.cache_dir() / "pyopencl"))
+    _PROGRAMS[key] = prg
+    return prg, BuildInfo(opts, time.perf_counter() - t0, False, hashlib.sha1(src.encode()).hexdigest())
+
+
+@dataclass
+class RenderResult:
+    moments: Moments
+    features: Features
+    build: BuildInfo
+    render_seconds: float
+    samples: tuple[int, int]
+    seed: int
+    precision: str
+    vertices: int
+    device: dict
+    interrupted: bool = False
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def spp(self) -> int:
+        return self.samples[1] - self.samples[0]
+
+    @property
+    def samples_per_second(self) -> float:
+        npix = self.moments.shape[0] * self.moments.shape[1]
+        return npix * self.spp / self.render_seconds if self.render_seconds > 0 else float("inf")
+
+
+def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | None = None, seed: int = 0,
+           precision: str = "f32", device: str | devmod.Device | None = None, progress=None,
+           local_size: int | None = None, samples_per_launch: int = SAMPLES_PER_LAUNCH) -> RenderResult:
+    """Render ``scene`` for the sample indices ``samples`` = (begin, end) (or 0:spp). ``progress`` is an
+    optional callable(done, total) called after each launch."""
+    import pyopencl as cl
+
+    if samples is None:
+        if spp is None:
+            raise InputError("--spp", "missing", "give --spp N or --samples A:B")
+        samples = (0, spp)
+    a, b = samples
+    if not (0 <= a < b <= 0xFFFFFFFF):
+        raise InputError("--samples", f"{a}:{b} is not a non-empty range in [0, 2^32)", "give A:B with 0 <= A < B")
+    if precision not in ("f32", "f64"):
+        raise InputError("--precision", f"unknown precision {precision!r}", "use f32 or f64")
+    if not (0 <= seed < 2 ** 32):
+        raise InputError("--seed", f"{seed} is outside [0, 2^32)", "give an integer seed in [0, 4294967295]")
+    dev = device if isinstance(device, devmod.Device) else devmod.select_device(device)
+    if precision == "f64" and not dev.fp64:
+        raise InputError("--precision", "f64 needs cl_khr_fp64, which this device lacks", "use f32")
+    feats = detect(scene, precision, acc_fp64=dev.fp64)
+    prg, binfo = build_program(dev, feats)
+    pk = pack(scene, precision)
+    W, H = scene.width, scene.height
+    npix = W * H
+    ctx, q = dev.context, dev.queue
+    mf = cl.mem_flags
+    real_t = np.float64 if precision == "f64" else np.float32
+    acc_t = np.float64 if dev.fp64 else np.float32
+
+    def buf(arr):
+        arr = np.ascontiguousarray(arr)
+        return cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=arr)
+
+    R, I, C = pk.reals, pk.ints, pk.counts
+    inputs = [buf(R["spheres"]), np.int32(C["n_spheres"]), buf(R["disks"]), np.int32(C["n_disks"]),
+              buf(R["rects"]), np.int32(C["n_rects"]), buf(R["tris"]), buf(I["tri_info"]),
+              buf(R["nodes"]), buf(I["node_info"]), np.int32(C["n_nodes"]),
+              buf(R["emitters"]), buf(I["emitter_info"]), np.int32(C["n_emitters"]), np.int32(C["env_emitter"]),
+              buf(R["emit_tris"]), buf(R["emit_cdf"]), buf(R["points"]), np.int32(C["n_points"]),
+              buf(R["materials"]), buf(R["sensor"]), np.int32(W), np.int32(H)]
+    outs_acc = [np.empty(3 * npix, acc_t) for _ in range(3)]
+    outs_u = [np.empty(3 * npix, np.uint32) for _ in range(3)]
+    out_v = np.empty(npix, np.uint32)
+    d_acc = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_acc]
+    d_u = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_u]
+    d_v = cl.Buffer(ctx, mf.WRITE_ONLY, out_v.nbytes)
+    it = scene.integrator
+    max_depth = it.max_depth if it.max_depth >= 0 else 0x7FFFFFFF
+    import pyopencl as _cl
+
+    kern = _cl.Kernel(prg, "render")
+    per = max(1, min(b - a, samples_per_launch // max(npix, 1)))
+    if local_size:
+        gsize = ((npix + local_size - 1) // local_size * local_size,)
+        lsize = (local_size,)
+    else:
+        gsize, lsize = (npix,), None
+    total = Moments.empty(H, W)
+    vertices = 0
+    done_to = a
+    t0 = time.perf_counter()
+    interrupted = False
+    try:
+        for s in range(a, b, per):
+            cnt = min(per, b - s)
+            kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s),
+                 np.uint32(cnt), np.int32(max_depth), np.int32(it.rr_start), real_t(pk.offset_rel),
+                 real_t(pk.probe_offset), *d_acc, *d_u, d_v)
+            for h, d in zip(outs_acc + outs_u + [out_v], d_acc + d_u + [d_v]):
+                cl.enqueue_copy(q, h, d)
+            q.finish()
+            total = total.merge(Moments.from_shifted_sums((H, W, 3), *outs_acc, *outs_u))
+            vertices += int(out_v.sum(dtype=np.uint64))
+            done_to = s + cnt
+            if progress is not None:
+                progress(done_to - a, b - a)
+    except KeyboardInterrupt:
+        interrupted = True
+    seconds = time.perf_counter() - t0
+    return RenderResult(total, feats, binfo, seconds, (a, done_to), seed, precision, vertices, dev.describe(),
+                        interrupted, {"bvh_depth": pk.bvh_depth, "triangles": pk.triangles,
+                                      "samples_per_launch": per})

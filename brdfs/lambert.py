@@ -1,8 +1,8 @@
 """Lambertian reflection, the float64 twin of ``lambert.cl``.
 
 f(ω_i, ω_o) = ρ/π when ω_i and ω_o lie on the same side of the surface (two-sided), 0 otherwise.
-Sampling: cosine-weighted hemisphere on the side of ω_o (Malley's method: a uniform point on the unit disk,
-Shirley & Chiu's concentric map, lifted to the hemisphere), pdf = |cos θ_i|/π, so the sample weight
+Sampling: cosine-weighted hemisphere on the side of ω_o (Malley's method: a uniform point on the unit disk by
+the polar map r = √u₁, φ = 2πu₂, lifted to the hemisphere), pdf = |cos θ_i|/π, so the sample weight
 f |cos θ_i| / pdf is exactly ρ. Directional albedo: a(μ) = ρ for every μ.
 
 Parameters: ``albedo`` ρ ∈ [0, 1] per channel (no other parameters).
@@ -36,20 +36,15 @@ def pdf(wi, wo):
     return np.where(same, np.abs(wi[..., 2]) / np.pi, 0.0)
 
 
-def concentric_disk(u1, u2):
-    """Shirley & Chiu 1997 concentric map of [0,1)² onto the unit disk."""
-    a, b = 2.0 * np.asarray(u1) - 1.0, 2.0 * np.asarray(u2) - 1.0
-    big = np.abs(a) > np.abs(b)
-    r = np.where(big, a, b)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        phi = np.where(big, (np.pi / 4) * (b / a), np.pi / 2 - (np.pi / 4) * (a / b))
-    phi = np.where((a == 0) & (b == 0), 0.0, phi)
+def polar_disk(u1, u2):
+    """Uniform point on the unit disk: r = √u₁, φ = 2πu₂ (as warp.cl)."""
+    r, phi = np.sqrt(np.asarray(u1, np.float64)), 2 * np.pi * np.asarray(u2, np.float64)
     return r * np.cos(phi), r * np.sin(phi)
 
 
 def sample(albedo, wo, u1, u2):
     """Returns (wi, weight, pdf) for local ω_o and uniform numbers u1, u2."""
-    x, y = concentric_disk(u1, u2)
+    x, y = polar_disk(u1, u2)
     z = np.sqrt(np.maximum(0.0, 1.0 - x * x - y * y))
     z = np.where(np.asarray(wo)[..., 2] < 0, -z, z)
     wi = np.stack([x, y, z], axis=-1)

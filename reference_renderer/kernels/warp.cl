@@ -1,13 +1,9 @@
 /* warp.cl — maps from [0,1)² to directions and points, with their densities. */
 
-/* Concentric map of the square onto the unit disk (Shirley & Chiu, "A Low Distortion Map Between Disk and
- * Square", JGT 2(3), 1997): area preserving, so a uniform square gives a uniform disk (pdf 1/π). */
+/* Uniform point on the unit disk by the polar map r = √u₁, φ = 2πu₂ (area preserving: pdf 1/π). Cheaper
+ * here than Shirley & Chiu's concentric map, whose lower distortion only pays with stratified samples. */
 INLINE real2 square_to_disk(real2 u) {
-    real a = 2 * u.x - 1, b = 2 * u.y - 1;
-    if (a == 0 && b == 0) return (real2)(0, 0);
-    real r, phi;
-    if (fabs(a) > fabs(b)) { r = a; phi = (real)(PI / 4) * (b / a); }
-    else                   { r = b; phi = (real)(PI / 2) - (real)(PI / 4) * (a / b); }
+    real r = sqrt(u.x), phi = (real)(2 * PI) * u.y;
     return (real2)(r * cos(phi), r * sin(phi));
 }
 

@@ -1,7 +1,9 @@
 /* plain_sphere.cl — the benchmark's yardstick: a single-purpose path tracer for the interior of a uniformly
  * emitting Lambertian unit sphere (camera at the centre, 90° field of view, throughput Russian roulette from
  * the first bounce, NEE off), with nothing general in it: no scene records, no dispatch, a float sum per pixel.
- * `fredholm bench` runs it side by side with the general tracer on the same scene. */
+ * `fredholm bench` runs it side by side with the general tracer on the same scene. In this scene the radiance
+ * does not depend on the directions, so the kernel also sums the z of every hit point into out_check: without it
+ * the compiler would drop the geometry and time only the roulette. */
 inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
     x ^= x >> 16; x *= 0x7feb352dU; x ^= x >> 15; x *= 0x846ca68bU; x ^= x >> 16;
     return x;
@@ -10,10 +12,11 @@ inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
 inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (float)(h >> 8) * 0x1p-24f; }
 
 __kernel void plain_sphere(int width, int height, uint spp, uint seed, float rho, float Le,
-                           __global float* out_sum, __global float* out_sum2) {
+                           __global float* out_sum, __global float* out_sum2,
+                           __global float* out_check) {
     int pix = get_global_id(0);
     if (pix >= width * height) return;
-    float sum = 0.0f, sum2 = 0.0f;
+    float sum = 0.0f, sum2 = 0.0f, check = 0.0f;
     for (uint s = 0; s < spp; ++s) {
         uint st = hash_u(seed ^ hash_u((uint)pix * 9781u + s * 6271u));
         float px = (2.0f * ((pix % width) + rnd(&st)) / width - 1.0f);
@@ -24,6 +27,7 @@ __kernel void plain_sphere(int width, int height, uint spp, uint seed, float rho
             float t = -dot(o, d) + sqrt(dot(o, d) * dot(o, d) - dot(o, o) + 1.0f);   /* from inside */
             float3 p = normalize(o + t * d);
             L += beta * Le;
+            check += p.z;
             float3 n = -p;                                   /* inward normal */
             float r = sqrt(rnd(&st)), phi = 6.2831853f * rnd(&st);
             float3 a = fabs(n.x) > 0.9f ? (float3)(0, 1, 0) : (float3)(1, 0, 0);
@@ -37,5 +41,5 @@ __kernel void plain_sphere(int width, int height, uint spp, uint seed, float rho
         }
         sum += L; sum2 += L * L;
     }
-    out_sum[pix] = sum; out_sum2[pix] = sum2;
+    out_sum[pix] = sum; out_sum2[pix] = sum2; out_check[pix] = check;
 }

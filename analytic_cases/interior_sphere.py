@@ -23,33 +23,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from reference_renderer.errors import InputError
+from ._params import Param, resolve
 from reference_renderer.scene import Camera, Emission, Integrator, Material, Scene, Sphere
 
 NAME = "interior_sphere"
 
-# name: (default, kind, description)
 PARAMETERS = {
-    "rho": (0.5, float, "Lambertian albedo ρ, in [0, 1]"),
-    "Le": (1.0, float, "emitted radiance L_e >= 0 (grey)"),
-    "max_depth": (-1, int, "scattering events, -1 = unbounded (needs rr)"),
-    "nee": (False, bool, "next-event estimation with MIS"),
-    "rr": ("throughput", str, "Russian roulette: off or throughput"),
-    "rr_start": (1, int, "scattering events before roulette starts"),
-    "radius": (1.0, float, "sphere radius R > 0"),
-    "width": (64, int, "image width"),
-    "height": (64, int, "image height"),
+    "rho": Param(0.5, float, "Lambertian albedo ρ", 0.0, 1.0),
+    "Le": Param(1.0, float, "emitted radiance L_e (grey)", 0.0, None),
+    "max_depth": Param(-1, int, "scattering events, -1 = unbounded (needs rr)", -1, 100000),
+    "nee": Param(False, bool, "next-event estimation with MIS"),
+    "rr": Param("throughput", str, "Russian roulette", choices=("off", "throughput")),
+    "rr_start": Param(1, int, "scattering events before roulette starts", 0, None),
+    "radius": Param(1.0, float, "sphere radius R", 0.0, None, open_lo=True),
+    "width": Param(64, int, "image width", 1, None),
+    "height": Param(64, int, "image height", 1, None),
 }
 
 
 def params(**overrides) -> dict:
-    p = {k: v[0] for k, v in PARAMETERS.items()}
-    for k, v in overrides.items():
-        if k not in PARAMETERS:
-            raise InputError(f"--set {k}", "unknown parameter of interior_sphere",
-                             "use one of " + ", ".join(PARAMETERS))
-        p[k] = v
-    return p
+    return resolve(NAME, PARAMETERS, overrides)
 
 
 def scene(**overrides) -> Scene:

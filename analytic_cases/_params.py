@@ -1,0 +1,55 @@
+"""Case parameters: defaults, types and valid ranges, checked with errors that name the parameter."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from reference_renderer.errors import InputError
+
+
+@dataclass(frozen=True)
+class Param:
+    default: Any
+    kind: type
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple | None = None
+    open_lo: bool = False
+
+    def check(self, name: str, v: Any) -> Any:
+        if self.kind is bool:
+            if not isinstance(v, bool):
+                raise InputError(name, f"expected true or false, got {v!r}", f"write {name}=true or {name}=false")
+            return v
+        if self.kind is str:
+            if self.choices and v not in self.choices:
+                raise InputError(name, f"unknown value {v!r}", "use one of " + ", ".join(self.choices))
+            return v
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(name, f"expected a number, got {v!r}", f"write {name}=<number>")
+        if self.kind is int:
+            if isinstance(v, float) and not v.is_integer():
+                raise InputError(name, f"expected an integer, got {v}", "give a whole number")
+            v = int(v)
+        else:
+            v = float(v)
+            if not math.isfinite(v):
+                raise InputError(name, f"{v} is not finite", "give a finite number")
+        rng = f"[{self.lo}, {self.hi if self.hi is not None else '∞'}" + ("]" if self.hi is not None else ")")
+        if self.lo is not None and (v < self.lo or (self.open_lo and v <= self.lo)):
+            raise InputError(name, f"{v} is outside {rng}", f"give a value in {rng}")
+        if self.hi is not None and v > self.hi:
+            raise InputError(name, f"{v} is outside {rng}", f"give a value in {rng}")
+        return v
+
+
+def resolve(case: str, spec: dict[str, Param], overrides: dict) -> dict:
+    out = {k: p.default for k, p in spec.items()}
+    for k, v in overrides.items():
+        if k not in spec:
+            raise InputError(k, f"unknown parameter of {case}", "use one of " + ", ".join(spec))
+        out[k] = spec[k].check(k, v)
+    return out

@@ -1,0 +1,117 @@
+"""`fredholm bench`: throughput of the reference tracer, as medians of several runs measured side by side.
+
+Rows: the interior sphere (64×64, NEE off, Russian roulette) at ρ = 0.5, 0.9, 0.99 in fp32 and fp64; a
+20,480-triangle inward icosphere enclosure (the BVH path); and the yardstick, a single-purpose kernel for the
+ρ = 0.5 sphere (reference_renderer/kernels/bench/plain_sphere.cl), run alternately with the general tracer so
+that both see the same machine load. Figures: Msamples/s and path vertices/s (render time only; the build time
+is reported apart).
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from analytic_cases import interior_sphere
+from reference_renderer.errors import InputError
+
+PLAIN = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "bench" / "plain_sphere.cl"
+HEADER = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "real.cl"
+
+
+def plain_kernel(dev):
+    """The yardstick kernel, compiled with the same fp32 helpers (real.cl) as the tracer."""
+    import pyopencl as cl
+
+    src = HEADER.read_text() + "\n" + PLAIN.read_text()
+    prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
+    return cl.Kernel(prg, "plain_sphere")
+
+
+def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5) -> tuple[float, float]:
+    import pyopencl as cl
+
+    bufs = [cl.Buffer(dev.context, cl.mem_flags.WRITE_ONLY, W * H * 4) for _ in range(3)]
+    t0 = time.perf_counter()
+    kern(dev.queue, (W * H,), None, np.int32(W), np.int32(H), np.uint32(spp), np.uint32(seed), np.float32(rho),
+         np.float32(1.0), *bufs)
+    dev.queue.finish()
+    dt = time.perf_counter() - t0
+    s = np.empty(W * H, np.float32)
+    cl.enqueue_copy(dev.queue, s, bufs[0])
+    return W * H * spp / dt, float(s.mean() / spp)
+
+
+def mesh_scene(subdivisions: int = 5, rho: float = 0.5):
+    import trimesh
+
+    from reference_renderer.scene import Camera, Emission, Integrator, Material, Mesh, Scene
+
+    ico = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return Scene(name=f"icosphere{len(ico.faces)}", sensor=Camera(width=64, height=64),
+                 materials={"wall": Material("lambert", albedo=rho)},
+                 shapes=[Mesh(vertices=np.asarray(ico.vertices), faces=np.asarray(ico.faces), flip_normals=True,
+                              material="wall", emission=Emission(radiance=1.0))],
+                 integrator=Integrator()).validate()
+
+
+def main(args) -> int:
+    from reference_renderer.device import select_device
+    from reference_renderer.render import render
+
+    if args.runs < 1:
+        raise InputError("--runs", f"{args.runs} is below 1", "give --runs N with N >= 1")
+    if args.spp < 1:
+        raise InputError("--spp", f"{args.spp} is not positive", "give --spp N with N >= 1")
+    dev = select_device(args.device)
+    rows = []
+
+    def med(xs):
+        return statistics.median(xs)
+
+    # 1. side by side: the yardstick and the general tracer on the rho = 0.5 sphere, alternating
+    kern = plain_kernel(dev)
+    sphere = interior_sphere.scene(rho=0.5)
+    run_plain(dev, kern, 16, 0)
+    render(sphere, 16, seed=0, device=dev)
+    plain_sps, gen_sps, gen_vps = [], [], []
+    for i in range(args.runs):
+        plain_sps.append(run_plain(dev, kern, args.spp, i + 1)[0])
+        r = render(sphere, args.spp, seed=i + 1, device=dev)
+        gen_sps.append(r.samples_per_second)
+        gen_vps.append(r.vertices / r.render_seconds)
+    ratio = med(gen_sps) / med(plain_sps)
+    rows.append({"scene": "plain_sphere (yardstick)", "precision": "f32", "msamples_per_s": med(plain_sps) / 1e6,
+                 "mvertices_per_s": None, "build_seconds": None})
+    rows.append({"scene": "interior_sphere rho=0.5 (beside yardstick)", "precision": "f32",
+                 "msamples_per_s": med(gen_sps) / 1e6, "mvertices_per_s": med(gen_vps) / 1e6,
+                 "build_seconds": r.build.seconds, "ratio_to_yardstick": ratio})
+    # 2. the sphere at three albedos, fp32 and fp64; 3. the 20k-triangle mesh
+    scenes = [(f"interior_sphere rho={rho}", interior_sphere.scene(rho=rho)) for rho in (0.5, 0.9, 0.99)]
+    scenes.append(("icosphere mesh (20480 triangles) rho=0.5", mesh_scene()))
+    for name, sc in scenes:
+        for prec in ("f32", "f64"):
+            first = render(sc, 4, seed=0, precision=prec, device=dev)  # build (or fetch) once
+            sps, vps = [], []
+            for i in range(args.runs):
+                r = render(sc, args.spp, seed=i + 1, precision=prec, device=dev)
+                sps.append(r.samples_per_second)
+                vps.append(r.vertices / r.render_seconds)
+            rows.append({"scene": name, "precision": prec, "msamples_per_s": med(sps) / 1e6,
+                         "mvertices_per_s": med(vps) / 1e6, "build_seconds": first.build.seconds,
+                         "vertices_per_sample": r.vertices / (sc.width * sc.height * args.spp)})
+    out = {"device": dev.describe(), "runs": args.runs, "spp": args.spp, "resolution": [64, 64], "rows": rows}
+    print(f"fredholm bench: median of {args.runs} runs, {args.spp} spp at 64x64, on {out['device']['device']}")
+    print(f"{'scene':45s} {'prec':4s} {'Msamples/s':>11s} {'Mvertices/s':>12s} {'build s':>8s}")
+    for row in rows:
+        mv = f"{row['mvertices_per_s']:12.2f}" if row["mvertices_per_s"] is not None else f"{'':12s}"
+        bs = f"{row['build_seconds']:8.2f}" if row["build_seconds"] is not None else f"{'':8s}"
+        print(f"{row['scene']:45s} {row['precision']:4s} {row['msamples_per_s']:11.2f} {mv} {bs}")
+    print(f"general tracer / yardstick (rho=0.5, fp32, side by side): {ratio:.2f}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=2))
+    return 0

@@ -1,0 +1,381 @@
+"""The `fredholm` command line.
+
+    fredholm render SCENE.json|CASE [--set key=value ...] --spp N | --samples A:B  --seed S --precision f32|f64
+                    [--width W --height H] [--device D] --out FILE.exr [--json]
+    fredholm merge A.exr B.exr [...] --out C.exr [--json]
+    fredholm check [--out DIR] [--seed S] [--device D]
+    fredholm bench [--runs N] [--spp N] [--json FILE]
+    fredholm cases | devices
+
+Exit codes: 0 success, 1 a check failed, 2 bad input (one line naming the field and the fix), 3 no usable
+OpenCL platform, 130 interrupted. No output file is left behind on failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from reference_renderer.errors import FredholmError, InputError
+
+# Bytes per pixel the host and the device hold during a render (moments, launch buffers, merge temporaries),
+# generously rounded up: used to refuse resolutions that cannot fit before anything is allocated.
+BYTES_PER_PIXEL = 1024
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line and exit 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        raise InputError(self.prog, message, f"see `{self.prog} --help`")
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def _parse_sets(items: list[str]) -> list[tuple[str, Any]]:
+    out = []
+    for it in items or []:
+        if "=" not in it:
+            raise InputError("--set", f"{it!r} has no '='", "write --set key=value")
+        k, v = it.split("=", 1)
+        if not k:
+            raise InputError("--set", f"{it!r} has an empty key", "write --set key=value")
+        out.append((k.strip(), _parse_value(v)))
+    return out
+
+
+def resolve_scene(spec: str, sets: list[tuple[str, Any]]):
+    """SCENE.json or a case name → (scene, case module or None, case parameters)."""
+    import analytic_cases
+    from reference_renderer import scene as sc
+
+    p = Path(spec)
+    if spec.endswith(".json") or p.is_file():
+        if not p.is_file():
+            raise InputError("SCENE", f"file {spec!r} not found", "give a scene .json file or a case name")
+        try:
+            d = json.loads(p.read_text())
+        except json.JSONDecodeError as exc:
+            raise InputError(p.name, f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}",
+                             "fix the JSON syntax")
+        except UnicodeDecodeError:
+            raise InputError(p.name, "not a text file", "give a UTF-8 JSON scene file")
+        if not isinstance(d, dict):
+            raise InputError(p.name, "the top level is not an object", "write the scene as {\"shapes\": [...], ...}")
+        for k, v in sets:
+            sc.set_path(d, k, v)
+        return sc.scene_from_dict(d, base_dir=p.parent, name=p.stem), None, {}
+    if spec in analytic_cases.CASES:
+        case = analytic_cases.get(spec)
+        params = dict(sets)
+        case.params(**params)  # validates names, types and ranges
+        return case.scene(**params), case, params
+    raise InputError("SCENE", f"{spec!r} is neither a scene file nor a case",
+                     "give a .json scene file or one of: " + ", ".join(analytic_cases.CASES))
+
+
+def _samples(args) -> tuple[int, int]:
+    if args.samples is not None:
+        try:
+            a, b = (int(x) for x in args.samples.split(":"))
+        except ValueError:
+            raise InputError("--samples", f"{args.samples!r} is not A:B", "write --samples 0:512")
+        if not 0 <= a < b:
+            raise InputError("--samples", f"{a}:{b} is empty or negative", "give A:B with 0 <= A < B")
+        if b > 0xFFFFFFFF:
+            raise InputError("--samples", f"{b} is above 2^32 − 1", "keep sample indices below 4294967296")
+        return a, b
+    if args.spp is None:
+        raise InputError("--spp", "missing", "give --spp N or --samples A:B")
+    if args.spp <= 0:
+        raise InputError("--spp", f"{args.spp} is not positive", "give --spp N with N >= 1")
+    if args.spp > 0xFFFFFFFF:
+        raise InputError("--spp", f"{args.spp} is above 2^32 − 1", "split the render with --samples A:B")
+    return 0, args.spp
+
+
+def _check_memory(width: int, height: int) -> None:
+    npix = width * height
+    try:
+        phys = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError):
+        phys = 8 << 30
+    need = npix * BYTES_PER_PIXEL
+    if npix >= 2 ** 31 or need > phys // 2:
+        raise InputError("--width/--height", f"{width}x{height} needs about {need / 2**30:.1f} GiB, more than half "
+                         f"of the {phys / 2**30:.1f} GiB of memory", "lower the resolution")
+
+
+def _out_path(path: str, suffix: str = ".exr") -> Path:
+    p = Path(path)
+    if p.suffix.lower() != suffix:
+        raise InputError("--out", f"{path!r} does not end in {suffix}", f"give a file name ending in {suffix}")
+    if p.is_dir():
+        raise InputError("--out", f"{path!r} is a directory", "give a file name")
+    if not p.parent.exists():
+        raise InputError("--out", f"directory {str(p.parent)!r} does not exist", "create it or choose another path")
+    if not os.access(p.parent, os.W_OK):
+        raise InputError("--out", f"directory {str(p.parent)!r} is not writable", "choose another path")
+    return p
+
+
+def _progress(enabled: bool, total_desc: str):
+    if not enabled:
+        return None, lambda: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=1, unit="spp", desc=total_desc, leave=False, file=sys.stderr)
+
+    def cb(done, total):
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return cb, bar.close
+
+
+def summary(result, scene, case=None, params=None, out=None) -> dict:
+    """The JSON summary of a render (also used by bench and check)."""
+    from reference_renderer import __name__ as _rn  # noqa: F401
+
+    m, se = result.moments.image_mean()
+    d = {
+        "scene": scene.name,
+        "spp": result.spp,
+        "samples": list(result.samples),
+        "seed": result.seed,
+        "precision": result.precision,
+        "width": scene.width,
+        "height": scene.height,
+        "device": result.device,
+        "build_options": result.build.options,
+        "build_seconds": result.build.seconds,
+        "build_cached": result.build.cached,
+        "render_seconds": result.render_seconds,
+        "samples_per_second": result.samples_per_second,
+        "path_vertices_per_second": result.vertices / result.render_seconds if result.render_seconds > 0 else None,
+        "path_vertices": result.vertices,
+        "mean": [float(x) for x in m],
+        "stderr": [float(x) for x in se],
+        "nan_count": result.moments.nan_count,
+        "inf_count": result.moments.inf_count,
+        "interrupted": result.interrupted,
+    }
+    if case is not None:
+        exp = case.expected(**(params or {}))
+        em = exp.reshape(-1, exp.shape[-1]).mean(0)
+        d["case"] = case.NAME
+        d["parameters"] = case.params(**(params or {}))
+        d["expected_mean"] = [float(x) for x in em]
+        d["z"] = [float((a - b) / s) if s > 0 else None for a, b, s in zip(m, em, se)]
+    if out is not None:
+        d["output"] = str(out)
+    return d
+
+
+def exr_meta(result, scene) -> dict:
+    import hashlib
+
+    import fredholm
+
+    return {
+        "fredholm_version": fredholm.__version__,
+        "scene": scene.name,
+        "scene_sha1": hashlib.sha1(json.dumps(scene.to_dict(), sort_keys=True).encode()).hexdigest(),
+        "batches": [{"seed": result.seed, "samples": list(result.samples)}],
+        "precision": result.precision,
+        "build_options": result.build.options,
+        "device": {k: result.device[k] for k in ("platform", "device", "driver_version")},
+        "width": scene.width,
+        "height": scene.height,
+    }
+
+
+# ---------------------------------------------------------------------------------------------------------------
+
+
+def cmd_render(args) -> int:
+    from reference_renderer import exr
+    from reference_renderer.render import render
+
+    scene, case, params = resolve_scene(args.scene, _parse_sets(args.set))
+    if args.width is not None or args.height is not None:
+        for name, v in (("--width", args.width), ("--height", args.height)):
+            if v is not None and v <= 0:
+                raise InputError(name, f"{v} is not positive", f"give {name} N with N >= 1")
+        if case is not None:
+            params = dict(params)
+            if args.width is not None:
+                params["width"] = args.width
+            if args.height is not None:
+                params["height"] = args.height
+            scene = case.scene(**params)
+        else:
+            _check_memory(args.width or scene.width, args.height or scene.height)
+            scene = scene.with_resolution(args.width, args.height)
+    _check_memory(scene.width, scene.height)
+    a, b = _samples(args)
+    out = _out_path(args.out)
+    cb, close = _progress(sys.stderr.isatty() and not args.json, scene.name)
+    try:
+        result = render(scene, samples=(a, b), seed=args.seed, precision=args.precision, device=args.device,
+                        progress=cb)
+    finally:
+        close()
+    if result.interrupted:
+        print(f"fredholm: interrupted after {result.samples[1] - a} of {b - a} samples; no file written",
+              file=sys.stderr)
+        return 130
+    exr.write(out, result.moments, exr_meta(result, scene))
+    d = summary(result, scene, case, params, out)
+    if args.json:
+        print(json.dumps(d, indent=2))
+    else:
+        mean = ", ".join(f"{x:.6g}" for x in d["mean"])
+        se = ", ".join(f"{x:.2g}" for x in d["stderr"])
+        print(f"{out}: {scene.width}x{scene.height}, {result.spp} spp, mean ({mean}) ± ({se}), "
+              f"{d['samples_per_second'] / 1e6:.2f} Msamples/s, build {d['build_seconds']:.2f} s, "
+              f"NaN {d['nan_count']}, Inf {d['inf_count']}")
+    return 0
+
+
+def cmd_merge(args) -> int:
+    from reference_renderer import exr
+
+    if len(args.inputs) < 2:
+        raise InputError("merge", "needs at least two input files", "give A.exr B.exr --out C.exr")
+    out = _out_path(args.out)
+    total, meta = None, None
+    for path in args.inputs:
+        m, md = exr.read(path)
+        if total is None:
+            total, meta = m, dict(md)
+            continue
+        for key in ("scene_sha1", "width", "height", "precision"):
+            if md.get(key) != meta.get(key):
+                raise InputError(path, f"its {key} ({md.get(key)}) differs from {args.inputs[0]} ({meta.get(key)})",
+                                 "merge only batches of one scene, resolution and precision")
+        for bnew in md.get("batches", []):
+            for bold in meta["batches"]:
+                if bnew["seed"] == bold["seed"] and bnew["samples"][0] < bold["samples"][1] \
+                        and bold["samples"][0] < bnew["samples"][1]:
+                    raise InputError(path, f"samples {bnew['samples'][0]}:{bnew['samples'][1]} (seed {bnew['seed']}) "
+                                     f"overlap a batch already merged", "merge disjoint --samples ranges")
+        meta["batches"] = meta["batches"] + md.get("batches", [])
+        total = total.merge(m)
+    meta["batches"].sort(key=lambda x: (x["seed"], x["samples"][0]))
+    exr.write(out, total, meta)
+    if args.json:
+        import numpy as np
+
+        npix = total.shape[0] * total.shape[1]
+        mean = total.mean.reshape(npix, -1).mean(0)
+        print(json.dumps({"output": str(out), "batches": meta["batches"], "mean": [float(x) for x in mean],
+                          "nan_count": total.nan_count, "inf_count": total.inf_count,
+                          "samples": int(np.max(total.n + total.nan + total.inf))}, indent=2))
+    else:
+        print(f"{out}: merged {len(args.inputs)} files, batches {meta['batches']}")
+    return 0
+
+
+def cmd_cases(args) -> int:
+    import analytic_cases
+
+    for name, mod in analytic_cases.CASES.items():
+        print(name + ": " + (mod.__doc__ or "").strip().splitlines()[0])
+        for k, p in mod.PARAMETERS.items():
+            print(f"    {k} = {p.default!r}  ({p.doc})")
+    return 0
+
+
+def cmd_devices(args) -> int:
+    from reference_renderer.device import list_devices
+
+    devs = list_devices()
+    if not devs:
+        from reference_renderer.device import NO_PLATFORM_FIX
+        from reference_renderer.errors import PlatformError
+
+        raise PlatformError(f"no OpenCL platform found; {NO_PLATFORM_FIX}")
+    for d in devs:
+        print(f"{d['id']}  {d['platform']} / {d['device']}  ({d['version']}, fp64 {'yes' if d['fp64'] else 'no'})")
+    return 0
+
+
+def cmd_check(args) -> int:
+    from . import gate
+
+    return gate.main(args)
+
+
+def cmd_bench(args) -> int:
+    from . import bench
+
+    return bench.main(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="fredholm", description="Reference validation suite for physically based renderers.")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    r = sub.add_parser("render", help="render a scene file or a case to an EXR of per-pixel moments")
+    r.add_argument("scene", metavar="SCENE.json|CASE")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE", help="case parameter or scene field (a.b[0].c)")
+    r.add_argument("--spp", type=int, help="samples per pixel (the range 0:N)")
+    r.add_argument("--samples", metavar="A:B", help="render sample indices A..B-1 (a batch to merge later)")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--precision", choices=("f32", "f64"), default="f32")
+    r.add_argument("--width", type=int)
+    r.add_argument("--height", type=int)
+    r.add_argument("--device", help="pocl (default), P:D indices, or part of a device name")
+    r.add_argument("--out", required=True, metavar="FILE.exr")
+    r.add_argument("--json", action="store_true", help="print the JSON summary")
+    r.set_defaults(func=cmd_render)
+    m = sub.add_parser("merge", help="merge EXR batches of disjoint sample ranges")
+    m.add_argument("inputs", nargs="+", metavar="IN.exr")
+    m.add_argument("--out", required=True, metavar="OUT.exr")
+    m.add_argument("--json", action="store_true")
+    m.set_defaults(func=cmd_merge)
+    c = sub.add_parser("check", help="the quick validation gate, with its report")
+    c.add_argument("--out", default="reports/latest", metavar="DIR")
+    c.add_argument("--seed", type=int, default=1)
+    c.add_argument("--device")
+    c.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
+    c.set_defaults(func=cmd_check)
+    b = sub.add_parser("bench", help="throughput benchmark (Msamples/s, path vertices/s)")
+    b.add_argument("--runs", type=int, default=5)
+    b.add_argument("--spp", type=int, default=256)
+    b.add_argument("--device")
+    b.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    b.set_defaults(func=cmd_bench)
+    sub.add_parser("cases", help="list the analytic cases and their parameters").set_defaults(func=cmd_cases)
+    sub.add_parser("devices", help="list OpenCL devices").set_defaults(func=cmd_devices)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
+        return args.func(args)
+    except FredholmError as exc:
+        print(f"fredholm: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("fredholm: interrupted; no file written", file=sys.stderr)
+        return 130
+
+
+def entry() -> None:
+    sys.exit(main())

@@ -48,7 +48,7 @@ def mesh_enclosure(rho: float, nee: bool, width=32, height=32):
                  integrator=Integrator(nee=nee)).validate()
 
 
-def run(seed: int = 1, alpha: float = 1e-3, device=None) -> dict:
+def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = None) -> dict:
     from reference_renderer.render import render
 
     level = sidak_level(alpha, len(CONFIGS))
@@ -59,7 +59,7 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None) -> dict:
             scene, prec = mesh_enclosure(p["rho"], p["nee"]), "f32"
         else:
             scene = interior_sphere.scene(width=32, height=32, **p)
-        r = render(scene, spp, seed=seed + 7919 * i, precision=prec, device=device)
+        r = render(scene, spp, seed=seed + 7919 * i, precision=prec, device=device, mutant=mutant)
         m, se = r.moments.image_mean()
         exp = interior_sphere.expected_value(p["rho"], 1.0, p.get("max_depth", -1))
         # the scene is grey: the three channels carry the same samples, so one channel is one test

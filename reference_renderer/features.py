@@ -71,10 +71,15 @@ class Features:
         out += [k("bsdf_dispatch.cl"), k("camera.cl"), k("integrator.cl"), k("render.cl")]
         return out
 
-    def source(self) -> str:
+    def source(self, mutant: str | None = None) -> str:
+        """The assembled program text; ``mutant`` plants a bug from reference_renderer.mutants."""
+        from . import mutants
+
+        if mutant is not None and mutant not in mutants.BY_NAME:
+            raise KeyError(f"unknown mutant {mutant!r}")
         parts = []
         for f in self.files():
-            parts.append(f"/* ---- {f.name} ---- */\n" + f.read_text())
+            parts.append(f"/* ---- {f.name} ---- */\n" + mutants.apply(f.name, f.read_text(), mutant))
         return "\n".join(parts)
 
 

@@ -33,11 +33,11 @@ class BuildInfo:
     source_sha1: str
 
 
-def build_program(dev: devmod.Device, feats: Features):
+def build_program(dev: devmod.Device, feats: Features, mutant: str | None = None):
     """Compile (or fetch from the in-process and on-disk caches) the program for this feature set."""
     import pyopencl as cl
 
-    src = feats.source()
+    src = feats.source(mutant)
     opts = feats.build_options()
     key = (id(dev.context), src, tuple(opts))
     t0 = time.perf_counter()
@@ -75,9 +75,10 @@ class RenderResult:
 
 def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | None = None, seed: int = 0,
            precision: str = "f32", device: str | devmod.Device | None = None, progress=None,
-           local_size: int | None = None, samples_per_launch: int = SAMPLES_PER_LAUNCH) -> RenderResult:
+           local_size: int | None = None, samples_per_launch: int = SAMPLES_PER_LAUNCH,
+           mutant: str | None = None) -> RenderResult:
     """Render ``scene`` for the sample indices ``samples`` = (begin, end) (or 0:spp). ``progress`` is an
-    optional callable(done, total) called after each launch."""
+    optional callable(done, total) called after each launch; ``mutant`` plants a catalogued bug (tests only)."""
     import pyopencl as cl
 
     if samples is None:
@@ -95,7 +96,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     if precision == "f64" and not dev.fp64:
         raise InputError("--precision", "f64 needs cl_khr_fp64, which this device lacks", "use f32")
     feats = detect(scene, precision, acc_fp64=dev.fp64)
-    prg, binfo = build_program(dev, feats)
+    prg, binfo = build_program(dev, feats, mutant)
     pk = pack(scene, precision)
     W, H = scene.width, scene.height
     npix = W * H

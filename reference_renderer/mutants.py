@@ -1,0 +1,46 @@
+"""The tracer's mutant catalogue: planted bugs, each a small textual change of one kernel file.
+
+A statistical check earns its place by failing on these. `render(..., mutant=NAME)` builds the program with the
+change applied (the change must match exactly once, so a refactor that removes the target line is caught).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    file: str
+    old: str
+    new: str
+    doc: str
+
+
+CATALOGUE = [
+    Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);",
+           "s.weight = (s.pdf > 0) ? b->albedo * (real)1.01 : (spec)(0);", "BSDF weight 1 % too large"),
+    Mutant("rr_no_reweight", "integrator.cl", "beta /= q;", "beta /= 1;", "roulette survivors not reweighted"),
+    Mutant("emission_skipped_at_depth1", "integrator.cl", "L += beta * w * Le;",
+           "if (depth != 1) L += beta * w * Le;", "emission lost after the first bounce"),
+    Mutant("mis_weight_one", "integrator.cl", "real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));",
+           "real w = 1;", "NEE counted with weight 1 beside weighted BSDF hits (double counting)"),
+    Mutant("light_pdf_missing_cos", "integrator.cl", "pdf_l = sc->env_pdf_select * a.pdf_area * d2 / fabs(cos_l);",
+           "pdf_l = sc->env_pdf_select * a.pdf_area * d2;", "area-to-solid-angle Jacobian without cos θ_l"),
+    Mutant("depth_off_by_one", "integrator.cl", "if (depth == max_depth) break;",
+           "if (depth == max_depth + 1) break;", "max_depth counts one event too many"),
+]
+
+BY_NAME = {m.name: m for m in CATALOGUE}
+
+
+def apply(file_name: str, text: str, mutant: str | None) -> str:
+    if mutant is None:
+        return text
+    m = BY_NAME[mutant]
+    if m.file != file_name:
+        return text
+    if text.count(m.old) != 1:
+        raise RuntimeError(f"mutant {m.name}: target not found exactly once in {m.file}")
+    return text.replace(m.old, m.new)

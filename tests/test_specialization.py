@@ -1,0 +1,36 @@
+import numpy as np
+
+from analytic_cases import interior_sphere
+from reference_renderer.features import detect
+from reference_renderer.render import render
+from reference_renderer.scene import Camera, Emission, Environment, Material, Mesh, PointLight, Rectangle, Scene
+
+
+def test_sphere_scene_compiles_nothing_else(dev):
+    f = detect(interior_sphere.scene())
+    src = f.source()
+    assert "HAS_SPHERES" in f.defines() and "BSDF_LAMBERT" in f.defines()
+    for absent in ("HAS_MESHES", "HAS_DISKS", "HAS_RECTS", "NEE", "HAS_ENV", "POINT_LIGHTS", "REAL_FP64"):
+        assert absent not in f.defines()
+    # the files that define the absent features are not even included (their call sites are under #ifdef,
+    # so the build would fail if any were reached)
+    for code in ("INLINE int bvh_traverse(", "INLINE bool tri_intersect(", "INLINE bool disk_intersect(",
+                 "INLINE bool rect_intersect("):
+        assert code not in src
+    assert "shape_mesh.cl" not in src and "shape_sphere.cl" in src
+    r = render(interior_sphere.scene(width=4, height=4), 2, device=dev)
+    assert r.build.options == f.build_options()
+
+
+def test_flags_follow_the_scene():
+    sq = Mesh(vertices=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.]]), faces=np.array([[0, 1, 2]]))
+    sc = Scene(sensor=Camera(type="orthographic"), materials={"default": Material()},
+               shapes=[sq, Rectangle(emission=Emission(radiance=1))], point_lights=[PointLight()],
+               environment=Environment()).validate()
+    f = detect(sc, "f64")
+    d = f.defines()
+    for flag in ("HAS_MESHES", "HAS_RECTS", "POINT_LIGHTS", "HAS_ENV", "HAS_AREA_EMITTERS", "REAL_FP64",
+                 "CAMERA_ORTHOGRAPHIC"):
+        assert flag in d
+    assert "NEE" not in d and "HAS_SPHERES" not in d
+    assert "INLINE int bvh_traverse(" in f.source()

@@ -28,6 +28,8 @@ CATALOGUE = [
            "real w = 1;", "NEE counted with weight 1 beside weighted BSDF hits (double counting)"),
     Mutant("light_pdf_missing_cos", "integrator.cl", "pdf_l = sc->env_pdf_select * a.pdf_area * d2 / fabs(cos_l);",
            "pdf_l = sc->env_pdf_select * a.pdf_area * d2;", "area-to-solid-angle Jacobian without cos θ_l"),
+    Mutant("nan_weight", "lambert.cl", "s.flags = 0;", "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = (spec)(NAN);",
+           "1 % of BSDF samples return a NaN weight"),
     Mutant("depth_off_by_one", "integrator.cl", "if (depth == max_depth) break;",
            "if (depth == max_depth + 1) break;", "max_depth counts one event too many"),
 ]

@@ -23,3 +23,17 @@ def test_gate_false_alarm_rate_over_50_seeds(dev):
     """With α = 1e-3 per run, 50 runs give any false alarm with probability ≤ 5 %."""
     fails = sum(not gate.run(seed=1000 + s, device=dev)["passed"] for s in range(50))
     assert fails == 0
+
+
+def test_nan_samples_are_counted_not_hidden(dev):
+    from analytic_cases import interior_sphere
+    from reference_renderer.render import render
+
+    sc = interior_sphere.scene(rho=0.5, width=16, height=16)
+    r = render(sc, 64, seed=2, device=dev, mutant="nan_weight")
+    n_nan = r.moments.nan[..., 0].sum()
+    total = 16 * 16 * 64
+    # each sample scatters at least once, so about 1 % or more of the samples are NaN
+    assert 0.005 * total < n_nan < 0.05 * total
+    assert (r.moments.n[..., 0] + r.moments.nan[..., 0] == 64).all()
+    assert r.moments.inf_count == 0

@@ -113,6 +113,12 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
         if (!(bs.pdf > 0) || is_black(bs.weight)) break;
         beta *= bs.weight;
         depth++;
+        /* A NaN or Inf throughput would defeat roulette (fmin/fmax drop NaN) and never end the path: end it
+         * here and hand the non-finite value on, so that the sample is counted as NaN/Inf, not lost. */
+        if (isnan(beta.x) || isnan(beta.y) || isnan(beta.z) || isinf(beta.x) || isinf(beta.y) || isinf(beta.z)) {
+            L += beta;
+            break;
+        }
         pdf_prev = bs.pdf;
         prev_delta = (bs.flags & BSDF_FLAG_DELTA) != 0;
         ray = spawn_ray(sc, &hit, to_world(&fr, bs.wi));

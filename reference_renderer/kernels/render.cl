@@ -1,6 +1,6 @@
 /* render.cl — the kernel entry: one work-item per pixel (or probe), looping over its samples
  * [sample_begin, sample_begin + sample_count). Per channel it keeps shifted sums S1 = Σ(x − K), S2 = Σ(x − K)²
- * about K = the pixel's first finite sample (so the variance does not cancel catastrophically), the count of
+ * about K = the launch's first sample of the pixel (0 if it is not finite) (so the variance does not cancel catastrophically), the count of
  * finite samples, and the NaN and Inf counts: such samples are counted, never added or replaced. The host
  * turns the sums into mean and M2 and merges launches exactly (Chan, Golub & LeVeque 1979). */
 
@@ -61,12 +61,12 @@ __kernel void render(
         if (virt) L *= (real)PI;
 #endif
         real v[3] = {L.x, L.y, L.z};
-        for (int c = 0; c < 3; ++c) {
-            if (isnan(v[c])) { nn[c]++; continue; }
-            if (isinf(v[c])) { ni[c]++; continue; }
-            if (n[c] == 0) K[c] = (acc_t)v[c];
-            acc_t d = (acc_t)v[c] - K[c];
-            S1[c] += d; S2[c] += d * d; n[c]++;
+        for (int c = 0; c < 3; ++c) {   /* branch-free: NaN and Inf are counted and left out of the sums */
+            bool bn = isnan(v[c]), bi = isinf(v[c]), ok = !(bn || bi);
+            nn[c] += bn; ni[c] += bi;
+            if (s == sample_begin) K[c] = ok ? (acc_t)v[c] : 0;
+            acc_t d = ok ? (acc_t)v[c] - K[c] : 0;
+            S1[c] += d; S2[c] += d * d; n[c] += ok;
         }
     }
     for (int c = 0; c < 3; ++c) {

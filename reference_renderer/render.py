@@ -23,6 +23,7 @@ from .scene import Scene
 
 SAMPLES_PER_LAUNCH = 1 << 20
 _PROGRAMS: dict[tuple, object] = {}
+_LAUNCHED: set = set()
 
 
 @dataclass
@@ -133,6 +134,19 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
         lsize = (local_size,)
     else:
         gsize, lsize = (npix,), None
+    def launch(s, cnt):
+        kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),
+             np.int32(it.rr_start), real_t(pk.offset_rel), real_t(pk.probe_offset), *d_acc, *d_u, d_v)
+
+    # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
+    # an empty sample range and count it as build time, so that render_seconds is rendering only.
+    key = (id(prg), gsize, lsize)
+    if key not in _LAUNCHED:
+        t0 = time.perf_counter()
+        launch(a, 0)
+        q.finish()
+        binfo.seconds += time.perf_counter() - t0
+        _LAUNCHED.add(key)
     total = Moments.empty(H, W)
     vertices = 0
     done_to = a
@@ -141,9 +155,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     try:
         for s in range(a, b, per):
             cnt = min(per, b - s)
-            kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s),
-                 np.uint32(cnt), np.int32(max_depth), np.int32(it.rr_start), real_t(pk.offset_rel),
-                 real_t(pk.probe_offset), *d_acc, *d_u, d_v)
+            launch(s, cnt)
             for h, d in zip(outs_acc + outs_u + [out_v], d_acc + d_u + [d_v]):
                 cl.enqueue_copy(q, h, d)
             q.finish()

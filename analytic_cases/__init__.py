@@ -1,12 +1,15 @@
-"""Analytic cases: one module per case with PARAMETERS, scene(**p), expected(**p) and a derivation."""
+"""Analytic cases: one module per case with NAME, PARAMETERS (defaults, types, ranges), scene(**p),
+expected(**p) (float64, the shape of the image) and a docstring that derives the closed form and cites it.
+A case whose closed form holds only for the mean over pixels sets PER_PIXEL = False."""
 
 from __future__ import annotations
 
 from types import ModuleType
 
-from . import interior_sphere
+from . import closed_box, convex_furnace, form_factors, interior_cap, interior_point, interior_sphere
 
-CASES: dict[str, ModuleType] = {interior_sphere.NAME: interior_sphere}
+CASES: dict[str, ModuleType] = {m.NAME: m for m in (interior_sphere, interior_cap, interior_point, closed_box,
+                                                     convex_furnace, form_factors)}
 
 
 def get(name: str) -> ModuleType:

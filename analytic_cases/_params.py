@@ -24,6 +24,13 @@ class Param:
             if not isinstance(v, bool):
                 raise InputError(name, f"expected true or false, got {v!r}", f"write {name}=true or {name}=false")
             return v
+        if self.kind is tuple:
+            if not isinstance(v, (list, tuple)) or len(v) != len(self.default) or not all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
+                    for x in v):
+                raise InputError(name, f"expected {len(self.default)} positive numbers, got {v!r}",
+                                 f"write {name}=[{', '.join(str(x) for x in self.default)}]")
+            return tuple(float(x) for x in v)
         if self.kind is str:
             if self.choices and v not in self.choices:
                 raise InputError(name, f"unknown value {v!r}", "use one of " + ", ".join(self.choices))

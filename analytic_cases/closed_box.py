@@ -10,9 +10,13 @@ area-mean irradiance is exactly ⟨E⟩ = Φ / (S_T (1 − ρ)), S_T the total w
 Truncated at k scattering events (the probe's own virtual vertex does not count), the flux that arrives has
 scattered at most k times: ⟨E_k⟩ = Φ(1 − ρ^{k+1})/(S_T(1 − ρ)); depth 0 is the direct light, Φ/S_T.
 
-Test. The mean of the probe values is an unbiased estimate of ⟨E⟩ because the probe positions are uniform over
-the walls; its standard error comes from the spread between probes (which includes the Monte Carlo noise of each
-probe), so only the whole-image test applies to this case, not per-probe tests.
+Test. The probe positions are uniform over the walls, so the mean of the probe values estimates ⟨E⟩ without
+bias. The direct part E_d(x) = I cos θ/d² is known at each probe (nothing occludes the source in an empty box)
+and its area mean is Φ/S_T, so it serves as a control variate: ``expected`` gives E_d(x_i) + C per probe with
+C = ⟨E⟩ − Φ/S_T the area mean of the inter-reflected part, and the whole-image test compares the mean of
+m_i − E_d(x_i) with C. Its standard error comes from the spread of m_i − E_d(x_i) between probes (which holds
+both the Monte Carlo noise and the spatial variation of the indirect light). Per-probe tests do not apply: the
+indirect light at one point has no closed form.
 Source: CIE 171:2006, "Test cases to assess the accuracy of lighting computer programs", §5.
 """
 
@@ -87,7 +91,23 @@ def expected_mean(**o) -> float:
     return phi * series / S
 
 
-def expected(**o) -> np.ndarray:
-    """The area mean for every probe (only the mean over probes is a closed form: see PER_PIXEL)."""
+def direct(**o) -> np.ndarray:
+    """E_d(x_i) = I cos θ_i / d_i² at each probe (float64)."""
     p = params(**o)
-    return np.full((1, p["probes"], 3), expected_mean(**o))
+    a, b, c = (float(x) for x in p["size"])
+    probes, _ = _probes(p)
+    src = np.array([f * s for f, s in zip(p["source"], (a, b, c))])
+    x = np.array([q for q, _ in probes])
+    n = np.array([m for _, m in probes])
+    dv = src - x
+    d2 = np.einsum("ij,ij->i", dv, dv)
+    return p["I"] * np.maximum(np.einsum("ij,ij->i", n, dv), 0) / d2 ** 1.5
+
+
+def expected(**o) -> np.ndarray:
+    """Per probe: E_d(x_i) + C (see the docstring; only the mean over probes is tested, PER_PIXEL = False)."""
+    p = params(**o)
+    _, S = _probes(p)
+    C = expected_mean(**o) - 4 * np.pi * p["I"] / S
+    v = direct(**o) + C
+    return np.repeat(v[None, :, None], 3, axis=2)

@@ -3,7 +3,7 @@
     fredholm render SCENE.json|CASE [--set key=value ...] --spp N | --samples A:B  --seed S --precision f32|f64
                     [--width W --height H] [--device D] --out FILE.exr [--json]
     fredholm merge A.exr B.exr [...] --out C.exr [--json]
-    fredholm check [--out DIR] [--seed S] [--device D]
+    fredholm check [CASES] [--quick | --full] [--seed S] [--json FILE] [--junit FILE] [--out DIR]
     fredholm bench [--runs N] [--spp N] [--json FILE]
     fredholm cases | devices
 
@@ -289,11 +289,23 @@ def cmd_merge(args) -> int:
 
 def cmd_cases(args) -> int:
     import analytic_cases
+    from reference_renderer.features import detect
 
+    out = []
     for name, mod in analytic_cases.CASES.items():
-        print(name + ": " + (mod.__doc__ or "").strip().splitlines()[0])
-        for k, p in mod.PARAMETERS.items():
-            print(f"    {k} = {p.default!r}  ({p.doc})")
+        needs = detect(mod.scene()).defines()
+        out.append({"name": name, "summary": (mod.__doc__ or "").strip().splitlines()[0],
+                    "needs": [f for f in needs if f != "ACC_FP64"],
+                    "parameters": {k: {"default": p.default, "doc": p.doc, "min": p.lo, "max": p.hi,
+                                       "choices": p.choices} for k, p in mod.PARAMETERS.items()}})
+    if getattr(args, "json", False):
+        print(json.dumps(out, indent=2, default=list))
+        return 0
+    for c in out:
+        print(f"{c['name']}: {c['summary']}")
+        print(f"    needs: {' '.join(c['needs'])}")
+        for k, p in c["parameters"].items():
+            print(f"    {k} = {p['default']!r}  ({p['doc']})")
     return 0
 
 
@@ -344,7 +356,13 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--out", required=True, metavar="OUT.exr")
     m.add_argument("--json", action="store_true")
     m.set_defaults(func=cmd_merge)
-    c = sub.add_parser("check", help="the quick validation gate, with its report")
+    c = sub.add_parser("check", help="the statistical correctness gate over the analytic cases, with its report")
+    c.add_argument("cases", nargs="*", metavar="CASE", help="only these cases (default: all)")
+    g = c.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_true", help="the quick gate (default)")
+    g.add_argument("--full", action="store_true", help="eight times the samples, and the stiffest albedos")
+    c.add_argument("--json", metavar="FILE", help="also write the report as JSON here")
+    c.add_argument("--junit", metavar="FILE", help="write JUnit XML here")
     c.add_argument("--out", default="reports/latest", metavar="DIR")
     c.add_argument("--seed", type=int, default=1)
     c.add_argument("--device")
@@ -356,7 +374,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--device")
     b.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     b.set_defaults(func=cmd_bench)
-    sub.add_parser("cases", help="list the analytic cases and their parameters").set_defaults(func=cmd_cases)
+    cs = sub.add_parser("cases", help="list the analytic cases, their needs and parameters")
+    cs.add_argument("--json", action="store_true")
+    cs.set_defaults(func=cmd_cases)
     sub.add_parser("devices", help="list OpenCL devices").set_defaults(func=cmd_devices)
     return p
 

@@ -1,103 +1,321 @@
-"""The quick validation gate run by `fredholm check` (and `make check`).
+"""The statistical correctness gate (`fredholm check`, `make check`).
 
-Until the full catalogue of analytic cases lands, the gate renders the interior sphere (analytic_cases/
-interior_sphere.py) in the settings that exercise every path of the integrator — unbounded depth with Russian
-roulette, truncated depth, NEE with MIS, fp32 and fp64, and a triangle-mesh enclosure, whose closed form is the
-same — and tests each whole-image mean against the closed form L_e(1 − ρ^{k+1})/(1 − ρ). One family-wise
-false-alarm budget α (1e-3 by default) is split over all tests of the run (Šidák). Any NaN or Inf fails. The
-report (JSON and Markdown) states each z, p, level and the smallest relative bias the test could detect.
+Each check renders one analytic case (analytic_cases/) at one setting and precision and judges it against the
+case's float64 closed form with tests that can fail:
+
+- a whole-image test of the mean over pixels against the expected mean (catches a uniform bias); its standard
+  error comes from the per-pixel variances (independent pixels), or, for a case whose closed form is an area
+  mean over randomly placed probes (PER_PIXEL = False), from the spread between probes;
+- per-pixel tests with a Holm–Šidák step-down correction (catch a local bias). When a pixel has fewer than
+  MIN_TILE_SAMPLES samples, consecutive pixels are pooled into tiles of at least that many samples, so that the
+  normal approximation holds at the far tail the correction asks for;
+- failure on any NaN or Inf sample.
+
+One family-wise false-alarm budget α (1e-3 by default) is split by Šidák over all the tests of a run (two per
+check plus the convergence check). Each check reports the smallest relative bias its whole-image test detects
+with probability 0.9 at its sample count. The convergence check renders the interior sphere at a geometric
+series of sample counts over independent seeds and fits the slope of log RMSE against log N: −½ for an
+unbiased Monte Carlo estimator; a plateau (slope above −0.4) means bias.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
-from analytic_cases import interior_sphere
+import analytic_cases
 from reference_renderer.errors import InputError
 
-from .stats import ROUNDING, ZTest, sidak_level
+from .stats import ROUNDING, sidak_level
 
-CONFIGS = [
-    # (label, case parameters, precision, spp)
-    ("rho0.5_rr", dict(rho=0.5), "f32", 64),
-    ("rho0.7_depth3", dict(rho=0.7, max_depth=3, rr="off"), "f32", 64),
-    ("rho0.9_nee", dict(rho=0.9, nee=True), "f32", 64),
-    ("rho0.7_nee_depth2", dict(rho=0.7, nee=True, max_depth=2), "f64", 64),
-    ("rho0.5_f64", dict(rho=0.5), "f64", 64),
-    ("mesh_rho0.5_nee", dict(rho=0.5, nee=True), "mesh", 32),
+MIN_TILE_SAMPLES = 4096
+Z_POWER = float(stats.norm.isf(0.1))  # detection with probability 0.9
+
+
+@dataclass(frozen=True)
+class Check:
+    label: str
+    case: str
+    params: dict
+    precision: str
+    spp: int
+
+
+def _c(label, case, spp, precision="f32", **params):
+    return Check(label, case, params, precision, spp)
+
+
+QUICK = [
+    _c("sphere_rho0.5_rr", "interior_sphere", 4096, rho=0.5, width=64, height=64),
+    _c("sphere_rho0.5_rr_f64", "interior_sphere", 4096, "f64", rho=0.5, width=64, height=64),
+    _c("sphere_rho0.8_nee", "interior_sphere", 1024, rho=0.8, nee=True, width=64, height=64),
+    _c("sphere_rho0.8_nee_f64", "interior_sphere", 1024, "f64", rho=0.8, nee=True, width=64, height=64),
+    _c("sphere_rho0.7_depth3_nee", "interior_sphere", 256, rho=0.7, max_depth=3, rr="off", nee=True, width=32,
+       height=32),
+    _c("sphere_rho0.99_stiff", "interior_sphere", 64, rho=0.99, width=32, height=32),
+    _c("sphere_scale1e-4", "interior_sphere", 256, rho=0.7, nee=True, radius=1e-4, width=32, height=32),
+    _c("sphere_scale1e4", "interior_sphere", 256, rho=0.7, nee=True, radius=1e4, width=32, height=32),
+    _c("cap", "interior_cap", 16384),
+    _c("cap_f64", "interior_cap", 16384, "f64"),
+    _c("cap_depth2", "interior_cap", 16384, max_depth=2, nee=False),
+    _c("point", "interior_point", 16384),
+    _c("point_f64", "interior_point", 16384, "f64"),
+    _c("point_depth2", "interior_point", 16384, max_depth=2),
+    _c("box", "closed_box", 256, probes=4096),
+    _c("box_f64", "closed_box", 256, "f64", probes=4096),
+    _c("box_depth2", "closed_box", 256, max_depth=2, probes=4096),
+    _c("furnace", "convex_furnace", 256),
+    _c("furnace_f64", "convex_furnace", 256, "f64"),
+    _c("furnace_bsdf_only", "convex_furnace", 256, nee=False),
+    _c("furnace_white_invisible", "convex_furnace", 16, rho=1.0),
+    _c("ff_disk_nee", "form_factors", 262144, geometry="disk", nee=True),
+    _c("ff_disk_bsdf", "form_factors", 262144, geometry="disk", nee=False),
+    _c("ff_parallel_nee", "form_factors", 262144, geometry="parallel_rect", nee=True),
+    _c("ff_parallel_bsdf", "form_factors", 262144, geometry="parallel_rect", nee=False),
+    _c("ff_perpendicular_nee", "form_factors", 262144, "f64", geometry="perpendicular_rect", nee=True),
+    _c("ff_perpendicular_bsdf", "form_factors", 262144, geometry="perpendicular_rect", nee=False),
+    # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
+    _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
+]
+
+FULL_SCALE = 8  # --full: eight times the samples of every quick check, plus the stiffer albedos
+FULL_EXTRA = [
+    _c("sphere_rho0.999_stiff", "interior_sphere", 64, rho=0.999, width=16, height=16),
+    _c("sphere_rho0.9999_stiff", "interior_sphere", 16, rho=0.9999, width=16, height=16),
 ]
 
 
-def mesh_enclosure(rho: float, nee: bool, width=32, height=32):
-    """An inward-facing icosphere (1280 triangles): any closed, uniformly emitting Lambertian enclosure has
-    L = L_e/(1 − ρ) at every point (the argument of interior_sphere holds for any shape)."""
-    import trimesh
+@dataclass
+class Result:
+    check: Check
+    expected_mean: float
+    measured_mean: float
+    stderr: float
+    z: float
+    p_value: float
+    level: float
+    min_detectable_bias: float
+    pixel_tests: int
+    pixel_failures: int
+    worst_pixel_z: float
+    nan_count: int
+    inf_count: int
+    seconds: float
+    build_options: list = field(default_factory=list)
+    samples_per_second: float = 0.0
 
-    from reference_renderer.scene import Camera, Emission, Integrator, Material, Mesh, Scene
+    @property
+    def passed(self) -> bool:
+        return (self.nan_count == 0 and self.inf_count == 0 and math.isfinite(self.measured_mean)
+                and self.p_value >= self.level and self.pixel_failures == 0)
 
-    ico = trimesh.creation.icosphere(subdivisions=3)
-    return Scene(name="mesh_enclosure",
-                 sensor=Camera(position=(0.1, -0.05, 0.2), look_at=(0.5, 0.3, -1), width=width, height=height),
-                 materials={"wall": Material("lambert", albedo=rho)},
-                 shapes=[Mesh(vertices=np.asarray(ico.vertices), faces=np.asarray(ico.faces), flip_normals=True,
-                              material="wall", emission=Emission(radiance=1.0))],
-                 integrator=Integrator(nee=nee)).validate()
+    def as_dict(self) -> dict:
+        c = self.check
+        return {"name": c.label, "case": c.case, "parameters": c.params, "precision": c.precision, "spp": c.spp,
+                "passed": self.passed, "expected_mean": self.expected_mean, "measured_mean": self.measured_mean,
+                "stderr": self.stderr, "z": self.z, "p_value": self.p_value, "level": self.level,
+                "min_detectable_bias": self.min_detectable_bias, "pixel_tests": self.pixel_tests,
+                "pixel_failures": self.pixel_failures, "worst_pixel_z": self.worst_pixel_z,
+                "nan_count": self.nan_count, "inf_count": self.inf_count, "seconds": self.seconds,
+                "build_options": self.build_options, "samples_per_second": self.samples_per_second}
 
 
-def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = None) -> dict:
+def holm_sidak(p: np.ndarray, alpha: float) -> int:
+    """Number of rejections of the Holm–Šidák step-down procedure at family-wise level alpha."""
+    p = np.sort(np.asarray(p, np.float64).ravel())
+    m = len(p)
+    for i, pi in enumerate(p):
+        if pi > -np.expm1(np.log1p(-alpha) / (m - i)):
+            return i
+    return m
+
+
+def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0) -> Result:
+    case = analytic_cases.get(check.case)
+    e = case.expected(**check.params)[..., 1]  # channel G: the scenes are grey, channels carry the same samples
+    m = moments.mean[..., 1]
+    v = moments.variance_of_mean[..., 1]
+    n = moments.n[..., 1]
+    rnd = ROUNDING[check.precision]
+    npix = m.size
+    nan, inf = int(moments.nan[..., 1].sum()), int(moments.inf[..., 1].sum())
+    E = float(e.mean())
+    M = float(m.mean())
+    if getattr(case, "PER_PIXEL", True):
+        se = float(np.sqrt(v.sum()) / npix)
+    else:
+        se = float((m - e).std(ddof=1) / np.sqrt(npix))  # between-probe spread of the residuals
+    sigma = float(np.hypot(se, rnd * abs(E)))
+    z = (M - E) / sigma if sigma > 0 else (0.0 if M == E else math.inf)
+    p = float(2 * stats.norm.sf(abs(z))) if math.isfinite(z) else 0.0
+    zc = float(stats.norm.isf(level / 2))
+    mdb = (zc + Z_POWER) * sigma / abs(E) if E != 0 else (zc + Z_POWER) * sigma
+    tests = fails = 0
+    worst = 0.0
+    if getattr(case, "PER_PIXEL", True) and npix > 1:
+        spp = int(n.max()) if n.size else 0
+        g = max(1, math.ceil(MIN_TILE_SAMPLES / max(spp, 1)))
+        k = npix // g
+        if k >= 2:
+            flat = lambda a: a.ravel()[: k * g].reshape(k, g)  # noqa: E731
+            dm = flat(m).sum(1) - flat(e).sum(1)
+            sd = np.hypot(np.sqrt(flat(v).sum(1)), rnd * np.abs(flat(e)).sum(1))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                zt = np.where(sd > 0, dm / sd, np.where(dm == 0, 0.0, np.inf))
+            pt = 2 * stats.norm.sf(np.abs(zt))
+            tests, fails = k, holm_sidak(pt, level)
+            worst = float(np.max(np.abs(zt)))
+    return Result(check, E, M, sigma, float(z), p, level, float(mdb), tests, fails, worst, nan, inf, seconds,
+                  list(build_options), sps)
+
+
+def convergence(seed: int, device=None, mutant=None, counts=(16, 64, 256, 1024)) -> dict:
+    """Slope of log RMSE against log N for the interior sphere (ρ = 0.7, NEE), independent seeds per N."""
+    from analytic_cases import interior_sphere
     from reference_renderer.render import render
 
-    level = sidak_level(alpha, len(CONFIGS))
-    tests, rows = [], []
+    sc = interior_sphere.scene(rho=0.7, nee=True, width=32, height=32)
+    e = interior_sphere.expected_value(0.7, 1.0, -1)
+    rmse = []
     t0 = time.perf_counter()
-    for i, (label, p, prec, spp) in enumerate(CONFIGS):
-        if prec == "mesh":
-            scene, prec = mesh_enclosure(p["rho"], p["nee"]), "f32"
-        else:
-            scene = interior_sphere.scene(width=32, height=32, **p)
-        r = render(scene, spp, seed=seed + 7919 * i, precision=prec, device=device, mutant=mutant)
-        m, se = r.moments.image_mean()
-        exp = interior_sphere.expected_value(p["rho"], 1.0, p.get("max_depth", -1))
-        # the scene is grey: the three channels carry the same samples, so one channel is one test
-        t = ZTest(label, float(m[1]), exp, float(se[1]), level, r.moments.nan_count, r.moments.inf_count,
-                  ROUNDING[prec])
-        tests.append(t)
-        rows.append({**t.as_dict(), "precision": prec, "spp": spp, "build_options": r.build.options,
-                     "build_seconds": r.build.seconds, "render_seconds": r.render_seconds,
-                     "samples_per_second": r.samples_per_second})
-    return {"alpha": alpha, "tests": rows, "passed": all(t.passed for t in tests), "device": r.device,
-            "seconds": time.perf_counter() - t0}
+    for i, n in enumerate(counts):
+        r = render(sc, n, seed=seed * 1000003 + 17 * i + 5, device=device, mutant=mutant)
+        rmse.append(float(np.sqrt(np.mean((r.moments.mean[..., 1] - e) ** 2))))
+    slope = float(np.polyfit(np.log(counts), np.log(rmse), 1)[0])
+    return {"name": "convergence_slope", "counts": list(counts), "rmse": rmse, "slope": slope,
+            "passed": bool(-0.6 <= slope <= -0.4), "seconds": time.perf_counter() - t0}
+
+
+def plan(mode: str = "quick", cases: list[str] | None = None) -> list[Check]:
+    checks = list(QUICK)
+    if mode == "full":
+        checks = [Check(c.label, c.case, c.params, c.precision, c.spp * FULL_SCALE) for c in checks] + FULL_EXTRA
+    if cases:
+        unknown = [c for c in cases if c not in analytic_cases.CASES]
+        if unknown:
+            raise InputError("CASES", f"unknown case {unknown[0]!r}",
+                             "use one of " + ", ".join(analytic_cases.CASES))
+        checks = [c for c in checks if c.case in cases]
+    return checks
+
+
+def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = None, mode: str = "quick",
+        cases: list[str] | None = None, with_convergence: bool = True, progress=None) -> dict:
+    from reference_renderer.render import render
+
+    checks = plan(mode, cases)
+    conv = with_convergence and (not cases or "interior_sphere" in cases)
+    level = sidak_level(alpha, 2 * len(checks) + (1 if conv else 0))
+    results = []
+    dev_info = {}
+    t0 = time.perf_counter()
+    for i, c in enumerate(checks):
+        case = analytic_cases.get(c.case)
+        scene = case.scene(**c.params)
+        t = time.perf_counter()
+        r = render(scene, c.spp, seed=(seed * 7919 + 104729 * i) % 2 ** 32, precision=c.precision, device=device,
+                   mutant=mutant)
+        dev_info = r.device
+        results.append(judge(c, r.moments, level, time.perf_counter() - t, r.build.options, r.samples_per_second))
+        if progress:
+            progress(results[-1])
+    rows = [x.as_dict() for x in results]
+    out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": rows,
+           "device": dev_info, "mutant": mutant}
+    passed = all(x.passed for x in results)
+    if conv:
+        cv = convergence(seed, device, mutant)
+        out["convergence"] = cv
+        passed = passed and cv["passed"]
+    out["passed"] = passed
+    out["tests"] = rows  # alias kept for older readers
+    out["seconds"] = time.perf_counter() - t0
+    return out
 
 
 def markdown(rep: dict) -> str:
     lines = ["# fredholm check", "",
-             f"Family-wise false-alarm budget α = {rep['alpha']:g}, split over {len(rep['tests'])} tests (Šidák). "
-             f"Device: {rep['device']['platform']} / {rep['device']['device']}.", "",
-             "| test | precision | spp | estimate | expected | z | p | detectable bias (90 %) | NaN | Inf | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for t in rep["tests"]:
-        lines.append(f"| {t['name']} | {t['precision']} | {t['spp']} | {t['estimate']:.6g} | {t['expected']:.6g} | "
-                     f"{t['z']:+.2f} | {t['p']:.3g} | {100 * t['detectable_relative_bias']:.2f} % | "
-                     f"{t['nan_count']} | {t['inf_count']} | {'pass' if t['passed'] else '**FAIL**'} |")
+             f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
+             f"{2 * len(rep['cases']) + ('convergence' in rep)} tests (Šidák level {rep['level_per_test']:.2g} "
+             f"each). Device: {rep['device'].get('platform', '?')} / {rep['device'].get('device', '?')}.", "",
+             "| check | prec | spp | expected | measured | z | p | min detectable bias (90 %) | pixel tests "
+             "(fail) | max pixel \\|z\\| | NaN | Inf | s | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for t in rep["cases"]:
+        lines.append(
+            f"| {t['name']} | {t['precision']} | {t['spp']} | {t['expected_mean']:.6g} | {t['measured_mean']:.6g} | "
+            f"{t['z']:+.2f} | {t['p_value']:.3g} | {100 * t['min_detectable_bias']:.3f} % | {t['pixel_tests']} "
+            f"({t['pixel_failures']}) | {t['worst_pixel_z']:.2f} | {t['nan_count']} | {t['inf_count']} | "
+            f"{t['seconds']:.2f} | {'pass' if t['passed'] else '**FAIL**'} |")
+    if "convergence" in rep:
+        c = rep["convergence"]
+        lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
+                  f"(expected −0.5, pass in [−0.6, −0.4]): {'pass' if c['passed'] else '**FAIL**'}."]
     lines += ["", f"Verdict: **{'PASS' if rep['passed'] else 'FAIL'}** in {rep['seconds']:.1f} s.", ""]
     return "\n".join(lines)
 
 
+def junit(rep: dict) -> str:
+    suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)),
+                       failures=str(sum(not t["passed"] for t in rep["cases"])
+                                    + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)),
+                       time=f"{rep['seconds']:.3f}")
+    for t in rep["cases"]:
+        tc = ET.SubElement(suite, "testcase", classname=f"fredholm.{t['case']}", name=t["name"],
+                           time=f"{t['seconds']:.3f}")
+        if not t["passed"]:
+            f = ET.SubElement(tc, "failure", message=f"z = {t['z']:+.2f}, p = {t['p_value']:.3g}, "
+                              f"pixel failures {t['pixel_failures']}, NaN {t['nan_count']}, Inf {t['inf_count']}")
+            f.text = json.dumps(t, indent=1)
+    if "convergence" in rep:
+        c = rep["convergence"]
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.interior_sphere", name="convergence_slope",
+                           time=f"{c['seconds']:.3f}")
+        if not c["passed"]:
+            ET.SubElement(tc, "failure", message=f"slope {c['slope']:+.3f}")
+    return ET.tostring(suite, encoding="unicode")
+
+
 def main(args) -> int:
+    import os
+    import tempfile
+
     if not 0 < args.alpha < 1:
         raise InputError("--alpha", f"{args.alpha} is outside (0, 1)", "give a false-alarm budget such as 1e-3")
+    if not 0 <= args.seed < 2 ** 32:
+        raise InputError("--seed", f"{args.seed} is outside [0, 2^32)", "give a non-negative 32-bit seed")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", f"{out} is a file", "give a directory")
-    rep = run(args.seed, args.alpha, args.device)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "check.json").write_text(json.dumps(rep, indent=2))
+    for opt in ("json", "junit"):
+        v = getattr(args, opt, None)
+        if v and not Path(v).resolve().parent.is_dir():
+            raise InputError(f"--{opt}", f"directory of {v!r} does not exist", "create it or choose another path")
+    mode = "full" if args.full else "quick"
+    plan(mode, args.cases)  # validates the case names before rendering anything
+    rep = run(args.seed, args.alpha, args.device, mode=mode, cases=args.cases or None)
     md = markdown(rep)
-    (out / "check.md").write_text(md)
+
+    def write(path: Path, text: str):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+
+    write(out / "check.json", json.dumps(rep, indent=2))
+    write(out / "check.md", md)
+    if args.json:
+        write(Path(args.json), json.dumps(rep, indent=2))
+    if args.junit:
+        write(Path(args.junit), junit(rep))
     print(md)
     print(f"report: {out / 'check.md'}, {out / 'check.json'}")
     return 0 if rep["passed"] else 1

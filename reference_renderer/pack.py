@@ -26,7 +26,6 @@ class Packed:
     ints: dict[str, np.ndarray] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
     offset_rel: float = 0.0
-    probe_offset: float = 0.0
     bvh_depth: int = 0
     triangles: int = 0
 
@@ -34,6 +33,44 @@ class Packed:
 def _unit(v):
     v = np.asarray(v, np.float64)
     return v / np.linalg.norm(v)
+
+
+def _surface_under(point, spheres, disks, rects, packed) -> tuple[int, int]:
+    """The primitive an irradiance probe sits on (kind, index), or (−1, 0) for a probe in free space. Rays
+    leaving the probe then skip that primitive exactly, as rays leaving a hit do: no offset is needed."""
+    x = np.asarray(point, np.float64)
+    tol = 1e-6
+    for i, s in enumerate(spheres):
+        if abs(np.linalg.norm(x - s.center) - s.radius) <= tol * s.radius:
+            return PRIM_SPHERE, i
+    for i, d in enumerate(disks):
+        n = _unit(d.normal)
+        q = x - d.center
+        if abs(q @ n) <= tol * d.radius and np.linalg.norm(q - (q @ n) * n) <= d.radius * (1 + tol):
+            return PRIM_DISK, i
+    for i, r in enumerate(rects):
+        u, v = np.asarray(r.edge_u, np.float64), np.asarray(r.edge_v, np.float64)
+        c = np.cross(u, v)
+        n = c / np.linalg.norm(c)
+        q = x - r.corner
+        size = max(np.linalg.norm(u), np.linalg.norm(v))
+        if abs(q @ n) <= tol * size:
+            ab = np.linalg.lstsq(np.stack([u, v], 1), q - (q @ n) * n, rcond=None)[0]
+            if (ab >= -tol).all() and (ab <= 1 + tol).all():
+                return PRIM_RECT, i
+    t = packed.reals.get("tris")
+    if packed.triangles:
+        tr = np.asarray(t, np.float64).reshape(-1, 9)
+        v0, e1, e2 = tr[:, 0:3], tr[:, 3:6], tr[:, 6:9]
+        nrm = np.cross(e1, e2)
+        ln = np.linalg.norm(nrm, axis=1)
+        dist = np.abs(np.einsum("ij,ij->i", x - v0, nrm)) / np.maximum(ln, 1e-300)
+        size = np.maximum(np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1))
+        for k in np.nonzero(dist <= tol * size)[0]:
+            ab = np.linalg.lstsq(np.stack([e1[k], e2[k]], 1), x - v0[k], rcond=None)[0]
+            if ab.min() >= -tol and ab.sum() <= 1 + tol:
+                return PRIM_TRI, int(k)
+    return -1, 0
 
 
 def pack(scene: Scene, precision: str) -> Packed:
@@ -179,13 +216,11 @@ def pack(scene: Scene, precision: str) -> Packed:
         for i, r in enumerate(s.rays):
             sensor[i] = [0, *r.origin, *_unit(r.direction), 0]
         for j, q in enumerate(s.irradiance):
-            sensor[len(s.rays) + j] = [1, *q.point, *_unit(q.normal), 0]
+            kind, index = _surface_under(q.point, spheres, disks, rects, out)
+            sensor[len(s.rays) + j] = [2 + kind if kind >= 0 else 1, *q.point, *_unit(q.normal), index]
 
-    lo, hi = scene.bounds()
-    extent = float(max(np.max(np.abs(lo)), np.max(np.abs(hi)), np.max(hi - lo), 1e-300))
     eps = np.finfo(dt).eps
     out.offset_rel = float(64 * eps)
-    out.probe_offset = float(256 * eps * extent)
 
     def f(a):
         return np.ascontiguousarray(np.asarray(a, np.float64).ravel(), dtype=dt)

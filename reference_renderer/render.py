@@ -136,7 +136,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
         gsize, lsize = (npix,), None
     def launch(s, cnt):
         kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),
-             np.int32(it.rr_start), real_t(pk.offset_rel), real_t(pk.probe_offset), *d_acc, *d_u, d_v)
+             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v)
 
     # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
     # an empty sample range and count it as build time, so that render_seconds is rendering only.

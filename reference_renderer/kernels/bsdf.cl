@@ -8,7 +8,12 @@
 #define BSDF_FLAG_DELTA 1
 #define BSDF_FLAG_TRANSMISSION 2
 
-typedef struct { int type; spec albedo; real p[12]; } Bsdf;
+/* The model parameters stay in the material record (p[0..11]) and are read where a model needs them. */
+typedef struct { int type; spec albedo; __global const real* p; } Bsdf;
 typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
 
 #define BSDF_ID_LAMBERT 0
+#define BSDF_ID_OREN_NAYAR 1
+#define BSDF_ID_PHONG 2
+#define BSDF_ID_CONDUCTOR 3
+#define BSDF_ID_DIELECTRIC 4

@@ -5,7 +5,7 @@ INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
     Bsdf b;
     b.type = (int)r[0];
     b.albedo = load3(r + 1);
-    for (int i = 0; i < 12; ++i) b.p[i] = r[4 + i];
+    b.p = r + 4;
     return b;
 }
 
@@ -13,6 +13,18 @@ INLINE spec bsdf_eval(const Bsdf* b, real3 wi, real3 wo) {
     switch (b->type) {
 #ifdef BSDF_LAMBERT
     case BSDF_ID_LAMBERT: return lambert_eval(b, wi, wo);
+#endif
+#ifdef BSDF_OREN_NAYAR
+    case BSDF_ID_OREN_NAYAR: return oren_nayar_eval(b, wi, wo);
+#endif
+#ifdef BSDF_PHONG
+    case BSDF_ID_PHONG: return phong_eval(b, wi, wo);
+#endif
+#ifdef BSDF_CONDUCTOR
+    case BSDF_ID_CONDUCTOR: return conductor_eval(b, wi, wo);
+#endif
+#ifdef BSDF_DIELECTRIC
+    case BSDF_ID_DIELECTRIC: return dielectric_eval(b, wi, wo);
 #endif
     default: return (spec)(0);
     }
@@ -23,6 +35,18 @@ INLINE real bsdf_pdf(const Bsdf* b, real3 wi, real3 wo) {
 #ifdef BSDF_LAMBERT
     case BSDF_ID_LAMBERT: return lambert_pdf(b, wi, wo);
 #endif
+#ifdef BSDF_OREN_NAYAR
+    case BSDF_ID_OREN_NAYAR: return oren_nayar_pdf(b, wi, wo);
+#endif
+#ifdef BSDF_PHONG
+    case BSDF_ID_PHONG: return phong_pdf(b, wi, wo);
+#endif
+#ifdef BSDF_CONDUCTOR
+    case BSDF_ID_CONDUCTOR: return conductor_pdf(b, wi, wo);
+#endif
+#ifdef BSDF_DIELECTRIC
+    case BSDF_ID_DIELECTRIC: return dielectric_pdf(b, wi, wo);
+#endif
     default: return 0;
     }
 }
@@ -31,6 +55,18 @@ INLINE BsdfSample bsdf_sample(const Bsdf* b, real3 wo, real3 u) {
     switch (b->type) {
 #ifdef BSDF_LAMBERT
     case BSDF_ID_LAMBERT: return lambert_sample(b, wo, u);
+#endif
+#ifdef BSDF_OREN_NAYAR
+    case BSDF_ID_OREN_NAYAR: return oren_nayar_sample(b, wo, u);
+#endif
+#ifdef BSDF_PHONG
+    case BSDF_ID_PHONG: return phong_sample(b, wo, u);
+#endif
+#ifdef BSDF_CONDUCTOR
+    case BSDF_ID_CONDUCTOR: return conductor_sample(b, wo, u);
+#endif
+#ifdef BSDF_DIELECTRIC
+    case BSDF_ID_DIELECTRIC: return dielectric_sample(b, wo, u);
 #endif
     default: { BsdfSample s; s.wi = (real3)(0, 0, 1); s.weight = (spec)(0); s.pdf = 0; s.flags = 0; return s; }
     }

@@ -5,7 +5,8 @@
 #define CAMERA_STRIDE 16  /* type, position, forward, right, up, half extent x, half extent y */
 #define CAMERA_PERSPECTIVE_ID 0
 #define CAMERA_ORTHOGRAPHIC_ID 1
-#define PROBE_STRIDE 8    /* kind (0 radiance ray, 1 irradiance point), origin/point, direction/normal */
+#define PROBE_STRIDE 8    /* kind (0 radiance ray; 1 irradiance in free space; 2 + primitive kind: irradiance on
+                             that primitive), origin/point, direction/normal, primitive index */
 
 INLINE Ray camera_ray(__global const real* cam, int px, int py, int width, int height, real2 u) {
     real x = (2 * (px + u.x) / width - 1) * cam[13];

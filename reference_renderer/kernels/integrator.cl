@@ -50,7 +50,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
         if (depth == max_depth) break;
 
         Bsdf b;
-        if (depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = (spec)(1); }
+        if (depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = (spec)(1); b.p = sc->materials; }
         else b = bsdf_load(sc, hit.material);
         Frame fr = frame_from_normal(hit.n);
         real3 wo = depth < 0 ? v3(0, 0, 1) : to_local(&fr, -ray.d);

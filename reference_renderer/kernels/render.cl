@@ -16,7 +16,7 @@ __kernel void render(
     __global const real* materials,
     __global const real* sensor, int width, int height,
     uint seed, uint sample_begin, uint sample_count,
-    int max_depth, int rr_start, real offset_rel, real probe_offset,
+    int max_depth, int rr_start, real offset_rel,
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
     __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices)
 {
@@ -46,11 +46,12 @@ __kernel void render(
 #ifdef SENSOR_PROBE
         __global const real* pr = sensor + PROBE_STRIDE * pix;
         if (pr[0] == 0) { ray.o = load3(pr + 1); ray.d = load3(pr + 4); ray.skip = NO_PRIM; }
-        else {
+        else {   /* irradiance: a virtual vertex on the primitive the probe sits on (kind pr[0] − 2), if any */
             virt = true;
             start.n = load3(pr + 4);
-            start.p = load3(pr + 1) + probe_offset * start.n;
-            ray.o = start.p; ray.d = start.n; ray.skip = NO_PRIM;
+            start.p = load3(pr + 1);
+            start.prim = pr[0] >= 2 ? PRIM_ID((int)pr[0] - 2, (int)pr[7]) : NO_PRIM;
+            ray.o = start.p; ray.d = start.n; ray.skip = start.prim;
         }
 #else
         U4 uc = next4(&rng);

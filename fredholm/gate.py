@@ -68,6 +68,15 @@ QUICK = [
     _c("point", "interior_point", 16384),
     _c("point_f64", "interior_point", 16384, "f64"),
     _c("point_depth2", "interior_point", 16384, max_depth=2),
+    _c("integrating_sphere", "integrating_sphere", 16384),
+    _c("integrating_sphere_f64", "integrating_sphere", 16384, "f64"),
+    _c("integrating_sphere_depth3", "integrating_sphere", 16384, max_depth=3, nee=False),
+    _c("integrating_sphere_rho0.99_port0.2", "integrating_sphere", 16384, rho=0.99, port=0.2),
+    _c("generalized_furnace", "generalized_furnace", 512),
+    _c("generalized_furnace_f64", "generalized_furnace", 512, "f64"),
+    _c("generalized_furnace_bsdf_only", "generalized_furnace", 512, nee=False),
+    _c("generalized_furnace_scale1e4", "generalized_furnace", 256, scale=1e4),
+    _c("generalized_furnace_scale1e-4", "generalized_furnace", 256, scale=1e-4),
     _c("box", "closed_box", 256, probes=4096),
     _c("box_f64", "closed_box", 256, "f64", probes=4096),
     _c("box_depth2", "closed_box", 256, max_depth=2, probes=4096),
@@ -186,7 +195,7 @@ def convergence(seed: int, device=None, mutant=None, counts=(16, 64, 256, 1024))
     rmse = []
     t0 = time.perf_counter()
     for i, n in enumerate(counts):
-        r = render(sc, n, seed=seed * 1000003 + 17 * i + 5, device=device, mutant=mutant)
+        r = render(sc, n, seed=(seed * 1000003 + 17 * i + 5) % 2 ** 32, device=device, mutant=mutant)
         rmse.append(float(np.sqrt(np.mean((r.moments.mean[..., 1] - e) ** 2))))
     slope = float(np.polyfit(np.log(counts), np.log(rmse), 1)[0])
     return {"name": "convergence_slope", "counts": list(counts), "rmse": rmse, "slope": slope,

@@ -28,6 +28,7 @@ class Features:
     bsdfs: tuple[str, ...] = ()
     area_emitters: bool = False
     emit_cap: bool = False
+    sphere_caps: bool = False
     env: bool = False
     point_lights: bool = False
     nee: bool = False
@@ -42,7 +43,7 @@ class Features:
             flags.append("ACC_FP64")
         for on, name in ((self.spheres, "HAS_SPHERES"), (self.disks, "HAS_DISKS"), (self.rects, "HAS_RECTS"),
                          (self.meshes, "HAS_MESHES"), (self.area_emitters, "HAS_AREA_EMITTERS"),
-                         (self.emit_cap, "EMIT_CAP"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
+                         (self.emit_cap, "EMIT_CAP"), (self.sphere_caps, "SPHERE_CAPS"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
                          (self.nee, "NEE"), (self.rr, "RR")):
             if on:
                 flags.append(name)
@@ -86,7 +87,9 @@ class Features:
 def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Features:
     """Exactly what this scene needs."""
     shapes = scene.shapes
-    used = sorted({scene.materials[s.material].type for s in shapes})
+    used = sorted({scene.materials[s.material].type for s in shapes}
+                  | {scene.materials[s.cap_material].type for s in shapes
+                     if isinstance(s, Sphere) and s.cap_material is not None})
     irradiance = isinstance(scene.sensor, Probe) and bool(scene.sensor.irradiance)
     if irradiance and "lambert" not in used:  # the irradiance probe's virtual vertex is white Lambertian
         used = sorted(set(used) | {"lambert"})
@@ -107,6 +110,7 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         bsdfs=tuple(used),
         area_emitters=area,
         emit_cap=any(s.emission is not None and s.emission.profile == "cap" for s in shapes),
+        sphere_caps=any(isinstance(s, Sphere) and s.cap_material is not None for s in shapes),
         env=env,
         point_lights=bool(scene.point_lights),
         nee=scene.integrator.nee and (area or env),

@@ -98,7 +98,7 @@ def pack(scene: Scene, precision: str) -> Packed:
         (spheres if isinstance(sh, Sphere) else disks if isinstance(sh, Disk) else
          rects if isinstance(sh, Rectangle) else meshes).append(sh)
 
-    sph = np.zeros((max(len(spheres), 1), 8))
+    sph = np.zeros((max(len(spheres), 1), 12))
     for i, s in enumerate(spheres):
         e = -1
         if s.emission is not None:
@@ -106,7 +106,9 @@ def pack(scene: Scene, precision: str) -> Packed:
             if s.emission.profile == "cap":
                 a = 2 * np.pi * s.radius ** 2 * (1 - s.emission.cos_theta)
             e = add_emitter(s.emission, prim_id(PRIM_SPHERE, i), a, s.center)
-        sph[i] = [*s.center, s.radius, -1.0 if s.orientation == "inward" else 1.0, mat_index[s.material], e, 0]
+        cap = mat_index[s.cap_material] if s.cap_material is not None else -1
+        sph[i] = [*s.center, s.radius, -1.0 if s.orientation == "inward" else 1.0, mat_index[s.material], e, cap,
+                  *s.cap_axis, s.cap_cos]
     dsk = np.zeros((max(len(disks), 1), 12))
     for i, d in enumerate(disks):
         a = np.pi * d.radius ** 2

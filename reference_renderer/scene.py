@@ -163,6 +163,10 @@ class Sphere:
     orientation: str = "outward"  # "inward": the normal points to the centre (a camera inside sees the front)
     material: str = "default"
     emission: Emission | None = None
+    # An optional second material on the cap where (x − centre)/R · cap_axis ≥ cap_cos (a port, a patch).
+    cap_material: str | None = None
+    cap_axis: Vec3 = (0.0, 0.0, 1.0)
+    cap_cos: float = 1.0
 
 
 @dataclass
@@ -371,6 +375,15 @@ class Scene:
                 sh.center = _vec3(sh.center, f"{p}.center")
                 sh.radius = _positive(sh.radius, f"{p}.radius")
                 _choice(sh.orientation, f"{p}.orientation", ("outward", "inward"))
+                if sh.cap_material is not None:
+                    if sh.cap_material not in self.materials:
+                        raise InputError(f"{p}.cap_material", f"unknown material {sh.cap_material!r}",
+                                         "use one of " + ", ".join(self.materials))
+                    sh.cap_axis = _normalize(_vec3(sh.cap_axis, f"{p}.cap_axis"), f"{p}.cap_axis")
+                    sh.cap_cos = _finite(sh.cap_cos, f"{p}.cap_cos")
+                    if not -1.0 <= sh.cap_cos <= 1.0:
+                        raise InputError(f"{p}.cap_cos", f"{sh.cap_cos} is outside [-1, 1]",
+                                         "give the cosine of the cap's half-angle")
             elif isinstance(sh, Disk):
                 sh.center = _vec3(sh.center, f"{p}.center")
                 sh.normal = _normalize(_vec3(sh.normal, f"{p}.normal"), f"{p}.normal")
@@ -483,6 +496,8 @@ class Scene:
             if isinstance(sh, Sphere):
                 d = {"type": "sphere", "center": list(sh.center), "radius": sh.radius,
                      "orientation": sh.orientation}
+                if sh.cap_material is not None:
+                    d.update(cap_material=sh.cap_material, cap_axis=list(sh.cap_axis), cap_cos=sh.cap_cos)
             elif isinstance(sh, Disk):
                 d = {"type": "disk", "center": list(sh.center), "normal": list(sh.normal), "radius": sh.radius}
             elif isinstance(sh, Rectangle):
@@ -606,9 +621,11 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         mat = s.get("material", next(iter(mats)) if mats else "default")
         em = _emission_from(s.get("emission"), f"{p}.emission")
         if typ == "sphere":
-            _obj(s, p, common + ("center", "radius", "orientation"))
+            _obj(s, p, common + ("center", "radius", "orientation", "cap_material", "cap_axis", "cap_cos"))
             shapes.append(Sphere(center=s.get("center", (0, 0, 0)), radius=s.get("radius", 1.0),
-                                 orientation=s.get("orientation", "outward"), material=mat, emission=em))
+                                 orientation=s.get("orientation", "outward"), material=mat, emission=em,
+                                 cap_material=s.get("cap_material"), cap_axis=s.get("cap_axis", (0, 0, 1)),
+                                 cap_cos=s.get("cap_cos", 1.0)))
         elif typ == "disk":
             _obj(s, p, common + ("center", "normal", "radius"))
             shapes.append(Disk(center=s.get("center", (0, 0, 0)), normal=s.get("normal", (0, 0, 1)),

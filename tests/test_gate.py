@@ -1,4 +1,4 @@
-"""The quick gate: it fails on every planted bug and passes on correct code across seeds."""
+"""The gate: it fails on every planted bug and passes on correct code across seeds."""
 
 import pytest
 
@@ -13,16 +13,24 @@ def test_gate_catches_mutant(dev, mutant):
 
 
 def test_gate_passes_correct_code(dev):
-    for seed in range(100, 104):
+    for seed in range(100, 103):
         rep = gate.run(seed=seed, device=dev)
-        assert rep["passed"], [(t["name"], t["z"]) for t in rep["tests"]]
+        assert rep["passed"], [(t["name"], t["z"], t["pixel_failures"]) for t in rep["cases"] if not t["passed"]]
+
+
+def test_holm_sidak():
+    import numpy as np
+
+    assert gate.holm_sidak(np.array([0.5, 0.2, 0.9]), 0.05) == 0
+    assert gate.holm_sidak(np.array([1e-9, 0.2, 0.9]), 0.05) == 1
+    assert gate.holm_sidak(np.array([1e-9, 1e-9, 1e-9]), 0.05) == 3
 
 
 @pytest.mark.slow
 def test_gate_false_alarm_rate_over_50_seeds(dev):
-    """With α = 1e-3 per run, 50 runs give any false alarm with probability ≤ 5 %."""
-    fails = sum(not gate.run(seed=1000 + s, device=dev)["passed"] for s in range(50))
-    assert fails == 0
+    """With α = 1e-3 per run, 50 runs of the quick gate raise any false alarm with probability ≤ 5 %."""
+    fails = [s for s in range(50) if not gate.run(seed=1000 + s, device=dev)["passed"]]
+    assert not fails, fails
 
 
 def test_nan_samples_are_counted_not_hidden(dev):

@@ -22,7 +22,7 @@ typedef struct {
 } Hit;
 
 /* Record layouts (reals per record; integers are stored as exact reals, < 2^24). */
-#define SPHERE_STRIDE 8    /* center xyz, radius, orientation ±1, material, emitter, - */
+#define SPHERE_STRIDE 12   /* center xyz, radius, orientation ±1, material, emitter, cap material, cap axis, cap cos */
 #define DISK_STRIDE   12   /* center xyz, normal xyz, radius, material, emitter, area, -, - */
 #define RECT_STRIDE   24   /* corner, edge u, edge v, normal, dual u, dual v, area, material, emitter, ... */
 #define TRI_STRIDE    9    /* v0, e1 = v1 − v0, e2 = v2 − v0 */

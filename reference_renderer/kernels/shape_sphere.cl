@@ -38,6 +38,10 @@ INLINE void sphere_fill_hit(__global const real* s, int id, const Ray* ray, real
     real3 n = normalize(ray->o + t * ray->d - c);
     h->t = t; h->p = c + r * n; h->n = s[4] * n; h->prim = id;
     h->material = (int)s[5]; h->emitter = (int)s[6];
+#ifdef SPHERE_CAPS
+    /* a second material on the cap (x − c)/R · axis ≥ cos (a port) */
+    if (s[7] >= 0 && dot(n, load3(s + 8)) >= s[11]) h->material = (int)s[7];
+#endif
 }
 
 /* Does the sphere block the open segment between o (on primitive skip_o) and o + tmax d (on skip_q)? */

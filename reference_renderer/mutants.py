@@ -21,7 +21,7 @@ class Mutant:
 CATALOGUE = [
     Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);",
            "s.weight = (s.pdf > 0) ? b->albedo * (real)1.01 : (spec)(0);", "BSDF weight 1 % too large"),
-    Mutant("rr_no_reweight", "integrator.cl", "beta /= q;", "beta /= 1;", "roulette survivors not reweighted"),
+    Mutant("rr_no_reweight", "integrator.cl", "beta *= 1 / q;", "beta *= 1;", "roulette survivors not reweighted"),
     Mutant("emission_skipped_at_depth1", "integrator.cl", "L += beta * w * Le;",
            "if (depth != 1) L += beta * w * Le;", "emission lost after the first bounce"),
     Mutant("mis_weight_one", "integrator.cl", "real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));",

@@ -197,7 +197,7 @@ def pack(scene: Scene, precision: str) -> Packed:
     # Sensor
     s = scene.sensor
     if isinstance(s, Camera):
-        cam = np.zeros(16)
+        cam = np.zeros(20)
         pos = np.asarray(s.position, np.float64)
         fwd = _unit(np.subtract(s.look_at, pos))
         right = _unit(np.cross(fwd, s.up))
@@ -211,6 +211,7 @@ def pack(scene: Scene, precision: str) -> Packed:
             hy = hx / aspect
         cam[0] = 0 if s.type == "perspective" else 1
         cam[1:4], cam[4:7], cam[7:10], cam[10:13], cam[13], cam[14] = pos, fwd, right, up, hx, hy
+        cam[15], cam[16] = 2 * hx / s.width, 2 * hy / s.height
         sensor = cam
     else:
         assert isinstance(s, Probe)

@@ -126,7 +126,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
         if (depth >= rr_start) {
             real q = fmin((real)1, max3(beta));
             if (ub.d >= q) break;
-            beta /= q;
+            beta *= 1 / q;   /* one division, not one per channel */
         }
 #endif
     }

@@ -119,6 +119,7 @@ class Result:
     seconds: float
     build_options: list = field(default_factory=list)
     samples_per_second: float = 0.0
+    vertices_per_sample: float = 0.0
 
     @property
     def passed(self) -> bool:
@@ -133,7 +134,8 @@ class Result:
                 "min_detectable_bias": self.min_detectable_bias, "pixel_tests": self.pixel_tests,
                 "pixel_failures": self.pixel_failures, "worst_pixel_z": self.worst_pixel_z,
                 "nan_count": self.nan_count, "inf_count": self.inf_count, "seconds": self.seconds,
-                "build_options": self.build_options, "samples_per_second": self.samples_per_second}
+                "build_options": self.build_options, "samples_per_second": self.samples_per_second,
+                "vertices_per_sample": self.vertices_per_sample}
 
 
 def holm_sidak(p: np.ndarray, alpha: float) -> int:
@@ -146,7 +148,7 @@ def holm_sidak(p: np.ndarray, alpha: float) -> int:
     return m
 
 
-def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0) -> Result:
+def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0) -> Result:
     case = analytic_cases.get(check.case)
     e = case.expected(**check.params)[..., 1]  # channel G: the scenes are grey, channels carry the same samples
     m = moments.mean[..., 1]
@@ -182,7 +184,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
             tests, fails = k, holm_sidak(pt, level)
             worst = float(np.max(np.abs(zt)))
     return Result(check, E, M, sigma, float(z), p, level, float(mdb), tests, fails, worst, nan, inf, seconds,
-                  list(build_options), sps)
+                  list(build_options), sps, vps)
 
 
 def convergence(seed: int, device=None, mutant=None, counts=(16, 64, 256, 1024)) -> dict:
@@ -232,7 +234,9 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
         r = render(scene, c.spp, seed=(seed * 7919 + 104729 * i) % 2 ** 32, precision=c.precision, device=device,
                    mutant=mutant)
         dev_info = r.device
-        results.append(judge(c, r.moments, level, time.perf_counter() - t, r.build.options, r.samples_per_second))
+        npix = scene.width * scene.height
+        results.append(judge(c, r.moments, level, time.perf_counter() - t, r.build.options, r.samples_per_second,
+                             r.vertices / (npix * c.spp)))
         if progress:
             progress(results[-1])
     rows = [x.as_dict() for x in results]
@@ -255,14 +259,14 @@ def markdown(rep: dict) -> str:
              f"{2 * len(rep['cases']) + ('convergence' in rep)} tests (Šidák level {rep['level_per_test']:.2g} "
              f"each). Device: {rep['device'].get('platform', '?')} / {rep['device'].get('device', '?')}.", "",
              "| check | prec | spp | expected | measured | z | p | min detectable bias (90 %) | pixel tests "
-             "(fail) | max pixel \\|z\\| | NaN | Inf | s | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "(fail) | max pixel \\|z\\| | NaN | Inf | vertices/sample | s | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for t in rep["cases"]:
         lines.append(
             f"| {t['name']} | {t['precision']} | {t['spp']} | {t['expected_mean']:.6g} | {t['measured_mean']:.6g} | "
             f"{t['z']:+.2f} | {t['p_value']:.3g} | {100 * t['min_detectable_bias']:.3f} % | {t['pixel_tests']} "
             f"({t['pixel_failures']}) | {t['worst_pixel_z']:.2f} | {t['nan_count']} | {t['inf_count']} | "
-            f"{t['seconds']:.2f} | {'pass' if t['passed'] else '**FAIL**'} |")
+            f"{t['vertices_per_sample']:.2f} | {t['seconds']:.2f} | {'pass' if t['passed'] else '**FAIL**'} |")
     if "convergence" in rep:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "

@@ -145,8 +145,6 @@ def _progress(enabled: bool, total_desc: str):
 
 def summary(result, scene, case=None, params=None, out=None) -> dict:
     """The JSON summary of a render (also used by bench and check)."""
-    from reference_renderer import __name__ as _rn  # noqa: F401
-
     m, se = result.moments.image_mean()
     d = {
         "scene": scene.name,

@@ -125,9 +125,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     d_v = cl.Buffer(ctx, mf.WRITE_ONLY, out_v.nbytes)
     it = scene.integrator
     max_depth = it.max_depth if it.max_depth >= 0 else 0x7FFFFFFF
-    import pyopencl as _cl
-
-    kern = _cl.Kernel(prg, "render")
+    kern = cl.Kernel(prg, "render")
     per = max(1, min(b - a, samples_per_launch // max(npix, 1)))
     if local_size:
         gsize = ((npix + local_size - 1) // local_size * local_size,)

@@ -21,7 +21,7 @@ from .moments import Moments
 from .pack import pack
 from .scene import Scene
 
-SAMPLES_PER_LAUNCH = 1 << 20
+SAMPLES_PER_LAUNCH = 1 << 18  # a launch per ~0.02-2 s: progress and Ctrl-C stay responsive
 _PROGRAMS: dict[tuple, object] = {}
 _LAUNCHED: set = set()
 

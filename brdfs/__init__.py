@@ -12,7 +12,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Callable
 
-from . import lambert
+from . import conductor, dielectric, lambert, oren_nayar, phong
 
 HERE = Path(__file__).resolve().parent
 
@@ -29,6 +29,7 @@ class BsdfModel:
     twin: ModuleType
     check: Callable  # check(material, json_path) -> None, raises InputError
     pack: Callable  # pack(material) -> list[float] of at most PARAM_SLOTS values
+    deps: tuple[str, ...] = ()  # shared .cl files of brdfs/ this model needs, in order (e.g. microfacet.cl)
 
     @property
     def flag(self) -> str:
@@ -42,9 +43,29 @@ class BsdfModel:
         self.check(material, path)
 
 
+def _model(name, type_id, mod, deps=()):
+    return BsdfModel(name, type_id, mod.PARAMS, mod, mod.check, mod.pack, deps)
+
+
+# type ids match the BSDF_ID_* defines of reference_renderer/kernels/bsdf.cl
 MODELS: dict[str, BsdfModel] = {
-    "lambert": BsdfModel("lambert", 0, lambert.PARAMS, lambert, lambert.check, lambert.pack),
+    "lambert": _model("lambert", 0, lambert),
+    "oren_nayar": _model("oren_nayar", 1, oren_nayar),
+    "phong": _model("phong", 2, phong),
+    "conductor": _model("conductor", 3, conductor, ("microfacet.cl",)),
+    "dielectric": _model("dielectric", 4, dielectric, ("microfacet.cl",)),
 }
+
+
+def cl_files(names) -> list[Path]:
+    """The brdfs/ .cl files that the models ``names`` need, shared ones first, each once."""
+    out: list[Path] = []
+    for n in names:
+        for f in [HERE / d for d in MODELS[n].deps] + [MODELS[n].cl_file]:
+            if f not in out:
+                out.append(f)
+    shared = [f for f in out if f.name not in MODELS and f.stem not in MODELS]
+    return shared + [f for f in out if f not in shared]
 
 
 def get(name: str) -> BsdfModel:

@@ -68,7 +68,7 @@ class Features:
         if self.area_emitters or self.env:
             out.append(k("emitters.cl"))
         out.append(k("bsdf.cl"))
-        out += [brdfs.get(b).cl_file for b in self.bsdfs]
+        out += brdfs.cl_files(self.bsdfs)
         out += [k("bsdf_dispatch.cl"), k("camera.cl"), k("integrator.cl"), k("render.cl")]
         return out
 

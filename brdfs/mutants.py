@@ -1,0 +1,78 @@
+"""A catalogue of planted BSDF bugs: each a one-line textual variant of a real model's `.cl` source, applied to
+the probe's program (never to the tracer's files), with the property meant to catch it.
+
+`transforms(m)` gives the probe transform; `caught(m, seed)` runs the model's suite on the mutant and returns
+the failing properties. tests/test_brdf_mutants.py asserts that each mutant is caught by its property.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import properties as P, suite
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    model: str
+    file: str
+    old: str
+    new: str
+    catches: tuple[str, ...]      # properties meant to catch it (any one suffices)
+    params: dict
+    width: float | None = None
+
+
+CATALOGUE = [
+    Mutant("missing_inv_pi", "lambert", "lambert.cl", "b->albedo * (real)INV_PI", "b->albedo",
+           ("consistency", "twin_agreement"), {}),
+    Mutant("pdf_1pct_too_large", "phong", "phong.cl", "return (n + 1) * (real)(0.5 * INV_PI)",
+           "return (real)1.01 * (n + 1) * (real)(0.5 * INV_PI)", ("chi2_sampling", "albedo_known"),
+           {"exponent": 20.0}, 0.5),
+    Mutant("sample_alpha_differs", "conductor", "conductor.cl", "mf_sample_visible(dist, alpha, w, u)",
+           "mf_sample_visible(dist, alpha * (real)1.1, w, u)", ("chi2_sampling",),
+           {"alpha": 0.3, "distribution": 0, "eta": 0.2, "k": 3.0}, 0.6),
+    Mutant("non_reciprocal", "oren_nayar", "oren_nayar.cl", "real t = s > 0 ? fmax(ci, co) : 1;",
+           "real t = s > 0 ? co : 1;", ("reciprocity",), {"roughness": 1.0}),
+    Mutant("fresnel_eta_inverted", "dielectric", "dielectric.cl", "real F = fresnel_dielectric(co, eta);",
+           "real F = fresnel_dielectric(co, 1 / eta);", ("fresnel_probe", "lobe_probability"), {"eta": 1.5}),
+    Mutant("G1_for_G2", "conductor", "conductor.cl", "mf_G2(dist, alpha, wi, wo) / (4 * wi.z * wo.z)",
+           "mf_G1(dist, alpha, wo) / (4 * wi.z * wo.z)", ("reciprocity", "albedo_known"),
+           {"alpha": 0.5, "distribution": 1, "eta": 1.5, "k": 0.0}),
+    Mutant("weight_missing_cosine", "oren_nayar", "oren_nayar.cl", "* (fabs(s.wi.z) / s.pdf)", "* (1 / s.pdf)",
+           ("consistency", "albedo_known"), {"roughness": 0.5}),
+    Mutant("vndf_wrong_jacobian", "conductor", "conductor.cl",
+           "return mf_G1(dist, alpha, wo) * mf_D(dist, alpha, h) / (4 * wo.z);",
+           "return mf_G1(dist, alpha, wo) * mf_D(dist, alpha, h) / (4 * wo.z * dot(wo, h));",
+           ("chi2_sampling", "consistency"), {"alpha": 0.3, "distribution": 0, "eta": 0.2, "k": 3.0}, 0.6),
+    Mutant("energy_gain_0.5pct", "conductor", "conductor.cl", "    return b->albedo * v;",
+           "    return b->albedo * (v * (real)1.005);", ("albedo_known",),
+           {"alpha": 0.2, "distribution": 0, "eta": 0.2, "k": 3.0}),
+    Mutant("beckmann_slope_variance", "conductor", "microfacet.cl", "sqrt(-log(1 - u.y))",
+           "sqrt(-2 * log(1 - u.y))", ("chi2_sampling",),
+           {"alpha": 0.3, "distribution": 1, "eta": 0.2, "k": 3.0}, 0.6),
+]
+BY_NAME = {m.name: m for m in CATALOGUE}
+
+
+def transforms(m: Mutant) -> dict:
+    def f(text, m=m):
+        if m.old not in text:
+            raise ValueError(f"mutant {m.name}: {m.old!r} not in {m.file}")
+        return text.replace(m.old, m.new, 1)
+    return {m.file: f}
+
+
+def results(m: Mutant, seed: int = 0, quick: bool = True, mutated: bool = True):
+    from .probe import Probe
+
+    tr = transforms(m) if mutated else None
+    p, p64 = Probe(m.model, "f32", transforms=tr), Probe(m.model, "f64", transforms=tr)
+    res = suite.model_results(m.model, m.params, m.width, quick=quick, seed=seed, probe=p, probe64=p64)
+    return P.decide(res, suite.FAMILY_ALPHA)
+
+
+def caught(m: Mutant, seed: int = 0, quick: bool = True) -> set[str]:
+    """The properties that fail on the mutant."""
+    return {r.property for r in results(m, seed, quick) if not r.passed}

@@ -7,8 +7,8 @@ case's float64 closed form with tests that can fail:
   error comes from the per-pixel variances (independent pixels), or, for a case whose closed form is an area
   mean over randomly placed probes (PER_PIXEL = False), from the spread between probes;
 - per-pixel tests with a Holm–Šidák step-down correction (catch a local bias). When a pixel has fewer than
-  MIN_TILE_SAMPLES samples, consecutive pixels are pooled into tiles of at least that many samples, so that the
-  normal approximation holds at the far tail the correction asks for;
+  MIN_TILE_SAMPLES (65536) samples, consecutive pixels are pooled into tiles of at least that many samples, so
+  that the normal approximation holds at the far tail the correction asks for;
 - failure on any NaN or Inf sample.
 
 One family-wise false-alarm budget α (1e-3 by default) is split by Šidák over all the tests of a run (two per
@@ -35,7 +35,11 @@ from reference_renderer.errors import InputError
 
 from .stats import ROUNDING, sidak_level
 
-MIN_TILE_SAMPLES = 4096
+# Samples per per-pixel test. The per-sample distributions are right-skewed (rare large NEE or roulette
+# contributions), so the z of a small pool has a heavy left tail: with 4096 samples a tile of the generalized
+# furnace reached z = −5.45 on correct code (one false alarm in 36 quick-gate runs). The skewness of a mean falls
+# as 1/√n; pools of 65536 samples keep the far tail the Holm–Šidák threshold looks at close to normal.
+MIN_TILE_SAMPLES = 65536
 Z_POWER = float(stats.norm.isf(0.1))  # detection with probability 0.9
 
 

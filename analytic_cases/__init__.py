@@ -6,12 +6,12 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import (closed_box, convex_furnace, form_factors, generalized_furnace, integrating_sphere, interior_cap,
+from . import (bsdf_furnace, closed_box, convex_furnace, form_factors, generalized_furnace, integrating_sphere, interior_cap,
                interior_point, interior_sphere)
 
 CASES: dict[str, ModuleType] = {m.NAME: m for m in (interior_sphere, interior_cap, interior_point,
-                                                     integrating_sphere, closed_box, convex_furnace, generalized_furnace,
-                                                     form_factors)}
+                                                     integrating_sphere, closed_box, convex_furnace, bsdf_furnace,
+                                                     generalized_furnace, form_factors)}
 
 
 def get(name: str) -> ModuleType:

@@ -94,6 +94,17 @@ QUICK = [
     _c("ff_parallel_bsdf", "form_factors", 262144, geometry="parallel_rect", nee=False),
     _c("ff_perpendicular_nee", "form_factors", 262144, "f64", geometry="perpendicular_rect", nee=True),
     _c("ff_perpendicular_bsdf", "form_factors", 262144, geometry="perpendicular_rect", nee=False),
+    _c("bsdf_furnace_lambert", "bsdf_furnace", 16384, bsdf="lambert"),
+    _c("bsdf_furnace_oren_nayar", "bsdf_furnace", 16384, bsdf="oren_nayar"),
+    _c("bsdf_furnace_phong", "bsdf_furnace", 16384, bsdf="phong"),
+    _c("bsdf_furnace_phong_bsdf_only", "bsdf_furnace", 16384, bsdf="phong", nee=False),
+    _c("bsdf_furnace_ggx", "bsdf_furnace", 16384, bsdf="conductor"),
+    _c("bsdf_furnace_ggx_f64", "bsdf_furnace", 16384, "f64", bsdf="conductor"),
+    _c("bsdf_furnace_beckmann_metal", "bsdf_furnace", 16384, bsdf="conductor", distribution=1, alpha=0.05,
+       eta=0.2, k=3.0),
+    _c("bsdf_furnace_ggx_alpha1e-4", "bsdf_furnace", 16384, bsdf="conductor", alpha=1e-4),
+    _c("bsdf_furnace_dielectric_invisible", "bsdf_furnace", 16384, bsdf="dielectric", albedo=1.0),
+    _c("bsdf_furnace_dielectric_ior1", "bsdf_furnace", 4096, bsdf="dielectric", albedo=1.0, eta=1.0),
     # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
 ]

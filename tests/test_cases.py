@@ -93,3 +93,28 @@ def test_check_subset_writes_json_and_junit(tmp_path):
 def test_check_unknown_case_is_input_error(tmp_path):
     p = _run("check", "no_such_case", "--out", str(tmp_path / "r"))
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "interior_sphere" in p.stderr
+
+
+def test_bsdf_furnace_albedo_quadrature_converged():
+    """The twins' albedo quadratures used as closed forms agree with twice the nodes to 1e-6."""
+    from brdfs import conductor, phong
+
+    for mu in (0.05, 0.5, 1.0):
+        a = phong.albedo(1.0, [20.0], mu)
+        b = phong.albedo(1.0, [20.0], mu, n_a=800, n_phi=800)
+        assert abs(float(a) - float(b)) < 1e-6
+    from brdfs import microfacet as mf
+
+    for alpha in (1e-4, 0.3):
+        for mu in (0.05, 0.7):
+            F = lambda c: mf.fresnel_conductor(c, 1.5, 0.3)  # noqa: E731
+            a = mf.single_scatter_albedo(0, alpha, mu, F)
+            b = mf.single_scatter_albedo(0, alpha, mu, F, n_t=512, n_phi=512)
+            assert abs(a - b) < 1e-6, (alpha, mu, a, b)
+
+
+def test_dielectric_furnace_needs_lossless():
+    from reference_renderer.errors import InputError
+
+    with pytest.raises(InputError):
+        analytic_cases.get("bsdf_furnace").params(bsdf="dielectric", albedo=0.5)

@@ -12,7 +12,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Callable
 
-from . import conductor, dielectric, lambert, oren_nayar, phong
+from . import conductor, dielectric, lambert, mirror, oren_nayar, phong
 
 HERE = Path(__file__).resolve().parent
 
@@ -54,6 +54,7 @@ MODELS: dict[str, BsdfModel] = {
     "phong": _model("phong", 2, phong),
     "conductor": _model("conductor", 3, conductor, ("microfacet.cl",)),
     "dielectric": _model("dielectric", 4, dielectric, ("microfacet.cl",)),
+    "mirror": _model("mirror", 5, mirror, ("microfacet.cl",)),
 }
 
 

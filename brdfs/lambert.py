@@ -45,7 +45,7 @@ def polar_disk(u1, u2):
 def sample(albedo, wo, u1, u2):
     """Returns (wi, weight, pdf) for local ω_o and uniform numbers u1, u2."""
     x, y = polar_disk(u1, u2)
-    z = np.sqrt(np.maximum(0.0, 1.0 - x * x - y * y))
+    z = np.sqrt(1.0 - np.asarray(u1, np.float64))  # r² = u1 (as warp.cl)
     z = np.where(np.asarray(wo)[..., 2] < 0, -z, z)
     wi = np.stack([x, y, z], axis=-1)
     p = np.abs(z) / np.pi

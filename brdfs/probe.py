@@ -154,7 +154,9 @@ class Probe:
         """(wi, weight, pdf, flags) for ω_o and uniform numbers u (..., 3), as the tracer's bsdf_sample."""
         (wo, u), shape = self._dirs(wo, u)
         n = len(wo)
-        u = np.asarray(u, np.float64).astype(self.real)  # the numbers the device sees
+        # the numbers the device sees; a float64 u just below 1 would round to 1 in fp32, which the tracer's
+        # generator never returns ([0, 1) at 24 bits), so u is kept at or below the largest float below 1
+        u = np.minimum(np.asarray(u, np.float64).astype(self.real), np.nextafter(self.real(1), self.real(0)))
         wi, wib = self._out((n, 3))
         w, wb = self._out((n, 3))
         p, pb = self._out(n)

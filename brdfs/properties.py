@@ -423,6 +423,24 @@ def fresnel_through_probe(probe, rec, kind, eta, k=0.0, n=20000, seed=0) -> Resu
                   detail={"tolerance": tol})
 
 
+def mirror_weight(probe, rec, eta, k, mus=(1.0, 0.7, 0.3, 0.05, 1e-3, 1e-6)) -> Result:
+    """A delta reflector: ω_i is the mirror direction exactly and the weight equals albedo·F(μ) of the float64
+    Fresnel formula, on both sides, to the fp tolerance."""
+    worst, where = 0.0, ""
+    for s in (1, -1):
+        for mu in mus:
+            wo = direction(mu, 0.4, s)[None]
+            wi, w, p, fl = probe.sample(rec, wo, np.full((1, 3), 0.5))
+            f = float(mf.fresnel_conductor(np.array(mu), eta, k)) * rec[1]
+            e = max(abs(w[0, 0] - f) / max(f, 1e-30), float(np.max(np.abs(wi[0] - wo[0] * [-1, -1, 1]))),
+                    abs(p[0] - 1) + float((fl[0] & 1) == 0))
+            if e > worst:
+                worst, where = e, f"cos θ_o={s * mu:g}"
+    tol = 10 * RTOL[probe.precision]
+    return Result(probe.name, _params(probe, rec), "mirror_weight", worst <= tol, float(worst), worst=where,
+                  detail={"tolerance": tol})
+
+
 def twin_agreement(probe, rec, twin_eval, twin_pdf=None, n=20000, seed=0, rtol=None) -> Result:
     """OpenCL eval (and pdf) against the float64 twin on random direction pairs (same-side and not). Stated
     tolerance: relative 1e-4 in fp32 (the models' worst measured error is ~1e-5; D near the peak of a small α

@@ -39,6 +39,8 @@ CONFIGS = [
     ("conductor", {"alpha": 1e-3, "distribution": 1, "eta": 1.0, "k": 1.0}, 2e-3),
     ("dielectric", {"eta": 1.5}, None),
     ("dielectric", {"eta": 10.0}, None),
+    ("mirror", {"eta": 0.2, "k": 3.0}, None),
+    ("mirror", {"eta": 1.5, "k": 0.0}, None),
 ]
 GRID_MUS = (1.0, 0.5, 0.05)                  # cos θ_o of the χ² configurations (0.05: 87°)
 ALBEDO_MUS = (1.0, 0.5, 0.1, 1e-3)
@@ -72,6 +74,10 @@ def model_results(name, kw, width, *, quick=True, seed=0, transforms=None, probe
         for mu in (1.0, 0.5, -0.5, -0.9):
             F = mf.fresnel_dielectric(abs(mu), eta if mu > 0 else 1 / eta)
             out.append(P.lobe_probability(p, rec, mu, float(F), n=n_alb // 4, seed=int(rng.integers(1 << 31))))
+        return out
+    if name == "mirror":
+        out.append(P.fresnel_through_probe(p, rec, "conductor", kw["eta"], kw["k"]))
+        out.append(P.mirror_weight(p, rec, kw["eta"], kw["k"]))
         return out
     out.append(P.reciprocity(p, rec, seed=seed))
     te, tp = _twin(name, rec[1:4], params)

@@ -105,6 +105,10 @@ QUICK = [
     _c("bsdf_furnace_ggx_alpha1e-4", "bsdf_furnace", 16384, bsdf="conductor", alpha=1e-4),
     _c("bsdf_furnace_dielectric_invisible", "bsdf_furnace", 16384, bsdf="dielectric", albedo=1.0),
     _c("bsdf_furnace_dielectric_ior1", "bsdf_furnace", 4096, bsdf="dielectric", albedo=1.0, eta=1.0),
+    _c("mirror_sphere", "mirror_sphere", 16384),
+    _c("mirror_sphere_f64", "mirror_sphere", 16384, "f64"),
+    _c("mirror_sphere_depth5", "mirror_sphere", 16384, max_depth=5),
+    _c("mirror_sphere_grazing", "mirror_sphere", 4096, min_cos=0.005),
     # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
 ]

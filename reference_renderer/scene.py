@@ -26,7 +26,7 @@ from .errors import InputError
 Vec3 = tuple[float, float, float]
 
 # Materials known to the tracer. Each name has brdfs/<name>.cl and brdfs/<name>.py.
-BSDF_TYPES = ("lambert", "oren_nayar", "phong", "conductor", "dielectric")
+BSDF_TYPES = ("lambert", "oren_nayar", "phong", "conductor", "dielectric", "mirror")
 
 
 # --------------------------------------------------------------------------------------------------------------

@@ -17,3 +17,4 @@ typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
 #define BSDF_ID_PHONG 2
 #define BSDF_ID_CONDUCTOR 3
 #define BSDF_ID_DIELECTRIC 4
+#define BSDF_ID_MIRROR 5

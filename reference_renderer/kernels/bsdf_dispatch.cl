@@ -26,6 +26,9 @@ INLINE spec bsdf_eval(const Bsdf* b, real3 wi, real3 wo) {
 #ifdef BSDF_DIELECTRIC
     case BSDF_ID_DIELECTRIC: return dielectric_eval(b, wi, wo);
 #endif
+#ifdef BSDF_MIRROR
+    case BSDF_ID_MIRROR: return mirror_eval(b, wi, wo);
+#endif
     default: return (spec)(0);
     }
 }
@@ -47,6 +50,9 @@ INLINE real bsdf_pdf(const Bsdf* b, real3 wi, real3 wo) {
 #ifdef BSDF_DIELECTRIC
     case BSDF_ID_DIELECTRIC: return dielectric_pdf(b, wi, wo);
 #endif
+#ifdef BSDF_MIRROR
+    case BSDF_ID_MIRROR: return mirror_pdf(b, wi, wo);
+#endif
     default: return 0;
     }
 }
@@ -67,6 +73,9 @@ INLINE BsdfSample bsdf_sample(const Bsdf* b, real3 wo, real3 u) {
 #endif
 #ifdef BSDF_DIELECTRIC
     case BSDF_ID_DIELECTRIC: return dielectric_sample(b, wo, u);
+#endif
+#ifdef BSDF_MIRROR
+    case BSDF_ID_MIRROR: return mirror_sample(b, wo, u);
 #endif
     default: { BsdfSample s; s.wi = (real3)(0, 0, 1); s.weight = (spec)(0); s.pdf = 0; s.flags = 0; return s; }
     }

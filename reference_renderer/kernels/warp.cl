@@ -7,10 +7,12 @@ INLINE real2 square_to_disk(real2 u) {
     return (real2)(r * cos(phi), r * sin(phi));
 }
 
-/* Cosine-weighted hemisphere around +z (Malley's method): lift a uniform disk point; pdf = cos θ / π. */
+/* Cosine-weighted hemisphere around +z (Malley's method): lift a uniform disk point; pdf = cos θ / π.
+ * With the polar map r² = u₁, so z = √(1 − u₁) is computed directly: 1 − x² − y² would round to 0 for u₁
+ * near 1 and return a horizon sample of pdf 0. Since u₁ ≤ 1 − 2⁻²⁴, z ≥ 2⁻¹². */
 INLINE real3 square_to_cosine_hemisphere(real2 u) {
     real2 d = square_to_disk(u);
-    return v3(d.x, d.y, sqrt(fmax((real)0, 1 - d.x * d.x - d.y * d.y)));
+    return v3(d.x, d.y, sqrt(1 - u.x));
 }
 
 /* Uniform direction on the unit sphere: z uniform in [−1, 1] (Archimedes); pdf = 1/(4π). */

@@ -4,6 +4,7 @@
                     [--width W --height H] [--device D] --out FILE.exr [--json]
     fredholm merge A.exr B.exr [...] --out C.exr [--json]
     fredholm check [CASES] [--quick | --full] [--seed S] [--json FILE] [--junit FILE] [--out DIR]
+    fredholm brdfs [NAMES] [--quick] [--json FILE]
     fredholm bench [--runs N] [--spp N] [--json FILE]
     fredholm cases | devices
 
@@ -327,6 +328,12 @@ def cmd_check(args) -> int:
     return gate.main(args)
 
 
+def cmd_brdfs(args) -> int:
+    from . import brdf_cli
+
+    return brdf_cli.main(args)
+
+
 def cmd_bench(args) -> int:
     from . import bench
 
@@ -360,12 +367,19 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--quick", action="store_true", help="the quick gate (default)")
     g.add_argument("--full", action="store_true", help="eight times the samples, and the stiffest albedos")
     c.add_argument("--json", metavar="FILE", help="also write the report as JSON here")
+    c.add_argument("--no-brdfs", action="store_true", help="leave out the BRDF property suite")
     c.add_argument("--junit", metavar="FILE", help="write JUnit XML here")
     c.add_argument("--out", default="reports/latest", metavar="DIR")
     c.add_argument("--seed", type=int, default=1)
     c.add_argument("--device")
     c.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
     c.set_defaults(func=cmd_check)
+    br = sub.add_parser("brdfs", help="the BRDF property suite")
+    br.add_argument("names", nargs="*", metavar="NAME", help="only these models (default: all)")
+    br.add_argument("--quick", action="store_true", help="1e5 samples per chi-square run instead of 1e6")
+    br.add_argument("--seed", type=int, default=0)
+    br.add_argument("--json", metavar="FILE")
+    br.set_defaults(func=cmd_brdfs)
     b = sub.add_parser("bench", help="throughput benchmark (Msamples/s, path vertices/s)")
     b.add_argument("--runs", type=int, default=5)
     b.add_argument("--spp", type=int, default=256)

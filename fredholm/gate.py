@@ -312,6 +312,15 @@ def junit(rep: dict) -> str:
                            time=f"{c['seconds']:.3f}")
         if not c["passed"]:
             ET.SubElement(tc, "failure", message=f"slope {c['slope']:+.3f}")
+    for r in rep.get("brdfs", {}).get("results", []):
+        params = ",".join(f"{k}={v}" for k, v in (r["params"] or {}).items())
+        tc = ET.SubElement(suite, "testcase", classname=f"fredholm.brdfs.{r['brdf']}",
+                           name=f"{r['property']}[{params}]")
+        if not r["passed"]:
+            ET.SubElement(tc, "failure", message=f"statistic {r['statistic']:.4g}, p {r['p_value']}, {r['worst']}")
+    n = len(suite.findall("testcase"))
+    suite.set("tests", str(n))
+    suite.set("failures", str(len(suite.findall("testcase/failure"))))
     return ET.tostring(suite, encoding="unicode")
 
 
@@ -332,8 +341,21 @@ def main(args) -> int:
             raise InputError(f"--{opt}", f"directory of {v!r} does not exist", "create it or choose another path")
     mode = "full" if args.full else "quick"
     plan(mode, args.cases)  # validates the case names before rendering anything
-    rep = run(args.seed, args.alpha, args.device, mode=mode, cases=args.cases or None)
+    with_brdfs = not args.no_brdfs and not args.cases
+    # one family-wise budget for the run: α/2 (Šidák) for the analytic cases and for the BRDF suite each
+    a_half = sidak_level(args.alpha, 2) if with_brdfs else args.alpha
+    rep = run(args.seed, a_half, args.device, mode=mode, cases=args.cases or None)
+    rep["alpha_run"] = args.alpha
     md = markdown(rep)
+    if with_brdfs:
+        from . import brdf_cli
+
+        brep = brdf_cli.run(quick=(mode == "quick"), seed=args.seed, alpha=a_half)
+        rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results")}
+        rep["passed"] = rep["passed"] and brep["passed"]
+        md += "\n## BRDF property suite\n\n" + brdf_cli.table(brep) + "\n"
+        md += f"\nOverall verdict (cases and BRDFs, family-wise α = {args.alpha:g}): " \
+              f"**{'PASS' if rep['passed'] else 'FAIL'}**\n"
 
     def write(path: Path, text: str):
         path.parent.mkdir(parents=True, exist_ok=True)

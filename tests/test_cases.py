@@ -118,3 +118,16 @@ def test_dielectric_furnace_needs_lossless():
 
     with pytest.raises(InputError):
         analytic_cases.get("bsdf_furnace").params(bsdf="dielectric", albedo=0.5)
+
+
+def test_brdfs_command(tmp_path):
+    p = _run("brdfs", "lambert", "mirror", "--quick", "--json", str(tmp_path / "b.json"))
+    assert p.returncode == 0, p.stdout + p.stderr
+    rep = json.loads((tmp_path / "b.json").read_text())
+    assert rep["passed"] is True and {r["brdf"] for r in rep["results"]} >= {"lambert", "mirror"}
+    for r in rep["results"]:
+        for k in ("brdf", "params", "property", "passed", "statistic", "p_value"):
+            assert k in r
+    assert "| lambert |" in p.stdout
+    p = _run("brdfs", "velvet")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "lambert" in p.stderr

@@ -1,0 +1,52 @@
+"""`fredholm brdfs [NAMES] [--quick] [--json FILE]`: the BRDF property suite (brdfs/suite.py) as a command.
+
+Prints one row per model × property (verdict, statistic, p-value, worst case); exit 0 when all pass, 1 otherwise.
+The JSON has ``passed`` and a ``results`` list with brdf, params, property, passed, statistic, p_value, worst.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import brdfs
+from reference_renderer.errors import InputError
+
+
+def run(names=None, quick=True, seed=0, alpha=1e-3) -> dict:
+    from brdfs import suite
+
+    t0 = time.perf_counter()
+    res = suite.run(names or None, quick=quick, seed=seed, alpha=alpha)
+    rows = [r.as_dict() for r in res]
+    return {"passed": all(r["passed"] for r in rows), "alpha": alpha, "quick": quick, "seed": seed,
+            "results": rows, "seconds": time.perf_counter() - t0}
+
+
+def table(rep: dict) -> str:
+    lines = ["| brdf | params | property | verdict | statistic | p | worst |", "|---|---|---|---|---|---|---|"]
+    for r in rep["results"]:
+        p = "" if r["p_value"] is None else f"{r['p_value']:.3g}"
+        params = ", ".join(f"{k}={v:g}" if isinstance(v, (int, float)) else f"{k}={v}"
+                           for k, v in (r["params"] or {}).items())
+        lines.append(f"| {r['brdf']} | {params} | {r['property']} | {'pass' if r['passed'] else '**FAIL**'} | "
+                     f"{r['statistic']:.4g} | {p} | {r['worst']} |")
+    n_fail = sum(not r["passed"] for r in rep["results"])
+    lines.append("")
+    lines.append(f"BRDF suite: {len(rep['results'])} results, {n_fail} failed, family-wise α = {rep['alpha']:g} "
+                 f"(one Holm–Šidák step-down), {rep['seconds']:.1f} s: **{'PASS' if rep['passed'] else 'FAIL'}**")
+    return "\n".join(lines)
+
+
+def main(args) -> int:
+    unknown = [n for n in args.names if n not in brdfs.MODELS]
+    if unknown:
+        raise InputError("NAMES", f"unknown BRDF {unknown[0]!r}", "use one of " + ", ".join(brdfs.MODELS))
+    if args.json and not Path(args.json).resolve().parent.is_dir():
+        raise InputError("--json", f"directory of {args.json!r} does not exist", "create it or choose another path")
+    rep = run(args.names, quick=args.quick, seed=args.seed)
+    print(table(rep))
+    if args.json:
+        Path(args.json).write_text(json.dumps(rep, indent=2, default=float))
+    return 0 if rep["passed"] else 1

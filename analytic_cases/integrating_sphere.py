@@ -22,6 +22,7 @@ import numpy as np
 
 from reference_renderer.scene import Emission, Integrator, Material, Probe, RadianceProbe, Scene, Sphere
 
+from ._geometry import fibonacci_directions, sphere_exit
 from ._params import Param, resolve
 
 NAME = "integrating_sphere"
@@ -41,15 +42,9 @@ def params(**o) -> dict:
 
 
 def _probes(p):
-    n = 4 * p["probes"]
-    i = np.arange(n) + 0.5
-    z = 1 - 2 * i / n
-    phi = np.pi * (1 + 5 ** 0.5) * i
-    d = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
+    d = fibonacci_directions(4 * p["probes"])
     x0 = np.array([-0.1, 0.2, -0.3]) * p["radius"]
-    b = d @ x0
-    t = -b + np.sqrt(b * b - x0 @ x0 + p["radius"] ** 2)
-    cz = (x0 + t[:, None] * d)[:, 2] / p["radius"]
+    cz = sphere_exit(x0, d, p["radius"])[:, 2] / p["radius"]
     c = 1 - 2 * p["port"]
     rim = abs(np.cos(np.arccos(c) - np.radians(1)) - c)
     keep = np.abs(cz - c) > rim

@@ -21,6 +21,7 @@ import numpy as np
 
 from reference_renderer.scene import Emission, Integrator, Material, Probe, RadianceProbe, Scene, Sphere
 
+from ._geometry import fibonacci_directions, sphere_exit
 from ._params import Param, resolve
 
 NAME = "interior_cap"
@@ -40,16 +41,9 @@ def params(**o) -> dict:
 
 
 def _probes(p):
-    n = p["probes"] * 2
-    i = np.arange(n) + 0.5
-    z = 1 - 2 * i / n  # a Fibonacci sphere of directions
-    phi = np.pi * (1 + 5 ** 0.5) * i
-    d = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
+    d = fibonacci_directions(2 * p["probes"])
     x0 = np.array([0.2, -0.1, 0.15]) * p["radius"]
-    # wall point hit by each ray (float64), and its angle to the cap axis
-    b = d @ x0
-    t = -b + np.sqrt(b * b - x0 @ x0 + p["radius"] ** 2)
-    x = x0 + t[:, None] * d
+    x = sphere_exit(x0, d, p["radius"])  # the wall point each ray hits (float64)
     cz = x[:, 2] / p["radius"]
     margin = np.cos(np.arccos(np.clip(p["cos_cap"], -1, 1)) - np.radians(1)) - p["cos_cap"]
     keep = np.abs(cz - p["cos_cap"]) > abs(margin)

@@ -19,6 +19,7 @@ import numpy as np
 
 from reference_renderer.scene import Integrator, Material, PointLight, Probe, RadianceProbe, Scene, Sphere
 
+from ._geometry import fibonacci_directions
 from ._params import Param, resolve
 
 NAME = "interior_point"
@@ -37,11 +38,7 @@ def params(**o) -> dict:
 
 
 def _geometry(p):
-    n = p["probes"]
-    i = np.arange(n) + 0.5
-    z = 1 - 2 * i / n
-    phi = np.pi * (1 + 5 ** 0.5) * i
-    d = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
+    d = fibonacci_directions(p["probes"])
     xs = np.array([0.6, -0.48, 0.64]) * p["offset"] * p["radius"]
     return d, xs
 

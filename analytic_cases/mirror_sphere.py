@@ -22,6 +22,7 @@ import numpy as np
 from brdfs import microfacet as mf
 from reference_renderer.scene import Emission, Integrator, Material, Probe, RadianceProbe, Scene, Sphere
 
+from ._geometry import sphere_exit
 from ._params import Param, resolve
 
 NAME = "mirror_sphere"
@@ -51,9 +52,7 @@ def _geometry(p):
     psi = np.linspace(0.3, 5.9, n)
     sign = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)  # both ways along the axis
     d = np.stack([sign * np.cos(beta), np.sin(beta) * np.cos(psi), np.sin(beta) * np.sin(psi)], 1)
-    b = d @ x0
-    t = -b + np.sqrt(b * b - x0 @ x0 + R * R)
-    x = x0 + t[:, None] * d
+    x = sphere_exit(x0, d, R)
     cos = np.abs(np.einsum("ij,ij->i", d, x / R))
     return x0, d, cos
 

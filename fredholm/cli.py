@@ -61,20 +61,7 @@ def resolve_scene(spec: str, sets: list[tuple[str, Any]]):
 
     p = Path(spec)
     if spec.endswith(".json") or p.is_file():
-        if not p.is_file():
-            raise InputError("SCENE", f"file {spec!r} not found", "give a scene .json file or a case name")
-        try:
-            d = json.loads(p.read_text())
-        except json.JSONDecodeError as exc:
-            raise InputError(p.name, f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}",
-                             "fix the JSON syntax")
-        except UnicodeDecodeError:
-            raise InputError(p.name, "not a text file", "give a UTF-8 JSON scene file")
-        if not isinstance(d, dict):
-            raise InputError(p.name, "the top level is not an object", "write the scene as {\"shapes\": [...], ...}")
-        for k, v in sets:
-            sc.set_path(d, k, v)
-        return sc.scene_from_dict(d, base_dir=p.parent, name=p.stem), None, {}
+        return sc.load_scene(p, sets), None, {}
     if spec in analytic_cases.CASES:
         case = analytic_cases.get(spec)
         params = dict(sets)

@@ -698,8 +698,8 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
                  integrator=integ, non_physical=non_physical, name=nm).validate()
 
 
-def load_scene(path: str | os.PathLike) -> Scene:
-    """Read a scene JSON file; errors name the field (or the JSON syntax position)."""
+def read_scene_json(path: str | os.PathLike) -> dict:
+    """The JSON object of a scene file; errors name the file and the syntax position."""
     p = Path(path)
     if not p.is_file():
         raise InputError("SCENE", f"file {str(p)!r} not found", "give a scene .json file or a case name")
@@ -710,6 +710,17 @@ def load_scene(path: str | os.PathLike) -> Scene:
                          "fix the JSON syntax")
     except UnicodeDecodeError:
         raise InputError(p.name, "not a text file", "give a UTF-8 JSON scene file")
+    if not isinstance(d, dict):
+        raise InputError(p.name, "the top level is not an object", "write the scene as {\"shapes\": [...], ...}")
+    return d
+
+
+def load_scene(path: str | os.PathLike, sets: list[tuple[str, Any]] = ()) -> Scene:
+    """Read a scene JSON file, apply ``--set`` overrides (dotted paths), build and validate it."""
+    p = Path(path)
+    d = read_scene_json(p)
+    for k, v in sets:
+        set_path(d, k, v)
     return scene_from_dict(d, base_dir=p.parent, name=p.stem)
 
 

@@ -17,11 +17,13 @@ from reference_renderer.errors import InputError
 def run(names=None, quick=True, seed=0, alpha=1e-3) -> dict:
     from brdfs import suite
 
+    from reference_renderer.device import select_device
+
     t0 = time.perf_counter()
     res = suite.run(names or None, quick=quick, seed=seed, alpha=alpha)
     rows = [r.as_dict() for r in res]
     return {"passed": all(r["passed"] for r in rows), "alpha": alpha, "quick": quick, "seed": seed,
-            "results": rows, "seconds": time.perf_counter() - t0}
+            "device": select_device().describe(), "results": rows, "seconds": time.perf_counter() - t0}
 
 
 def table(rep: dict) -> str:

@@ -265,7 +265,9 @@ def cmd_merge(args) -> int:
 
         npix = total.shape[0] * total.shape[1]
         mean = total.mean.reshape(npix, -1).mean(0)
-        print(json.dumps({"output": str(out), "batches": meta["batches"], "mean": [float(x) for x in mean],
+        print(json.dumps({"output": str(out), "device": meta.get("device"), "precision": meta.get("precision"),
+                          "build_options": meta.get("build_options"), "batches": meta["batches"],
+                          "mean": [float(x) for x in mean],
                           "nan_count": total.nan_count, "inf_count": total.inf_count,
                           "samples": int(np.max(total.n + total.nan + total.inf))}, indent=2))
     else:

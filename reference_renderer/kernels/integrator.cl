@@ -77,7 +77,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
                     dv = a.p - sr.o; dist = length(dv); wi = dv / dist;
                     real cos_l = dot(a.n, -wi);
                     Le = emitted_radiance(sc, e, a.p, a.n, -wi);
-                    pdf_l = sc->env_pdf_select * a.pdf_area * d2 / fabs(cos_l);
+                    pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
                     target = a.prim;
                 }
             }

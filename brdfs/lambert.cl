@@ -7,14 +7,11 @@ INLINE spec lambert_eval(const Bsdf* b, real3 wi, real3 wo) {
     return (wi.z * wo.z > 0) ? b->albedo * (real)INV_PI : (spec)(0);
 }
 
-INLINE real lambert_pdf(const Bsdf* b, real3 wi, real3 wo) {
-    return (wi.z * wo.z > 0) ? fabs(wi.z) * (real)INV_PI : 0;
-}
+INLINE real lambert_pdf(const Bsdf* b, real3 wi, real3 wo) { return cosine_pdf_beside(wi, wo); }
 
 INLINE BsdfSample lambert_sample(const Bsdf* b, real3 wo, real3 u) {
     BsdfSample s;
-    s.wi = square_to_cosine_hemisphere(u.xy);
-    if (wo.z < 0) s.wi.z = -s.wi.z;
+    s.wi = cosine_direction_beside(u.xy, wo);
     s.pdf = fabs(s.wi.z) * (real)INV_PI;
     s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);
     s.flags = 0;

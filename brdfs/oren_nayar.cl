@@ -16,14 +16,11 @@ INLINE spec oren_nayar_eval(const Bsdf* b, real3 wi, real3 wo) {
     return b->albedo * (A + sigma * A * s / t);
 }
 
-INLINE real oren_nayar_pdf(const Bsdf* b, real3 wi, real3 wo) {
-    return (wi.z * wo.z > 0) ? fabs(wi.z) * (real)INV_PI : 0;
-}
+INLINE real oren_nayar_pdf(const Bsdf* b, real3 wi, real3 wo) { return cosine_pdf_beside(wi, wo); }
 
 INLINE BsdfSample oren_nayar_sample(const Bsdf* b, real3 wo, real3 u) {
     BsdfSample s;
-    s.wi = square_to_cosine_hemisphere(u.xy);
-    if (wo.z < 0) s.wi.z = -s.wi.z;
+    s.wi = cosine_direction_beside(u.xy, wo);
     s.pdf = oren_nayar_pdf(b, s.wi, wo);
     s.weight = (s.pdf > 0) ? oren_nayar_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf) : (spec)(0);
     if (!(s.pdf > 0)) s.pdf = 0;

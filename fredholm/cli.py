@@ -206,7 +206,6 @@ def cmd_render(args) -> int:
                 params["height"] = args.height
             scene = case.scene(**params)
         else:
-            _check_memory(args.width or scene.width, args.height or scene.height)
             scene = scene.with_resolution(args.width, args.height)
     _check_memory(scene.width, scene.height)
     a, b = _samples(args)
@@ -397,6 +396,3 @@ def main(argv: list[str] | None = None) -> int:
         print("fredholm: interrupted; no file written", file=sys.stderr)
         return 130
 
-
-def entry() -> None:
-    sys.exit(main())

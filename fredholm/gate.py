@@ -267,7 +267,6 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
         out["convergence"] = cv
         passed = passed and cv["passed"]
     out["passed"] = passed
-    out["tests"] = rows  # alias kept for older readers
     out["seconds"] = time.perf_counter() - t0
     return out
 

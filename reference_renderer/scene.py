@@ -456,29 +456,6 @@ class Scene:
         return self
 
     # ---------------------------------------------------------------------------------------------------------
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Axis-aligned bounds of the geometry (and the sensor), used for scale-relative offsets."""
-        pts: list[np.ndarray] = []
-        for sh in self.shapes:
-            if isinstance(sh, (Sphere, Disk)):
-                c = np.asarray(sh.center)
-                pts += [c - sh.radius, c + sh.radius]
-            elif isinstance(sh, Rectangle):
-                c, u, v = map(np.asarray, (sh.corner, sh.edge_u, sh.edge_v))
-                pts += [c, c + u, c + v, c + u + v]
-            elif isinstance(sh, Mesh):
-                t = sh.triangles().reshape(-1, 3)
-                pts += [t.min(0), t.max(0)]
-        if isinstance(self.sensor, Camera):
-            pts.append(np.asarray(self.sensor.position))
-        else:
-            pts += [np.asarray(r.origin) for r in self.sensor.rays]
-            pts += [np.asarray(q.point) for q in self.sensor.irradiance]
-        for pl in self.point_lights:
-            pts.append(np.asarray(pl.position))
-        a = np.array(pts) if pts else np.zeros((1, 3))
-        return a.min(0), a.max(0)
-
     def to_dict(self) -> dict:
         """The JSON form of the scene (meshes given inline are written as vertex and face lists)."""
         def emission(e: Emission | None):

@@ -68,13 +68,8 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
                 dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI; Le = load3(emitter_rec(sc, e));
             } else {
                 AreaSample a = emitter_sample_area(sc, e, u, u3);
-                sr = spawn_ray(sc, &hit, hit.n);  /* origin only; direction set below */
-                real3 dv = a.p - sr.o;
-                real d2 = dot(dv, dv);
-                if (d2 > 0 && a.pdf_area > 0) {    /* q = x has measure zero: nothing to connect */
-                    dist = sqrt(d2); wi = dv / dist;
-                    sr = spawn_ray(sc, &hit, wi);
-                    dv = a.p - sr.o; dist = length(dv); wi = dv / dist;
+                if (a.pdf_area > 0 && connect_to(sc, &hit, a.p, &sr, &dist)) {
+                    wi = sr.d;
                     real cos_l = dot(a.n, -wi);
                     Le = emitted_radiance(sc, e, a.p, a.n, -wi);
                     pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
@@ -94,18 +89,12 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
 #ifdef POINT_LIGHTS
         for (int i = 0; i < sc->n_points; ++i) {   /* E = I cos θ / d² from each point light */
             __global const real* pl = sc->points + 6 * i;
-            Ray sr = spawn_ray(sc, &hit, hit.n);
-            real3 dv = load3(pl) - sr.o;
-            real d2 = dot(dv, dv);
-            if (!(d2 > 0)) continue;
-            real dist = sqrt(d2);
-            real3 wi = dv / dist;
-            sr = spawn_ray(sc, &hit, wi);
-            dv = load3(pl) - sr.o; d2 = dot(dv, dv); dist = sqrt(d2); wi = dv / dist;
-            real3 wil = to_local(&fr, wi);
+            Ray sr; real dist;
+            if (!connect_to(sc, &hit, load3(pl), &sr, &dist)) continue;
+            real3 wil = to_local(&fr, sr.d);
             spec f = bsdf_eval(&b, wil, wo);
-            if (!is_black(f) && !scene_occluded(sc, sr.o, wi, dist, hit.prim, NO_PRIM))
-                L += beta * f * fabs(wil.z) * load3(pl + 3) / d2;
+            if (!is_black(f) && !scene_occluded(sc, sr.o, sr.d, dist, hit.prim, NO_PRIM))
+                L += beta * f * fabs(wil.z) * load3(pl + 3) / (dist * dist);
         }
 #endif
         U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */

@@ -86,3 +86,16 @@ INLINE Ray spawn_ray(const SceneData* sc, const Hit* h, real3 w) {
 #endif
     return r;
 }
+
+/* A shadow ray from the hit towards the point q: spawned as spawn_ray does, then aimed at q from its actual
+ * origin; *dist is the distance to q. False when q is the origin itself (measure zero: nothing to connect). */
+INLINE bool connect_to(const SceneData* sc, const Hit* h, real3 q, Ray* r, real* dist) {
+    real3 dv = q - h->p;
+    real d2 = dot(dv, dv);
+    if (!(d2 > 0)) return false;
+    *r = spawn_ray(sc, h, dv * (1 / sqrt(d2)));
+    dv = q - r->o;
+    *dist = length(dv);
+    r->d = dv * (1 / *dist);
+    return true;
+}

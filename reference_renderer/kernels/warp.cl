@@ -15,6 +15,15 @@ INLINE real3 square_to_cosine_hemisphere(real2 u) {
     return v3(d.x, d.y, sqrt(1 - u.x));
 }
 
+/* Cosine-weighted direction on the side of the hemisphere where ω_o is (two-sided diffuse models), and its
+ * density |cos θ_i|/π, zero when ω_i and ω_o lie on opposite sides. */
+INLINE real3 cosine_direction_beside(real2 u, real3 wo) {
+    real3 w = square_to_cosine_hemisphere(u);
+    if (wo.z < 0) w.z = -w.z;
+    return w;
+}
+INLINE real cosine_pdf_beside(real3 wi, real3 wo) { return (wi.z * wo.z > 0) ? fabs(wi.z) * (real)INV_PI : 0; }
+
 /* Uniform direction on the unit sphere: z uniform in [−1, 1] (Archimedes); pdf = 1/(4π). */
 INLINE real3 square_to_sphere(real2 u) {
     real z = 1 - 2 * u.x;

@@ -237,7 +237,10 @@ def plan(mode: str = "quick", cases: list[str] | None = None) -> list[Check]:
 
 
 def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = None, mode: str = "quick",
-        cases: list[str] | None = None, with_convergence: bool = True, progress=None) -> dict:
+        cases: list[str] | None = None, with_convergence: bool = True, progress=None,
+        stop_on_fail: bool = False) -> dict:
+    """Run the plan. ``stop_on_fail`` ends the run at the first failed check (the verdict is already FAIL);
+    the mutant tests use it, since they ask only whether the gate fails."""
     from reference_renderer.render import render
 
     checks = plan(mode, cases)
@@ -258,11 +261,13 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
                              r.vertices / (npix * c.spp)))
         if progress:
             progress(results[-1])
+        if stop_on_fail and not results[-1].passed:
+            break
     rows = [x.as_dict() for x in results]
     out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": rows,
            "device": dev_info, "mutant": mutant}
     passed = all(x.passed for x in results)
-    if conv:
+    if conv and not (stop_on_fail and not passed):
         cv = convergence(seed, device, mutant)
         out["convergence"] = cv
         passed = passed and cv["passed"]

@@ -8,8 +8,10 @@ from reference_renderer.mutants import CATALOGUE
 
 @pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE])
 def test_gate_catches_mutant(dev, mutant):
-    rep = gate.run(seed=11, device=dev, mutant=mutant)
+    rep = gate.run(seed=11, device=dev, mutant=mutant, stop_on_fail=True)
     assert not rep["passed"], mutant
+    caught_by = [t["name"] for t in rep["cases"] if not t["passed"]] or ["convergence_slope"]
+    print(f"{mutant}: caught by {caught_by[0]}")
 
 
 def test_gate_passes_correct_code(dev):

@@ -172,6 +172,7 @@ def exr_meta(result, scene) -> dict:
     import hashlib
 
     import fredholm
+    from reference_renderer import exr
 
     return {
         "fredholm_version": fredholm.__version__,
@@ -183,6 +184,7 @@ def exr_meta(result, scene) -> dict:
         "device": {k: result.device[k] for k in ("platform", "device", "driver_version")},
         "width": scene.width,
         "height": scene.height,
+        **({"channels": exr.channel_names(result.features)} if result.features.spectral else {}),
     }
 
 

@@ -16,6 +16,12 @@ check plus the convergence check). Each check reports the smallest relative bias
 with probability 0.9 at its sample count. The convergence check renders the interior sphere at a geometric
 series of sample counts over independent seeds and fits the slope of log RMSE against log N: −½ for an
 unbiased Monte Carlo estimator; a plateau (slope above −0.4) means bias.
+
+Spectral cases (a module with CHANNELS = (0, 1, 2)) are judged on X, Y and Z, each channel with its own
+whole-image and per-pixel tests (so such a check counts six tests in the Šidák split); a case with a
+``delta_e`` hook (colorchecker_furnace) must also keep its ΔE2000 against colour-science below the bound its
+noise sets. The RGB-versus-spectral comparison (``rgb_vs_spectral``) is a report row: the same scene rendered
+with an RGB film (spectra reduced to linear sRGB) and with the spectral film, beside the per-λ closed form.
 """
 
 from __future__ import annotations
@@ -111,7 +117,16 @@ QUICK = [
     _c("mirror_sphere_grazing", "mirror_sphere", 4096, min_cos=0.005),
     # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
-]
+    # spectral (XYZ on all three channels): a reflectance step, lines down to 1 nm at the range's ends, the
+    # ColorChecker in D65
+    _c("spectral_step", "spectral_sphere", 256),
+    _c("spectral_step_f64", "spectral_sphere", 256, "f64"),
+    _c("spectral_step_D65_depth2", "spectral_sphere", 128, emission="D65", max_depth=2, width=8,
+       height=8),
+    _c("narrowband_3nm", "narrowband_sphere", 256),
+    _c("narrowband_1nm_at_360", "narrowband_sphere", 256, center=360.5, width_nm=1.0),
+    _c("narrowband_1nm_at_830_f64", "narrowband_sphere", 256, "f64", center=829.5, width_nm=1.0),
+] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 256, patch=i) for i in range(24)]
 
 FULL_SCALE = 8  # --full: eight times the samples of every quick check, plus the stiffer albedos
 FULL_EXTRA = [
@@ -139,11 +154,14 @@ class Result:
     build_options: list = field(default_factory=list)
     samples_per_second: float = 0.0
     vertices_per_sample: float = 0.0
+    channels: list = field(default_factory=list)   # per judged channel: name, expected, measured, z, p
+    extra: dict = field(default_factory=dict)      # delta_e, delta_e_bound (colorchecker)
 
     @property
     def passed(self) -> bool:
+        ok_de = self.extra.get("delta_e", 0.0) <= self.extra.get("delta_e_bound", math.inf)
         return (self.nan_count == 0 and self.inf_count == 0 and math.isfinite(self.measured_mean)
-                and self.p_value >= self.level and self.pixel_failures == 0)
+                and self.p_value >= self.level and self.pixel_failures == 0 and ok_de)
 
     def as_dict(self) -> dict:
         c = self.check
@@ -154,7 +172,7 @@ class Result:
                 "pixel_failures": self.pixel_failures, "worst_pixel_z": self.worst_pixel_z,
                 "nan_count": self.nan_count, "inf_count": self.inf_count, "seconds": self.seconds,
                 "build_options": self.build_options, "samples_per_second": self.samples_per_second,
-                "vertices_per_sample": self.vertices_per_sample}
+                "vertices_per_sample": self.vertices_per_sample, "channels": self.channels, **self.extra}
 
 
 def holm_sidak(p: np.ndarray, alpha: float) -> int:
@@ -167,15 +185,37 @@ def holm_sidak(p: np.ndarray, alpha: float) -> int:
     return m
 
 
+def tests_per_check(check: Check) -> int:
+    """Whole-image and per-pixel test per judged channel."""
+    return 2 * len(getattr(analytic_cases.get(check.case), "CHANNELS", (1,)))
+
+
 def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0) -> Result:
+    """Judge a render against the case's closed form: channel G for the grey cases (their channels carry the
+    same samples), X, Y and Z for the spectral ones (CHANNELS); the reported figures are the worst channel's."""
     case = analytic_cases.get(check.case)
-    e = case.expected(**check.params)[..., 1]  # channel G: the scenes are grey, channels carry the same samples
-    m = moments.mean[..., 1]
-    v = moments.variance_of_mean[..., 1]
-    n = moments.n[..., 1]
+    exp = case.expected(**check.params)
+    chans = getattr(case, "CHANNELS", (1,))
+    names = ("X", "Y", "Z") if chans == (0, 1, 2) else ("R", "G", "B")
+    per = [_judge_channel(case, check, exp[..., c], moments, c, level) for c in chans]
+    w = min(per, key=lambda r: r["p"])
+    extra = {}
+    if hasattr(case, "delta_e"):
+        extra = case.delta_e(moments, float(stats.norm.isf(level / 2)), **check.params)
+    return Result(check, w["E"], w["M"], w["sigma"], w["z"], w["p"], level, max(r["mdb"] for r in per),
+                  sum(r["tests"] for r in per), sum(r["fails"] for r in per), max(r["worst"] for r in per),
+                  max(r["nan"] for r in per), max(r["inf"] for r in per), seconds, list(build_options), sps, vps,
+                  [{"channel": names[c], **{k: r[k] for k in ("E", "M", "sigma", "z", "p")}}
+                   for c, r in zip(chans, per)] if len(chans) > 1 else [], extra)
+
+
+def _judge_channel(case, check: Check, e, moments, c: int, level: float) -> dict:
+    m = moments.mean[..., c]
+    v = moments.variance_of_mean[..., c]
+    n = moments.n[..., c]
     rnd = ROUNDING[check.precision]
     npix = m.size
-    nan, inf = int(moments.nan[..., 1].sum()), int(moments.inf[..., 1].sum())
+    nan, inf = int(moments.nan[..., c].sum()), int(moments.inf[..., c].sum())
     E = float(e.mean())
     M = float(m.mean())
     if getattr(case, "PER_PIXEL", True):
@@ -202,8 +242,8 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
             pt = 2 * stats.norm.sf(np.abs(zt))
             tests, fails = k, holm_sidak(pt, level)
             worst = float(np.max(np.abs(zt)))
-    return Result(check, E, M, sigma, float(z), p, level, float(mdb), tests, fails, worst, nan, inf, seconds,
-                  list(build_options), sps, vps)
+    return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests,
+            "fails": fails, "worst": worst, "nan": nan, "inf": inf}
 
 
 def convergence(seed: int, device=None, mutant=None, counts=(16, 64, 256, 1024)) -> dict:
@@ -242,7 +282,7 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
 
     checks = plan(mode, cases)
     conv = with_convergence and (not cases or "interior_sphere" in cases)
-    level = sidak_level(alpha, 2 * len(checks) + (1 if conv else 0))
+    level = sidak_level(alpha, sum(tests_per_check(c) for c in checks) + (1 if conv else 0))
     results = []
     dev_info = {}
     t0 = time.perf_counter()
@@ -266,15 +306,43 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
         cv = convergence(seed, device, mutant)
         out["convergence"] = cv
         passed = passed and cv["passed"]
+    if any(c.case == "spectral_sphere" for c in checks):
+        out["rgb_vs_spectral"] = rgb_vs_spectral(seed, device, mutant)
     out["passed"] = passed
     out["seconds"] = time.perf_counter() - t0
     return out
 
 
+def rgb_vs_spectral(seed: int, device=None, mutant=None, spp: int = 256) -> list[dict]:
+    """Report rows (not pass/fail): the step-albedo sphere (ρ = 0.9 below 550 nm, 0.1 above; emission E and D65)
+    rendered with an RGB film (spectra reduced to linear sRGB, the RGB result turned back to XYZ) and with the
+    spectral film, beside the per-λ closed form: relative Y differences and the xy chromaticities."""
+    from analytic_cases import spectral_sphere as ss
+    from reference_renderer.render import render
+    from reference_renderer.spectra import xyz_to_srgb_matrix
+
+    rows = []
+    for k, em in enumerate(("E", "D65")):
+        exact = ss.expected_xyz(emission=em)
+        got = {}
+        for j, film in enumerate(("rgb", "spectral")):
+            r = render(ss.scene(emission=em, film=film, width=8, height=8), spp,
+                       seed=(seed * 31 + 7 * k + j) % 2 ** 32, device=device, mutant=mutant)
+            mean = r.moments.image_mean()[0][:3]
+            got[film] = np.linalg.solve(xyz_to_srgb_matrix(), mean) if film == "rgb" else mean
+        xy = lambda v: (v[:2] / v.sum()).tolist()  # noqa: E731
+        rows.append({"scene": f"spectral_sphere step, emission {em}", "Y_exact": float(exact[1]),
+                     "Y_spectral": float(got["spectral"][1]), "Y_rgb": float(got["rgb"][1]),
+                     "rel_Y_rgb": float(got["rgb"][1] / exact[1] - 1),
+                     "rel_Y_spectral": float(got["spectral"][1] / exact[1] - 1),
+                     "xy_exact": xy(exact), "xy_spectral": xy(got["spectral"]), "xy_rgb": xy(got["rgb"])})
+    return rows
+
+
 def markdown(rep: dict) -> str:
     lines = ["# fredholm check", "",
              f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
-             f"{2 * len(rep['cases']) + ('convergence' in rep)} tests (Šidák level {rep['level_per_test']:.2g} "
+             f"{sum(2 * max(1, len(t.get('channels', []))) for t in rep['cases']) + ('convergence' in rep)} tests (Šidák level {rep['level_per_test']:.2g} "
              f"each). Device: {rep['device'].get('platform', '?')} / {rep['device'].get('device', '?')}.", "",
              "| check | prec | spp | expected | measured | z | p | min detectable bias (90 %) | pixel tests "
              "(fail) | max pixel \\|z\\| | NaN | Inf | vertices/sample | s | verdict |",
@@ -285,6 +353,21 @@ def markdown(rep: dict) -> str:
             f"{t['z']:+.2f} | {t['p_value']:.3g} | {100 * t['min_detectable_bias']:.3f} % | {t['pixel_tests']} "
             f"({t['pixel_failures']}) | {t['worst_pixel_z']:.2f} | {t['nan_count']} | {t['inf_count']} | "
             f"{t['vertices_per_sample']:.2f} | {t['seconds']:.2f} | {'pass' if t['passed'] else '**FAIL**'} |")
+    de = [t for t in rep["cases"] if "delta_e" in t]
+    if de:
+        lines += ["", "ColorChecker in D65 against colour-science (ΔE2000 of the fully covered pixels; bound = "
+                  "noise at the test's z + the fixed ASTM-E308-vs-exact gap):", "",
+                  "| check | ΔE2000 | bound | of which method gap | verdict |", "|---|---|---|---|---|"]
+        lines += [f"| {t['name']} | {t['delta_e']:.4f} | {t['delta_e_bound']:.4f} | {t['delta_e_method_gap']:.4f} | "
+                  f"{'pass' if t['delta_e'] <= t['delta_e_bound'] else '**FAIL**'} |" for t in de]
+    if rep.get("rgb_vs_spectral"):
+        lines += ["", "RGB against spectral rendering of the same scene (report, not a check):", "",
+                  "| scene | Y exact | Y spectral (rel) | Y RGB (rel) | xy exact | xy spectral | xy RGB |",
+                  "|---|---|---|---|---|---|---|"]
+        f2 = lambda v: f"({v[0]:.4f}, {v[1]:.4f})"  # noqa: E731
+        lines += [f"| {r['scene']} | {r['Y_exact']:.4f} | {r['Y_spectral']:.4f} ({100 * r['rel_Y_spectral']:+.2f} %) | "
+                  f"{r['Y_rgb']:.4f} ({100 * r['rel_Y_rgb']:+.2f} %) | {f2(r['xy_exact'])} | {f2(r['xy_spectral'])} | "
+                  f"{f2(r['xy_rgb'])} |" for r in rep["rgb_vs_spectral"]]
     if "convergence" in rep:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "

@@ -34,6 +34,13 @@ class Features:
     nee: bool = False
     rr: bool = False
     sensor: str = "perspective"
+    spectral: bool = False     # wavelength sampling and the XYZ film (spectrum.cl, film.cl)
+    spectral_bins: int = 0     # equal spectral bins recorded beside XYZ
+
+    @property
+    def channels(self) -> int:
+        """Channels per pixel: RGB, or XYZ and the spectral bins."""
+        return 3 + self.spectral_bins if self.spectral else 3
 
     def defines(self) -> list[str]:
         flags = []
@@ -47,6 +54,10 @@ class Features:
                          (self.nee, "NEE"), (self.rr, "RR")):
             if on:
                 flags.append(name)
+        if self.spectral:
+            flags.append("SPECTRAL")
+            if self.spectral_bins:
+                flags.append(f"SPECTRAL_BINS={self.spectral_bins}")
         flags += [brdfs.get(b).flag for b in self.bsdfs]
         flags.append({"perspective": "CAMERA_PERSPECTIVE", "orthographic": "CAMERA_ORTHOGRAPHIC",
                       "probe": "SENSOR_PROBE"}[self.sensor])
@@ -61,7 +72,8 @@ class Features:
     def files(self) -> list[Path]:
         """The .cl pieces, in dependency order."""
         k = lambda n: KERNELS / n  # noqa: E731
-        out = [k("real.cl"), k("rng.cl"), k("frame.cl"), k("warp.cl"), k("hit.cl")]
+        out = [k("real.cl"), k("rng.cl")] + ([k("spectrum.cl")] if self.spectral else [])
+        out += [k("frame.cl"), k("warp.cl"), k("hit.cl")]
         out += [k(f) for on, f in ((self.spheres, "shape_sphere.cl"), (self.disks, "shape_disk.cl"),
                                     (self.rects, "shape_rect.cl"), (self.meshes, "shape_mesh.cl")) if on]
         out.append(k("scene.cl"))
@@ -69,7 +81,8 @@ class Features:
             out.append(k("emitters.cl"))
         out.append(k("bsdf.cl"))
         out += brdfs.cl_files(self.bsdfs)
-        out += [k("bsdf_dispatch.cl"), k("camera.cl"), k("integrator.cl"), k("render.cl")]
+        out += [k("bsdf_dispatch.cl"), k("camera.cl"), k("integrator.cl")]
+        out += ([k("film.cl")] if self.spectral else []) + [k("render.cl")]
         return out
 
     def source(self, mutant: str | None = None) -> str:
@@ -116,4 +129,6 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         nee=scene.integrator.nee and (area or env),
         rr=scene.integrator.rr != "off",
         sensor=sensor,
+        spectral=scene.spectral,
+        spectral_bins=scene.film.bins if scene.spectral else 0,
     )

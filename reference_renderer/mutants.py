@@ -16,6 +16,7 @@ class Mutant:
     old: str
     new: str
     doc: str
+    spectral: bool = False   # in spectral code only: the gate's spectral cases (SPECTRAL_CASES) catch it
 
 
 CATALOGUE = [
@@ -42,7 +43,23 @@ CATALOGUE = [
            "1 % of BSDF samples return a NaN weight"),
     Mutant("depth_off_by_one", "integrator.cl", "if (depth == max_depth) break;",
            "if (depth == max_depth + 1) break;", "max_depth counts one event too many"),
+    # spectral mode (kernels/spectrum.cl, film.cl): caught by the spectral checks of the gate
+    Mutant("lambda_pdf_weight", "film.cl", "const real wgt = (real)LAMBDA_RANGE / HERO_COUNT;",
+           "const real wgt = (real)(LAMBDA_MAX - 400) / HERO_COUNT;",
+           "wavelength estimator weighted by a range of 430 nm instead of 1/p = 470 nm", True),
+    Mutant("cmf_off_by_one", "film.cl", "__global const real* a = cmf + 3 * i;",
+           "__global const real* a = cmf + 3 * (i + 1);", "CMF table read one 1-nm bin too far", True),
+    Mutant("hero_not_rotated", "spectrum.cl", "wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75)",
+           "u + (real)0.25, u + (real)0.5, u + (real)0.75",
+           "hero offsets not wrapped into the range: wavelengths beyond 830 nm", True),
+    Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return (spec)(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
+                  spectrum_eval1(s, lam.w));""",
+           """    return (spec)((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)
+                  + spectrum_eval1(s, lam.w)) / 4);""",
+           "spectra (albedo) averaged over the path's wavelengths before use", True),
 ]
+
+SPECTRAL_CASES = ["spectral_sphere", "narrowband_sphere", "colorchecker_furnace"]
 
 BY_NAME = {m.name: m for m in CATALOGUE}
 

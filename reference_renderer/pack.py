@@ -73,8 +73,30 @@ def _surface_under(point, spheres, disks, rects, packed) -> tuple[int, int]:
     return -1, 0
 
 
+def _spectral_packer(scene: Scene):
+    """(colour value → what the record holds, spectra table). RGB film: a spectrum becomes linear sRGB
+    (spectra.reflectance_to_rgb / radiance_to_rgb). Spectral film: every colour value becomes a spectrum of
+    the table (a grey value a constant one), and the record holds its offset in the first slot."""
+    from . import spectra
+
+    if not scene.spectral:
+        def rgb(v, reflectance: bool):
+            if isinstance(v, spectra.Spectrum):
+                return tuple((spectra.reflectance_to_rgb if reflectance else spectra.radiance_to_rgb)(v))
+            return tuple(v)
+        return rgb, None
+    table: list = []
+
+    def offset(v, reflectance: bool):
+        s = v if isinstance(v, spectra.Spectrum) else spectra.constant(v[0])
+        table.append(s)
+        return (float(len(table) - 1), 0.0, 0.0)
+    return offset, table
+
+
 def pack(scene: Scene, precision: str) -> Packed:
     dt = np.float64 if precision == "f64" else np.float32
+    colour_of, spectra_list = _spectral_packer(scene)
     mat_index = {k: i for i, k in enumerate(scene.materials)}
     emit_rec: list[np.ndarray] = []
     emit_info: list[list[int]] = []
@@ -83,7 +105,7 @@ def pack(scene: Scene, precision: str) -> Packed:
 
     def add_emitter(em, prim: int, area: float, center=(0, 0, 0), count: int = 0) -> int:
         r = np.zeros(16)
-        r[0:3] = em.radiance
+        r[0:3] = colour_of(em.radiance, False)
         r[3:6] = em.axis
         r[6] = em.cos_theta
         r[7] = area
@@ -172,21 +194,21 @@ def pack(scene: Scene, precision: str) -> Packed:
     env_index = -1
     if scene.environment is not None:
         r = np.zeros(16)
-        r[0:3] = scene.environment.radiance
+        r[0:3] = colour_of(scene.environment.radiance, False)
         r[7] = 4 * np.pi
         emit_rec.append(r)
         emit_info.append([EMIT_ENV, -1, 0, 0])
         env_index = len(emit_rec) - 1
     pts = np.zeros((max(len(scene.point_lights), 1), 6))
     for i, p in enumerate(scene.point_lights):
-        pts[i] = [*p.position, *p.intensity]
+        pts[i] = [*p.position, *colour_of(p.intensity, False)]
 
     mats = np.zeros((len(scene.materials), brdfs.MATERIAL_STRIDE))
     for i, (k, m) in enumerate(scene.materials.items()):
         model = brdfs.get(m.type)
         params = model.pack(m)
         mats[i, 0] = model.type_id
-        mats[i, 1:4] = m.albedo
+        mats[i, 1:4] = colour_of(m.albedo, True)
         mats[i, 4:4 + len(params)] = params
 
     for name, n in (("spheres", len(spheres)), ("disks", len(disks)), ("rects", len(rects)),
@@ -238,6 +260,21 @@ def pack(scene: Scene, precision: str) -> Packed:
     out.reals["emit_cdf"] = f(np.concatenate(emit_cdf) if emit_cdf else np.zeros(1))
     out.ints["tri_info"] = np.ascontiguousarray(out.ints["tri_info"], np.int32).ravel()
     out.ints["node_info"] = np.ascontiguousarray(out.ints["node_info"], np.int32).ravel()
+    if spectra_list is not None:   # the spectra (kernels/spectrum.cl) and the film's CMFs (kernels/film.cl)
+        from . import spectra
+
+        table, offs = spectra.pack_table(spectra_list)
+        for arr in (mats[:, 1], ):
+            arr[:] = [offs[int(k)] for k in arr]
+        out.reals["spectra"] = f(table)
+        out.reals["cmf"] = f(spectra.pack_cmf())
+        out.reals["materials"] = f(mats)
+        er = np.array(emit_rec) if emit_rec else np.zeros((1, 16))
+        if emit_rec:
+            er[:, 0] = [offs[int(k)] for k in er[:, 0]]
+        out.reals["emitters"] = f(er)
+        pts[: len(scene.point_lights), 3] = [offs[int(k)] for k in pts[: len(scene.point_lights), 3]]
+        out.reals["points"] = f(pts)
     out.counts.update(n_spheres=len(spheres), n_disks=len(disks), n_rects=len(rects), n_emitters=len(emit_rec),
                       env_emitter=env_index, n_points=len(scene.point_lights))
     return out

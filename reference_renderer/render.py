@@ -117,8 +117,9 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
               buf(R["emitters"]), buf(I["emitter_info"]), np.int32(C["n_emitters"]), np.int32(C["env_emitter"]),
               buf(R["emit_tris"]), buf(R["emit_cdf"]), buf(R["points"]), np.int32(C["n_points"]),
               buf(R["materials"]), buf(R["sensor"]), np.int32(W), np.int32(H)]
-    outs_acc = [np.empty(3 * npix, acc_t) for _ in range(3)]
-    outs_u = [np.empty(3 * npix, np.uint32) for _ in range(3)]
+    nch = feats.channels
+    outs_acc = [np.empty(nch * npix, acc_t) for _ in range(3)]
+    outs_u = [np.empty(nch * npix, np.uint32) for _ in range(3)]
     out_v = np.empty(npix, np.uint32)
     d_acc = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_acc]
     d_u = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_u]
@@ -132,9 +133,11 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
         lsize = (local_size,)
     else:
         gsize, lsize = (npix,), None
+    extra = [buf(R["spectra"]), buf(R["cmf"])] if feats.spectral else []
+
     def launch(s, cnt):
         kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),
-             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v)
+             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, *extra)
 
     # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
     # an empty sample range and count it as build time, so that render_seconds is rendering only.
@@ -145,7 +148,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
         q.finish()
         binfo.seconds += time.perf_counter() - t0
         _LAUNCHED.add(key)
-    total = Moments.empty(H, W)
+    total = Moments.empty(H, W, nch)
     vertices = 0
     done_to = a
     t0 = time.perf_counter()
@@ -157,7 +160,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
             for h, d in zip(outs_acc + outs_u + [out_v], d_acc + d_u + [d_v]):
                 cl.enqueue_copy(q, h, d)
             q.finish()
-            total = total.merge(Moments.from_shifted_sums((H, W, 3), *outs_acc, *outs_u))
+            total = total.merge(Moments.from_shifted_sums((H, W, nch), *outs_acc, *outs_u))
             vertices += int(out_v.sum(dtype=np.uint64))
             done_to = s + cnt
             if progress is not None:

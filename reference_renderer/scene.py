@@ -59,8 +59,15 @@ def _vec3(x: Any, path: str) -> Vec3:
     return tuple(_finite(v, f"{path}[{i}]") for i, v in enumerate(x))  # type: ignore[return-value]
 
 
-def _color(x: Any, path: str, *, lo: float = 0.0, hi: float | None = None, what: str = "radiance") -> Vec3:
-    """A scalar (grey) or an RGB triple, each component in [lo, hi]."""
+def _color(x: Any, path: str, *, lo: float = 0.0, hi: float | None = None, what: str = "radiance"):
+    """A scalar (grey), an RGB triple, each component in [lo, hi], or a spectrum ({"spectrum": ...}: see
+    reference_renderer/spectra.py) with every value in [lo, hi]."""
+    from . import spectra
+
+    if isinstance(x, dict):
+        x = spectra.parse(x, path)
+    if isinstance(x, spectra.Spectrum):
+        return spectra.check_range(x, path, lo, hi, what)
     if isinstance(x, (int, float)) and not isinstance(x, bool):
         x = [x, x, x]
     c = _vec3(x, path)
@@ -292,6 +299,17 @@ class Integrator:
 
 
 @dataclass
+class Film:
+    """What a pixel records. ``mode`` ``rgb``: linear sRGB radiance; ``spectral``: wavelengths are sampled
+    (kernels/spectrum.cl) and the film records CIE XYZ and ``bins`` equal spectral bins over [360, 830] nm
+    (kernels/film.cl); ``auto`` (the default) is spectral exactly when a material or emitter is a spectrum.
+    In RGB mode a spectrum is reduced to linear sRGB (spectra.reflectance_to_rgb / radiance_to_rgb)."""
+
+    mode: str = "auto"
+    bins: int = 0
+
+
+@dataclass
 class Scene:
     sensor: Camera | Probe = field(default_factory=Camera)
     shapes: list[Sphere | Disk | Rectangle | Mesh] = field(default_factory=list)
@@ -301,6 +319,20 @@ class Scene:
     integrator: Integrator = field(default_factory=Integrator)
     non_physical: bool = False
     name: str = "scene"
+    film: Film = field(default_factory=Film)
+
+    @property
+    def spectral(self) -> bool:
+        """Does this scene render spectrally (Film.mode)?"""
+        from .spectra import Spectrum
+
+        if self.film.mode != "auto":
+            return self.film.mode == "spectral"
+        vals = [m.albedo for m in self.materials.values()]
+        vals += [sh.emission.radiance for sh in self.shapes if sh.emission is not None]
+        if self.environment is not None:
+            vals.append(self.environment.radiance)
+        return any(isinstance(v, Spectrum) for v in vals)
 
     # ---------------------------------------------------------------------------------------------------------
     @property
@@ -413,9 +445,30 @@ class Scene:
                                          "give the cosine of the cap's half-angle, in [-1, 1)")
         for i, pl in enumerate(self.point_lights):
             pl.position = _vec3(pl.position, f"lights[{i}].position")
+            if isinstance(pl.intensity, dict):
+                raise InputError(f"lights[{i}].intensity", "point lights take a grey or RGB intensity",
+                                 "give a number (a spectral scene treats it as a constant spectrum)")
             pl.intensity = _color(pl.intensity, f"lights[{i}].intensity", what="intensity")
         if self.environment is not None:
             self.environment.radiance = _color(self.environment.radiance, "environment.radiance")
+        _choice(self.film.mode, "film.mode", ("auto", "rgb", "spectral"))
+        self.film.bins = _int(self.film.bins, "film.bins", lo=0, hi=470)
+        if self.film.bins and not self.spectral:
+            raise InputError("film.bins", "spectral bins need a spectral film",
+                             "set \"film\": {\"mode\": \"spectral\"} or give a spectrum")
+        if self.spectral:
+            from .spectra import Spectrum
+
+            checks = [(m.albedo, f"materials.{k}.albedo") for k, m in self.materials.items()]
+            checks += [(sh.emission.radiance, f"shapes[{i}].emission.radiance")
+                       for i, sh in enumerate(self.shapes) if sh.emission is not None]
+            checks += [(pl.intensity, f"lights[{i}].intensity") for i, pl in enumerate(self.point_lights)]
+            if self.environment is not None:
+                checks.append((self.environment.radiance, "environment.radiance"))
+            for v, path in checks:
+                if not isinstance(v, Spectrum) and len(set(v)) > 1:
+                    raise InputError(path, "an RGB triple in a spectral scene has no defined spectrum",
+                                     "give a grey value or a spectrum such as {\"spectrum\": \"constant\", ...}")
         it = self.integrator
         it.max_depth = _int(it.max_depth, "integrator.max_depth", lo=-1, hi=100000)
         _bool(it.nee, "integrator.nee")
@@ -461,7 +514,7 @@ class Scene:
         def emission(e: Emission | None):
             if e is None:
                 return None
-            d = {"radiance": list(e.radiance)}
+            d = {"radiance": _color_json(e.radiance)}
             if e.profile != "uniform":
                 d.update(profile=e.profile, axis=list(e.axis), cos_theta=e.cos_theta)
             if e.two_sided:
@@ -506,17 +559,27 @@ class Scene:
         lights: list[dict] = [{"type": "point", "position": list(p.position), "intensity": list(p.intensity)}
                               for p in self.point_lights]
         if self.environment is not None:
-            lights.append({"type": "environment", "radiance": list(self.environment.radiance)})
+            lights.append({"type": "environment", "radiance": _color_json(self.environment.radiance)})
         it = self.integrator
         return {
             "name": self.name,
             "sensor": sensor,
-            "materials": {k: {"type": m.type, "albedo": list(m.albedo), **m.params} for k, m in self.materials.items()},
+            "materials": {k: {"type": m.type, "albedo": _color_json(m.albedo), **m.params}
+                          for k, m in self.materials.items()},
             "shapes": shapes,
             "lights": lights,
             "integrator": {"max_depth": it.max_depth, "nee": it.nee, "rr": it.rr, "rr_start": it.rr_start},
             "non_physical": self.non_physical,
+            **({"film": {"mode": self.film.mode, "bins": self.film.bins}}
+               if (self.film.mode, self.film.bins) != ("auto", 0) else {}),
         }
+
+
+def _color_json(c):
+    """JSON form of a colour value: an RGB list or a spectrum's source."""
+    from .spectra import Spectrum
+
+    return c.to_json() if isinstance(c, Spectrum) else list(c)
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -568,7 +631,8 @@ def _emission_from(d: Any, path: str) -> Emission | None:
 
 def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -> Scene:
     """Build and validate a Scene from its JSON form. ``base_dir`` resolves relative mesh paths."""
-    d = _obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator", "non_physical"))
+    d = _obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator", "non_physical",
+                     "film"))
     non_physical = _bool(d.get("non_physical", False), "non_physical")
     mats: dict[str, Material] = {}
     md = d.get("materials", {"default": {"type": "lambert", "albedo": 0.5}})
@@ -671,8 +735,10 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
     nm = d.get("name", name)
     if not isinstance(nm, str):
         raise InputError("name", "expected a string", "give the scene a name")
+    fd = _obj(d.get("film", {}), "film", ("mode", "bins"))
+    film = Film(mode=fd.get("mode", "auto"), bins=fd.get("bins", 0))
     return Scene(sensor=sensor, shapes=shapes, materials=mats, point_lights=points, environment=env,
-                 integrator=integ, non_physical=non_physical, name=nm).validate()
+                 integrator=integ, non_physical=non_physical, name=nm, film=film).validate()
 
 
 def read_scene_json(path: str | os.PathLike) -> dict:

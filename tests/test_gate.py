@@ -3,12 +3,15 @@
 import pytest
 
 from fredholm import gate
-from reference_renderer.mutants import CATALOGUE
+from reference_renderer.mutants import BY_NAME, CATALOGUE, SPECTRAL_CASES
 
 
 @pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE])
 def test_gate_catches_mutant(dev, mutant):
-    rep = gate.run(seed=11, device=dev, mutant=mutant)
+    # a bug in spectral-only code is judged by the gate's spectral cases (`fredholm check spectral_sphere ...`):
+    # the other cases do not compile that code
+    cases = SPECTRAL_CASES if BY_NAME[mutant].spectral else None
+    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases)
     assert not rep["passed"], mutant
 
 

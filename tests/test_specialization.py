@@ -10,7 +10,8 @@ def test_sphere_scene_compiles_nothing_else(dev):
     f = detect(interior_sphere.scene())
     src = f.source()
     assert "HAS_SPHERES" in f.defines() and "BSDF_LAMBERT" in f.defines()
-    for absent in ("HAS_MESHES", "HAS_DISKS", "HAS_RECTS", "NEE", "HAS_ENV", "POINT_LIGHTS", "REAL_FP64"):
+    for absent in ("HAS_MESHES", "HAS_DISKS", "HAS_RECTS", "NEE", "HAS_ENV", "POINT_LIGHTS", "REAL_FP64",
+                   "SPECTRAL"):
         assert absent not in f.defines()
     # the files that define the absent features are not even included (their call sites are under #ifdef,
     # so the build would fail if any were reached)
@@ -18,6 +19,7 @@ def test_sphere_scene_compiles_nothing_else(dev):
                  "INLINE bool rect_intersect("):
         assert code not in src
     assert "shape_mesh.cl" not in src and "shape_sphere.cl" in src
+    assert "---- spectrum.cl" not in src and "---- film.cl" not in src and "INLINE spec sample_wavelengths(" not in src
     r = render(interior_sphere.scene(width=4, height=4), 2, device=dev)
     assert r.build.options == f.build_options()
 
@@ -34,3 +36,20 @@ def test_flags_follow_the_scene():
         assert flag in d
     assert "NEE" not in d and "HAS_SPHERES" not in d
     assert "INLINE int bvh_traverse(" in f.source()
+
+
+def test_spectral_code_only_where_spectra_are():
+    """A spectrum in the scene (or film.mode spectral) brings in spectrum.cl and film.cl with -DSPECTRAL; the
+    same scene with an RGB film compiles neither."""
+    from analytic_cases import spectral_sphere
+
+    f = detect(spectral_sphere.scene())
+    assert "SPECTRAL" in f.defines() and f.channels == 3
+    src = f.source()
+    assert "---- spectrum.cl" in src and "---- film.cl" in src and "INLINE spec sample_wavelengths(" in src
+    g = detect(spectral_sphere.scene(film="rgb"))
+    assert "SPECTRAL" not in g.defines() and "---- spectrum.cl" not in g.source()
+    sc = spectral_sphere.scene()
+    sc.film.bins = 10
+    h = detect(sc.validate())
+    assert "SPECTRAL_BINS=10" in h.defines() and h.channels == 13

@@ -4,7 +4,7 @@ INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
     __global const real* r = sc->materials + MATERIAL_STRIDE * m;
     Bsdf b;
     b.type = (int)r[0];
-    b.albedo = load3(r + 1);
+    b.albedo = load_spec(sc, r + 1);
     b.p = r + 4;
     return b;
 }

@@ -21,7 +21,7 @@ INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3
     if (sc->emitter_info[4 * e + 2] == PROFILE_CAP && dot(normalize(p - load3(er + 8)), load3(er + 3)) < er[6])
         return (spec)(0);
 #endif
-    return load3(er);
+    return load_spec(sc, er);
 }
 
 typedef struct { real3 p, n; int prim; real pdf_area; } AreaSample;

@@ -42,4 +42,18 @@ typedef struct {
     int env_emitter;       /* index of the environment among the emitters, or −1 */
     real env_pdf_select;   /* 1 / number of emitters NEE chooses among */
     real offset_rel;       /* relative origin offset for triangle meshes */
+#ifdef SPECTRAL
+    __global const real* spectra;   /* the scene's spectra (spectrum.cl) */
+    spec lambda;                    /* this path's four wavelengths, nm */
+#endif
 } SceneData;
+
+/* A colour value of a record (albedo, radiance, intensity): RGB, or in spectral mode the record's spectrum
+ * (its offset in the first slot) at the path's wavelengths. */
+#ifdef SPECTRAL
+INLINE spec load_spec(const SceneData* sc, __global const real* p) {
+    return spectrum_eval4(sc->spectra, (int)p[0], sc->lambda);
+}
+#else
+#define load_spec(sc, p) load3(p)
+#endif

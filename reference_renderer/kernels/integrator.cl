@@ -26,7 +26,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
 #ifdef NEE
                 if (!prev_delta) w = power_heuristic(pdf_prev, sc->env_pdf_select * (real)INV_4PI);
 #endif
-                L += beta * w * load3(emitter_rec(sc, sc->env_emitter));
+                L += beta * w * load_spec(sc, emitter_rec(sc, sc->env_emitter));
 #endif
                 break;
             }
@@ -65,7 +65,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
             if (sc->emitter_info[4 * e] == EMIT_ENV) {
                 wi = square_to_sphere(u);
                 sr = spawn_ray(sc, &hit, wi);
-                dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI; Le = load3(emitter_rec(sc, e));
+                dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI; Le = load_spec(sc, emitter_rec(sc, e));
             } else {
                 AreaSample a = emitter_sample_area(sc, e, u, u3);
                 if (a.pdf_area > 0 && connect_to(sc, &hit, a.p, &sr, &dist)) {
@@ -94,7 +94,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
             real3 wil = to_local(&fr, sr.d);
             spec f = bsdf_eval(&b, wil, wo);
             if (!is_black(f) && !scene_occluded(sc, sr.o, sr.d, dist, hit.prim, NO_PRIM))
-                L += beta * f * fabs(wil.z) * load3(pl + 3) / (dist * dist);
+                L += beta * f * fabs(wil.z) * load_spec(sc, pl + 3) / (dist * dist);
         }
 #endif
         U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */
@@ -104,7 +104,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
         depth++;
         /* A NaN or Inf throughput would defeat roulette (fmin/fmax drop NaN) and never end the path: end it
          * here and hand the non-finite value on, so that the sample is counted as NaN/Inf, not lost. */
-        if (isnan(beta.x) || isnan(beta.y) || isnan(beta.z) || isinf(beta.x) || isinf(beta.y) || isinf(beta.z)) {
+        if (!spec_finite(beta)) {
             L += beta;
             break;
         }
@@ -113,7 +113,7 @@ INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_vi
         ray = spawn_ray(sc, &hit, to_world(&fr, bs.wi));
 #ifdef RR
         if (depth >= rr_start) {
-            real q = fmin((real)1, max3(beta));
+            real q = fmin((real)1, spec_max(beta));
             if (ub.d >= q) break;
             beta *= 1 / q;   /* one division, not one per channel */
         }

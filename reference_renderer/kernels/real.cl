@@ -10,12 +10,14 @@
 typedef double real;
 typedef double2 real2;
 typedef double3 real3;
+typedef double4 real4;
 #define REAL_EPS DBL_EPSILON
 #define REAL_INF ((double)INFINITY)
 #else
 typedef float real;
 typedef float2 real2;
 typedef float3 real3;
+typedef float4 real4;
 #define REAL_EPS FLT_EPSILON
 #define REAL_INF INFINITY
 #endif
@@ -73,14 +75,28 @@ typedef float acc_t;
 #define INV_PI  0.31830988618379067154
 #define INV_4PI 0.07957747154594766788
 
+#ifdef SPECTRAL
+/* Spectral radiance at the path's four wavelengths (spectrum.cl). */
+typedef real4 spec;
+INLINE real spec_max(spec a) { return fmax(fmax(a.x, a.y), fmax(a.z, a.w)); }
+INLINE bool is_black(spec s) { return s.x == 0 && s.y == 0 && s.z == 0 && s.w == 0; }
+INLINE bool spec_finite(spec s) { return !(isnan(s.x + s.y + s.z + s.w) || isinf(s.x + s.y + s.z + s.w)); }
+#else
 /* RGB radiance (linear sRGB primaries). */
 typedef real3 spec;
+#endif
 
 INLINE real3 v3(real x, real y, real z) { return (real3)(x, y, z); }
 INLINE real3 load3(__global const real* p) { return (real3)(p[0], p[1], p[2]); }
 INLINE real max3(real3 a) { return fmax(a.x, fmax(a.y, a.z)); }
 INLINE real maxabs3(real3 a) { return fmax(fabs(a.x), fmax(fabs(a.y), fabs(a.z))); }
+#ifndef SPECTRAL
+INLINE real spec_max(spec a) { return max3(a); }
 INLINE bool is_black(spec s) { return s.x == 0 && s.y == 0 && s.z == 0; }
+INLINE bool spec_finite(spec s) {
+    return !(isnan(s.x) || isnan(s.y) || isnan(s.z) || isinf(s.x) || isinf(s.y) || isinf(s.z));
+}
+#endif
 
 /* Power heuristic with β = 2 (Veach 1997, eq. 9.13), for one sample from each of two strategies. */
 INLINE real power_heuristic(real pa, real pb) {

@@ -18,7 +18,11 @@ __kernel void render(
     uint seed, uint sample_begin, uint sample_count,
     int max_depth, int rr_start, real offset_rel,
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
-    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices)
+    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices
+#ifdef SPECTRAL
+    , __global const real* spectra, __global const real* cmf
+#endif
+    )
 {
     int pix = get_global_id(0);
     if (pix >= width * height) return;
@@ -34,9 +38,16 @@ __kernel void render(
     sc.materials = materials;
     sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
     sc.offset_rel = offset_rel;
+#ifdef SPECTRAL
+    sc.spectra = spectra;
+#define NCH (3 + SPECTRAL_BINS)   /* XYZ and the bins (film.cl) */
+#else
+#define NCH 3                     /* RGB */
+#endif
 
-        acc_t K[3] = {0, 0, 0}, S1[3] = {0, 0, 0}, S2[3] = {0, 0, 0};
-    uint n[3] = {0, 0, 0}, nn[3] = {0, 0, 0}, ni[3] = {0, 0, 0};
+    acc_t K[NCH], S1[NCH], S2[NCH];
+    uint n[NCH], nn[NCH], ni[NCH];
+    for (int c = 0; c < NCH; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
     uint verts = 0;
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         Sampler rng;
@@ -57,12 +68,21 @@ __kernel void render(
         U4 uc = next4(&rng);
         ray = camera_ray(sensor, pix % width, pix / width, width, height, (real2)(uc.a, uc.b));
 #endif
+#ifdef SPECTRAL
+        U4 ul = next4(&rng);   /* the hero wavelength (spectrum.cl) */
+        sc.lambda = sample_wavelengths(ul.a);
+#endif
         spec L = path_trace(&sc, &rng, ray, virt, start, max_depth, rr_start, &verts);
 #ifdef SENSOR_PROBE
         if (virt) L *= (real)PI;
 #endif
+#ifdef SPECTRAL
+        real v[NCH];
+        film_record(cmf, L, sc.lambda, v);
+#else
         real v[3] = {L.x, L.y, L.z};
-        for (int c = 0; c < 3; ++c) {   /* branch-free: NaN and Inf are counted and left out of the sums */
+#endif
+        for (int c = 0; c < NCH; ++c) {   /* branch-free: NaN and Inf are counted and left out of the sums */
             bool bn = isnan(v[c]), bi = isinf(v[c]), ok = !(bn || bi);
             nn[c] += bn; ni[c] += bi;
             if (s == sample_begin) K[c] = ok ? (acc_t)v[c] : 0;
@@ -70,9 +90,9 @@ __kernel void render(
             S1[c] += d; S2[c] += d * d; n[c] += ok;
         }
     }
-    for (int c = 0; c < 3; ++c) {
-        out_shift[3 * pix + c] = K[c]; out_s1[3 * pix + c] = S1[c]; out_s2[3 * pix + c] = S2[c];
-        out_n[3 * pix + c] = n[c]; out_nan[3 * pix + c] = nn[c]; out_inf[3 * pix + c] = ni[c];
+    for (int c = 0; c < NCH; ++c) {
+        out_shift[NCH * pix + c] = K[c]; out_s1[NCH * pix + c] = S1[c]; out_s2[NCH * pix + c] = S2[c];
+        out_n[NCH * pix + c] = n[c]; out_nan[NCH * pix + c] = nn[c]; out_inf[NCH * pix + c] = ni[c];
     }
     out_vertices[pix] = verts;
 }

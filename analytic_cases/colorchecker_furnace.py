@@ -1,0 +1,107 @@
+r"""The 24 ColorChecker patches as Lambertian convex spheres in a D65 furnace, against colour-science.
+
+Scene: as ``convex_furnace`` (a sphere of radius R seen by an orthographic camera, square view of width
+``view``·R; by default 1.2 R, inside the silhouette, so that every pixel sees the patch), with the albedo the reflectance ρ(λ) of one patch of colour-science's "ColorChecker N Ohta" and a
+constant environment of spectral radiance D65(λ), scaled to film luminance Y = 1; the film records CIE XYZ.
+
+Closed form. A convex object does not see itself, so light leaves it after one Lambertian bounce: at every
+wavelength a pixel covering the fraction c of the silhouette (the exact disk–square area of convex_furnace) has
+L(λ) = D65(λ)[1 − (1 − ρ(λ)) c], and its XYZ is linear in c:
+
+    XYZ = (1 − c) XYZ[D65] + c XYZ[ρ·D65],   XYZ[f] = ∫ f (x̄, ȳ, z̄) dλ / ∫ ȳ dλ,
+
+exact in float64 (products of piecewise-linear factors are integrated exactly, spectra.integrate). The gate
+tests the render against it on all three channels: the whole-image test always, the per-pixel (tile) tests
+once a tile can gather 65536 samples (not at the quick gate's 8×8 × 256 samples).
+
+Against colour-science. ``reference(patch)`` is colour-science's own colorimetry of the patch under D65,
+``colour.sd_to_XYZ(ρ, cmfs, D65)/100`` (ASTM E308), i.e. normalized to Y[D65] = 1 as the film is, and its CIELAB
+with the D65 white. ``delta_e(moments)`` takes the pixels fully inside the silhouette (c = 1), their mean XYZ and
+its standard error σ_c per channel, and computes ΔE2000 (``colour.delta_E``) between the render and colour-science's
+Lab. The bound is set by the noise: ΔE_bound = Σ_c ΔE00(ref, ref + z σ_c e_c) + ΔE00(ref, exact), the first term the
+change a z-sigma error in each channel makes (summed over channels, so it holds whatever their correlation,
+to first order) with z the gate's two-sided threshold at its per-test level, the second the fixed difference
+between colour-science's ASTM E308 tables and the exact integral of the linear interpolants (≤ 0.06 for these
+24 patches; reported in each row).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reference_renderer import spectra
+from reference_renderer.scene import Camera, Environment, Film, Integrator, Material, Scene, Sphere
+
+from ._params import Param, resolve
+from .convex_furnace import coverage
+
+NAME = "colorchecker_furnace"
+CHANNELS = (0, 1, 2)
+PARAMETERS = {
+    "patch": Param(0, int, "ColorChecker patch index (colour-science's order: 0 = dark skin)", 0, 23),
+    "view": Param(1.2, float, "view width in units of R (≤ √2: every pixel inside the silhouette)", 0.0, None,
+                  open_lo=True),
+    "nee": Param(True, bool, "next-event estimation with MIS"),
+    "width": Param(8, int, "image width (= height)", 1, 4096),
+}
+
+
+def params(**o) -> dict:
+    return resolve(NAME, PARAMETERS, o)
+
+
+def scene(**o) -> Scene:
+    p = params(**o)
+    return Scene(name=NAME,
+                 sensor=Camera(type="orthographic", position=(0, 0, 3), look_at=(0, 0, 0), up=(0, 1, 0),
+                               view_width=p["view"], width=p["width"], height=p["width"]),
+                 materials={"m": Material("lambert", albedo=spectra.colorchecker(p["patch"]))},
+                 shapes=[Sphere(radius=1.0, material="m")],
+                 environment=Environment(spectra.illuminant("D65")),
+                 integrator=Integrator(nee=p["nee"]), film=Film(mode="spectral")).validate()
+
+
+def _xyz_pair(patch: int) -> tuple[np.ndarray, np.ndarray]:
+    rho, d65 = spectra.colorchecker(patch), spectra.illuminant("D65")
+    bp = np.concatenate([rho.breakpoints(), d65.breakpoints()])
+    return spectra.xyz_of(d65, bp), spectra.xyz_of(lambda l: rho(l) * d65(l), bp)
+
+
+def expected(**o) -> np.ndarray:
+    p = params(**o)
+    c = coverage(p["width"], p["view"], 1.0)
+    white, patch = _xyz_pair(p["patch"])
+    return (1 - c)[..., None] * white + c[..., None] * patch
+
+
+def _colour():
+    return spectra._colour()
+
+
+def reference(patch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """colour-science's XYZ (Y[D65] = 1) and CIELAB of the patch under D65, and the D65 white point xy."""
+    c = _colour()
+    cmfs = c.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
+    d65 = c.SDS_ILLUMINANTS["D65"]
+    sd = c.SDS_COLOURCHECKERS[spectra.CHECKER][spectra.checker_names()[patch]]
+    xyz = np.asarray(c.sd_to_XYZ(sd, cmfs, d65), np.float64) / 100
+    white = np.asarray(c.sd_to_XYZ(c.sd_ones(d65.shape), cmfs, d65), np.float64) / 100
+    wxy = c.XYZ_to_xy(white)
+    return xyz, np.asarray(c.XYZ_to_Lab(xyz, wxy)), wxy
+
+
+def delta_e(moments, z: float, **o) -> dict:
+    """ΔE2000 of the render's fully covered pixels against colour-science, and its noise bound (docstring)."""
+    p = params(**o)
+    c = _colour()
+    inside = coverage(p["width"], p["view"], 1.0) >= 1.0
+    m = moments.mean[..., :3][inside]
+    se = np.sqrt(moments.variance_of_mean[..., :3][inside].sum(0)) / inside.sum()
+    xyz_ref, lab_ref, wxy = reference(p["patch"])
+    lab = lambda x: np.asarray(c.XYZ_to_Lab(x, wxy))  # noqa: E731
+    de = float(c.delta_E(lab(m.mean(0)), lab_ref, method="CIE 2000"))
+    exact = _xyz_pair(p["patch"])[1]
+    gap = float(c.delta_E(lab(exact), lab_ref, method="CIE 2000"))
+    noise = sum(float(c.delta_E(lab(xyz_ref + z * se[k] * np.eye(3)[k]), lab_ref, method="CIE 2000"))
+                for k in range(3))
+    return {"delta_e": de, "delta_e_bound": noise + gap, "delta_e_method_gap": gap}

@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 
 # The main job: the quick validation gate and its report.
 check: $(STAMP)
-	$(VENV)/bin/fredholm check --out reports/latest
+	$(VENV)/bin/fredholm check --out reports/latest --junit reports/latest/junit.xml
 
 # The default test suite (long renders marked `slow` are left out).
 test: $(STAMP)

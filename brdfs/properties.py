@@ -459,4 +459,4 @@ def twin_agreement(probe, rec, twin_eval, twin_pdf=None, n=20000, seed=0, rtol=N
         e = np.abs(x - y) / np.maximum(np.abs(y), floor)
         worst = max(worst, float(e.max()))
     return Result(probe.name, _params(probe, rec), "twin_agreement", worst <= rtol, worst,
-                  detail={"tolerance": rtol, "pairs": n})
+                  detail={"tolerance": rtol, "pairs": n, "precision": probe.precision})

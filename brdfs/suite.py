@@ -103,14 +103,29 @@ def model_results(name, kw, width, *, quick=True, seed=0, transforms=None, probe
     return out
 
 
+def _own_files(name, transforms):
+    """The transforms that touch this model's own files (its .cl and its deps): a replacement of lambert.cl
+    changes the Lambert probe only, not the others."""
+    from . import MODELS
+
+    if not transforms:
+        return None
+    m = MODELS[name]
+    own = {m.cl_file.name, *m.deps}
+    return {f: t for f, t in transforms.items() if f in own} or None
+
+
 def run(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALPHA):
+    """``transforms`` maps a file name of brdfs/ to a function of its text (a planted bug, or a user's own
+    version of the model in fredholm's OpenCL interface); each applies to the models that compile that file."""
     res = [P.fresnel_closed_forms()]
     cache = {}
     for name, kw, width in CONFIGS:
         if names and name not in names:
             continue
         if name not in cache:
-            cache[name] = (Probe(name, "f32", transforms=transforms), Probe(name, "f64", transforms=transforms))
+            tr = _own_files(name, transforms)
+            cache[name] = (Probe(name, "f32", transforms=tr), Probe(name, "f64", transforms=tr))
         res += model_results(name, kw, width, quick=quick, seed=seed, probe=cache[name][0], probe64=cache[name][1])
     for mfp in {n for n in cache if n == "conductor"}:
         for dist in (0, 1):

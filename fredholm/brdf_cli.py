@@ -14,16 +14,57 @@ import brdfs
 from reference_renderer.errors import InputError
 
 
-def run(names=None, quick=True, seed=0, alpha=1e-3) -> dict:
+def run(names=None, quick=True, seed=0, alpha=1e-3, transforms=None) -> dict:
     from brdfs import suite
 
     from reference_renderer.device import select_device
 
     t0 = time.perf_counter()
-    res = suite.run(names or None, quick=quick, seed=seed, alpha=alpha)
+    res = suite.run(names or None, quick=quick, seed=seed, alpha=alpha, transforms=transforms)
     rows = [r.as_dict() for r in res]
     return {"passed": all(r["passed"] for r in rows), "alpha": alpha, "quick": quick, "seed": seed,
             "device": select_device().describe(), "results": rows, "seconds": time.perf_counter() - t0}
+
+
+def _num(v) -> str:
+    return f"{v:g}" if isinstance(v, (int, float)) else str(v)
+
+
+def model_id(row: dict) -> str:
+    """`brdf[k=v,...]`: the model and its parameters (an albedo of equal channels as one number)."""
+    parts = []
+    for k, v in (row["params"] or {}).items():
+        if isinstance(v, (list, tuple)):
+            v = v[0] if len(set(v)) == 1 else "/".join(_num(x) for x in v)
+        parts.append(f"{k}={_num(v)}")
+    return f"{row['brdf']}[{','.join(parts)}]" if parts else row["brdf"]
+
+
+def property_id(row: dict) -> str:
+    """`property[qualifier]`: the property and what distinguishes its repeats within one model (the μ of an
+    albedo check, cos θ_o of a χ² run, the precision of a twin comparison)."""
+    d = row.get("detail") or {}
+    if "mu" in d:
+        q = f"mu={_num(float(d['mu']))}"
+    elif row["property"] == "chi2_sampling" and "wo" in d:
+        q = f"mu_o={float(d['wo'][2]):.3g}"
+    elif "precision" in d:
+        q = d["precision"]
+    else:
+        return row["property"]
+    return f"{row['property']}[{q}]"
+
+
+def result_ids(rows: list[dict]) -> list[tuple[str, str]]:
+    """A unique (model id, property id) per result row, stable across runs of the same plan: rows that the
+    suite repeats identically (the microfacet identities of a shared α) get `#2`, `#3` …"""
+    seen: dict[tuple[str, str], int] = {}
+    out = []
+    for r in rows:
+        key = (model_id(r), property_id(r))
+        seen[key] = seen.get(key, 0) + 1
+        out.append(key if seen[key] == 1 else (key[0], f"{key[1]}#{seen[key]}"))
+    return out
 
 
 def table(rep: dict) -> str:
@@ -49,6 +90,13 @@ def main(args) -> int:
         raise InputError("--json", f"directory of {args.json!r} does not exist", "create it or choose another path")
     rep = run(args.names, quick=args.quick, seed=args.seed)
     print(table(rep))
-    if args.json:
-        Path(args.json).write_text(json.dumps(rep, indent=2, default=float))
+    if args.json:  # a temporary name, then renamed: no partial file
+        import os
+        import tempfile
+
+        path = Path(args.json)
+        fd, tmp = tempfile.mkstemp(dir=path.resolve().parent, prefix=f".{path.name}.")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(json.dumps(rep, indent=2, default=float))
+        os.replace(tmp, path)
     return 0 if rep["passed"] else 1

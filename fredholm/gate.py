@@ -293,11 +293,53 @@ def markdown(rep: dict) -> str:
     return "\n".join(lines)
 
 
+def console(rep: dict) -> str:
+    """The summary a CI log shows: a fixed-width table of the checks (no markdown), the failing BRDF properties,
+    and the verdict. The full tables are in check.md."""
+    head = ("check", "prec", "spp", "z", "p", "bias90", "px fail", "NaN/Inf", "s", "verdict")
+    rows = [(t["name"], t["precision"], str(t["spp"]), f"{t['z']:+.2f}", f"{t['p_value']:.2g}",
+             f"{100 * t['min_detectable_bias']:.2g}%", f"{t['pixel_failures']}/{t['pixel_tests']}",
+             f"{t['nan_count']}/{t['inf_count']}", f"{t['seconds']:.1f}", "pass" if t["passed"] else "FAIL")
+            for t in rep["cases"]]
+    w = [max(len(r[i]) for r in [head] + rows) for i in range(len(head))]
+    fmt = lambda r: "  ".join(c.ljust(w[i]) if i == 0 else c.rjust(w[i]) for i, c in enumerate(r))  # noqa: E731
+    dev = rep.get("device") or {}
+    lines = [f"fredholm check: {rep['mode']}, seed {rep['seed']}, family-wise alpha "
+             f"{rep.get('alpha_run', rep['alpha']):g}, Sidak level {rep['level_per_test']:.2g} per test",
+             f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}",
+             "bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
+             fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
+    if "convergence" in rep:
+        c = rep["convergence"]
+        lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")
+    if "brdfs" in rep:
+        from .brdf_cli import result_ids
+
+        b = rep["brdfs"]
+        res = b["results"]
+        bad = [(i, r) for i, r in zip(result_ids(res), res) if not r["passed"]]
+        lines.append(f"BRDF property suite: {len(res)} properties, {len(bad)} failed, {b['seconds']:.1f} s")
+        for (model, prop), r in bad:
+            lines.append(f"  FAIL {model}::{prop}: statistic {r['statistic']:.4g}, p {r['p_value']}, {r['worst']}")
+    n_fail = sum(not t["passed"] for t in rep["cases"])
+    tail = ""
+    if "brdfs" in rep:
+        tail = f"; {len(rep['brdfs']['results'])} BRDF properties, " \
+               f"{sum(not r['passed'] for r in rep['brdfs']['results'])} failed"
+    lines.append(f"verdict: {'PASS' if rep['passed'] else 'FAIL'} ({len(rep['cases'])} checks, {n_fail} failed{tail})")
+    return "\n".join(lines)
+
+
 def junit(rep: dict) -> str:
     suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)),
                        failures=str(sum(not t["passed"] for t in rep["cases"])
                                     + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)),
-                       time=f"{rep['seconds']:.3f}")
+                       time=f"{rep['seconds'] + rep.get('brdfs', {}).get('seconds', 0.0):.3f}")
+    props = ET.SubElement(suite, "properties")
+    dev = rep.get("device") or {}
+    for k, v in (("mode", rep["mode"]), ("seed", rep["seed"]), ("alpha", rep.get("alpha_run", rep["alpha"])),
+                 ("device", f"{dev.get('platform', '?')} / {dev.get('device', '?')}")):
+        ET.SubElement(props, "property", name=k, value=str(v))
     for t in rep["cases"]:
         tc = ET.SubElement(suite, "testcase", classname=f"fredholm.{t['case']}", name=t["name"],
                            time=f"{t['seconds']:.3f}")
@@ -311,10 +353,12 @@ def junit(rep: dict) -> str:
                            time=f"{c['seconds']:.3f}")
         if not c["passed"]:
             ET.SubElement(tc, "failure", message=f"slope {c['slope']:+.3f}")
-    for r in rep.get("brdfs", {}).get("results", []):
-        params = ",".join(f"{k}={v}" for k, v in (r["params"] or {}).items())
-        tc = ET.SubElement(suite, "testcase", classname=f"fredholm.brdfs.{r['brdf']}",
-                           name=f"{r['property']}[{params}]")
+    from .brdf_cli import result_ids
+
+    rows = rep.get("brdfs", {}).get("results", [])
+    for r, (model, prop) in zip(rows, result_ids(rows)):
+        # the name is the pytest plugin's test id of the same property: MODEL[params]::PROPERTY[qualifier]
+        tc = ET.SubElement(suite, "testcase", classname=f"fredholm.brdfs.{r['brdf']}", name=f"{model}::{prop}")
         if not r["passed"]:
             ET.SubElement(tc, "failure", message=f"statistic {r['statistic']:.4g}, p {r['p_value']}, {r['worst']}")
     n = len(suite.findall("testcase"))
@@ -336,7 +380,8 @@ def main(args) -> int:
         raise InputError("--out", f"{out} is a file", "give a directory")
     for opt in ("json", "junit"):
         v = getattr(args, opt, None)
-        if v and not Path(v).resolve().parent.is_dir():
+        # the directory must exist, or be the --out directory, which the run creates
+        if v and not Path(v).resolve().parent.is_dir() and Path(v).resolve().parent != out.resolve():
             raise InputError(f"--{opt}", f"directory of {v!r} does not exist", "create it or choose another path")
     mode = "full" if args.full else "quick"
     plan(mode, args.cases)  # validates the case names before rendering anything
@@ -369,6 +414,6 @@ def main(args) -> int:
         write(Path(args.json), json.dumps(rep, indent=2))
     if args.junit:
         write(Path(args.junit), junit(rep))
-    print(md)
-    print(f"report: {out / 'check.md'}, {out / 'check.json'}")
+    print(console(rep))
+    print(f"report: {out / 'check.md'}, {out / 'check.json'}" + (f", JUnit: {args.junit}" if args.junit else ""))
     return 0 if rep["passed"] else 1

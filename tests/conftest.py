@@ -4,6 +4,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest  # noqa: E402
 
+pytest_plugins = ["pytester"]  # tests/test_pytest_plugin.py runs a sample project through fredholm's plugin
+
+# a renderer's project in miniature, run by tests/test_pytest_plugin.py inside pytester, never collected here
+collect_ignore = ["sample_renderer"]
+
 
 @pytest.fixture(scope="session")
 def dev():

@@ -1,0 +1,372 @@
+"""fredholm as a pytest plugin: a renderer's own test suite runs fredholm's gate against that renderer.
+
+Installed with fredholm (entry point `pytest11: fredholm`), and off unless asked for: a project that passes none
+of the options below sees no fredholm tests and no change. Asked for, it adds one pytest test per check of the
+gate's plan and per BRDF property, with ids a CI log and `-k` can name:
+
+    fredholm::interior_sphere::sphere_rho0.5_rr          a check: one case at one setting and precision
+    fredholm::interior_sphere::convergence_slope         log RMSE against log N, when interior_sphere runs
+    fredholm::brdfs::lambert[albedo=1]::albedo_known[mu=0.5]   a BRDF property
+
+Options (each also an ini key, `fredholm_renderer = reference` in pytest.ini / [tool.pytest.ini_options]):
+
+    --fredholm-renderer SPEC   the renderer the cases run on: `reference`, `reference:f64`, a registry spec of
+                               fredholm.adapters (`exr:DIR` once that adapter is installed), `module:Class` (an
+                               Adapter subclass or factory importable from the test run), or any spec a conftest
+                               answers in the hook `pytest_fredholm_adapter(config, spec)`
+    --fredholm-cases LIST      comma-separated case names or check labels (default: every case of the plan)
+    --fredholm-mode quick|full the gate's plan (default quick)
+    --fredholm-alpha A         one family-wise false-alarm budget over all the selected fredholm tests (1e-3)
+    --fredholm-seed S          the run's seed (default 1); a check's seed depends only on S and its place in
+                               the plan, so selecting fewer checks does not change the others' images
+    --fredholm-brdfs LIST      run the BRDF property suite on these models (`all`, or comma-separated names)
+    --fredholm-only            run only fredholm's tests, deselecting the project's own
+    --fredholm-bsdf-source F   (repeatable) your own OpenCL version of a model file, replacing fredholm's file
+                               of the same name (lambert.cl, conductor.cl, microfacet.cl …) in the property
+                               suite; or return {name: source} from the hook `pytest_fredholm_bsdf_sources`
+
+The budget: α is split by Šidák between the cases and the BRDF suite when both run (α/2 each, as in
+`fredholm check`); the case share is split again by Šidák over the tests the selected checks make (two per
+check — the whole-image z-test and the per-pixel Holm–Šidák family — plus the convergence slope), counted after
+`-k`/`-m` deselection; the BRDF share is one Holm–Šidák step-down over the whole suite of the chosen models.
+The BRDF suite runs once, during collection (its test ids come from its results), so `--collect-only` with
+--fredholm-brdfs takes the suite's time.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+OPTIONS = (
+    # (option, ini key, default, help)
+    ("--fredholm-renderer", "fredholm_renderer", None, "run fredholm's analytic cases on this renderer "
+     "(reference, reference:f64, exr:DIR, module:Class, or a spec the conftest hook pytest_fredholm_adapter "
+     "answers); default: off"),
+    ("--fredholm-cases", "fredholm_cases", None, "comma-separated case names or check labels (default: all)"),
+    ("--fredholm-mode", "fredholm_mode", "quick", "the gate's plan: quick (default) or full"),
+    ("--fredholm-alpha", "fredholm_alpha", "1e-3", "family-wise false-alarm budget over the fredholm tests"),
+    ("--fredholm-seed", "fredholm_seed", "1", "seed of the run (default 1)"),
+    ("--fredholm-brdfs", "fredholm_brdfs", None, "run the BRDF property suite on these models (all, or "
+     "comma-separated names); default: off"),
+)
+
+STATE = pytest.StashKey["_State"]()
+
+
+@dataclass
+class _State:
+    adapter: object = None
+    alpha_cases: float = 1e-3
+    level: float = 1e-3
+    seed: int = 1
+    mode: str = "quick"
+    brdf_report: dict = field(default_factory=dict)
+
+
+def pytest_addhooks(pluginmanager):
+    from . import pytest_hookspecs
+
+    pluginmanager.add_hookspecs(pytest_hookspecs)
+
+
+def pytest_addoption(parser):
+    g = parser.getgroup("fredholm", "fredholm: analytic cases and BRDF properties against your renderer")
+    for opt, ini, default, help_ in OPTIONS:
+        g.addoption(opt, dest=ini, default=None, help=help_)
+        parser.addini(ini, help_, default=default)
+    g.addoption("--fredholm-only", action="store_true", default=False,
+                help="run only fredholm's tests (the project's own are deselected)")
+    g.addoption("--fredholm-bsdf-source", dest="fredholm_bsdf_source", action="append", default=[],
+                metavar="FILE.cl", help="your OpenCL version of a model file for the BRDF suite (repeatable)")
+
+
+def _opt(config, ini: str):
+    v = config.getoption(ini)
+    return v if v is not None else (config.getini(ini) or None)
+
+
+def _usage(option: str, problem: str, fix: str):
+    return pytest.UsageError(f"{option}: {problem}; {fix}")
+
+
+def resolve_adapter(config, spec: str):
+    """The adapter for a --fredholm-renderer spec: the conftest hook first, then fredholm's registry, then
+    `module:Class` (a class or factory called without arguments)."""
+    from .adapters import REGISTRY, Adapter, get
+    from reference_renderer.errors import InputError
+
+    a = config.hook.pytest_fredholm_adapter(config=config, spec=spec)
+    if a is None:
+        kind, _, arg = spec.partition(":")
+        if kind in REGISTRY:
+            try:
+                a = get(spec)
+            except InputError as e:
+                raise _usage("--fredholm-renderer", e.problem, e.fix) from None
+        elif arg:
+            try:
+                obj = getattr(importlib.import_module(kind), arg)
+            except (ImportError, AttributeError) as e:
+                raise _usage("--fredholm-renderer", f"cannot load {spec!r} ({e})",
+                             "give module:Class importable from the test run (its directory on sys.path)") from None
+            a = obj() if callable(obj) and not isinstance(obj, Adapter) else obj
+        else:
+            raise _usage("--fredholm-renderer", f"unknown renderer {spec!r}",
+                         "use " + ", ".join(f"{k}[:ARG]" for k in REGISTRY) + ", module:Class, or answer the "
+                         "spec in the conftest hook pytest_fredholm_adapter")
+    if not callable(getattr(a, "render", None)):
+        raise _usage("--fredholm-renderer", f"{spec!r} gave {type(a).__name__}, which has no render()",
+                     "return a fredholm.adapters.Adapter")
+    ok, why = a.available() if hasattr(a, "available") else (True, "")
+    if not ok:
+        raise _usage("--fredholm-renderer", f"{spec!r} is not available here: {why}", "install it or drop the option")
+    return a
+
+
+def _enabled(config) -> bool:
+    return bool(_opt(config, "fredholm_renderer") or _opt(config, "fredholm_brdfs"))
+
+
+def _split(text: str | None) -> list[str]:
+    return [x.strip() for x in (text or "").split(",") if x.strip()]
+
+
+def _selected_checks(config, mode: str):
+    """(index in the plan, Check) for the --fredholm-cases selection (case names or check labels)."""
+    import analytic_cases
+
+    from . import gate
+
+    full = gate.plan(mode)
+    want = _split(_opt(config, "fredholm_cases"))
+    labels = {c.label for c in full}
+    bad = [w for w in want if w not in analytic_cases.CASES and w not in labels]
+    if bad:
+        raise _usage("--fredholm-cases", f"unknown case or check {bad[0]!r}",
+                     "use case names (" + ", ".join(analytic_cases.CASES) + ") or check labels of `fredholm check`")
+    return [(i, c) for i, c in enumerate(full) if not want or c.case in want or c.label in want]
+
+
+@pytest.hookimpl(tryfirst=True)  # before -k / -m deselection, which then applies to fredholm's tests too
+def pytest_collection_modifyitems(session, config, items):
+    if not _enabled(config):
+        return
+    from .stats import sidak_level
+
+    mode = _opt(config, "fredholm_mode")
+    if mode not in ("quick", "full"):
+        raise _usage("--fredholm-mode", f"unknown mode {mode!r}", "use quick or full")
+    try:
+        alpha, seed = float(_opt(config, "fredholm_alpha")), int(_opt(config, "fredholm_seed"))
+    except ValueError as e:
+        raise _usage("--fredholm-alpha/--fredholm-seed", str(e), "give a number such as 1e-3 and an integer seed") \
+            from None
+    if not 0 < alpha < 1:
+        raise _usage("--fredholm-alpha", f"{alpha} is outside (0, 1)", "give a budget such as 1e-3")
+    if not 0 <= seed < 2 ** 32:
+        raise _usage("--fredholm-seed", f"{seed} is outside [0, 2^32)", "give a non-negative 32-bit seed")
+    spec, brdfs_opt = _opt(config, "fredholm_renderer"), _opt(config, "fredholm_brdfs")
+    st = _State(seed=seed, mode=mode)
+    config.stash[STATE] = st
+    both = bool(spec) and bool(brdfs_opt)
+    share = sidak_level(alpha, 2) if both else alpha
+    st.alpha_cases = share
+    root = FredholmRoot.from_parent(session, name="fredholm", nodeid="fredholm")
+    new = []
+    if spec:
+        st.adapter = resolve_adapter(config, spec)
+        by_case: dict[str, CaseCollector] = {}
+        for i, c in _selected_checks(config, mode):
+            col = by_case.get(c.case) or by_case.setdefault(c.case, CaseCollector.from_parent(root, name=c.case))
+            new.append(CheckItem.from_parent(col, name=c.label, check=c, index=i))
+        if "interior_sphere" in by_case:
+            new.append(ConvergenceItem.from_parent(by_case["interior_sphere"], name="convergence_slope"))
+    if brdfs_opt:
+        new += _brdf_items(config, root, brdfs_opt, share, seed, mode)
+    if config.getoption("fredholm_only"):
+        config.hook.pytest_deselected(items=list(items))
+        items[:] = []
+    items.extend(new)
+
+
+def _brdf_items(config, root, names_opt: str, alpha: float, seed: int, mode: str):
+    import brdfs
+
+    from . import brdf_cli
+
+    names = None if names_opt.strip() == "all" else _split(names_opt)
+    bad = [n for n in names or [] if n not in brdfs.MODELS]
+    if bad:
+        raise _usage("--fredholm-brdfs", f"unknown BRDF {bad[0]!r}", "use all or some of " + ", ".join(brdfs.MODELS))
+    sources = dict(config.hook.pytest_fredholm_bsdf_sources(config=config) or {})
+    for f in config.getoption("fredholm_bsdf_source") or []:
+        p = Path(f)
+        if not p.is_file():
+            raise _usage("--fredholm-bsdf-source", f"{f!r} is not a file", "give the path of your .cl file")
+        sources[p.name] = p.read_text()
+    known = {m.cl_file.name for m in brdfs.MODELS.values()} | {d for m in brdfs.MODELS.values() for d in m.deps}
+    bad = [f for f in sources if f not in known]
+    if bad:
+        raise _usage("--fredholm-bsdf-source", f"{bad[0]!r} names no file of fredholm's models",
+                     "name it after the file it replaces: " + ", ".join(sorted(known)))
+    transforms = {f: (lambda _text, s=s: s) for f, s in sources.items()} or None
+    rep = brdf_cli.run(names, quick=(mode == "quick"), seed=seed, alpha=alpha, transforms=transforms)
+    config.stash[STATE].brdf_report = rep
+    out, models = [], {}
+    suite = BrdfCollector.from_parent(root, name="brdfs")
+    for row, (model, prop) in zip(rep["results"], brdf_cli.result_ids(rep["results"])):
+        col = models.get(model) or models.setdefault(model, BrdfCollector.from_parent(suite, name=model))
+        out.append(BrdfItem.from_parent(col, name=prop, row=row))
+    return out
+
+
+def pytest_collection_finish(session):
+    """The per-test level over the fredholm tests left after deselection (Šidák)."""
+    st = session.config.stash.get(STATE, None)
+    if st is None:
+        return
+    from .stats import sidak_level
+
+    n = sum(2 if isinstance(it, CheckItem) else 1 for it in session.items
+            if isinstance(it, (CheckItem, ConvergenceItem)))
+    st.level = sidak_level(st.alpha_cases, max(n, 1))
+
+
+def pytest_report_header(config):
+    if not _enabled(config):
+        return None
+    return (f"fredholm: renderer {_opt(config, 'fredholm_renderer') or '-'}, cases "
+            f"{_opt(config, 'fredholm_cases') or 'all'}, brdfs {_opt(config, 'fredholm_brdfs') or '-'}, "
+            f"mode {_opt(config, 'fredholm_mode')}, α = {_opt(config, 'fredholm_alpha')}, "
+            f"seed {_opt(config, 'fredholm_seed')}")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+class FredholmRoot(pytest.Collector):
+    def collect(self):
+        return []
+
+
+class CaseCollector(FredholmRoot):
+    pass
+
+
+class BrdfCollector(FredholmRoot):
+    pass
+
+
+class FredholmFailure(Exception):
+    """A fredholm test's verdict: the lines that explain it."""
+
+
+class _Item(pytest.Item):
+    def reportinfo(self):
+        return self.path, None, self.nodeid
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, FredholmFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def _render(self, case: str, params: dict, spp: int, seed: int, precision: str):
+        from .adapters import Rendered
+
+        import analytic_cases
+
+        st = self.config.stash[STATE]
+        t = time.perf_counter()
+        r = st.adapter.render(case, dict(params), spp, seed, precision)
+        secs = time.perf_counter() - t
+        if not isinstance(r, Rendered):
+            raise FredholmFailure(f"the adapter returned {type(r).__name__}, not fredholm.adapters.Rendered")
+        shape = analytic_cases.get(case).expected(**params).shape[:2]
+        if tuple(r.moments.mean.shape[:2]) != tuple(shape):
+            raise FredholmFailure(f"the adapter's image is {r.moments.mean.shape[1]}x{r.moments.mean.shape[0]}; "
+                                  f"case {case} with {params} is {shape[1]}x{shape[0]} (width x height)")
+        if not r.has_variance:
+            raise FredholmFailure("the adapter gave no per-pixel variance (m2 is NaN); fredholm's tests need "
+                                  "the sample count, mean and M2 of every pixel")
+        return r, secs
+
+
+class CheckItem(_Item):
+    """One check of the gate's plan, judged by fredholm.gate.judge at the run's Šidák level."""
+
+    def __init__(self, *, check, index, **kw):
+        super().__init__(**kw)
+        self.check, self.index = check, index
+
+    def runtest(self):
+        from . import gate
+
+        st = self.config.stash[STATE]
+        c = self.check
+        seed = (st.seed * 7919 + 104729 * self.index) % 2 ** 32
+        r, secs = self._render(c.case, c.params, c.spp, seed, c.precision)
+        info = r.info or {}
+        res = gate.judge(c, r.moments, st.level, secs, info.get("build_options", ()),
+                         info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0))
+        d = res.as_dict()
+        for k in ("expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",
+                  "pixel_failures", "nan_count", "inf_count"):
+            self.user_properties.append((k, d[k]))
+        if not res.passed:
+            why = []
+            if res.nan_count or res.inf_count:
+                why.append(f"{res.nan_count} NaN and {res.inf_count} Inf samples (any fails)")
+            if not (res.p_value >= res.level):
+                why.append(f"image mean {res.measured_mean:.6g}, closed form {res.expected_mean:.6g}: "
+                           f"z = {res.z:+.2f}, p = {res.p_value:.3g} below the level {res.level:.3g}")
+            if res.pixel_failures:
+                why.append(f"{res.pixel_failures} of {res.pixel_tests} pixel tiles reject (max |z| "
+                           f"{res.worst_pixel_z:.2f}, Holm–Šidák at {res.level:.3g})")
+            raise FredholmFailure(
+                f"{c.case} {c.params} {c.precision} {c.spp} spp seed {seed}: " + "; ".join(why) +
+                f". The test detects a relative bias of {100 * res.min_detectable_bias:.3g} % with probability 0.9.")
+
+
+class ConvergenceItem(_Item):
+    """log RMSE against log N for the interior sphere (ρ = 0.7, NEE) over independent seeds: slope −½ for an
+    unbiased estimator; a plateau (slope above −0.4) means bias."""
+
+    COUNTS = (16, 64, 256, 1024)
+    PARAMS = {"rho": 0.7, "nee": True, "width": 32, "height": 32}
+
+    def runtest(self):
+        import numpy as np
+
+        import analytic_cases
+
+        st = self.config.stash[STATE]
+        e = analytic_cases.get("interior_sphere").expected(**self.PARAMS)[..., 1]
+        rmse = []
+        for i, n in enumerate(self.COUNTS):
+            r, _ = self._render("interior_sphere", self.PARAMS, n, (st.seed * 1000003 + 17 * i + 5) % 2 ** 32, "f32")
+            rmse.append(float(np.sqrt(np.mean((r.moments.mean[..., 1] - e) ** 2))))
+        slope = float(np.polyfit(np.log(self.COUNTS), np.log(rmse), 1)[0])
+        self.user_properties.append(("slope", slope))
+        if not (math.isfinite(slope) and -0.6 <= slope <= -0.4):
+            raise FredholmFailure(f"log RMSE against log N over N = {list(self.COUNTS)}: slope {slope:+.3f}, "
+                                  f"expected −0.5 (pass in [−0.6, −0.4]); RMSE {rmse}")
+
+
+class BrdfItem(_Item):
+    """One BRDF property, decided with the others by the suite's Holm–Šidák step-down."""
+
+    def __init__(self, *, row, **kw):
+        super().__init__(**kw)
+        self.row = row
+
+    def runtest(self):
+        r = self.row
+        self.user_properties += [("statistic", r["statistic"]), ("p_value", r["p_value"])]
+        if not r["passed"]:
+            p = "" if r["p_value"] is None else f", p = {r['p_value']:.3g}"
+            raise FredholmFailure(f"{r['brdf']} {r['params']} {r['property']}: statistic {r['statistic']:.4g}{p}; "
+                                  f"worst case: {r['worst']}")

@@ -67,6 +67,12 @@ def main(args) -> int:
         raise InputError("--runs", f"{args.runs} is below 1", "give --runs N with N >= 1")
     if args.spp < 1:
         raise InputError("--spp", f"{args.spp} is not positive", "give --spp N with N >= 1")
+    if getattr(args, "against", None):
+        out = against(args.against, args.runs, args.device)
+        print_against(out)
+        if args.json:
+            Path(args.json).write_text(json.dumps(out, indent=2))
+        return 0
     dev = select_device(args.device)
     rows = []
 
@@ -115,3 +121,62 @@ def main(args) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2))
     return 0
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# `fredholm bench --against SPEC`: the reference tracer and another renderer side by side
+
+AGAINST_CASES = [  # (label, case, parameters, spp): the standard cases, then the stiff interior sphere
+    ("interior_sphere rho=0.5", "interior_sphere", {"rho": 0.5, "width": 64, "height": 64}, 256),
+    ("interior_sphere rho=0.9", "interior_sphere", {"rho": 0.9, "width": 64, "height": 64}, 256),
+    ("convex_furnace", "convex_furnace", {"width": 64}, 256),
+    ("interior_sphere rho=0.99 (stiff)", "interior_sphere", {"rho": 0.99, "width": 64, "height": 64}, 64),
+]
+
+
+def against(spec: str, runs: int, device=None) -> dict:
+    """Per case: median samples/s and median efficiency 1/(MSE·t) (MSE against the closed form, t the render
+    seconds) of the reference tracer (fp32) and of `spec`, alternating run by run so that both see the same
+    machine load; two untimed warm-up renders each first (kernel builds, JIT compilation)."""
+    import analytic_cases
+    from fredholm import adapters, metrics
+
+    other = adapters.get(spec)
+    ok, why = other.available()
+    if not ok:
+        raise InputError("--against", f"{spec} cannot run here: {why}", "install it, or bench another renderer")
+    ref = adapters.ReferenceAdapter("f32", device=device)
+    rows = []
+    for label, case, params, spp in AGAINST_CASES:
+        e = analytic_cases.get(case).expected(**params)
+        npix = e.shape[0] * e.shape[1]
+        for ad in (ref, other):
+            for w in range(2):
+                ad.render(case, params, spp, 1000 + w)
+        fig = {ref.name: {"sps": [], "eff": [], "vps": []}, other.name: {"sps": [], "eff": [], "vps": []}}
+        for i in range(runs):
+            for ad in (ref, other):
+                r = ad.render(case, params, spp, i + 1)
+                fig[ad.name]["sps"].append(npix * spp / r.render_seconds)
+                fig[ad.name]["eff"].append(metrics.efficiency(r.moments.mean, e, r.render_seconds))
+                if "vertices_per_sample" in r.info:
+                    fig[ad.name]["vps"].append(r.info["vertices_per_sample"])
+        med = {k: {q: (statistics.median(v) if v else None) for q, v in d.items()} for k, d in fig.items()}
+        a, b = med[ref.name], med[other.name]
+        rows.append({"case": label, "spp": spp, "resolution": [e.shape[1], e.shape[0]],
+                     "reference_msamples_per_s": a["sps"] / 1e6, "other_msamples_per_s": b["sps"] / 1e6,
+                     "throughput_ratio": a["sps"] / b["sps"], "reference_efficiency": a["eff"],
+                     "other_efficiency": b["eff"], "efficiency_ratio": a["eff"] / b["eff"],
+                     "reference_vertices_per_sample": a["vps"]})
+    return {"against": other.name, "runs": runs, "rows": rows, "device": ref.device}
+
+
+def print_against(out: dict) -> None:
+    print(f"fredholm bench --against {out['against']}: medians of {out['runs']} alternating runs "
+          f"(reference = fredholm fp32)")
+    print(f"{'case':34s} {'spp':>5s} {'ref Ms/s':>9s} {'other Ms/s':>10s} {'ratio':>6s} "
+          f"{'ref eff':>10s} {'other eff':>10s} {'ratio':>6s}")
+    for r in out["rows"]:
+        print(f"{r['case']:34s} {r['spp']:5d} {r['reference_msamples_per_s']:9.2f} {r['other_msamples_per_s']:10.2f} "
+              f"{r['throughput_ratio']:6.2f} {r['reference_efficiency']:10.4g} {r['other_efficiency']:10.4g} "
+              f"{r['efficiency_ratio']:6.2f}")

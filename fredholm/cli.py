@@ -5,7 +5,10 @@
     fredholm merge A.exr B.exr [...] --out C.exr [--json]
     fredholm check [CASES] [--quick | --full] [--seed S] [--json FILE] [--junit FILE] [--out DIR]
     fredholm brdfs [NAMES] [--quick] [--json FILE]
-    fredholm bench [--runs N] [--spp N] [--json FILE]
+    fredholm bench [--runs N] [--spp N] [--json FILE] [--against mitsuba:llvm_ad_rgb]
+    fredholm report [CASES] [--renderer SPECS] [--counts 16,64,256] [--out DIR]
+    fredholm compare --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR [CASES] [--out DIR]
+    fredholm export [CASES] [--set key=value ...] --out DIR
     fredholm cases | devices
 
 Exit codes: 0 success, 1 a check failed, 2 bad input (one line naming the field and the fix), 3 no usable
@@ -328,6 +331,37 @@ def cmd_bench(args) -> int:
     return bench.main(args)
 
 
+def cmd_report(args) -> int:
+    from . import compare
+
+    return compare.main(args, "report")
+
+
+def cmd_compare(args) -> int:
+    from . import compare
+
+    return compare.main(args, "compare")
+
+
+def cmd_export(args) -> int:
+    from . import export
+
+    return export.main(args)
+
+
+def _report_args(sp, renderer_default: str | None, out_default: str) -> None:
+    sp.add_argument("cases", nargs="*", metavar="CASE", help="only these cases (default: the standard cases)")
+    sp.add_argument("--renderer", default=renderer_default, required=renderer_default is None,
+                    help="comma-separated adapter specs: reference[:f32|:f64][:nee|:nonee][:rroff], "
+                         "mitsuba:scalar_rgb|scalar_spectral|llvm_ad_rgb, exr:DIR")
+    sp.add_argument("--counts", metavar="N1,N2,...", help="the geometric series of sample counts")
+    sp.add_argument("--stiff", action="store_true", help="add the stiff interior sphere (rho = 0.99)")
+    sp.add_argument("--out", default=out_default, metavar="DIR")
+    sp.add_argument("--seed", type=int, default=1)
+    sp.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
+    sp.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="fredholm", description="Reference validation suite for physically based renderers.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -373,7 +407,20 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--spp", type=int, default=256)
     b.add_argument("--device")
     b.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    b.add_argument("--against", metavar="SPEC", help="instead: the reference tracer against another renderer "
+                   "(e.g. mitsuba:llvm_ad_rgb), side by side: samples/s and efficiency 1/(MSE t)")
     b.set_defaults(func=cmd_bench)
+    rp = sub.add_parser("report", help="error against time, image metrics and the gate, as HTML, Markdown, JSON")
+    _report_args(rp, "reference:f32,reference:f64", "reports/latest/report")
+    rp.set_defaults(func=cmd_report)
+    cp = sub.add_parser("compare", help="renderers side by side on the cases: bias verdicts, efficiency ratios")
+    _report_args(cp, None, "reports/latest/compare")
+    cp.set_defaults(func=cmd_compare)
+    ex = sub.add_parser("export", help="write cases' scenes (JSON + OBJ meshes + Mitsuba XML) for other renderers")
+    ex.add_argument("cases", nargs="*", metavar="CASE", help="cases (default: the standard cases)")
+    ex.add_argument("--set", action="append", metavar="KEY=VALUE", help="case parameter")
+    ex.add_argument("--out", required=True, metavar="DIR")
+    ex.set_defaults(func=cmd_export)
     cs = sub.add_parser("cases", help="list the analytic cases, their needs and parameters")
     cs.add_argument("--json", action="store_true")
     cs.set_defaults(func=cmd_cases)
@@ -385,6 +432,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)
         if not getattr(args, "func", None):
             parser.print_help()
             return 2

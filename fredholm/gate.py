@@ -167,8 +167,13 @@ def holm_sidak(p: np.ndarray, alpha: float) -> int:
     return m
 
 
-def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0) -> Result:
+def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,
+          per_pixel: bool | None = None) -> Result:
+    """``per_pixel`` = False overrides the case: the whole-image test then takes its standard error from the
+    between-pixel spread of the residuals and no per-pixel tests are run (for renderers that give no variance)."""
     case = analytic_cases.get(check.case)
+    if per_pixel is None:
+        per_pixel = getattr(case, "PER_PIXEL", True)
     e = case.expected(**check.params)[..., 1]  # channel G: the scenes are grey, channels carry the same samples
     m = moments.mean[..., 1]
     v = moments.variance_of_mean[..., 1]
@@ -178,7 +183,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     nan, inf = int(moments.nan[..., 1].sum()), int(moments.inf[..., 1].sum())
     E = float(e.mean())
     M = float(m.mean())
-    if getattr(case, "PER_PIXEL", True):
+    if per_pixel:
         se = float(np.sqrt(v.sum()) / npix)
     else:
         se = float((m - e).std(ddof=1) / np.sqrt(npix))  # between-probe spread of the residuals
@@ -189,7 +194,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     mdb = (zc + Z_POWER) * sigma / abs(E) if E != 0 else (zc + Z_POWER) * sigma
     tests = fails = 0
     worst = 0.0
-    if getattr(case, "PER_PIXEL", True) and npix > 1:
+    if per_pixel and npix > 1:
         spp = int(n.max()) if n.size else 0
         g = max(1, math.ceil(MIN_TILE_SAMPLES / max(spp, 1)))
         k = npix // g

@@ -6,8 +6,10 @@ counts per pixel and channel), so that `fredholm.gate.judge` and the report buil
 A renderer that reports no variance returns moments with `m2` set to NaN (`Rendered.has_variance` is False); the
 statistics then fall back on between-pixel spread where the case allows it, and say so.
 
-Adapters are named by a spec string: `reference` (this package's tracer), `reference:f64`, and the others the
-registry below lists (`mitsuba:VARIANT`, `exr:DIR`). `get(spec)` returns an adapter or raises InputError naming
+Adapters are named by a spec string: `reference` (this package's tracer), `reference:f64`, settings of it
+(`reference:f32:nee`, `reference:f64:nonee`, `reference:f32:rroff` set the integrator's NEE or roulette on top of
+the case's parameters), `mitsuba:VARIANT` (fredholm/adapters/mitsuba.py, optional) and `exr:DIR`
+(fredholm/adapters/exr_dir.py). `get(spec)` returns an adapter or raises InputError naming
 the spec and the fix; `Adapter.available()` tells whether the renderer can run here (and why not).
 """
 
@@ -50,15 +52,26 @@ class Adapter:
 class ReferenceAdapter(Adapter):
     """The reference tracer (reference_renderer.render) on the selected OpenCL device."""
 
-    def __init__(self, precision: str | None = None, device=None, mutant: str | None = None):
-        self.precision, self.device, self.mutant = precision, device, mutant
-        self.name = "reference" + (f":{precision}" if precision else "")
+    SETTINGS = {"nee": ("nee", True), "nonee": ("nee", False), "rroff": ("rr", "off")}
+
+    def __init__(self, precision: str | None = None, device=None, mutant: str | None = None,
+                 settings: tuple[str, ...] = ()):
+        self.precision, self.device, self.mutant, self.settings = precision, device, mutant, tuple(settings)
+        self.name = "reference" + (f":{precision}" if precision else "") + "".join(f":{x}" for x in self.settings)
+        if mutant:
+            self.name += f"[mutant {mutant}]"
 
     def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32") -> Rendered:
         import analytic_cases
         from reference_renderer.render import render
 
         scene = analytic_cases.get(case).scene(**params)
+        for key in self.settings:
+            attr, value = self.SETTINGS[key]
+            setattr(scene.integrator, attr, value)
+        if scene.integrator.rr == "off" and scene.integrator.max_depth < 0:
+            raise InputError("--renderer", f"{self.name}: roulette off on {case} with unbounded depth",
+                             "give the case a max_depth, or drop :rroff")
         t = time.perf_counter()
         r = render(scene, spp, seed=seed, precision=self.precision or precision, device=self.device,
                    mutant=self.mutant)
@@ -70,8 +83,32 @@ class ReferenceAdapter(Adapter):
 
 
 # spec prefix -> factory(argument or None). Other modules add their adapters here (mitsuba, exr).
+def _reference(arg: str | None) -> Adapter:
+    parts = [x for x in (arg or "").split(":") if x]
+    prec = parts.pop(0) if parts and parts[0] in ("f32", "f64") else None
+    bad = [x for x in parts if x not in ReferenceAdapter.SETTINGS]
+    if bad:
+        raise InputError("--renderer", f"unknown reference setting {bad[0]!r}",
+                         "use reference[:f32|:f64][:nee|:nonee][:rroff]")
+    return ReferenceAdapter(prec, settings=tuple(parts))
+
+
+def _mitsuba(arg: str | None) -> Adapter:
+    from .mitsuba import MitsubaAdapter  # lazy: Mitsuba is optional
+
+    return MitsubaAdapter(arg)
+
+
+def _exr(arg: str | None) -> Adapter:
+    from .exr_dir import ExrDirAdapter
+
+    return ExrDirAdapter(arg)
+
+
 REGISTRY: dict[str, Callable[[str | None], Adapter]] = {
-    "reference": lambda arg: ReferenceAdapter(arg),
+    "reference": _reference,
+    "mitsuba": _mitsuba,
+    "exr": _exr,
 }
 
 
@@ -80,7 +117,4 @@ def get(spec: str) -> Adapter:
     if kind not in REGISTRY:
         raise InputError("--renderer", f"unknown renderer {spec!r}",
                          "use one of " + ", ".join(f"{k}[:ARG]" for k in REGISTRY))
-    if kind == "reference" and arg and arg not in ("f32", "f64"):
-        raise InputError("--renderer", f"unknown precision in {spec!r}", "use reference, reference:f32 or "
-                         "reference:f64")
     return REGISTRY[kind](arg or None)

@@ -1,0 +1,167 @@
+"""`exr:DIR` — a directory of EXR images rendered by any renderer, one per case.
+
+File names: ``DIR/<label>.exr`` where ``<label>`` is the label of the plan row (`fredholm export` writes the
+scene of each label as ``<label>.json`` / ``<label>.xml``), or else ``DIR/<case>.exr``.
+
+Channels accepted (float32 or float16; half is read as float64 too):
+
+- ``R G B`` — the per-pixel mean radiance (linear sRGB). A grey renderer may write a single ``Y`` channel instead.
+- optional ``var.R var.G var.B`` (or ``var.Y``) — the unbiased per-sample variance s² of each pixel;
+  it needs the sample count: ``n.R n.G n.B`` channels, or an ``spp`` header attribute (an integer, or a string
+  holding one).
+- optional header attribute ``render_seconds`` (float or string): the render time, for the efficiency figures.
+- the tracer's own layout (reference_renderer/exr.py: the ``fredholm.*`` hi + lo channels and the ``fredholm``
+  header attribute) is read exactly through reference_renderer.exr.read.
+
+Without a variance the moments carry m2 = NaN (``Rendered.has_variance`` is False) and the comparison falls back
+on the between-pixel spread of the residuals (valid for the whole-image test; the per-pixel tests are skipped).
+NaN and Inf pixel means are counted as NaN and Inf samples (one per pixel and channel), never replaced.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from reference_renderer.errors import InputError
+from reference_renderer.moments import Moments
+
+from . import Adapter, Rendered
+
+FIX = ("write one EXR per case named <label>.exr or <case>.exr with channels R G B "
+       "(optional var.R var.G var.B and n.* or an spp header attribute)")
+
+
+def _attr(header: dict, key: str):
+    v = header.get(key)
+    if isinstance(v, bytes):
+        v = v.decode()
+    return v
+
+
+def read_image(path: Path) -> tuple[Moments, dict]:
+    """Moments of one EXR in any of the layouts above; meta holds spp and render_seconds when known."""
+    import OpenEXR
+
+    from reference_renderer import exr
+
+    try:
+        f = OpenEXR.File(str(path), separate_channels=True)
+    except Exception as exc:
+        raise InputError(str(path), f"not a readable EXR ({exc})", FIX)
+    ch, h = f.channels(), f.header()
+    if "fredholm.mean_lo.R" in ch:
+        m, meta = exr.read(path)
+        return m, {"spp": int(np.max(m.n + m.nan + m.inf)), "render_seconds": meta.get("render_seconds"),
+                   "layout": "fredholm", "meta": meta}
+    px = lambda k: np.asarray(ch[k].pixels, np.float64)  # noqa: E731
+    if all(c in ch for c in "RGB"):
+        names = ["R", "G", "B"]
+    elif "Y" in ch:
+        names = ["Y", "Y", "Y"]
+    else:
+        raise InputError(str(path), "no R G B (or Y) channels", FIX)
+    mean = np.stack([px(c) for c in names], -1)
+    spp = _attr(h, "spp")
+    try:
+        spp = int(spp) if spp is not None else None
+    except (TypeError, ValueError):
+        raise InputError(f"{path}: spp", f"header attribute spp = {spp!r} is not an integer", "write spp as an integer")
+    if all(f"n.{c}" in ch for c in names):
+        n = np.stack([px(f"n.{c}") for c in names], -1).astype(np.uint64)
+    elif spp is not None:
+        if spp < 1:
+            raise InputError(f"{path}: spp", f"{spp} is not positive", "write the samples per pixel, >= 1")
+        n = np.full(mean.shape, spp, np.uint64)
+    else:
+        n = None
+    if all(f"var.{c}" in ch for c in names):
+        if n is None:
+            raise InputError(str(path), "var.* channels but no sample count",
+                             "add n.R n.G n.B channels or an spp header attribute")
+        var = np.stack([px(f"var.{c}") for c in names], -1)
+        m2 = var * np.maximum(n.astype(np.float64) - 1, 0)
+    else:
+        m2 = np.full(mean.shape, np.nan)
+        if n is None:
+            n = np.ones(mean.shape, np.uint64)
+    bad_nan = np.isnan(mean)
+    bad_inf = np.isinf(mean)
+    nan = bad_nan.astype(np.uint64)
+    inf = bad_inf.astype(np.uint64)
+    rs = _attr(h, "render_seconds")
+    try:
+        rs = float(rs) if rs is not None else None
+    except (TypeError, ValueError):
+        rs = None
+    return Moments(n, mean, m2, nan, inf), {"spp": spp, "render_seconds": rs, "layout": "generic"}
+
+
+class ExrDirAdapter(Adapter):
+    """Reads DIR/<label>.exr (or DIR/<case>.exr); spp and seed are those of the files, not the request."""
+
+    def __init__(self, directory: str | None):
+        if not directory:
+            raise InputError("--renderer", "exr needs a directory", "write exr:DIR")
+        self.dir = Path(directory)
+        self.name = f"exr:{directory}"
+
+    def available(self) -> tuple[bool, str]:
+        if not self.dir.is_dir():
+            return False, f"{self.dir} is not a directory"
+        return True, ""
+
+    def path_for(self, case: str, label: str | None = None) -> Path | None:
+        for stem in ([label] if label else []) + [case]:
+            p = self.dir / f"{stem}.exr"
+            if p.is_file():
+                return p
+        return None
+
+    def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32",
+               label: str | None = None) -> Rendered:
+        import analytic_cases
+
+        if not self.dir.is_dir():
+            raise InputError("--renderer", f"exr:{self.dir}: not a directory", "give exr:DIR with one EXR per case")
+        p = self.path_for(case, label)
+        if p is None:
+            raise InputError(f"exr:{self.dir}", f"no {label or case}.exr or {case}.exr", FIX)
+        m, meta = read_image(p)
+        exp = analytic_cases.get(case).expected(**params)
+        if m.mean.shape != exp.shape:
+            raise InputError(str(p), f"image is {m.mean.shape[1]}x{m.mean.shape[0]}, the case expects "
+                             f"{exp.shape[1]}x{exp.shape[0]}", "render the exported scene at its resolution")
+        return Rendered(m, float(meta.get("render_seconds") or float("nan")), 0.0,
+                        {"renderer": "exr", "file": str(p), "layout": meta["layout"], "spp": meta.get("spp"),
+                         "precision": "unknown"})
+
+
+def write_image(path: Path, mean: np.ndarray, var: np.ndarray | None = None, spp: int | None = None,
+                render_seconds: float | None = None) -> None:
+    """Write an EXR in the generic layout above (used by tests and by users who script other renderers)."""
+    import os
+    import tempfile
+
+    import OpenEXR
+
+    chans = {c: np.ascontiguousarray(mean[..., i].astype(np.float32)) for i, c in enumerate("RGB")}
+    if var is not None:
+        chans.update({f"var.{c}": np.ascontiguousarray(var[..., i].astype(np.float32)) for i, c in enumerate("RGB")})
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    if spp is not None:
+        header["spp"] = str(int(spp))
+    if render_seconds is not None:
+        header["render_seconds"] = repr(float(render_seconds))
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        OpenEXR.File(header, chans).write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+

@@ -190,14 +190,19 @@ def tests_per_check(check: Check) -> int:
     return 2 * len(getattr(analytic_cases.get(check.case), "CHANNELS", (1,)))
 
 
-def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0) -> Result:
+def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,
+          per_pixel: bool | None = None) -> Result:
     """Judge a render against the case's closed form: channel G for the grey cases (their channels carry the
-    same samples), X, Y and Z for the spectral ones (CHANNELS); the reported figures are the worst channel's."""
+    same samples), X, Y and Z for the spectral ones (CHANNELS); the reported figures are the worst channel's.
+    ``per_pixel`` = False overrides the case: the whole-image test then takes its standard error from the
+    between-pixel spread of the residuals and no per-pixel tests are run (for renderers that give no variance)."""
     case = analytic_cases.get(check.case)
+    if per_pixel is None:
+        per_pixel = getattr(case, "PER_PIXEL", True)
     exp = case.expected(**check.params)
     chans = getattr(case, "CHANNELS", (1,))
     names = ("X", "Y", "Z") if chans == (0, 1, 2) else ("R", "G", "B")
-    per = [_judge_channel(case, check, exp[..., c], moments, c, level) for c in chans]
+    per = [_judge_channel(check, exp[..., c], moments, c, level, per_pixel) for c in chans]
     w = min(per, key=lambda r: r["p"])
     extra = {}
     if hasattr(case, "delta_e"):
@@ -209,7 +214,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
                    for c, r in zip(chans, per)] if len(chans) > 1 else [], extra)
 
 
-def _judge_channel(case, check: Check, e, moments, c: int, level: float) -> dict:
+def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool) -> dict:
     m = moments.mean[..., c]
     v = moments.variance_of_mean[..., c]
     n = moments.n[..., c]
@@ -218,7 +223,7 @@ def _judge_channel(case, check: Check, e, moments, c: int, level: float) -> dict
     nan, inf = int(moments.nan[..., c].sum()), int(moments.inf[..., c].sum())
     E = float(e.mean())
     M = float(m.mean())
-    if getattr(case, "PER_PIXEL", True):
+    if per_pixel:
         se = float(np.sqrt(v.sum()) / npix)
     else:
         se = float((m - e).std(ddof=1) / np.sqrt(npix))  # between-probe spread of the residuals
@@ -229,7 +234,7 @@ def _judge_channel(case, check: Check, e, moments, c: int, level: float) -> dict
     mdb = (zc + Z_POWER) * sigma / abs(E) if E != 0 else (zc + Z_POWER) * sigma
     tests = fails = 0
     worst = 0.0
-    if getattr(case, "PER_PIXEL", True) and npix > 1:
+    if per_pixel and npix > 1:
         spp = int(n.max()) if n.size else 0
         g = max(1, math.ceil(MIN_TILE_SAMPLES / max(spp, 1)))
         k = npix // g

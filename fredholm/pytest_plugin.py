@@ -274,14 +274,19 @@ class _Item(pytest.Item):
             return str(excinfo.value)
         return super().repr_failure(excinfo, style)
 
-    def _render(self, case: str, params: dict, spp: int, seed: int, precision: str):
+    def _render(self, case: str, params: dict, spp: int, seed: int, precision: str, label: str | None = None):
+        import inspect
+
         from .adapters import Rendered
 
         import analytic_cases
 
         st = self.config.stash[STATE]
         t = time.perf_counter()
-        r = st.adapter.render(case, dict(params), spp, seed, precision)
+        # adapters that read images per check (exr:DIR reads DIR/<label>.exr) take the check's label
+        takes_label = "label" in inspect.signature(st.adapter.render).parameters
+        r = (st.adapter.render(case, dict(params), spp, seed, precision, label=label) if takes_label and label
+             else st.adapter.render(case, dict(params), spp, seed, precision))
         secs = time.perf_counter() - t
         if not isinstance(r, Rendered):
             raise FredholmFailure(f"the adapter returned {type(r).__name__}, not fredholm.adapters.Rendered")
@@ -289,9 +294,6 @@ class _Item(pytest.Item):
         if tuple(r.moments.mean.shape[:2]) != tuple(shape):
             raise FredholmFailure(f"the adapter's image is {r.moments.mean.shape[1]}x{r.moments.mean.shape[0]}; "
                                   f"case {case} with {params} is {shape[1]}x{shape[0]} (width x height)")
-        if not r.has_variance:
-            raise FredholmFailure("the adapter gave no per-pixel variance (m2 is NaN); fredholm's tests need "
-                                  "the sample count, mean and M2 of every pixel")
         return r, secs
 
 
@@ -308,10 +310,13 @@ class CheckItem(_Item):
         st = self.config.stash[STATE]
         c = self.check
         seed = (st.seed * 7919 + 104729 * self.index) % 2 ** 32
-        r, secs = self._render(c.case, c.params, c.spp, seed, c.precision)
+        r, secs = self._render(c.case, c.params, c.spp, seed, c.precision, label=c.label)
         info = r.info or {}
+        # without per-pixel variances (images with no var.* channels) the whole-image test takes its standard
+        # error from the between-pixel spread and no per-pixel tests run (fredholm.gate.judge, per_pixel=False)
         res = gate.judge(c, r.moments, st.level, secs, info.get("build_options", ()),
-                         info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0))
+                         info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0),
+                         per_pixel=None if r.has_variance else False)
         d = res.as_dict()
         for k in ("expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",
                   "pixel_failures", "nan_count", "inf_count"):

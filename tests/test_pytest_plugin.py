@@ -97,3 +97,28 @@ def test_bad_options_are_usage_errors(project):
         r = project.runpytest_inprocess("-p", "no:cacheprovider", *args)
         assert r.ret == pytest.ExitCode.USAGE_ERROR, (args, r.ret)
         assert word in "\n".join(r.errlines + r.outlines), args
+
+
+@pytest.mark.parametrize("with_variance", [True, False])
+def test_exr_directory_renderer(project, tmp_path, with_variance):
+    """`--fredholm-renderer exr:DIR`: a renderer's images, one per check label. Images that scatter about the
+    closed form pass; the one planted 1 % too bright fails by its id — with per-pixel variances, and without them
+    (then the between-pixel spread is the standard error)."""
+    import numpy as np
+
+    from fredholm import gate
+    from fredholm.adapters.exr_dir import write_image
+
+    rng = np.random.default_rng(5)
+    n = 1024
+    for c in gate.plan("quick", ["convex_furnace"]):
+        e = analytic_cases.get(c.case).expected(**c.params)
+        sd = 0.5 * e + 0.05                       # per-sample standard deviation
+        mean = e * (1.01 if c.label == "furnace_bsdf_only" else 1.0) + rng.normal(size=e.shape) * sd / np.sqrt(n)
+        write_image(tmp_path / f"{c.label}.exr", mean, sd ** 2 if with_variance else None, spp=n)
+    rec = project.inline_run("-p", "no:cacheprovider", "--fredholm-renderer", f"exr:{tmp_path}",
+                             "--fredholm-cases", "convex_furnace")
+    passed, failed = _outcomes(rec)
+    assert failed == ["fredholm::convex_furnace::furnace_bsdf_only"], (failed, passed)
+    assert sorted(passed) == sorted([f for f in FURNACE if not f.endswith("bsdf_only")]
+                                    + ["test_own.py::test_own_unit_test"])

@@ -7,11 +7,12 @@ from __future__ import annotations
 from types import ModuleType
 
 from . import (bsdf_furnace, closed_box, convex_furnace, form_factors, generalized_furnace, integrating_sphere, interior_cap,
-               interior_point, interior_sphere, mirror_sphere)
+               interior_point, interior_sphere, mirror_sphere, moving_box, time_emission)
 
 CASES: dict[str, ModuleType] = {m.NAME: m for m in (interior_sphere, interior_cap, interior_point,
                                                      integrating_sphere, closed_box, convex_furnace, bsdf_furnace,
-                                                     generalized_furnace, form_factors, mirror_sphere)}
+                                                     generalized_furnace, form_factors, mirror_sphere,
+                                                     moving_box, time_emission)}
 
 
 def get(name: str) -> ModuleType:

@@ -111,12 +111,25 @@ QUICK = [
     _c("mirror_sphere_grazing", "mirror_sphere", 4096, min_cos=0.005),
     # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
+    # time: motion blur (the trapezoid profile, resolved row by row), very fast motion (320 pixels per shutter),
+    # a zero-length shutter, a turned box whose motion ended before the shutter opened, L_e(t) in a moving
+    # interior sphere with NEE
+    _c("moving_box", "moving_box", 2048),
+    _c("moving_box_f64", "moving_box", 2048, "f64"),
+    _c("moving_box_fast", "moving_box", 2048, D=20.0, a=-10.5, b=-10.2),
+    _c("moving_box_zero_shutter", "moving_box", 2048, t0=0.37, t1=0.37),
+    _c("moving_box_ended_turn", "moving_box", 2048, k0=-2.0, k1=-1.0, theta=90.0, D=0.3),
+    _c("moving_box_mesh", "moving_box", 2048, shape="mesh"),
+    _c("time_emission", "time_emission", 512),
+    _c("time_emission_f64", "time_emission", 512, "f64"),
 ]
 
 FULL_SCALE = 8  # --full: eight times the samples of every quick check, plus the stiffer albedos
 FULL_EXTRA = [
     _c("sphere_rho0.999_stiff", "interior_sphere", 64, rho=0.999, width=16, height=16),
     _c("sphere_rho0.9999_stiff", "interior_sphere", 16, rho=0.9999, width=16, height=16),
+    # a moving, time-modulated emissive mesh enclosure with NEE (the mesh path is ~20x slower than the sphere)
+    _c("time_emission_mesh", "time_emission", 1024, shape="mesh", width=8),
 ]
 
 

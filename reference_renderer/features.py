@@ -34,6 +34,9 @@ class Features:
     nee: bool = False
     rr: bool = False
     sensor: str = "perspective"
+    time: bool = False       # a time per sample (TIME): something in the scene depends on t
+    motion: bool = False     # keyframed rigid motion (MOTION)
+    emit_time: bool = False  # time-varying emission L_e(t) (EMIT_TIME)
 
     def defines(self) -> list[str]:
         flags = []
@@ -44,7 +47,8 @@ class Features:
         for on, name in ((self.spheres, "HAS_SPHERES"), (self.disks, "HAS_DISKS"), (self.rects, "HAS_RECTS"),
                          (self.meshes, "HAS_MESHES"), (self.area_emitters, "HAS_AREA_EMITTERS"),
                          (self.emit_cap, "EMIT_CAP"), (self.sphere_caps, "SPHERE_CAPS"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
-                         (self.nee, "NEE"), (self.rr, "RR")):
+                         (self.nee, "NEE"), (self.rr, "RR"), (self.time, "TIME"), (self.motion, "MOTION"),
+                         (self.emit_time, "EMIT_TIME")):
             if on:
                 flags.append(name)
         flags += [brdfs.get(b).flag for b in self.bsdfs]
@@ -62,8 +66,11 @@ class Features:
         """The .cl pieces, in dependency order."""
         k = lambda n: KERNELS / n  # noqa: E731
         out = [k("real.cl"), k("rng.cl"), k("frame.cl"), k("warp.cl"), k("hit.cl")]
+        out += [k(f) for on, f in ((self.time, "time.cl"), (self.motion, "motion.cl")) if on]
         out += [k(f) for on, f in ((self.spheres, "shape_sphere.cl"), (self.disks, "shape_disk.cl"),
                                     (self.rects, "shape_rect.cl"), (self.meshes, "shape_mesh.cl")) if on]
+        if self.motion and self.meshes:
+            out.append(k("motion_mesh.cl"))
         out.append(k("scene.cl"))
         if self.area_emitters or self.env:
             out.append(k("emitters.cl"))
@@ -100,7 +107,12 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
     else:
         assert isinstance(scene.sensor, Camera)
         sensor = scene.sensor.type
+    motion = any(getattr(s, "motion", None) is not None for s in shapes)
+    emit_time = any(s.emission is not None and s.emission.modulation is not None for s in shapes)
     return Features(
+        time=motion or emit_time,
+        motion=motion,
+        emit_time=emit_time,
         precision=precision,
         acc_fp64=acc_fp64,
         spheres=any(isinstance(s, Sphere) for s in shapes),

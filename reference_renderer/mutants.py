@@ -16,6 +16,7 @@ class Mutant:
     old: str
     new: str
     doc: str
+    cases: tuple[str, ...] = ()  # the gate cases that compile and exercise the change (time-only code); () = all
 
 
 CATALOGUE = [
@@ -42,6 +43,22 @@ CATALOGUE = [
            "1 % of BSDF samples return a NaN weight"),
     Mutant("depth_off_by_one", "integrator.cl", "if (depth == max_depth) break;",
            "if (depth == max_depth + 1) break;", "max_depth counts one event too many"),
+    # time (time.cl, motion.cl and the MOTION / EMIT_TIME parts of emitters.cl): only scenes with a time
+    # dimension compile these lines, so the gate's time cases are the ones that can see them
+    Mutant("shutter_over_2t1", "time.cl", "return tdata[0] + (tdata[1] - tdata[0]) * u;",
+           "return tdata[0] + (2 * tdata[1] - tdata[0]) * u;", "sample times drawn over [t0, 2 t1]",
+           ("moving_box", "time_emission")),
+    Mutant("nee_time_frozen", "emitters.cl", "Pose ps = motion_at(sc->tdata + m, sc->time);",
+           "Pose ps = motion_at(sc->tdata + m, sc->tdata[0]);",
+           "NEE samples a moving emitter where it was when the shutter opened, not at the path's time",
+           ("time_emission",)),
+    Mutant("rotation_wrong_sign", "motion.cl", "p.T = load3(a + 1); p.q = load3(a + 4); p.w = a[7];",
+           "p.T = load3(a + 1); p.q = -load3(a + 4); p.w = a[7];", "keyframe rotations turn the wrong way",
+           ("moving_box",)),
+    Mutant("translation_not_interpolated", "motion.cl", "p.T += s * (load3(b + 1) - p.T);", "",
+           "the translation holds the previous key's value between keys", ("moving_box",)),
+    Mutant("emission_phase_wrong", "time.cl", "sc->time / r[1] + r[2]", "sc->time / r[1] - r[2]",
+           "L_e(t) with the phase of the wrong sign", ("time_emission",)),
 ]
 
 BY_NAME = {m.name: m for m in CATALOGUE}

@@ -9,6 +9,7 @@ import numpy as np
 import brdfs
 
 from . import bvh
+from .motion import pack_time
 from .scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
 
 PRIM_SPHERE, PRIM_DISK, PRIM_RECT, PRIM_TRI = 0, 1, 2, 3
@@ -27,6 +28,7 @@ class Packed:
     counts: dict[str, int] = field(default_factory=dict)
     offset_rel: float = 0.0
     bvh_depth: int = 0
+    moving_meshes: list = field(default_factory=list)
     triangles: int = 0
 
 
@@ -80,6 +82,7 @@ def pack(scene: Scene, precision: str) -> Packed:
     emit_info: list[list[int]] = []
     emit_tris: list[np.ndarray] = []
     emit_cdf: list[np.ndarray] = []
+    emit_mod: list = []  # each emitter's L_e(t) modulation, or None (motion.py)
 
     def add_emitter(em, prim: int, area: float, center=(0, 0, 0), count: int = 0) -> int:
         r = np.zeros(16)
@@ -91,6 +94,7 @@ def pack(scene: Scene, precision: str) -> Packed:
         r[12] = 1.0 if em.two_sided else 0.0
         emit_rec.append(r)
         emit_info.append([EMIT_AREA, prim, 1 if em.profile == "cap" else 0, count])
+        emit_mod.append(em.modulation)
         return len(emit_rec) - 1
 
     spheres, disks, rects, meshes = [], [], [], []
@@ -125,27 +129,32 @@ def pack(scene: Scene, precision: str) -> Packed:
         e = add_emitter(r.emission, prim_id(PRIM_RECT, i), a, r.corner) if r.emission else -1
         rct[i, :21] = [*r.corner, *u, *v, *n, *ud, *vd, a, mat_index[r.material], e]
 
-    # Triangle meshes: all in one BVH.
-    tri_list, tri_meta = [], []
-    for mi, m in enumerate(meshes):
-        t = m.triangles()
-        tri_list.append(t)
-        tri_meta.append((mi, mat_index[m.material]))
+    # Triangle meshes: the still ones in one BVH (the root, node 0); each moving mesh in a BVH of its own over its
+    # object-space triangles, appended after it (its root and triangle range go to the time tables, motion.py).
     out = Packed()
-    if tri_list:
+    groups = [[mi for mi, m in enumerate(meshes) if m.motion is None]]
+    groups += [[mi] for mi, m in enumerate(meshes) if m.motion is not None]
+    if not groups[0]:
+        groups = groups[1:]
+    mesh_emitter = np.full(len(meshes), -1)
+    tris_l, tinfo_l, boxes_l, info_l = [], [], [], []
+    # out.moving_meshes: (mesh index, root node, first triangle, triangle count) per moving mesh
+    n_tri = n_node = 0
+    for g in groups:
+        tri_list = [meshes[mi].triangles() for mi in g]
         all_t = np.concatenate(tri_list)
-        owner = np.concatenate([np.full(len(t), mi) for t, (mi, _) in zip(tri_list, tri_meta)])
+        owner = np.concatenate([np.full(len(t), mi) for t, mi in zip(tri_list, g)])
         e1, e2 = all_t[:, 1] - all_t[:, 0], all_t[:, 2] - all_t[:, 0]
         areas = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
         order, boxes, info, depth = bvh.build(all_t)
-        out.bvh_depth = depth
+        out.bvh_depth = max(out.bvh_depth, depth)
         inv = np.empty_like(order)
-        inv[order] = np.arange(len(order))
+        inv[order] = np.arange(len(order)) + n_tri
         t_sorted = all_t[order]
-        tris = np.concatenate([t_sorted[:, 0], t_sorted[:, 1] - t_sorted[:, 0], t_sorted[:, 2] - t_sorted[:, 0]],
-                              axis=1)
-        mesh_emitter = np.full(len(meshes), -1)
-        for mi, m in enumerate(meshes):
+        tris_l.append(np.concatenate([t_sorted[:, 0], t_sorted[:, 1] - t_sorted[:, 0],
+                                      t_sorted[:, 2] - t_sorted[:, 0]], axis=1))
+        for mi in g:
+            m = meshes[mi]
             if m.emission is None:
                 continue
             sel = np.nonzero(owner == mi)[0]
@@ -158,16 +167,26 @@ def pack(scene: Scene, precision: str) -> Packed:
             emit_cdf.append(cdf)
             mesh_emitter[mi] = add_emitter(m.emission, prim_id(PRIM_TRI, start), float(a.sum()), (0, 0, 0),
                                            len(sel))
-        tinfo = np.stack([np.array([tri_meta[o][1] for o in owner[order]]), mesh_emitter[owner[order]]],
-                         axis=1).astype(np.int32)
-        out.reals["tris"], out.ints["tri_info"] = tris, tinfo
-        out.reals["nodes"], out.ints["node_info"] = boxes, info
-        out.counts["n_nodes"] = len(boxes)
-        out.triangles = len(all_t)
+        tinfo_l.append(np.stack([np.array([mat_index[meshes[o].material] for o in owner[order]]),
+                                 mesh_emitter[owner[order]]], axis=1).astype(np.int32))
+        info = np.array(info, np.int32).copy()
+        info[:, 0] += np.where(info[:, 1] > 0, n_tri, n_node)   # leaves: first triangle; inner: first child
+        boxes_l.append(boxes)
+        info_l.append(info)
+        if meshes[g[0]].motion is not None:
+            out.moving_meshes.append((g[0], n_node, n_tri, len(all_t)))
+        else:
+            out.counts["n_nodes"] = len(boxes)  # the still BVH
+        n_tri += len(all_t)
+        n_node += len(boxes)
+    out.counts.setdefault("n_nodes", 0)
+    if groups:
+        out.reals["tris"], out.ints["tri_info"] = np.concatenate(tris_l), np.concatenate(tinfo_l)
+        out.reals["nodes"], out.ints["node_info"] = np.concatenate(boxes_l), np.concatenate(info_l)
+        out.triangles = n_tri
     else:
         out.reals["tris"], out.ints["tri_info"] = np.zeros((1, 9)), np.zeros((1, 2), np.int32)
         out.reals["nodes"], out.ints["node_info"] = np.zeros((1, 6)), np.zeros((1, 2), np.int32)
-        out.counts["n_nodes"] = 0
 
     env_index = -1
     if scene.environment is not None:
@@ -176,6 +195,7 @@ def pack(scene: Scene, precision: str) -> Packed:
         r[7] = 4 * np.pi
         emit_rec.append(r)
         emit_info.append([EMIT_ENV, -1, 0, 0])
+        emit_mod.append(None)
         env_index = len(emit_rec) - 1
     pts = np.zeros((max(len(scene.point_lights), 1), 6))
     for i, p in enumerate(scene.point_lights):
@@ -238,6 +258,11 @@ def pack(scene: Scene, precision: str) -> Packed:
     out.reals["emit_cdf"] = f(np.concatenate(emit_cdf) if emit_cdf else np.zeros(1))
     out.ints["tri_info"] = np.ascontiguousarray(out.ints["tri_info"], np.int32).ravel()
     out.ints["node_info"] = np.ascontiguousarray(out.ints["node_info"], np.int32).ravel()
+    shutter = scene.sensor.shutter if isinstance(s, Camera) else (0.0, 0.0)
+    tdata, tmap = pack_time(shutter, [[x.motion for x in kind] for kind in (spheres, disks, rects)],
+                            [(meshes[mi].motion, root, first, n) for mi, root, first, n in out.moving_meshes],
+                            emit_mod)
+    out.reals["tdata"], out.ints["tmap"] = f(tdata), tmap
     out.counts.update(n_spheres=len(spheres), n_disks=len(disks), n_rects=len(rects), n_emitters=len(emit_rec),
                       env_emitter=env_index, n_points=len(scene.point_lights))
     return out

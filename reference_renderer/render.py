@@ -117,6 +117,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
               buf(R["emitters"]), buf(I["emitter_info"]), np.int32(C["n_emitters"]), np.int32(C["env_emitter"]),
               buf(R["emit_tris"]), buf(R["emit_cdf"]), buf(R["points"]), np.int32(C["n_points"]),
               buf(R["materials"]), buf(R["sensor"]), np.int32(W), np.int32(H)]
+    time_args = [buf(R["tdata"]), buf(I["tmap"])] if feats.time else []  # shutter and motion (motion.py)
     outs_acc = [np.empty(3 * npix, acc_t) for _ in range(3)]
     outs_u = [np.empty(3 * npix, np.uint32) for _ in range(3)]
     out_v = np.empty(npix, np.uint32)
@@ -134,7 +135,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
         gsize, lsize = (npix,), None
     def launch(s, cnt):
         kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),
-             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v)
+             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, *time_args)
 
     # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
     # an empty sample range and count it as build time, so that render_seconds is rendering only.

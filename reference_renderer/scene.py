@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .motion import Modulation, Motion, modulation_from, motion_from, validate_modulation, validate_motion, \
+    validate_shutter
 
 Vec3 = tuple[float, float, float]
 
@@ -154,6 +156,7 @@ class Emission:
     axis: Vec3 = (0.0, 0.0, 1.0)
     cos_theta: float = 0.0
     two_sided: bool = False
+    modulation: Modulation | None = None  # L_e(t) = radiance · (1 + a sin(2π t/P + φ)), motion.py
 
 
 @dataclass
@@ -167,6 +170,7 @@ class Sphere:
     cap_material: str | None = None
     cap_axis: Vec3 = (0.0, 0.0, 1.0)
     cap_cos: float = 1.0
+    motion: Motion | None = None  # keyframed rigid motion, motion.py
 
 
 @dataclass
@@ -176,6 +180,7 @@ class Disk:
     radius: float = 1.0
     material: str = "default"
     emission: Emission | None = None
+    motion: Motion | None = None
 
 
 @dataclass
@@ -187,6 +192,7 @@ class Rectangle:
     edge_v: Vec3 = (0.0, 1.0, 0.0)
     material: str = "default"
     emission: Emission | None = None
+    motion: Motion | None = None
 
 
 @dataclass
@@ -205,6 +211,7 @@ class Mesh:
     flip_normals: bool = False
     material: str = "default"
     emission: Emission | None = None
+    motion: Motion | None = None  # a BVH of its own in object space (pack.py, kernels/motion_mesh.cl)
 
     def triangles(self) -> np.ndarray:
         """(n, 3, 3) float64 corner positions after the transform and the optional flip."""
@@ -244,6 +251,7 @@ class Camera:
     view_width: float = 2.0
     width: int = 64
     height: int = 64
+    shutter: tuple[float, float] = (0.0, 0.0)  # [t0, t1]: each sample's time is uniform over it (motion.py)
 
 
 @dataclass
@@ -336,6 +344,8 @@ class Scene:
                 sh.corner, sh.edge_u, sh.edge_v = sv(sh.corner), sv(sh.edge_u), sv(sh.edge_v)
             elif isinstance(sh, Mesh):
                 sh.scale, sh.translate = sh.scale * s, sv(sh.translate)
+            if getattr(sh, "motion", None) is not None:
+                sh.motion = sh.motion.scaled(s)
         for pl in out.point_lights:
             pl.position, pl.intensity = sv(pl.position), tuple(c * s * s for c in pl.intensity)
         if isinstance(out.sensor, Camera):
@@ -398,8 +408,15 @@ class Scene:
                 _load_mesh(sh, p)
             else:
                 raise InputError(p, f"unknown shape {type(sh).__name__}", "use sphere, disk, rectangle or mesh")
+            if sh.motion is not None:
+                validate_motion(sh.motion, f"{p}.motion")
+                if sh.emission is not None and sh.emission.profile == "cap":
+                    raise InputError(f"{p}.motion", "a cap emission profile cannot move yet",
+                                     "use a uniform emission on a moving sphere")
             if sh.emission is not None:
                 e, ep = sh.emission, f"{p}.emission"
+                if e.modulation is not None:
+                    validate_modulation(e.modulation, f"{ep}.modulation")
                 e.radiance = _color(e.radiance, f"{ep}.radiance")
                 _choice(e.profile, f"{ep}.profile", ("uniform", "cap"))
                 e.axis = _normalize(_vec3(e.axis, f"{ep}.axis"), f"{ep}.axis")
@@ -441,6 +458,7 @@ class Scene:
             s.view_width = _positive(s.view_width, "sensor.view_width")
             s.width = _int(s.width, "sensor.width", lo=1)
             s.height = _int(s.height, "sensor.height", lo=1)
+            s.shutter = validate_shutter(s.shutter)
         else:
             if s.count == 0:
                 raise InputError("sensor.rays", "a probe sensor needs at least one probe",
@@ -466,6 +484,8 @@ class Scene:
                 d.update(profile=e.profile, axis=list(e.axis), cos_theta=e.cos_theta)
             if e.two_sided:
                 d["two_sided"] = True
+            if e.modulation is not None:
+                d["modulation"] = e.modulation.to_dict()
             return d
 
         shapes = []
@@ -491,6 +511,8 @@ class Scene:
             d["material"] = sh.material
             if sh.emission is not None:
                 d["emission"] = emission(sh.emission)
+            if sh.motion is not None:
+                d["motion"] = sh.motion.to_dict()
             shapes.append(d)
         if isinstance(self.sensor, Camera):
             c = self.sensor
@@ -498,6 +520,8 @@ class Scene:
                       "width": c.width, "height": c.height}
             sensor["fov" if c.type == "perspective" else "view_width"] = (
                 c.fov if c.type == "perspective" else c.view_width)
+            if tuple(c.shutter) != (0.0, 0.0):
+                sensor["shutter"] = list(c.shutter)
         else:
             sensor = {"type": "probe",
                       "rays": [{"origin": list(r.origin), "direction": list(r.direction)} for r in self.sensor.rays],
@@ -560,10 +584,11 @@ def _load_mesh(m: Mesh, path: str, base_dir: Path | None = None) -> None:
 def _emission_from(d: Any, path: str) -> Emission | None:
     if d is None:
         return None
-    d = _obj(d, path, ("radiance", "profile", "axis", "cos_theta", "two_sided"), ("radiance",))
+    d = _obj(d, path, ("radiance", "profile", "axis", "cos_theta", "two_sided", "modulation"), ("radiance",))
     return Emission(radiance=d["radiance"], profile=d.get("profile", "uniform"), axis=d.get("axis", (0, 0, 1)),
                     cos_theta=d.get("cos_theta", 0.0), two_sided=_bool(d.get("two_sided", False),
-                                                                       f"{path}.two_sided"))
+                                                                       f"{path}.two_sided"),
+                    modulation=modulation_from(d.get("modulation"), f"{path}.modulation"))
 
 
 def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -> Scene:
@@ -594,7 +619,7 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         if not isinstance(s, dict) or "type" not in s:
             raise InputError(f"{p}.type", "missing", "give sphere, disk, rectangle or mesh")
         typ = _choice(s["type"], f"{p}.type", ("sphere", "disk", "rectangle", "mesh"))
-        common = ("type", "material", "emission")
+        common = ("type", "material", "emission", "motion")
         mat = s.get("material", next(iter(mats)) if mats else "default")
         em = _emission_from(s.get("emission"), f"{p}.emission")
         if typ == "sphere":
@@ -624,6 +649,7 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
                     raise InputError(f"{p}.vertices", "expected lists of numbers", "check the inline mesh")
             _load_mesh(mesh, p, base_dir)
             shapes.append(mesh)
+        shapes[-1].motion = motion_from(s.get("motion"), f"{p}.motion")
     points: list[PointLight] = []
     env = None
     ll = d.get("lights", [])
@@ -647,7 +673,7 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
                        rr_start=it.get("rr_start", 1))
     sd = d.get("sensor", d.get("camera", {}))
     sd = _obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height", "rays",
-                             "irradiance"))
+                             "irradiance", "shutter"))
     if sd.get("type", "perspective") == "probe":
         _obj(sd, "sensor", ("type", "rays", "irradiance"))
         rays = []
@@ -667,7 +693,7 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         sensor = Camera(type=sd.get("type", c.type), position=sd.get("position", c.position),
                         look_at=sd.get("look_at", c.look_at), up=sd.get("up", c.up), fov=sd.get("fov", c.fov),
                         view_width=sd.get("view_width", c.view_width), width=sd.get("width", c.width),
-                        height=sd.get("height", c.height))
+                        height=sd.get("height", c.height), shutter=sd.get("shutter", c.shutter))
     nm = d.get("name", name)
     if not isinstance(nm, str):
         raise InputError("name", "expected a string", "give the scene a name")

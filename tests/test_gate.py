@@ -3,12 +3,14 @@
 import pytest
 
 from fredholm import gate
-from reference_renderer.mutants import CATALOGUE
+from reference_renderer.mutants import BY_NAME, CATALOGUE
 
 
 @pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE])
 def test_gate_catches_mutant(dev, mutant):
-    rep = gate.run(seed=11, device=dev, mutant=mutant)
+    # a mutant of a time-only file can only show in the cases that compile it: the gate runs those
+    cases = list(BY_NAME[mutant].cases) or None
+    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases)
     assert not rep["passed"], mutant
 
 

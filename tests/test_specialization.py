@@ -34,3 +34,18 @@ def test_flags_follow_the_scene():
         assert flag in d
     assert "NEE" not in d and "HAS_SPHERES" not in d
     assert "INLINE int bvh_traverse(" in f.source()
+
+
+def test_time_code_only_for_scenes_that_need_it():
+    from analytic_cases import moving_box, time_emission
+
+    still = interior_sphere.scene()
+    still.sensor.shutter = (0.0, 1.0)  # a shutter alone: nothing depends on t
+    f = detect(still.validate())
+    assert not {"TIME", "MOTION", "EMIT_TIME"} & set(f.defines())
+    assert "motion.cl" not in [p.name for p in f.files()] and "time.cl" not in [p.name for p in f.files()]
+    box = detect(moving_box.scene())
+    assert {"TIME", "MOTION"} <= set(box.defines()) and "EMIT_TIME" not in box.defines()
+    assert [p.name for p in box.files()][5:7] == ["time.cl", "motion.cl"]
+    lit = detect(time_emission.scene())
+    assert {"TIME", "MOTION", "EMIT_TIME"} <= set(lit.defines())

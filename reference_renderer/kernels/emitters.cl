@@ -21,7 +21,11 @@ INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3
     if (sc->emitter_info[4 * e + 2] == PROFILE_CAP && dot(normalize(p - load3(er + 8)), load3(er + 3)) < er[6])
         return (spec)(0);
 #endif
+#ifdef EMIT_TIME
+    return load3(er) * emission_modulation(sc, e);   /* L_e(t), time.cl */
+#else
     return load3(er);
+#endif
 }
 
 typedef struct { real3 p, n; int prim; real pdf_area; } AreaSample;
@@ -78,6 +82,16 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
 #endif
     default: a.pdf_area = 0; a.p = (real3)(0); a.n = (real3)(0, 0, 1);
     }
+#ifdef MOTION
+    {   /* a moving emitter is sampled in object space and placed at the path's time (motion.cl) */
+        int m = PRIM_KIND(prim) == PRIM_TRI ? tri_motion_record(sc, PRIM_INDEX(a.prim))
+                                            : time_record(sc, PRIM_KIND(prim), PRIM_INDEX(prim));
+        if (m >= 0) {
+            Pose ps = motion_at(sc->tdata + m, sc->time);
+            a.p = point_to_world(&ps, a.p); a.n = vector_to_world(&ps, a.n);
+        }
+    }
+#endif
     return a;
 }
 

@@ -42,4 +42,8 @@ typedef struct {
     int env_emitter;       /* index of the environment among the emitters, or −1 */
     real env_pdf_select;   /* 1 / number of emitters NEE chooses among */
     real offset_rel;       /* relative origin offset for triangle meshes */
+#ifdef TIME
+    real time;             /* the path's time (time.cl) */
+    __global const real* tdata; __global const int* tmap;   /* time records: motion.cl, time.cl */
+#endif
 } SceneData;

@@ -18,7 +18,11 @@ __kernel void render(
     uint seed, uint sample_begin, uint sample_count,
     int max_depth, int rr_start, real offset_rel,
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
-    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices)
+    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices
+#ifdef TIME
+    , __global const real* tdata, __global const int* tmap   /* shutter and time records (time.cl) */
+#endif
+    )
 {
     int pix = get_global_id(0);
     if (pix >= width * height) return;
@@ -34,6 +38,9 @@ __kernel void render(
     sc.materials = materials;
     sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
     sc.offset_rel = offset_rel;
+#ifdef TIME
+    sc.tdata = tdata; sc.tmap = tmap;
+#endif
 
         acc_t K[3] = {0, 0, 0}, S1[3] = {0, 0, 0}, S2[3] = {0, 0, 0};
     uint n[3] = {0, 0, 0}, nn[3] = {0, 0, 0}, ni[3] = {0, 0, 0};
@@ -41,6 +48,9 @@ __kernel void render(
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         Sampler rng;
         sampler_init(&rng, (uint)pix, s, seed);
+#ifdef TIME
+        sc.time = shutter_time(tdata, (uint)pix, s, seed);   /* one time per path */
+#endif
         Ray ray; Hit start; bool virt = false;
         start.prim = NO_PRIM; start.emitter = -1; start.material = 0; start.t = 0;
 #ifdef SENSOR_PROBE

@@ -1,44 +1,86 @@
 /* scene.cl — closest hit and visibility over the shape kinds this scene has (HAS_* flags). */
 
+/* `oray`: the ray in the object space of a moving primitive (motion.cl), the ray itself otherwise. */
+#ifdef MOTION
+#define OBJECT_RAY(kind, i, r) Ray tmp_; const Ray* oray = object_ray(sc, kind, i, r, &tmp_)
+#else
+#define OBJECT_RAY(kind, i, r) const Ray* oray = r
+#endif
+
 INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
     real tmax = REAL_INF, t;
     int kind = -1, index = -1;
 #ifdef HAS_SPHERES
-    for (int i = 0; i < sc->n_spheres; ++i)
-        if (sphere_intersect(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), ray, tmax, &t)) {
+    for (int i = 0; i < sc->n_spheres; ++i) {
+        OBJECT_RAY(PRIM_SPHERE, i, ray);
+        if (sphere_intersect(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_SPHERE; index = i;
         }
+    }
 #endif
 #ifdef HAS_DISKS
-    for (int i = 0; i < sc->n_disks; ++i)
-        if (disk_intersect(sc->disks + DISK_STRIDE * i, PRIM_ID(PRIM_DISK, i), ray, tmax, &t)) {
+    for (int i = 0; i < sc->n_disks; ++i) {
+        OBJECT_RAY(PRIM_DISK, i, ray);
+        if (disk_intersect(sc->disks + DISK_STRIDE * i, PRIM_ID(PRIM_DISK, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_DISK; index = i;
         }
+    }
 #endif
 #ifdef HAS_RECTS
-    for (int i = 0; i < sc->n_rects; ++i)
-        if (rect_intersect(sc->rects + RECT_STRIDE * i, PRIM_ID(PRIM_RECT, i), ray, tmax, &t)) {
+    for (int i = 0; i < sc->n_rects; ++i) {
+        OBJECT_RAY(PRIM_RECT, i, ray);
+        if (rect_intersect(sc->rects + RECT_STRIDE * i, PRIM_ID(PRIM_RECT, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_RECT; index = i;
         }
+    }
 #endif
 #ifdef HAS_MESHES
     {
         int tri = bvh_traverse(sc, ray, &tmax, false);
         if (tri >= 0) { kind = PRIM_TRI; index = tri; }
     }
+#ifdef MOTION
+    int mesh = moving_meshes_intersect(sc, ray, &tmax, &index);   /* motion_mesh.cl */
+    if (mesh >= 0) kind = PRIM_TRI;
+#endif
 #endif
     switch (kind) {
 #ifdef HAS_SPHERES
-    case PRIM_SPHERE: sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), ray, tmax, hit); return true;
+    case PRIM_SPHERE: {
+        OBJECT_RAY(PRIM_SPHERE, index, ray);
+        sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
+#ifdef MOTION
+        hit_to_world(sc, PRIM_SPHERE, index, hit);
+#endif
+        return true;
+    }
 #endif
 #ifdef HAS_DISKS
-    case PRIM_DISK: disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), ray, tmax, hit); return true;
+    case PRIM_DISK: {
+        OBJECT_RAY(PRIM_DISK, index, ray);
+        disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
+#ifdef MOTION
+        hit_to_world(sc, PRIM_DISK, index, hit);
+#endif
+        return true;
+    }
 #endif
 #ifdef HAS_RECTS
-    case PRIM_RECT: rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), ray, tmax, hit); return true;
+    case PRIM_RECT: {
+        OBJECT_RAY(PRIM_RECT, index, ray);
+        rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
+#ifdef MOTION
+        hit_to_world(sc, PRIM_RECT, index, hit);
+#endif
+        return true;
+    }
 #endif
 #ifdef HAS_MESHES
-    case PRIM_TRI: tri_fill_hit(sc, index, ray, tmax, hit); return true;
+    case PRIM_TRI:
+#ifdef MOTION
+        if (mesh >= 0) { moving_mesh_fill_hit(sc, mesh, index, ray, tmax, hit); return true; }
+#endif
+        tri_fill_hit(sc, index, ray, tmax, hit); return true;
 #endif
     default: return false;
     }
@@ -49,20 +91,25 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
     Ray r; r.o = o; r.d = d; r.skip = skip_o;
     real t;
 #ifdef HAS_SPHERES
-    for (int i = 0; i < sc->n_spheres; ++i)
-        if (sphere_blocks(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), o, d, dist, skip_o, skip_q))
+    for (int i = 0; i < sc->n_spheres; ++i) {
+        OBJECT_RAY(PRIM_SPHERE, i, &r);
+        if (sphere_blocks(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), oray->o, oray->d, dist, skip_o,
+                          skip_q))
             return true;
+    }
 #endif
 #ifdef HAS_DISKS
     for (int i = 0; i < sc->n_disks; ++i) {
         int id = PRIM_ID(PRIM_DISK, i);
-        if (id != skip_q && disk_intersect(sc->disks + DISK_STRIDE * i, id, &r, dist, &t)) return true;
+        OBJECT_RAY(PRIM_DISK, i, &r);
+        if (id != skip_q && disk_intersect(sc->disks + DISK_STRIDE * i, id, oray, dist, &t)) return true;
     }
 #endif
 #ifdef HAS_RECTS
     for (int i = 0; i < sc->n_rects; ++i) {
         int id = PRIM_ID(PRIM_RECT, i);
-        if (id != skip_q && rect_intersect(sc->rects + RECT_STRIDE * i, id, &r, dist, &t)) return true;
+        OBJECT_RAY(PRIM_RECT, i, &r);
+        if (id != skip_q && rect_intersect(sc->rects + RECT_STRIDE * i, id, oray, dist, &t)) return true;
     }
 #endif
 #ifdef HAS_MESHES
@@ -72,6 +119,9 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
         if (PRIM_KIND(skip_q) == PRIM_TRI && skip_q != NO_PRIM)
             tm = dist - sc->offset_rel * maxabs3(o + dist * d);
         if (tm > 0 && bvh_traverse(sc, &r, &tm, true) >= 0) return true;
+#ifdef MOTION
+        if (tm > 0 && moving_meshes_occluded(sc, &r, tm)) return true;
+#endif
     }
 #endif
     return false;

@@ -31,12 +31,12 @@ INLINE bool box_hit(__global const real* b, real3 o, real3 inv_d, real tmax) {
     return tn <= tf * (1 + 4 * REAL_EPS);   /* a hair of slack so rounding never drops a grazing box */
 }
 
-/* Closest hit below *tmax (any == false) or any hit (any == true); returns the triangle index or −1. */
-INLINE int bvh_traverse(const SceneData* sc, const Ray* ray, real* tmax, bool any) {
-    if (sc->n_nodes == 0) return -1;
+/* Closest hit below *tmax (any == false) or any hit (any == true) in the BVH rooted at node `root`; returns the
+ * triangle index or −1. */
+INLINE int bvh_traverse_from(const SceneData* sc, const Ray* ray, real* tmax, bool any, int root) {
     real3 inv_d = 1 / ray->d;
     int stack[BVH_STACK];
-    int sp = 0, node = 0, best = -1;
+    int sp = 0, node = root, best = -1;
     for (;;) {
         int first = sc->node_info[2 * node], count = sc->node_info[2 * node + 1];
         if (count > 0) {
@@ -70,6 +70,12 @@ INLINE int bvh_traverse(const SceneData* sc, const Ray* ray, real* tmax, bool an
         node = stack[--sp];
     }
     return best;
+}
+
+/* The BVH of the still meshes (root 0; moving meshes have BVHs of their own, motion_mesh.cl). */
+INLINE int bvh_traverse(const SceneData* sc, const Ray* ray, real* tmax, bool any) {
+    if (sc->n_nodes == 0) return -1;
+    return bvh_traverse_from(sc, ray, tmax, any, 0);
 }
 
 INLINE void tri_fill_hit(const SceneData* sc, int i, const Ray* ray, real t, Hit* h) {

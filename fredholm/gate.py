@@ -126,12 +126,25 @@ QUICK = [
     _c("narrowband_3nm", "narrowband_sphere", 256),
     _c("narrowband_1nm_at_360", "narrowband_sphere", 256, center=360.5, width_nm=1.0),
     _c("narrowband_1nm_at_830_f64", "narrowband_sphere", 256, "f64", center=829.5, width_nm=1.0),
+    # time: motion blur (the trapezoid profile, resolved row by row), very fast motion (320 pixels per shutter),
+    # a zero-length shutter, a turned box whose motion ended before the shutter opened, L_e(t) in a moving
+    # interior sphere with NEE
+    _c("moving_box", "moving_box", 2048),
+    _c("moving_box_f64", "moving_box", 2048, "f64"),
+    _c("moving_box_fast", "moving_box", 2048, D=20.0, a=-10.5, b=-10.2),
+    _c("moving_box_zero_shutter", "moving_box", 2048, t0=0.37, t1=0.37),
+    _c("moving_box_ended_turn", "moving_box", 2048, k0=-2.0, k1=-1.0, theta=90.0, D=0.3),
+    _c("moving_box_mesh", "moving_box", 2048, shape="mesh"),
+    _c("time_emission", "time_emission", 512),
+    _c("time_emission_f64", "time_emission", 512, "f64"),
 ] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 256, patch=i) for i in range(24)]
 
 FULL_SCALE = 8  # --full: eight times the samples of every quick check, plus the stiffer albedos
 FULL_EXTRA = [
     _c("sphere_rho0.999_stiff", "interior_sphere", 64, rho=0.999, width=16, height=16),
     _c("sphere_rho0.9999_stiff", "interior_sphere", 16, rho=0.9999, width=16, height=16),
+    # a moving, time-modulated emissive mesh enclosure with NEE (the mesh path is ~20x slower than the sphere)
+    _c("time_emission_mesh", "time_emission", 1024, shape="mesh", width=8),
 ]
 
 

@@ -16,8 +16,12 @@ class Mutant:
     old: str
     new: str
     doc: str
-    spectral: bool = False   # in spectral code only: the gate's spectral cases (SPECTRAL_CASES) catch it
+    cases: tuple[str, ...] = ()  # the gate cases that compile and exercise the change (spectral- or
+                                 # time-only code); () = all
 
+
+# the gate cases that compile spectral code (spectrum.cl, film.cl)
+SPECTRAL_CASES = ("spectral_sphere", "narrowband_sphere", "colorchecker_furnace")
 
 CATALOGUE = [
     Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);",
@@ -46,20 +50,35 @@ CATALOGUE = [
     # spectral mode (kernels/spectrum.cl, film.cl): caught by the spectral checks of the gate
     Mutant("lambda_pdf_weight", "film.cl", "const real wgt = (real)LAMBDA_RANGE / HERO_COUNT;",
            "const real wgt = (real)(LAMBDA_MAX - 400) / HERO_COUNT;",
-           "wavelength estimator weighted by a range of 430 nm instead of 1/p = 470 nm", True),
+           "wavelength estimator weighted by a range of 430 nm instead of 1/p = 470 nm", SPECTRAL_CASES),
     Mutant("cmf_off_by_one", "film.cl", "__global const real* a = cmf + 3 * i;",
-           "__global const real* a = cmf + 3 * (i + 1);", "CMF table read one 1-nm bin too far", True),
+           "__global const real* a = cmf + 3 * (i + 1);", "CMF table read one 1-nm bin too far", SPECTRAL_CASES),
     Mutant("hero_not_rotated", "spectrum.cl", "wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75)",
            "u + (real)0.25, u + (real)0.5, u + (real)0.75",
-           "hero offsets not wrapped into the range: wavelengths beyond 830 nm", True),
+           "hero offsets not wrapped into the range: wavelengths beyond 830 nm", SPECTRAL_CASES),
     Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return (spec)(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
                   spectrum_eval1(s, lam.w));""",
            """    return (spec)((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)
                   + spectrum_eval1(s, lam.w)) / 4);""",
-           "spectra (albedo) averaged over the path's wavelengths before use", True),
+           "spectra (albedo) averaged over the path's wavelengths before use", SPECTRAL_CASES),
+    # time (time.cl, motion.cl and the MOTION / EMIT_TIME parts of emitters.cl): only scenes with a time
+    # dimension compile these lines, so the gate's time cases are the ones that can see them
+    Mutant("shutter_over_2t1", "time.cl", "return tdata[0] + (tdata[1] - tdata[0]) * u;",
+           "return tdata[0] + (2 * tdata[1] - tdata[0]) * u;", "sample times drawn over [t0, 2 t1]",
+           ("moving_box", "time_emission")),
+    Mutant("nee_time_frozen", "emitters.cl", "Pose ps = motion_at(sc->tdata + m, sc->time);",
+           "Pose ps = motion_at(sc->tdata + m, sc->tdata[0]);",
+           "NEE samples a moving emitter where it was when the shutter opened, not at the path's time",
+           ("time_emission",)),
+    Mutant("rotation_wrong_sign", "motion.cl", "p.T = load3(a + 1); p.q = load3(a + 4); p.w = a[7];",
+           "p.T = load3(a + 1); p.q = -load3(a + 4); p.w = a[7];", "keyframe rotations turn the wrong way",
+           ("moving_box",)),
+    Mutant("translation_not_interpolated", "motion.cl", "p.T += s * (load3(b + 1) - p.T);", "",
+           "the translation holds the previous key's value between keys", ("moving_box",)),
+    Mutant("emission_phase_wrong", "time.cl", "sc->time / r[1] + r[2]", "sc->time / r[1] - r[2]",
+           "L_e(t) with the phase of the wrong sign", ("time_emission",)),
 ]
 
-SPECTRAL_CASES = ["spectral_sphere", "narrowband_sphere", "colorchecker_furnace"]
 
 BY_NAME = {m.name: m for m in CATALOGUE}
 

@@ -120,6 +120,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     nch = feats.channels
     outs_acc = [np.empty(nch * npix, acc_t) for _ in range(3)]
     outs_u = [np.empty(nch * npix, np.uint32) for _ in range(3)]
+    time_args = [buf(R["tdata"]), buf(I["tmap"])] if feats.time else []  # shutter and motion (motion.py)
     out_v = np.empty(npix, np.uint32)
     d_acc = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_acc]
     d_u = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_u]
@@ -137,7 +138,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
 
     def launch(s, cnt):
         kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),
-             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, *extra)
+             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, *extra, *time_args)
 
     # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
     # an empty sample range and count it as build time, so that render_seconds is rendering only.

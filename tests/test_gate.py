@@ -3,14 +3,13 @@
 import pytest
 
 from fredholm import gate
-from reference_renderer.mutants import BY_NAME, CATALOGUE, SPECTRAL_CASES
+from reference_renderer.mutants import BY_NAME, CATALOGUE
 
 
 @pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE])
 def test_gate_catches_mutant(dev, mutant):
-    # a bug in spectral-only code is judged by the gate's spectral cases (`fredholm check spectral_sphere ...`):
-    # the other cases do not compile that code
-    cases = SPECTRAL_CASES if BY_NAME[mutant].spectral else None
+    # a mutant of spectral- or time-only code can only show in the cases that compile it: the gate runs those
+    cases = list(BY_NAME[mutant].cases) or None
     rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=True)
     assert not rep["passed"], mutant
     caught_by = [t["name"] for t in rep["cases"] if not t["passed"]] or ["convergence_slope"]

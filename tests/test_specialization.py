@@ -53,3 +53,18 @@ def test_spectral_code_only_where_spectra_are():
     sc.film.bins = 10
     h = detect(sc.validate())
     assert "SPECTRAL_BINS=10" in h.defines() and h.channels == 13
+
+
+def test_time_code_only_for_scenes_that_need_it():
+    from analytic_cases import moving_box, time_emission
+
+    still = interior_sphere.scene()
+    still.sensor.shutter = (0.0, 1.0)  # a shutter alone: nothing depends on t
+    f = detect(still.validate())
+    assert not {"TIME", "MOTION", "EMIT_TIME"} & set(f.defines())
+    assert "motion.cl" not in [p.name for p in f.files()] and "time.cl" not in [p.name for p in f.files()]
+    box = detect(moving_box.scene())
+    assert {"TIME", "MOTION"} <= set(box.defines()) and "EMIT_TIME" not in box.defines()
+    assert [p.name for p in box.files()][5:7] == ["time.cl", "motion.cl"]
+    lit = detect(time_emission.scene())
+    assert {"TIME", "MOTION", "EMIT_TIME"} <= set(lit.defines())

@@ -46,6 +46,10 @@ typedef struct {
     __global const real* spectra;   /* the scene's spectra (spectrum.cl) */
     spec lambda;                    /* this path's four wavelengths, nm */
 #endif
+#ifdef TIME
+    real time;             /* the path's time (time.cl) */
+    __global const real* tdata; __global const int* tmap;   /* time records: motion.cl, time.cl */
+#endif
 } SceneData;
 
 /* A colour value of a record (albedo, radiance, intensity): RGB, or in spectral mode the record's spectrum

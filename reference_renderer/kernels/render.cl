@@ -22,6 +22,9 @@ __kernel void render(
 #ifdef SPECTRAL
     , __global const real* spectra, __global const real* cmf
 #endif
+#ifdef TIME
+    , __global const real* tdata, __global const int* tmap   /* shutter and time records (time.cl) */
+#endif
     )
 {
     int pix = get_global_id(0);
@@ -44,6 +47,9 @@ __kernel void render(
 #else
 #define NCH 3                     /* RGB */
 #endif
+#ifdef TIME
+    sc.tdata = tdata; sc.tmap = tmap;
+#endif
 
     acc_t K[NCH], S1[NCH], S2[NCH];
     uint n[NCH], nn[NCH], ni[NCH];
@@ -52,6 +58,9 @@ __kernel void render(
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         Sampler rng;
         sampler_init(&rng, (uint)pix, s, seed);
+#ifdef TIME
+        sc.time = shutter_time(tdata, (uint)pix, s, seed);   /* one time per path */
+#endif
         Ray ray; Hit start; bool virt = false;
         start.prim = NO_PRIM; start.emitter = -1; start.material = 0; start.t = 0;
 #ifdef SENSOR_PROBE

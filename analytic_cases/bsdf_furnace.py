@@ -12,6 +12,19 @@ Monte Carlo error of the check). Probes beside the sphere see L_env. A lossless 
 any η) makes the sphere invisible: every probe sees L_env (the furnace argument with the η² radiance scaling
 inside; with η = 1 trivially). Probe points, not pixel footprints, keep the closed form exact at every μ.
 Source: the white furnace test (e.g. Heitz 2014 §5 for microfacet models; pbrt-v4's furnace tests).
+
+The Kulla–Conty compensated conductor is a reflector like the others: a(μ) = ρE_F(μ) + F_ms M(μ) from its twin
+(the quadrature E_F of the single-scattering lobe with Fresnel plus the compensation lobe's exact albedo); with
+n = k = 0 (F ≡ 1) and ρ = 1 that is 1 to within the table bound, and the sphere nearly vanishes.
+
+Transmitting models, ``geometry="disk"``: a rough dielectric (or any BSDF) on a disk of radius R in the plane
+z = 0, normal +z, probed at its centre from above (cos θ_o = μ_j) and from below (cos θ_o = −μ_j). A plane
+cannot see itself, so both the reflected and the refracted ray leave to the environment after one scattering
+event: the probe sees a(μ) L_env, with a the radiance albedo ∫ f(ω_i, ω_o)|cos θ_i| dω_i over the whole sphere
+(rough_dielectric.albedo: reflection plus refraction with its 1/e² radiance scaling, so a(−μ) can exceed 1 by
+up to η²; float64 quadrature over microfacet normals, whose node-doubling error is below 1e-4: ~5e-5 from inside past
+the critical angle, where F has a square-root kink). On the sphere a
+rough dielectric is only exact at η = 1 (the pass-through: invisible); for η ≠ 1 the interior sees itself.
 """
 
 from __future__ import annotations
@@ -22,7 +35,7 @@ import numpy as np
 
 import brdfs
 from reference_renderer.errors import InputError
-from reference_renderer.scene import Environment, Integrator, Material, Probe, RadianceProbe, Scene, Sphere
+from reference_renderer.scene import Disk, Environment, Integrator, Material, Probe, RadianceProbe, Scene, Sphere
 
 from ._params import Param, resolve
 
@@ -34,12 +47,15 @@ PARAMETERS = {
     "exponent": Param(20.0, float, "Phong exponent", 0.0, 10000.0),
     "alpha": Param(0.3, float, "microfacet roughness α", 1e-4, 1.0),
     "distribution": Param(0, int, "0 GGX, 1 Beckmann", 0, 1),
-    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.01, 10.0),
+    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.0, 10.0),
     "k": Param(0.0, float, "conductor extinction k", 0.0, 10.0),
     "L_env": Param(1.0, float, "environment radiance", 0.0, None, open_lo=True),
     "nee": Param(True, bool, "next-event estimation with MIS"),
-    "probes": Param(24, int, "probes on the sphere", 2, 10000),
+    "probes": Param(24, int, "probes on the sphere (on each side of the disk)", 2, 10000),
+    "geometry": Param("sphere", str, "sphere (convex reflector) or disk (a plane: transmission too)",
+                      choices=("sphere", "disk")),
 }
+TRANSMISSIVE = ("dielectric", "rough_dielectric")
 
 
 def params(**o) -> dict:
@@ -49,6 +65,14 @@ def params(**o) -> dict:
                          "set albedo=1 for the dielectric")
     if p["bsdf"] == "dielectric" and p["eta"] < 1.0:
         raise InputError("eta", f"{p['eta']} is below 1 for the dielectric", "give eta >= 1")
+    if p["bsdf"] == "rough_dielectric":
+        if p["eta"] < 1.0:
+            raise InputError("eta", f"{p['eta']} is below 1 for the rough dielectric", "give eta >= 1")
+        if p["geometry"] == "sphere" and (p["eta"] != 1.0 or p["albedo"] != 1.0):
+            raise InputError("geometry", "a rough dielectric sphere has a closed form only at eta = 1, albedo = 1",
+                             "use geometry=disk, or eta=1 and albedo=1")
+    if p["geometry"] == "disk" and p["bsdf"] == "dielectric":
+        raise InputError("geometry", "the smooth dielectric's furnace is the sphere", "use geometry=sphere")
     return p
 
 
@@ -65,6 +89,17 @@ def mus(p) -> np.ndarray:
 def scene(**o) -> Scene:
     p = params(**o)
     R = 1.0
+    if p["geometry"] == "disk":
+        probes = []
+        for side in (1.0, -1.0):
+            for m in mus(p):
+                wo = np.array([np.sqrt(1 - m * m), 0.0, side * m])
+                target = np.array([0.0, 0.013, 0.0])
+                probes.append(RadianceProbe(tuple(float(x) for x in target + 3.0 * R * wo),
+                                            tuple(float(x) for x in -wo)))
+        return Scene(name=NAME, sensor=Probe(rays=probes), materials={"m": material(p)},
+                     shapes=[Disk(radius=R, material="m")], environment=Environment(p["L_env"]),
+                     integrator=Integrator(nee=p["nee"])).validate()
     r = R * np.sqrt(1 - mus(p) ** 2)
     xs = list(r) + [1.05 * R, 1.5 * R]
     return Scene(name=NAME,
@@ -77,24 +112,30 @@ def scene(**o) -> Scene:
 def albedo(p) -> np.ndarray:
     """a(μ_j) in float64 from the model's twin (exact μ of each probe, which sits at y = 0.013); cached, since
     the quadratures take a second or two."""
-    return np.array(_albedo(tuple(sorted(p.items()))))
+    return np.array(_albedo(tuple(sorted((k, v) for k, v in p.items() if k not in ("nee", "L_env")))))
 
 
 @functools.lru_cache(maxsize=64)
 def _albedo(items: tuple) -> tuple:
     p = dict(items)
     model = brdfs.get(p["bsdf"])
-    if p["bsdf"] in ("dielectric", "lambert"):  # lossless: invisible; Lambert: a(μ) = ρ
-        return tuple(np.ones(p["probes"]) * (1.0 if p["bsdf"] == "dielectric" else p["albedo"]))
     m = material(p)
     packed = model.pack(m)
+    if p["geometry"] == "disk":   # exact μ_j on both sides (the probes aim at the disk's point (0, 0.013, 0))
+        return tuple(float(np.asarray(model.twin.albedo(1.0, packed, float(s * x))).ravel()[0]) * p["albedo"]
+                     for s in (1.0, -1.0) for x in mus(p))
+    if p["bsdf"] in ("dielectric", "lambert") or (p["bsdf"] == "rough_dielectric" and p["eta"] == 1.0):
+        # lossless: invisible (the rough dielectric at η = 1 is the pass-through); Lambert: a(μ) = ρ
+        return tuple(np.ones(p["probes"]) * (p["albedo"] if p["bsdf"] == "lambert" else 1.0))
     r = np.sqrt(1 - mus(p) ** 2)
     mu = np.sqrt(np.maximum(0.0, 1 - r ** 2 - 0.013 ** 2))
+    if p["bsdf"] == "compensated_conductor":   # the tint enters F_ms non-linearly: the twin takes it
+        return tuple(float(np.asarray(model.twin.albedo(p["albedo"], packed, float(x))).ravel()[0]) for x in mu)
     return tuple(float(np.asarray(model.twin.albedo(1.0, packed, float(x))).ravel()[0]) * p["albedo"] for x in mu)
 
 
 def expected(**o) -> np.ndarray:
     p = params(**o)
     a = albedo(p) * p["L_env"]
-    v = np.concatenate([a, [p["L_env"], p["L_env"]]])
+    v = a if p["geometry"] == "disk" else np.concatenate([a, [p["L_env"], p["L_env"]]])
     return np.repeat(v[None, :, None], 3, axis=2)

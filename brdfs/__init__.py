@@ -12,12 +12,13 @@ from pathlib import Path
 from types import ModuleType
 from typing import Callable
 
-from . import conductor, dielectric, lambert, mirror, oren_nayar, phong
+from . import compensated_conductor, conductor, dielectric, lambert, mirror, oren_nayar, phong, rough_dielectric
 
 HERE = Path(__file__).resolve().parent
 
-# Reals in one material record: [type, albedo r, g, b, params...].
-MATERIAL_STRIDE = 16
+# Reals in one material record: [type, albedo r, g, b, params...]; 60 parameter slots hold the compensated
+# conductor's 48-value table (compensated_conductor.py).
+MATERIAL_STRIDE = 64
 PARAM_SLOTS = MATERIAL_STRIDE - 4
 
 
@@ -55,6 +56,9 @@ MODELS: dict[str, BsdfModel] = {
     "conductor": _model("conductor", 3, conductor, ("microfacet.cl",)),
     "dielectric": _model("dielectric", 4, dielectric, ("microfacet.cl",)),
     "mirror": _model("mirror", 5, mirror, ("microfacet.cl",)),
+    "rough_dielectric": _model("rough_dielectric", 6, rough_dielectric, ("microfacet.cl",)),
+    "compensated_conductor": _model("compensated_conductor", 7, compensated_conductor,
+                                    ("microfacet.cl", "conductor.cl")),
 }
 
 

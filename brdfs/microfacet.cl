@@ -37,7 +37,7 @@ INLINE real fresnel_conductor(real c, real n, real k) {
     real a = sqrt(fmax((real)0, (ab2 + t) / 2));
     real rs = (ab2 - 2 * a * c + c2) / (ab2 + 2 * a * c + c2);
     real tp = c2 * ab2 + s2 * s2, up = 2 * a * c * s2;
-    real rp = rs * (tp - up) / (tp + up);
+    real rp = (tp + up > 0) ? rs * (tp - up) / (tp + up) : rs;   /* normal incidence: r_p = r_s */
     return fmax((real)0, (rs + rp) / 2);   /* ≥ 0: at n = 1, k = 0 rounding can leave −1e-9 */
 }
 

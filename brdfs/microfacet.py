@@ -32,8 +32,10 @@ def fresnel_conductor(cos_i, n, k):
     c = np.clip(np.asarray(cos_i, np.float64), 0, 1).astype(np.complex128)
     eta = n + 1j * k
     s = np.sqrt(eta * eta - (1 - c * c))
-    rs = (c - s) / (c + s)
-    rp = (eta * eta * c - s) / (eta * eta * c + s)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rs = (c - s) / (c + s)
+        dp = eta * eta * c + s
+        rp = np.where(dp == 0, rs, (eta * eta * c - s) / np.where(dp == 0, 1, dp))   # n = k = 0 at normal incidence
     return ((np.abs(rs) ** 2 + np.abs(rp) ** 2) / 2).real
 
 

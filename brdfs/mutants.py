@@ -52,6 +52,27 @@ CATALOGUE = [
     Mutant("beckmann_slope_variance", "conductor", "microfacet.cl", "sqrt(-log(1 - u.y))",
            "sqrt(-2 * log(1 - u.y))", ("chi2_sampling",),
            {"alpha": 0.3, "distribution": 1, "eta": 0.2, "k": 3.0}, 0.6),
+    # rough dielectric (Walter 2007): the radiance scaling 1/e² of refraction left out (the importance BTDF
+    # used for radiance), the refraction Jacobian without its |ω_i·h|, the transmission pdf 1 % too large
+    Mutant("missing_eta2", "rough_dielectric", "rough_dielectric.cl", "return b->albedo * (v / (e * e));",
+           "return b->albedo * v;", ("generalized_reciprocity", "albedo_known", "albedo_le_1"),
+           {"alpha": 0.3, "eta": 1.5}, 24),
+    Mutant("refraction_jacobian_wrong", "rough_dielectric", "rough_dielectric.cl",
+           "return (1 - F) * dvis * oh * fabs(ih) / (den * den);", "return (1 - F) * dvis * oh / (den * den);",
+           ("chi2_sampling", "albedo_known"), {"alpha": 0.3, "eta": 1.5}, 24),
+    Mutant("transmission_pdf_1pct_too_large", "rough_dielectric", "rough_dielectric.cl",
+           "return (1 - F) * dvis * oh * fabs(ih) / (den * den);",
+           "return (real)1.01 * (1 - F) * dvis * oh * fabs(ih) / (den * den);", ("chi2_sampling", "albedo_known"),
+           {"alpha": 0.3, "eta": 1.5}, 24),
+    # Kulla–Conty: the compensation lobe normalised with an E_avg 5 % off (M_avg·1.05), and the mixture pdf
+    # without the (1 − q) of the single-scattering lobe
+    Mutant("compensation_wrong_Eavg", "compensated_conductor", "compensated_conductor.cl",
+           "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",
+           "    real mavg = b->p[4] * (real)1.05;\n    if (!(mavg > 0)) return f;", ("albedo_known_flat",),
+           {"alpha": 1.0, "eta": 0.0, "k": 0.0}),
+    Mutant("mixture_pdf_missing_1_minus_q", "compensated_conductor", "compensated_conductor.cl",
+           "return (1 - q) * conductor_pdf(b, wi, wo)", "return conductor_pdf(b, wi, wo)",
+           ("chi2_sampling",), {"alpha": 1.0, "eta": 0.0, "k": 0.0}),
 ]
 BY_NAME = {m.name: m for m in CATALOGUE}
 

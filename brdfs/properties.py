@@ -6,7 +6,9 @@ together by `decide` — one Holm–Šidák step-down over the whole suite at a 
 deterministic ones (tolerances on fp rounding) carry p_value None and decide themselves.
 
   finite_nonnegative   eval/pdf/sample finite, ≥ 0 over a grid with cos θ down to 1e-6 and u ∈ {0, 1⁻}
-  reciprocity          Helmholtz: f(ω_i, ω_o) = f(ω_o, ω_i) to fp tolerance
+  reciprocity          Helmholtz: f(ω_i, ω_o) = f(ω_o, ω_i) to fp tolerance; for refraction the generalized
+                       form f(ω_i, ω_o)/η_o² = f(ω_o, ω_i)/η_i² (generalized_reciprocity)
+  pass_through         an η = 1 interface is the delta ω_i = −ω_o with weight albedo
   albedo               a(μ) = E[weight]: ≤ 1 (one-sided z test) and = known a(μ) (two-sided z test)
   chi2_sampling        Pearson χ² of sample() against pdf() integrated per cell (adaptive Gauss–Legendre, fp64)
   lobe_probability     delta BSDFs: the reflected fraction is Binomial(N, F)
@@ -43,6 +45,7 @@ class Result:
     p_value: float | None = None
     worst: str = ""
     detail: dict = field(default_factory=dict)
+    cells: dict | None = field(default=None, repr=False, compare=False)   # χ² counts per cell, for a plot
 
     def as_dict(self) -> dict:
         return {"brdf": self.brdf, "params": self.params, "property": self.property, "passed": bool(self.passed),
@@ -52,7 +55,8 @@ class Result:
 
 def _params(probe, rec) -> dict:
     d = {"albedo": [float(x) for x in rec[1:4]]}
-    d.update({k: float(rec[4 + i]) for i, k in enumerate(probe.params)})
+    slots = getattr(getattr(probe.model, "twin", None), "PARAM_SLOTS", None) or {k: i for i, k in enumerate(probe.params)}
+    d.update({k: float(rec[4 + slots[k]]) for k in probe.params})
     return d
 
 
@@ -123,31 +127,76 @@ def finite_nonnegative(probe, rec) -> Result:
                   worst="; ".join(bad), detail={"values_checked": int(n)})
 
 
-def reciprocity(probe, rec, n=20000, seed=0) -> Result:
+def reciprocity(probe, rec, n=20000, seed=0, eta=None, rtol=None, compare=None) -> Result:
     """max |f(ω_i, ω_o) − f(ω_o, ω_i)| / max(f) over random same-side pairs (and the grazing grid), against
-    RTOL of the precision (fp32 1e-4: evaluation in a different argument order rounds differently)."""
+    RTOL of the precision (fp32 1e-4: evaluation in a different argument order rounds differently).
+
+    ``eta`` given (a refracting BSDF, index η below the surface, 1 above): the generalized reciprocity of
+    radiance transport (Veach 1997 eq. 5.14) over pairs on the whole sphere, both sides and across,
+    f(ω_i, ω_o) / η(ω_o)² = f(ω_o, ω_i) / η(ω_i)², compared as η(ω_i)² f(ω_i, ω_o) against η(ω_o)² f(ω_o, ω_i)
+    (property ``generalized_reciprocity``). ``compare(wi, wo)`` → bool: only those pairs are compared (a
+    model's ill-conditioned pairs, for a build whose rounding they amplify)."""
     rng = np.random.default_rng(seed)
     a, b = random_directions(rng, n), random_directions(rng, n)
-    b[:, 2] = np.abs(b[:, 2]) * np.sign(a[:, 2])
+    if eta is None:
+        b[:, 2] = np.abs(b[:, 2]) * np.sign(a[:, 2])
+    if compare is not None:
+        keep = compare(a, b) & compare(b, a)
+        a, b = a[keep], b[keep]
     f1, f2 = probe.eval(rec, a, b), probe.eval(rec, b, a)
+    if eta is not None:
+        n2 = lambda w: np.where(w[:, 2:3] < 0, eta * eta, 1.0)  # noqa: E731
+        f1, f2 = n2(a) * f1, n2(b) * f2
     scale = np.maximum(np.maximum(f1, f2), 1e-30)
+    if eta is not None:
+        # refraction: near a grazing microfacet or the critical angle f is tiny and ill-conditioned (cos θ_t is
+        # a square root of a cancellation): errors relative to max(f, 1e-4 · the largest f of the pairs)
+        scale = np.maximum(scale, 1e-4 * float(np.max(np.maximum(f1, f2))))
     rel = np.abs(f1 - f2) / scale
     rel = np.where(np.maximum(f1, f2) > 1e-20, rel, 0)
     i = int(np.argmax(rel.max(-1)))
     worst = float(rel.max())
-    return Result(probe.name, _params(probe, rec), "reciprocity", worst <= RTOL[probe.precision], worst,
+    tol = rtol or RTOL[probe.precision]
+    return Result(probe.name, _params(probe, rec), "reciprocity" if eta is None else "generalized_reciprocity",
+                  worst <= tol, worst,
                   worst=f"ω_i={np.round(a[i], 4).tolist()} ω_o={np.round(b[i], 4).tolist()}",
-                  detail={"tolerance": RTOL[probe.precision], "pairs": n})
+                  detail={"tolerance": tol, "pairs": n, **({"eta": eta} if eta is not None else {})})
 
 
-def albedo(probe, rec, mu, known=None, n=200000, seed=0, label="") -> list[Result]:
-    """Directional albedo a(μ) = E[weight] over n samples from ω_o at cos θ_o = μ (channel 0).
-    Upper bound: z = (â − 1)/se, one-sided p = P(Z ≥ z). Agreement: z = (â − known)/√(se² + (r·known)²),
-    two-sided; r = ALBEDO_RTOL allows for rounding when the variance vanishes."""
+def pass_through(probe, rec, n=2000, seed=0) -> Result:
+    """An interface of η = 1 is no interface: sample() returns ω_i = −ω_o exactly (to fp rounding), weight =
+    albedo, pdf 1, flags DELTA | TRANSMISSION, from both sides; eval and pdf are 0 for random pairs."""
     rng = np.random.default_rng(seed)
-    wo = np.tile(direction(mu), (n, 1))
-    _, w, p, _ = probe.sample(rec, wo, rng.random((n, 3)))
+    wo = random_directions(rng, n)
+    wi, w, p, fl = probe.sample(rec, wo, rng.random((n, 3)))
+    errs = {"direction": float(np.max(np.abs(wi + wo))), "weight": float(np.max(np.abs(w - rec[1:4]))),
+            "pdf": float(np.max(np.abs(p - 1))), "flags": float(np.sum(fl != 3)),
+            "eval": float(np.max(np.abs(probe.eval(rec, wi, wo)))),
+            "pdf()": float(np.max(np.abs(probe.pdf(rec, random_directions(rng, n), wo))))}
+    name, worst = max(errs.items(), key=lambda kv: kv[1])
+    tol = 10 * RTOL[probe.precision]
+    return Result(probe.name, _params(probe, rec), "pass_through", worst <= tol, worst, worst=name,
+                  detail={"tolerance": tol})
+
+
+def albedo(probe, rec, mu, known=None, n=200000, seed=0, label="", transmission_scale=None,
+           tolerance=0.0) -> list[Result]:
+    """Directional albedo a(μ) = E[weight] over n samples from ω_o at cos θ_o = μ (channel 0; μ < 0: ω_o
+    below the surface). Upper bound: z = (â − 1)/se, one-sided p = P(Z ≥ z). Agreement:
+    z = (â − known)/√(se² + (r·known)²), two-sided; r = ALBEDO_RTOL allows for rounding when the variance
+    vanishes. ``tolerance`` b > 0 (a known bias bound, e.g. a table's interpolation error) tests
+    |E[â] − known| ≤ b instead: z = max(0, |â − known| − b)/se, p = min(1, 2 P(Z ≥ z)).
+
+    ``transmission_scale`` s: samples flagged TRANSMISSION count s·weight. For a refracting BSDF in radiance
+    transport, s = e² (e = index of ω_i's side over ω_o's) turns the radiance albedo ∫ f(ω_i, ω_o)|cos θ_i|dω_i
+    into the power albedo ∫ f(ω_o, ω')|cos θ'|dω', by f(ω_i, ω_o)/η_o² = f(ω_o, ω_i)/η_i²: the one that
+    energy conservation bounds by 1 (the radiance albedo from the denser side exceeds 1 by up to η²)."""
+    rng = np.random.default_rng(seed)
+    wo = np.tile(direction(abs(mu), 0.0, -1.0 if mu < 0 else 1.0), (n, 1))
+    _, w, p, fl = probe.sample(rec, wo, rng.random((n, 3)))
     x = w[:, 0]
+    if transmission_scale is not None:
+        x = np.where((fl & 2) != 0, transmission_scale * x, x)
     m, se = float(x.mean()), float(x.std(ddof=1) / np.sqrt(n))
     r = ALBEDO_RTOL[probe.precision]
     out = []
@@ -156,11 +205,16 @@ def albedo(probe, rec, mu, known=None, n=200000, seed=0, label="") -> list[Resul
                       worst=f"μ={mu:g}: â={m:.6f}±{se:.2g}", detail={"mu": mu, "estimate": m, "se": se}))
     if known is not None:
         k = float(np.ravel(known)[0])
-        z = (m - k) / np.sqrt(se * se + (r * k) ** 2)
-        out.append(Result(probe.name, _params(probe, rec), "albedo_known" + label, None, z,
-                          float(2 * stats.norm.sf(abs(z))),
-                          worst=f"μ={mu:g}: â={m:.6f}±{se:.2g} known {k:.6f}",
-                          detail={"mu": mu, "estimate": m, "se": se, "known": k}))
+        s2 = np.sqrt(se * se + (r * k) ** 2)
+        if tolerance > 0:
+            z = max(0.0, abs(m - k) - tolerance) / s2
+            pv = float(min(1.0, 2 * stats.norm.sf(z)))
+        else:
+            z = (m - k) / s2
+            pv = float(2 * stats.norm.sf(abs(z)))
+        out.append(Result(probe.name, _params(probe, rec), "albedo_known" + label, None, z, pv,
+                          worst=f"μ={mu:g}: â={m:.6f}±{se:.2g} known {k:.6f}" + (f" ± {tolerance:.2g}" if tolerance else ""),
+                          detail={"mu": mu, "estimate": m, "se": se, "known": k, "tolerance": tolerance}))
     return out
 
 
@@ -293,8 +347,13 @@ def chi2_sampling(probe, rec, wo, n=200000, seed=0, grid: SphereGrid | None = No
     if failure:
         detail["outright_failure"] = failure
     k = int(np.argmax((o_b - e_b) ** 2 / np.maximum(e_b, 1e-300)))
+    nb = len(grid.u) - 1
+    cells = {"observed": obs.reshape(nb, grid.n_phi), "expected": (n * mass).reshape(nb, grid.n_phi),
+             "u_edges": np.asarray(grid.u), "axis": grid.R[2].tolist(), "lost_observed": lost_obs,
+             "lost_expected": float(n * max(0.0, 1 - total))}
     return Result(probe.name, _params(probe, rec), "chi2_sampling", None, chi, pv,
-                  worst=failure or f"bin {k}: observed {o_b[k]:.0f} expected {e_b[k]:.1f}", detail=detail)
+                  worst=failure or f"bin {k}: observed {o_b[k]:.0f} expected {e_b[k]:.1f}", detail=detail,
+                  cells=cells)
 
 
 def lobe_probability(probe, rec, mu, expected_F, n=100000, seed=0) -> Result:
@@ -441,13 +500,16 @@ def mirror_weight(probe, rec, eta, k, mus=(1.0, 0.7, 0.3, 0.05, 1e-3, 1e-6)) -> 
                   detail={"tolerance": tol})
 
 
-def twin_agreement(probe, rec, twin_eval, twin_pdf=None, n=20000, seed=0, rtol=None) -> Result:
+def twin_agreement(probe, rec, twin_eval, twin_pdf=None, n=20000, seed=0, rtol=None, compare=None) -> Result:
     """OpenCL eval (and pdf) against the float64 twin on random direction pairs (same-side and not). Stated
     tolerance: relative 1e-4 in fp32 (the models' worst measured error is ~1e-5; D near the peak of a small α
     amplifies the rounding of h), 1e-9 in fp64, each error relative to max(|twin|, 1e-3·max|twin|): where a
     value comes from a cancellation (cos α ≈ 0 in Phong) fp32 rounding is absolute, not relative."""
     rng = np.random.default_rng(seed)
     wi, wo = random_directions(rng, n), random_directions(rng, n)
+    if compare is not None:   # only the pairs compare(wi, wo) keeps (see reciprocity)
+        keep = compare(wi, wo)
+        wi, wo = wi[keep], wo[keep]
     a, b = probe.eval(rec, wi, wo), twin_eval(wi, wo)
     errs = [(a, b)]
     if twin_pdf is not None:

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import conductor, lambert, microfacet as mf, oren_nayar, phong, properties as P
+from . import (compensated_conductor, conductor, lambert, microfacet as mf, oren_nayar, phong, properties as P,
+               rough_dielectric)
 from .probe import Probe
 
 FAMILY_ALPHA = 1e-3
@@ -18,7 +19,8 @@ def _twin(name, albedo, params):
     """Adapters to the twins' eval/pdf for arrays of directions."""
     if name == "lambert":
         return (lambda wi, wo: lambert.eval(albedo, wi, wo)), (lambda wi, wo: lambert.pdf(wi, wo))
-    mod = {"oren_nayar": oren_nayar, "phong": phong, "conductor": conductor}[name]
+    mod = {"oren_nayar": oren_nayar, "phong": phong, "conductor": conductor, "rough_dielectric": rough_dielectric,
+           "compensated_conductor": compensated_conductor}[name]
     return (lambda wi, wo: mod.eval(albedo, params, wi, wo)), (lambda wi, wo: mod.pdf(params, wi, wo))
 
 
@@ -41,7 +43,27 @@ CONFIGS = [
     ("dielectric", {"eta": 10.0}, None),
     ("mirror", {"eta": 0.2, "k": 3.0}, None),
     ("mirror", {"eta": 1.5, "k": 0.0}, None),
+    # rough dielectric: χ² over the whole sphere (both lobes at once) on an equal-area grid about the normal;
+    # the third entry is its number of bands (= cells per band): 48 × 48 for the narrower lobes of α = 0.1.
+    # (A lobe-centred grid cannot serve both lobes: the other one falls near its far pole, in wide cells
+    # whose quadrature nodes can miss it.)
+    ("rough_dielectric", {"alpha": 1.0, "eta": 1.5}, 24),
+    ("rough_dielectric", {"alpha": 0.3, "eta": 1.5}, 24),
+    ("rough_dielectric", {"alpha": 0.1, "eta": 2.4}, 48),
+    ("rough_dielectric", {"alpha": 0.3, "eta": 1.0}, None),          # no interface: the delta pass-through
+    # Kulla–Conty compensated GGX conductor: n = k = 0 is F ≡ 1, the flat white furnace
+    ("compensated_conductor", {"alpha": 1.0, "eta": 0.0, "k": 0.0}, None),
+    ("compensated_conductor", {"alpha": 0.3, "eta": 0.0, "k": 0.0}, 0.6),
+    ("compensated_conductor", {"alpha": 0.6, "eta": 0.2, "k": 3.0}, None),
 ]
+# Extremes of the parameter ranges: finiteness, consistency and twin agreement only.
+EXTREME_CONFIGS = [
+    ("rough_dielectric", {"alpha": 1e-3, "eta": 10.0}),
+    ("rough_dielectric", {"alpha": 1.0, "eta": 1.01}),
+    ("compensated_conductor", {"alpha": 1e-4, "eta": 10.0, "k": 10.0}),
+    ("compensated_conductor", {"alpha": 1.0, "eta": 0.0, "k": 10.0}),
+]
+ROUGH_MUS = (1.0, 0.5, 0.05, -0.5, -0.9)   # cos θ_o of the rough dielectric's tests; < 0: from inside
 GRID_MUS = (1.0, 0.5, 0.05)                  # cos θ_o of the χ² configurations (0.05: 87°)
 ALBEDO_MUS = (1.0, 0.5, 0.1, 1e-3)
 
@@ -79,6 +101,10 @@ def model_results(name, kw, width, *, quick=True, seed=0, transforms=None, probe
         out.append(P.fresnel_through_probe(p, rec, "conductor", kw["eta"], kw["k"]))
         out.append(P.mirror_weight(p, rec, kw["eta"], kw["k"]))
         return out
+    if name == "rough_dielectric":
+        return out + _rough_dielectric(p, p64, rec, kw, width, n_chi, n_alb, rng, seed, albedo)
+    if name == "compensated_conductor":
+        return out + _compensated(p, p64, rec, kw, width, n_chi, n_alb, rng, seed, albedo)
     out.append(P.reciprocity(p, rec, seed=seed))
     te, tp = _twin(name, rec[1:4], params)
     # fp32 tolerance 1e-4, except Phong: cosⁿα turns the ~1e-7 absolute rounding of cos α into n·1e-7/cos α
@@ -103,7 +129,73 @@ def model_results(name, kw, width, *, quick=True, seed=0, transforms=None, probe
     return out
 
 
-def run(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALPHA):
+def _chi2_grids(wo, width, axes):
+    if width is None:
+        return [P.SphereGrid()]
+    return [P.SphereGrid.for_lobe(a, width) for a in axes]
+
+
+def _rough_dielectric(p, p64, rec, kw, width, n_chi, n_alb, rng, seed, albedo):
+    """Generalized reciprocity; twin agreement; the power albedo ≤ 1 and = its quadrature; χ² over the whole
+    sphere from both sides; η = 1: the exact pass-through."""
+    eta = kw["eta"]
+    if eta == 1.0:
+        return [P.pass_through(p, rec, seed=seed), P.pass_through(p64, rec, seed=seed)]
+    params = list(rec[4:])
+    # fp32 compares the well-conditioned pairs only (rough_dielectric.well_conditioned: |ω·h| ≥ 0.01 and cos θ_t
+    # on the microfacet ≥ 0.05; nearer those edges the inputs' rounding alone moves f by up to ~1e-2), to 1e-3
+    # (D at its peak amplifies the rounding of h ∝ ω_o + e ω_i); the fp64 build compares every pair to 1e-9
+    wc = lambda wi, wo: rough_dielectric.well_conditioned(params, wi, wo)  # noqa: E731
+    out = [P.reciprocity(p, rec, seed=seed, eta=eta, rtol=1e-3, compare=wc),
+           P.reciprocity(p64, rec, seed=seed, eta=eta)]
+    te, tp = _twin("rough_dielectric", rec[1:4], params)
+    out.append(P.twin_agreement(p, rec, te, tp, seed=seed, rtol=1e-3, compare=wc))
+    out.append(P.twin_agreement(p64, rec, te, tp, seed=seed))
+    for mu in ROUGH_MUS:
+        e = eta if mu > 0 else 1 / eta
+        known = float(np.ravel(rough_dielectric.power_albedo(1.0, params, mu))[0]) * albedo
+        out += P.albedo(p, rec, mu, known, n=n_alb, seed=int(rng.integers(1 << 31)), transmission_scale=e * e)
+    for mu in ROUGH_MUS:
+        wo = P.direction(abs(mu), 0.3, 1.0 if mu > 0 else -1.0)
+        grid = P.SphereGrid(n_bands=width or 24, n_phi=width or 24)
+        out.append(P.chi2_sampling(p, rec, wo, n=n_chi, seed=int(rng.integers(1 << 31)), grid=grid, pdf_probe=p64))
+    return out
+
+
+def _compensated(p, p64, rec, kw, width, n_chi, n_alb, rng, seed, albedo):
+    """Reciprocity; twin agreement; albedo ≤ 1 and = ρE_F(μ) + F_ms M(μ) (with F = 1: flat 1 within the table's
+    bound, `compensated_conductor.bound_at`); χ² of the two-lobe mixture."""
+    params = list(rec[4:])
+    out = [P.reciprocity(p, rec, seed=seed)]
+    te, tp = _twin("compensated_conductor", rec[1:4], params)
+    out.append(P.twin_agreement(p, rec, te, tp, seed=seed, rtol=1e-3 if kw["alpha"] < 0.01 else None))
+    out.append(P.twin_agreement(p64, rec, te, tp, seed=seed))
+    white = kw["eta"] == 0 and kw["k"] == 0 and albedo == 1.0
+    for mu in ALBEDO_MUS:
+        if white:   # the flat furnace: a(μ) = 1, up to the table's error bound at μ
+            b = compensated_conductor.bound_at(kw["alpha"], mu) if mu >= compensated_conductor.MU0 else 1.0
+            out += P.albedo(p, rec, mu, 1.0, n=n_alb, seed=int(rng.integers(1 << 31)), tolerance=b, label="_flat")
+        else:
+            known = float(np.ravel(compensated_conductor.albedo(albedo, params, mu))[0])
+            out += P.albedo(p, rec, mu, known, n=n_alb, seed=int(rng.integers(1 << 31)))
+    for mu in GRID_MUS:
+        wo = P.direction(mu, 0.3)
+        for grid in _chi2_grids(wo, width, [[-wo[0], -wo[1], wo[2]]]):
+            out.append(P.chi2_sampling(p, rec, wo, n=n_chi, seed=int(rng.integers(1 << 31)), grid=grid,
+                                       pdf_probe=p64))
+    return out
+
+
+def extreme_results(name, kw, *, seed=0, probe=None, probe64=None):
+    p = probe or Probe(name, "f32")
+    p64 = probe64 or Probe(name, "f64")
+    rec = p.record(1.0, **kw)
+    te, tp = _twin(name, rec[1:4], list(rec[4:]))
+    return [P.finite_nonnegative(p, rec), P.finite_nonnegative(p64, rec), P.consistency(p64, rec, seed=seed),
+            P.twin_agreement(p64, rec, te, tp, seed=seed)]
+
+
+def run(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALPHA, plots=None):
     res = [P.fresnel_closed_forms()]
     cache = {}
     for name, kw, width in CONFIGS:
@@ -112,8 +204,17 @@ def run(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALPHA):
         if name not in cache:
             cache[name] = (Probe(name, "f32", transforms=transforms), Probe(name, "f64", transforms=transforms))
         res += model_results(name, kw, width, quick=quick, seed=seed, probe=cache[name][0], probe64=cache[name][1])
+    for name, kw in EXTREME_CONFIGS:
+        if names and name not in names:
+            continue
+        res += extreme_results(name, kw, seed=seed, probe=cache[name][0], probe64=cache[name][1])
     for mfp in {n for n in cache if n == "conductor"}:
         for dist in (0, 1):
             for a in (1e-4, 1e-2, 1.0):
                 res += P.microfacet_identities(cache[mfp][1], dist, a)
-    return P.decide(res, alpha)
+    res = P.decide(res, alpha)
+    if plots is not None:
+        from .plots import write_failure_plots
+
+        write_failure_plots(res, plots)
+    return res

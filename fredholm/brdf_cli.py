@@ -1,4 +1,6 @@
-"""`fredholm brdfs [NAMES] [--quick] [--json FILE]`: the BRDF property suite (brdfs/suite.py) as a command.
+"""`fredholm brdfs [NAMES] [--quick] [--json FILE] [--plots DIR]`: the BRDF property suite (brdfs/suite.py) as a
+command. ``--plots DIR``: each failed χ² test writes a PNG of observed/expected counts and residuals there; the
+paths are in the JSON (``plots``, and ``detail.plot`` of the result).
 
 Prints one row per model × property (verdict, statistic, p-value, worst case); exit 0 when all pass, 1 otherwise.
 The JSON has ``passed`` and a ``results`` list with brdf, params, property, passed, statistic, p_value, worst.
@@ -14,26 +16,28 @@ import brdfs
 from reference_renderer.errors import InputError
 
 
-def run(names=None, quick=True, seed=0, alpha=1e-3) -> dict:
+def run(names=None, quick=True, seed=0, alpha=1e-3, plots=None) -> dict:
     from brdfs import suite
 
     from reference_renderer.device import select_device
 
     t0 = time.perf_counter()
-    res = suite.run(names or None, quick=quick, seed=seed, alpha=alpha)
+    res = suite.run(names or None, quick=quick, seed=seed, alpha=alpha, plots=plots)
     rows = [r.as_dict() for r in res]
     return {"passed": all(r["passed"] for r in rows), "alpha": alpha, "quick": quick, "seed": seed,
-            "device": select_device().describe(), "results": rows, "seconds": time.perf_counter() - t0}
+            "device": select_device().describe(), "results": rows, "seconds": time.perf_counter() - t0,
+            "plots": [r["detail"]["plot"] for r in rows if "plot" in r.get("detail", {})]}
 
 
 def table(rep: dict) -> str:
     lines = ["| brdf | params | property | verdict | statistic | p | worst |", "|---|---|---|---|---|---|---|"]
     for r in rep["results"]:
         p = "" if r["p_value"] is None else f"{r['p_value']:.3g}"
+        worst = r["worst"] + (f" (plot: {r['detail']['plot']})" if "plot" in r.get("detail", {}) else "")
         params = ", ".join(f"{k}={v:g}" if isinstance(v, (int, float)) else f"{k}={v}"
                            for k, v in (r["params"] or {}).items())
         lines.append(f"| {r['brdf']} | {params} | {r['property']} | {'pass' if r['passed'] else '**FAIL**'} | "
-                     f"{r['statistic']:.4g} | {p} | {r['worst']} |")
+                     f"{r['statistic']:.4g} | {p} | {worst} |")
     n_fail = sum(not r["passed"] for r in rep["results"])
     lines.append("")
     lines.append(f"BRDF suite: {len(rep['results'])} results, {n_fail} failed, family-wise α = {rep['alpha']:g} "
@@ -47,8 +51,13 @@ def main(args) -> int:
         raise InputError("NAMES", f"unknown BRDF {unknown[0]!r}", "use one of " + ", ".join(brdfs.MODELS))
     if args.json and not Path(args.json).resolve().parent.is_dir():
         raise InputError("--json", f"directory of {args.json!r} does not exist", "create it or choose another path")
-    rep = run(args.names, quick=args.quick, seed=args.seed)
+    plots = getattr(args, "plots", None)
+    if plots is not None and Path(plots).exists() and not Path(plots).is_dir():
+        raise InputError("--plots", f"{plots!r} exists and is not a directory", "give a directory path")
+    rep = run(args.names, quick=args.quick, seed=args.seed, plots=plots)
     print(table(rep))
+    for f in rep["plots"]:
+        print(f"χ² failure plot: {f}")
     if args.json:
         Path(args.json).write_text(json.dumps(rep, indent=2, default=float))
     return 0 if rep["passed"] else 1

@@ -4,7 +4,7 @@
                     [--width W --height H] [--device D] --out FILE.exr [--json]
     fredholm merge A.exr B.exr [...] --out C.exr [--json]
     fredholm check [CASES] [--quick | --full] [--seed S] [--json FILE] [--junit FILE] [--out DIR]
-    fredholm brdfs [NAMES] [--quick] [--json FILE]
+    fredholm brdfs [NAMES] [--quick] [--json FILE] [--plots DIR]
     fredholm bench [--runs N] [--spp N] [--json FILE]
     fredholm cases | devices
 
@@ -367,6 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     br.add_argument("--quick", action="store_true", help="1e5 samples per chi-square run instead of 1e6")
     br.add_argument("--seed", type=int, default=0)
     br.add_argument("--json", metavar="FILE")
+    br.add_argument("--plots", metavar="DIR", help="write a PNG of each failed chi-square test here")
     br.set_defaults(func=cmd_brdfs)
     b = sub.add_parser("bench", help="throughput benchmark (Msamples/s, path vertices/s)")
     b.add_argument("--runs", type=int, default=5)

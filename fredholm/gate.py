@@ -105,6 +105,18 @@ QUICK = [
     _c("bsdf_furnace_ggx_alpha1e-4", "bsdf_furnace", 16384, bsdf="conductor", alpha=1e-4),
     _c("bsdf_furnace_dielectric_invisible", "bsdf_furnace", 16384, bsdf="dielectric", albedo=1.0),
     _c("bsdf_furnace_dielectric_ior1", "bsdf_furnace", 4096, bsdf="dielectric", albedo=1.0, eta=1.0),
+    # the rough dielectric on a disk (a plane: reflection and refraction each leave after one event), from both
+    # sides; on a sphere only at η = 1, where it is the invisible pass-through
+    _c("bsdf_furnace_rough_dielectric_disk", "bsdf_furnace", 8192, bsdf="rough_dielectric", albedo=1.0,
+       geometry="disk", alpha=0.3, eta=1.5, probes=12),
+    _c("bsdf_furnace_rough_dielectric_disk_bsdf_only", "bsdf_furnace", 8192, bsdf="rough_dielectric", albedo=1.0,
+       geometry="disk", alpha=0.3, eta=1.5, probes=12, nee=False),
+    _c("bsdf_furnace_rough_dielectric_ior1", "bsdf_furnace", 4096, bsdf="rough_dielectric", albedo=1.0, eta=1.0),
+    # Kulla–Conty: F ≡ 1 (n = k = 0) is flat to the table bound; a tinted gold-like one has the F_avg term
+    _c("bsdf_furnace_compensated_white", "bsdf_furnace", 8192, bsdf="compensated_conductor", albedo=1.0,
+       alpha=1.0, eta=0.0, k=0.0),
+    _c("bsdf_furnace_compensated_tinted", "bsdf_furnace", 8192, bsdf="compensated_conductor", albedo=0.9,
+       alpha=0.6, eta=0.2, k=3.0),
     _c("mirror_sphere", "mirror_sphere", 16384),
     _c("mirror_sphere_f64", "mirror_sphere", 16384, "f64"),
     _c("mirror_sphere_depth5", "mirror_sphere", 16384, max_depth=5),
@@ -349,8 +361,8 @@ def main(args) -> int:
     if with_brdfs:
         from . import brdf_cli
 
-        brep = brdf_cli.run(quick=(mode == "quick"), seed=args.seed, alpha=a_half)
-        rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results")}
+        brep = brdf_cli.run(quick=(mode == "quick"), seed=args.seed, alpha=a_half, plots=out / "brdf_plots")
+        rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results", "plots")}
         rep["passed"] = rep["passed"] and brep["passed"]
         md += "\n## BRDF property suite\n\n" + brdf_cli.table(brep) + "\n"
         md += f"\nOverall verdict (cases and BRDFs, family-wise α = {args.alpha:g}): " \

@@ -26,7 +26,8 @@ from .errors import InputError
 Vec3 = tuple[float, float, float]
 
 # Materials known to the tracer. Each name has brdfs/<name>.cl and brdfs/<name>.py.
-BSDF_TYPES = ("lambert", "oren_nayar", "phong", "conductor", "dielectric", "mirror")
+BSDF_TYPES = ("lambert", "oren_nayar", "phong", "conductor", "dielectric", "mirror", "rough_dielectric",
+              "compensated_conductor")
 
 
 # --------------------------------------------------------------------------------------------------------------

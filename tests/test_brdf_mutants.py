@@ -11,8 +11,12 @@ def test_mutant_is_caught(dev, m):
     assert caught & set(m.catches), (m.name, sorted(caught))
 
 
+# the real model of each distinct (model, parameters, grid) of the catalogue, once
+_REAL = list({(m.model, tuple(sorted(m.params.items())), m.width): m for m in mutants.CATALOGUE}.values())
+
+
 @pytest.mark.parametrize("seed", [1, 2])
-@pytest.mark.parametrize("m", mutants.CATALOGUE, ids=lambda m: m.name)
+@pytest.mark.parametrize("m", _REAL, ids=lambda m: m.name)
 def test_real_model_passes(dev, m, seed):
     res = mutants.results(m, seed=seed, mutated=False)
     assert all(r.passed for r in res), [(r.property, r.statistic, r.worst) for r in res if not r.passed]

@@ -121,9 +121,11 @@ def test_dielectric_furnace_needs_lossless():
 
 
 def test_brdfs_command(tmp_path):
-    p = _run("brdfs", "lambert", "mirror", "--quick", "--json", str(tmp_path / "b.json"))
+    p = _run("brdfs", "lambert", "mirror", "--quick", "--json", str(tmp_path / "b.json"), "--plots",
+             str(tmp_path / "plots"))
     assert p.returncode == 0, p.stdout + p.stderr
     rep = json.loads((tmp_path / "b.json").read_text())
+    assert rep["plots"] == [] and not (tmp_path / "plots").exists()   # a pass writes no χ² plot
     assert rep["passed"] is True and {r["brdf"] for r in rep["results"]} >= {"lambert", "mirror"}
     for r in rep["results"]:
         for k in ("brdf", "params", "property", "passed", "statistic", "p_value"):

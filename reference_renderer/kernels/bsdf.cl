@@ -3,12 +3,12 @@
  *   bsdf_eval(b, wi, wo)   f(ω_i, ω_o)
  *   bsdf_pdf(b, wi, wo)    solid-angle density of sampling ω_i given ω_o
  *   bsdf_sample(b, wo, u)  ω_i, weight = f |cos θ_i| / pdf exactly as returned, pdf, flags (delta lobes flagged)
- * Material record (MATERIAL_STRIDE reals): type id, albedo rgb, up to 12 model parameters. */
-#define MATERIAL_STRIDE 16
+ * Material record (MATERIAL_STRIDE reals): type id, albedo rgb, up to 60 model parameters. */
+#define MATERIAL_STRIDE 64
 #define BSDF_FLAG_DELTA 1
 #define BSDF_FLAG_TRANSMISSION 2
 
-/* The model parameters stay in the material record (p[0..11]) and are read where a model needs them. */
+/* The model parameters stay in the material record (p[0..59]) and are read where a model needs them. */
 typedef struct { int type; spec albedo; __global const real* p; } Bsdf;
 typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
 
@@ -18,3 +18,5 @@ typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
 #define BSDF_ID_CONDUCTOR 3
 #define BSDF_ID_DIELECTRIC 4
 #define BSDF_ID_MIRROR 5
+#define BSDF_ID_ROUGH_DIELECTRIC 6
+#define BSDF_ID_COMPENSATED_CONDUCTOR 7

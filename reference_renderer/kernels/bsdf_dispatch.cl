@@ -29,6 +29,12 @@ INLINE spec bsdf_eval(const Bsdf* b, real3 wi, real3 wo) {
 #ifdef BSDF_MIRROR
     case BSDF_ID_MIRROR: return mirror_eval(b, wi, wo);
 #endif
+#ifdef BSDF_ROUGH_DIELECTRIC
+    case BSDF_ID_ROUGH_DIELECTRIC: return rough_dielectric_eval(b, wi, wo);
+#endif
+#ifdef BSDF_COMPENSATED_CONDUCTOR
+    case BSDF_ID_COMPENSATED_CONDUCTOR: return compensated_conductor_eval(b, wi, wo);
+#endif
     default: return (spec)(0);
     }
 }
@@ -53,6 +59,12 @@ INLINE real bsdf_pdf(const Bsdf* b, real3 wi, real3 wo) {
 #ifdef BSDF_MIRROR
     case BSDF_ID_MIRROR: return mirror_pdf(b, wi, wo);
 #endif
+#ifdef BSDF_ROUGH_DIELECTRIC
+    case BSDF_ID_ROUGH_DIELECTRIC: return rough_dielectric_pdf(b, wi, wo);
+#endif
+#ifdef BSDF_COMPENSATED_CONDUCTOR
+    case BSDF_ID_COMPENSATED_CONDUCTOR: return compensated_conductor_pdf(b, wi, wo);
+#endif
     default: return 0;
     }
 }
@@ -76,6 +88,12 @@ INLINE BsdfSample bsdf_sample(const Bsdf* b, real3 wo, real3 u) {
 #endif
 #ifdef BSDF_MIRROR
     case BSDF_ID_MIRROR: return mirror_sample(b, wo, u);
+#endif
+#ifdef BSDF_ROUGH_DIELECTRIC
+    case BSDF_ID_ROUGH_DIELECTRIC: return rough_dielectric_sample(b, wo, u);
+#endif
+#ifdef BSDF_COMPENSATED_CONDUCTOR
+    case BSDF_ID_COMPENSATED_CONDUCTOR: return compensated_conductor_sample(b, wo, u);
 #endif
     default: { BsdfSample s; s.wi = (real3)(0, 0, 1); s.weight = (spec)(0); s.pdf = 0; s.flags = 0; return s; }
     }

@@ -1,0 +1,180 @@
+"""GGX conductor with Kulla–Conty multiple-scattering compensation, the float64 twin of
+``compensated_conductor.cl``.
+
+f = f_ss + F_ms · M(μ_i) M(μ_o) / (π M_avg): f_ss the GGX conductor of ``conductor.py`` (height-correlated G₂,
+complex-index Fresnel), M(μ) = 1 − E(μ) the energy the single-scattering lobe loses at F = 1,
+M_avg = 2∫M(μ)μ dμ, and F_ms = F_avg² E_avg / (1 − F_avg(1 − E_avg)) per channel with F_avg = albedo · 2∫F(μ)μ dμ
+(Kulla & Conty, SIGGRAPH 2017 course "Revisiting Physically Based Shading at Imageworks", slides 18–21).
+Sampling: with probability q = M(μ_o) the cosine-weighted hemisphere, else the GGX visible-normal reflection;
+pdf = (1 − q) pdf_ss + q cos θ_i/π.
+
+The table (`table(alpha)`): TABLE_SIZE = 48 values of M at μ_j = μ₀ + (1 − μ₀)(j/47)³, μ₀ = 1e-5, each
+E(μ_j) by 192 × 192 Gauss–Legendre quadrature over microfacet normals (`microfacet.single_scatter_albedo`),
+clipped to [0, 1]; linear interpolation in μ between nodes, constant below μ₀. M_avg is the exact integral
+2∫M_lin(μ)μ dμ of that interpolant (two-point Gauss–Legendre per segment is exact for the quadratic M_lin·μ),
+so the compensation lobe returns exactly M_lin(μ_o) of the energy. Error bound of the table: `table` also
+evaluates E at every segment midpoint; the bound on |E(μ) − (1 − M_lin(μ))| is 1.5 × (the segment's
+|midpoint − interpolant|) + 2e-4 (`bound_at`; `table` returns the largest over μ), where 2e-4 covers the
+quadrature's own error at 192² nodes (measured against 384² and 512² nodes over α ∈ {1, 0.3, 0.05, 0.01, 1e-3}:
+≤ 1e-4). Largest bounds over μ: α = 1: 6e-4, α = 0.3: 5e-4, α = 0.05: 1e-3, α = 1e-3: 1e-2, α = 1e-4: 2e-2
+(the last two at grazing μ < 0.01, where M spikes); at μ ≥ 0.05 all are ≤ 1e-3.
+
+========  =======  ============  ==========================================================================
+name      default  valid range   meaning and source
+========  =======  ============  ==========================================================================
+albedo    1        [0, 1] RGB    a tint multiplying F (and so F_avg)
+alpha     0.3      [1e-4, 1]     GGX roughness α (Walter et al. 2007 eq. 33)
+eta       0        [0, 10]       real part n of the complex index; n = k = 0 is the ideal reflector F ≡ 1
+                                 (r_s = r_p = 1 for a purely imaginary √(η² − sin²θ)): the white furnace
+k         0        [0, 10]       extinction coefficient k (Born & Wolf §14.2)
+========  =======  ============  ==========================================================================
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from . import _params, conductor, microfacet as mf
+
+PARAMS: tuple[str, ...] = ("alpha", "eta", "k")
+PARAM_SLOTS = {"alpha": 0, "eta": 2, "k": 3}    # record layout: conductor.cl reads p[1] as the distribution
+DEFAULTS = {"alpha": 0.3, "eta": 0.0, "k": 0.0}
+MICROFACET = True
+TABLE_SIZE = 48
+MU0 = 1e-5
+NODES = MU0 + (1 - MU0) * (np.arange(TABLE_SIZE) / (TABLE_SIZE - 1)) ** 3
+QUAD_ERROR = 2e-4
+
+
+def _read(material, path):
+    return (_params.read(material, path, "alpha", 0.3, 1e-4, 1.0),
+            _params.read(material, path, "eta", 0.0, 0.0, 10.0),
+            _params.read(material, path, "k", 0.0, 0.0, 10.0))
+
+
+def check(material, path: str) -> None:
+    _read(material, path)
+
+
+def _missing_many(alpha, mus, n_t=192, n_phi=192, fresnel=None):
+    """1 − E(μ) for GGX at each μ (F = 1 unless ``fresnel(cos)`` is given): the quadrature of
+    `microfacet.single_scatter_albedo` (same nodes, E = ∫ F D G₂ (ω_o·h)/cos θ_o dω_h over ω_i·z > 0) with D and
+    the node weights computed once for all μ, and the φ range halved by the mirror symmetry φ → −φ of a
+    configuration with ω_o in the xz plane."""
+    m, W = mf.normal_grid(alpha, n_t, n_phi)
+    keep = m[..., 1] >= 0           # φ ∈ [0, π]: nodes of the (even) Gauss–Legendre rule pair up as φ, 2π − φ
+    m, W = m[keep], W[keep] * 2
+    dw = mf.D(mf.GGX, alpha, m) * W
+    a2 = alpha * alpha
+    out = []
+    for mu in np.atleast_1d(mus):
+        mu = float(mu)
+        wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
+        om = m @ wo
+        wiz = 2 * om * m[:, 2] - mu
+        ok = (om > 0) & (wiz > 0)
+        wiz2 = np.where(ok, wiz * wiz, 1.0)
+        lam_i = (np.sqrt(1 + a2 * np.maximum(0.0, 1 - wiz2) / wiz2) - 1) / 2
+        lam_o = (np.sqrt(1 + a2 * (1 - mu * mu) / (mu * mu)) - 1) / 2
+        F = 1.0 if fresnel is None else fresnel(np.clip(om, 0, 1))
+        out.append(1 - float(np.sum(np.where(ok, F * dw * om / mu / (1 + lam_i + lam_o), 0.0))))
+    return np.array(out)
+
+
+def _missing(alpha, mu):
+    return float(_missing_many(alpha, [mu])[0])
+
+
+def interp(M, mu):
+    """M_lin(μ): linear between the nodes, constant below μ₀ (and above 1)."""
+    return np.interp(np.abs(np.asarray(mu, np.float64)), NODES, M)
+
+
+def average(M) -> float:
+    """2∫₀¹ M_lin(μ) μ dμ exactly: the constant piece on [0, μ₀] plus 2-point Gauss–Legendre per segment."""
+    a, b = NODES[:-1], NODES[1:]
+    g = np.array([-1, 1]) / np.sqrt(3)
+    tot = M[0] * MU0 ** 2
+    for x in g:
+        mu = (a + b) / 2 + (b - a) / 2 * x
+        tot += np.sum((b - a) / 2 * 2 * interp(M, mu) * mu)
+    return float(tot)
+
+
+@functools.lru_cache(maxsize=32)
+def table(alpha: float):
+    """(M at the nodes, M_avg, bound): the table of the missing energy 1 − E(μ) for GGX at α and the bound on
+    |E_quadrature(μ) − (1 − M_lin(μ))| over μ ∈ [μ₀, 1] (see the module docstring)."""
+    M = np.clip(_missing_many(alpha, NODES), 0.0, 1.0)
+    mids = (NODES[:-1] + NODES[1:]) / 2
+    dev = np.abs(np.clip(_missing_many(alpha, mids), 0, 1) - interp(M, mids))
+    return M, average(M), float(1.5 * dev.max() + QUAD_ERROR)
+
+
+@functools.lru_cache(maxsize=32)
+def _segment_dev(alpha):
+    M = table(alpha)[0]
+    mids = (NODES[:-1] + NODES[1:]) / 2
+    return np.abs(np.clip(_missing_many(alpha, mids), 0, 1) - interp(M, mids))
+
+
+def bound_at(alpha: float, mu: float) -> float:
+    """The table's error bound at μ: 1.5 × the midpoint deviation of μ's segment + QUAD_ERROR."""
+    j = int(np.clip(np.searchsorted(NODES, abs(mu)) - 1, 0, TABLE_SIZE - 2))
+    return float(1.5 * _segment_dev(float(alpha))[j] + QUAD_ERROR)
+
+
+@functools.lru_cache(maxsize=64)
+def fresnel_average(n: float, k: float) -> float:
+    """F_avg = 2∫₀¹ F(μ) μ dμ by 400-node Gauss–Legendre (F smooth in μ: converged to 1e-12)."""
+    x, w = np.polynomial.legendre.leggauss(400)
+    x, w = (x + 1) / 2, w / 2
+    return float(2 * np.sum(w * x * mf.fresnel_conductor(x, n, k)))
+
+
+def pack(material) -> list[float]:
+    alpha, n, k = _read(material, "material")
+    M, mavg, _ = table(alpha)
+    return [alpha, 0.0, n, k, mavg, fresnel_average(n, k)] + [float(x) for x in M]
+
+
+def _unpack(params):
+    alpha, _, n, k, mavg, favg = params[:6]
+    return alpha, n, k, mavg, favg, np.asarray(params[6:6 + TABLE_SIZE], np.float64)
+
+
+def fms(albedo, mavg, favg):
+    fa = np.asarray(albedo, np.float64) * favg
+    return fa * fa * (1 - mavg) / (1 - fa * mavg)
+
+
+def eval(albedo, params, wi, wo):
+    alpha, n, k, mavg, favg, M = _unpack(params)
+    wi, wo = np.asarray(wi, np.float64), np.asarray(wo, np.float64)
+    f = conductor.eval(albedo, [alpha, 0, n, k], wi, wo)
+    same = wi[..., 2] * wo[..., 2] > 0
+    if mavg > 0:
+        ms = interp(M, wi[..., 2]) * interp(M, wo[..., 2]) / (np.pi * mavg)
+        f = f + np.where(same, ms, 0.0)[..., None] * fms(albedo, mavg, favg)
+    return f
+
+
+def pdf(params, wi, wo):
+    alpha, n, k, mavg, favg, M = _unpack(params)
+    wi, wo = np.asarray(wi, np.float64), np.asarray(wo, np.float64)
+    q = np.minimum(1.0, interp(M, wo[..., 2]))
+    same = wi[..., 2] * wo[..., 2] > 0
+    return (1 - q) * conductor.pdf([alpha, 0, n, k], wi, wo) + q * np.where(same, np.abs(wi[..., 2]) / np.pi, 0)
+
+
+def albedo(rho, params, mu):
+    """Directional albedo per channel: ρ E_F(μ) (the single-scattering quadrature with the Fresnel of (n, k))
+    + F_ms M_lin(μ) (the compensation lobe's exact albedo). With n = k = 0 and ρ = 1 it is
+    E(μ) + M_lin(μ) = 1 to within the table bound."""
+    alpha, n, k, mavg, favg, M = _unpack(params)
+    # E_F(μ) at the 256 × 256 nodes of conductor.albedo (node-doubling error < 1e-6), evaluated faster
+    ss = 1 - _missing_many(alpha, [abs(mu)], 256, 256, lambda c: mf.fresnel_conductor(c, n, k))[0]
+    rho = np.asarray(rho, np.float64)
+    return rho * ss + fms(rho, mavg, favg) * float(interp(M, abs(mu)))

@@ -1,0 +1,152 @@
+"""Rough dielectric (GGX, Walter et al. 2007), the float64 twin of ``rough_dielectric.cl``.
+
+Reflection f_r = F D G₂ / (4 |cos θ_i| |cos θ_o|) and refraction
+f_t = (1 − F) D G₂ |ω_i·h| |ω_o·h| / (|cos θ_i| |cos θ_o| (ω_i·h + (ω_o·h)/e)²) / e², with e the index of ω_i's
+side over ω_o's side, h the generalized half vector (Walter eqs. 16, 20, 21), D GGX, G₂ height-correlated Smith,
+F the unpolarized dielectric Fresnel reflectance (1 under total internal reflection). Radiance transport: the
+factor 1/e² is the radiance scaling across the interface, and f obeys the generalized reciprocity
+f(ω_i, ω_o)/η_o² = f(ω_o, ω_i)/η_i² (Veach 1997 eq. 5.14). Sampling: GGX visible normals of ω_o, then reflect
+with probability F, refract otherwise; weights G₂/G₁ and G₂/(G₁ e²). η = 1 is no interface: the delta
+pass-through ω_i = −ω_o with weight 1 (eval and pdf 0).
+
+========  =======  ============  ==========================================================================
+name      default  valid range   meaning and source
+========  =======  ============  ==========================================================================
+albedo    1        [0, 1] RGB    a tint multiplying both lobes (1 for a clear dielectric)
+alpha     0.3      [1e-3, 1]     GGX roughness α (Walter et al. 2007 eq. 33). Below 1e-3 the refraction
+                                 lobe's peak is narrower than fp32 can place h: use ``dielectric``
+eta       1.5      [1, 10]       index inside (z < 0) over outside (Born & Wolf §1.5); exactly 1 is the
+                                 pass-through, (1, 1.01) is refused (the refraction lobe's width α(η−1)/η
+                                 collapses below fp32 resolution of h = ω_o + η ω_i)
+========  =======  ============  ==========================================================================
+
+Known albedo (what sample() weights average to, the radiance albedo): by Gauss–Legendre quadrature over
+microfacet normals of the visible-normal density times the two lobes' weights (`albedo`; 256² nodes,
+node-doubling error < 1e-4, the worst from inside past the critical angle where F has a square-root kink). Energy: the power
+albedo ∫ f(ω, ω') |cos θ'| dω' ≤ 1 — by reciprocity, the sampled weights with each transmission sample
+multiplied by e² (`power_albedo`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reference_renderer.errors import InputError
+
+from . import _params, microfacet as mf
+
+PARAMS: tuple[str, ...] = ("alpha", "eta")
+DEFAULTS = {"alpha": 0.3, "eta": 1.5}
+MICROFACET = True
+TRANSMISSIVE = True
+
+
+def _read(material, path):
+    alpha = _params.read(material, path, "alpha", 0.3, 1e-3, 1.0)
+    eta = _params.read(material, path, "eta", 1.5, 1.0, 10.0)
+    if 1.0 < eta < 1.01:
+        raise InputError(f"{path}.eta", f"{eta:g} is in (1, 1.01), where the refraction lobe is narrower than fp32",
+                         "use eta = 1 (no interface) or eta >= 1.01")
+    return alpha, eta
+
+
+def check(material, path: str) -> None:
+    _read(material, path)
+
+
+def pack(material) -> list[float]:
+    return list(_read(material, "material"))
+
+
+def _frame(params, wi, wo):
+    """Relative index e (ω_i's side over ω_o's), and the pair mirrored so that ω_o.z > 0."""
+    eta = params[1]
+    wi, wo = np.asarray(wi, np.float64), np.asarray(wo, np.float64)
+    wi, wo = np.broadcast_arrays(wi, wo)
+    s = np.where(wo[..., 2] < 0, -1.0, 1.0)
+    e = np.where(s > 0, eta, 1 / eta)
+    fl = lambda w: np.stack([w[..., 0], w[..., 1], s * w[..., 2]], -1)  # noqa: E731
+    wi, wo = fl(wi), fl(wo)
+    refr = wi[..., 2] < 0
+    h = np.where(refr[..., None], wo + e[..., None] * wi, wi + wo)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        h = h / np.linalg.norm(h, axis=-1, keepdims=True)
+    h = np.where(h[..., 2:3] < 0, -h, h)
+    oh, ih = np.sum(wo * h, -1), np.sum(wi * h, -1)
+    ok = (oh > 0) & (ih * wi[..., 2] > 0) & (wo[..., 2] != 0) & (wi[..., 2] != 0) & (eta != 1)
+    return e, wi, wo, h, oh, ih, refr, ok
+
+
+def well_conditioned(params, wi, wo, margin=1e-2, margin_t=5e-2):
+    """Pairs whose value fp32 can reproduce: |ω_i·h|, |ω_o·h| ≥ margin and, for refraction, cos θ_t on the
+    microfacet ≥ margin_t from total internal reflection (at cos θ_t = 0.01 fp32 inputs move f by ~4e-3). Near those edges f is ill-conditioned (the condition
+    number grows like 1/|ω·h| and 1/cos²θ_t: cos θ_t = √(1 − sin²θ_t) of a cancellation), so the inputs'
+    fp32 rounding alone moves it by more than any fixed relative tolerance."""
+    e, wi, wo, h, oh, ih, refr, ok = _frame(params, wi, wo)
+    s2t = (1 - np.clip(oh, 0, 1) ** 2) / (e * e)
+    return (np.abs(oh) >= margin) & (np.abs(ih) >= margin) & (np.sqrt(np.maximum(0, 1 - s2t)) >= margin_t)
+
+
+def eval(albedo, params, wi, wo):
+    alpha = params[0]
+    e, wi, wo, h, oh, ih, refr, ok = _frame(params, wi, wo)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        F = mf.fresnel_dielectric(np.clip(oh, 0, 1), e)
+        DG = mf.D(mf.GGX, alpha, h) * mf.G2(mf.GGX, alpha, wi, wo)
+        fr = F * DG / (4 * wi[..., 2] * wo[..., 2])
+        den = ih + oh / e
+        ft = (1 - F) * DG * np.abs(ih) * oh / (np.abs(wi[..., 2]) * wo[..., 2] * den * den) / (e * e)
+    v = np.where(ok, np.where(refr, ft, fr), 0.0)
+    return np.asarray(albedo, np.float64) * v[..., None]
+
+
+def pdf(params, wi, wo):
+    alpha = params[0]
+    e, wi, wo, h, oh, ih, refr, ok = _frame(params, wi, wo)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        F = mf.fresnel_dielectric(np.clip(oh, 0, 1), e)
+        dvis = mf.G1(mf.GGX, alpha, wo) * mf.D(mf.GGX, alpha, h) / wo[..., 2]
+        den = ih + oh / e
+        v = np.where(refr, (1 - F) * dvis * oh * np.abs(ih) / (den * den), F * dvis / 4)
+    return np.where(ok, v, 0.0)
+
+
+def _lobes(params, mu, n_t=256, n_phi=256):
+    """Quadrature nodes over microfacet normals m for ω_o at cos θ_o = μ: the visible-normal density times dω_m,
+    and the weights of the reflected and refracted directions (0 where they leave on the wrong side)."""
+    alpha, eta = params[0], params[1]
+    e = eta if mu > 0 else 1 / eta
+    mu = abs(float(mu))
+    wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
+    m, W = mf.normal_grid(alpha, n_t, n_phi)
+    om = m @ wo
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dvis = np.where(om > 0, mf.G1(mf.GGX, alpha, wo) * om * mf.D(mf.GGX, alpha, m) / mu, 0.0) * W
+        F = mf.fresnel_dielectric(np.clip(om, 0, 1), e)
+        wr = 2 * om[..., None] * m - wo
+        ct = np.sqrt(np.maximum(0, 1 - (1 - om * om) / (e * e)))
+        wt = -wo / e + (om / e - ct)[..., None] * m
+        wt = wt / np.linalg.norm(wt, axis=-1, keepdims=True)
+        okr, okt = (wr[..., 2] > 0) & (om > 0), (wt[..., 2] < 0) & (om > 0) & (F < 1)
+        g1 = mf.G1(mf.GGX, alpha, wo)
+        w_r = np.where(okr, mf.G2(mf.GGX, alpha, np.where(okr[..., None], wr, wo), wo) / g1, 0.0)
+        w_t = np.where(okt, mf.G2(mf.GGX, alpha, np.where(okt[..., None], wt, wo), wo) / g1, 0.0)
+    return dvis, F, w_r, w_t, e
+
+
+def albedo(rho, params, mu):
+    """The radiance albedo E[weight] = ∫ f(ω_i, ω_o) |cos θ_i| dω_i at cos θ_o = μ (μ < 0: from inside), per
+    channel: ∫ D_ωo(m) [F w_r + (1 − F) w_t / e²] dω_m, 256 × 256 Gauss–Legendre nodes over normals."""
+    if params[1] == 1.0:
+        return np.asarray(rho, np.float64) * 1.0
+    dvis, F, w_r, w_t, e = _lobes(params, mu)
+    return np.asarray(rho, np.float64) * float(np.sum(dvis * (F * w_r + (1 - F) * w_t / (e * e))))
+
+
+def power_albedo(rho, params, mu):
+    """The power albedo ∫ f(ω, ω') |cos θ'| dω' (ω incident at cos θ = μ): the same quadrature without the
+    1/e² of the refracted weights (by generalized reciprocity). ≤ 1; the deficit is the single-scattering loss."""
+    if params[1] == 1.0:
+        return np.asarray(rho, np.float64) * 1.0
+    dvis, F, w_r, w_t, e = _lobes(params, mu)
+    return np.asarray(rho, np.float64) * float(np.sum(dvis * (F * w_r + (1 - F) * w_t)))

@@ -84,8 +84,12 @@ def reference(patch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     cmfs = c.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
     d65 = c.SDS_ILLUMINANTS["D65"]
     sd = c.SDS_COLOURCHECKERS[spectra.CHECKER][spectra.checker_names()[patch]]
-    xyz = np.asarray(c.sd_to_XYZ(sd, cmfs, d65), np.float64) / 100
-    white = np.asarray(c.sd_to_XYZ(c.sd_ones(d65.shape), cmfs, d65), np.float64) / 100
+    import warnings
+
+    with warnings.catch_warnings():   # colour-science announces that it aligns the patch to the CMFs' shape:
+        warnings.simplefilter("ignore")   # that is the ASTM E308 computation meant here (gap bounded above)
+        xyz = np.asarray(c.sd_to_XYZ(sd, cmfs, d65), np.float64) / 100
+        white = np.asarray(c.sd_to_XYZ(c.sd_ones(d65.shape), cmfs, d65), np.float64) / 100
     wxy = c.XYZ_to_xy(white)
     return xyz, np.asarray(c.XYZ_to_Lab(xyz, wxy)), wxy
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from analytic_cases import interior_sphere
 from reference_renderer.errors import InputError
+from reference_renderer.files import write_atomic
 
 PLAIN = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "bench" / "plain_sphere.cl"
 HEADER = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "real.cl"
@@ -71,7 +72,7 @@ def main(args) -> int:
         out = against(args.against, args.runs, args.device)
         print_against(out)
         if args.json:
-            Path(args.json).write_text(json.dumps(out, indent=2))
+            write_atomic(args.json, json.dumps(out, indent=2))
         return 0
     dev = select_device(args.device)
     rows = []
@@ -84,18 +85,29 @@ def main(args) -> int:
     sphere = interior_sphere.scene(rho=0.5)
     run_plain(dev, kern, 16, 0)
     render(sphere, 16, seed=0, device=dev)
-    plain_sps, gen_sps, gen_vps = [], [], []
+    # Wall time and process CPU time (PoCL's worker threads included): on a shared machine the CPU seconds a
+    # render costs move much less with the other load than its wall time, so both ratios are reported.
+    plain_sps, gen_sps, gen_vps, plain_cpu, gen_cpu = [], [], [], [], []
+    n = sphere.width * sphere.height * args.spp
     for i in range(args.runs):
+        c0 = time.process_time()
         plain_sps.append(run_plain(dev, kern, args.spp, i + 1)[0])
+        c1 = time.process_time()
         r = render(sphere, args.spp, seed=i + 1, device=dev)
+        c2 = time.process_time()
+        plain_cpu.append(n / (c1 - c0))
+        gen_cpu.append(n / (c2 - c1))
         gen_sps.append(r.samples_per_second)
         gen_vps.append(r.vertices / r.render_seconds)
     ratio = med(gen_sps) / med(plain_sps)
+    ratio_cpu = med(gen_cpu) / med(plain_cpu)
     rows.append({"scene": "plain_sphere (yardstick)", "precision": "f32", "msamples_per_s": med(plain_sps) / 1e6,
                  "mvertices_per_s": None, "build_seconds": None})
     rows.append({"scene": "interior_sphere rho=0.5 (beside yardstick)", "precision": "f32",
                  "msamples_per_s": med(gen_sps) / 1e6, "mvertices_per_s": med(gen_vps) / 1e6,
-                 "build_seconds": r.build.seconds, "ratio_to_yardstick": ratio})
+                 "build_seconds": r.build.seconds, "ratio_to_yardstick": ratio,
+                 "ratio_to_yardstick_cpu_time": ratio_cpu,
+                 "msamples_per_cpu_s": med(gen_cpu) / 1e6, "yardstick_msamples_per_cpu_s": med(plain_cpu) / 1e6})
     # 2. the sphere at three albedos, fp32 and fp64; 3. the 20k-triangle mesh
     scenes = [(f"interior_sphere rho={rho}", interior_sphere.scene(rho=rho)) for rho in (0.5, 0.9, 0.99)]
     scenes.append(("icosphere mesh (20480 triangles) rho=0.5", mesh_scene()))
@@ -117,9 +129,10 @@ def main(args) -> int:
         mv = f"{row['mvertices_per_s']:12.2f}" if row["mvertices_per_s"] is not None else f"{'':12s}"
         bs = f"{row['build_seconds']:8.2f}" if row["build_seconds"] is not None else f"{'':8s}"
         print(f"{row['scene']:45s} {row['precision']:4s} {row['msamples_per_s']:11.2f} {mv} {bs}")
-    print(f"general tracer / yardstick (rho=0.5, fp32, side by side): {ratio:.2f}")
+    print(f"general tracer / yardstick (rho=0.5, fp32, side by side): {ratio:.2f} in wall time, "
+          f"{ratio_cpu:.2f} in CPU time ({med(gen_cpu) / 1e6:.2f} / {med(plain_cpu) / 1e6:.2f} Msamples per CPU-s)")
     if args.json:
-        Path(args.json).write_text(json.dumps(out, indent=2))
+        write_atomic(args.json, json.dumps(out, indent=2))
     return 0
 
 

@@ -100,12 +100,7 @@ def main(args) -> int:
     for f in rep["plots"]:
         print(f"χ² failure plot: {f}")
     if args.json:  # a temporary name, then renamed: no partial file
-        import os
-        import tempfile
+        from reference_renderer.files import write_atomic
 
-        path = Path(args.json)
-        fd, tmp = tempfile.mkstemp(dir=path.resolve().parent, prefix=f".{path.name}.")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(json.dumps(rep, indent=2, default=float))
-        os.replace(tmp, path)
+        write_atomic(args.json, json.dumps(rep, indent=2, default=float))
     return 0 if rep["passed"] else 1

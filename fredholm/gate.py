@@ -486,9 +486,6 @@ def junit(rep: dict) -> str:
 
 
 def main(args) -> int:
-    import os
-    import tempfile
-
     if not 0 < args.alpha < 1:
         raise InputError("--alpha", f"{args.alpha} is outside (0, 1)", "give a false-alarm budget such as 1e-3")
     if not 0 <= args.seed < 2 ** 32:
@@ -519,12 +516,7 @@ def main(args) -> int:
         md += f"\nOverall verdict (cases and BRDFs, family-wise α = {args.alpha:g}): " \
               f"**{'PASS' if rep['passed'] else 'FAIL'}**\n"
 
-    def write(path: Path, text: str):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
+    from reference_renderer.files import write_atomic as write
 
     write(out / "check.json", json.dumps(rep, indent=2))
     write(out / "check.md", md)

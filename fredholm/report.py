@@ -27,10 +27,11 @@ import math
 import os
 import platform
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from reference_renderer.files import write_atomic
 
 PACKAGES = ("numpy", "scipy", "pyopencl", "pocl-binary-distribution", "OpenEXR", "trimesh", "colour-science",
             "scikit-image", "matplotlib", "flip-evaluator", "mitsuba", "drjit")
@@ -54,17 +55,7 @@ def environment(runs) -> dict:
 
 
 def _write(path: Path, data: bytes | str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data.encode() if isinstance(data, str) else data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_atomic(path, data)
 
 
 def _fig_png(fig) -> bytes:
@@ -246,8 +237,8 @@ def write(rep: dict, out: Path, title: str, command: str = "") -> dict:
           "Build flags: " + ("; ".join(f"`{f}`" for f in flags) if flags else "–"), "",
           "## Bias verdicts (largest sample count)", ""] + _md_table(vh, vr) + [
           "", "## Metrics at every sample count", "",
-          f"PSNR and SSIM use the data range max(e) − min(0, min(e)) of the expected image; relMSE uses ε = "
-          f"1e-2; FLIP is HDR-FLIP; ΔE2000 is the mean over pixels.", ""] + _md_table(mh, mr) + [
+          "PSNR and SSIM use the data range max(e) − min(0, min(e)) of the expected image; relMSE uses ε = "
+          "1e-2; FLIP is HDR-FLIP; ΔE2000 is the mean over pixels.", ""] + _md_table(mh, mr) + [
           "", "## Error against time", "", "![error against time](error_vs_time.png)", "", "## Images", ""]
     for name in figs:
         if name.startswith("images_"):

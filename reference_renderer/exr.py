@@ -20,13 +20,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import OpenEXR
 
 from .errors import InputError
+from .files import write_with
 from .moments import Moments
 
 CH = ("R", "G", "B")
@@ -79,16 +79,7 @@ def write(path: str | os.PathLike, m: Moments, meta: dict) -> None:
         if len(names) > 3:
             header["spectralLayoutVersion"] = "1.0"
             header["emissiveUnits"] = "W.m^-2.sr^-1"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        OpenEXR.File(header, chans).write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_with(path, lambda tmp: OpenEXR.File(header, chans).write(tmp))
 
 
 def read(path: str | os.PathLike) -> tuple[Moments, dict]:

@@ -39,6 +39,7 @@ class Features:
     time: bool = False       # a time per sample (TIME): something in the scene depends on t
     motion: bool = False     # keyframed rigid motion (MOTION)
     emit_time: bool = False  # time-varying emission L_e(t) (EMIT_TIME)
+    grey: bool = False       # every colour of an RGB scene is grey: one channel carries the path (GREY)
 
     @property
     def channels(self) -> int:
@@ -51,6 +52,8 @@ class Features:
             flags.append("REAL_FP64")
         if self.acc_fp64:
             flags.append("ACC_FP64")
+        if self.grey:
+            flags.append("GREY")
         for on, name in ((self.spheres, "HAS_SPHERES"), (self.disks, "HAS_DISKS"), (self.rects, "HAS_RECTS"),
                          (self.meshes, "HAS_MESHES"), (self.area_emitters, "HAS_AREA_EMITTERS"),
                          (self.emit_cap, "EMIT_CAP"), (self.sphere_caps, "SPHERE_CAPS"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
@@ -104,6 +107,28 @@ class Features:
         return "\n".join(parts)
 
 
+def _grey(scene: Scene) -> bool:
+    """True when the scene renders in RGB and every colour in it (albedos, emitted radiance, the environment,
+    point-light intensities) has three equal channels: then the three channels of every path are equal, and
+    the kernel carries one (GREY) and writes it to all three."""
+    from . import spectra
+
+    if scene.spectral:
+        return False
+    colours = [m.albedo for m in scene.materials.values()]
+    colours += [s.emission.radiance for s in scene.shapes if s.emission is not None]
+    colours += [p.intensity for p in scene.point_lights]
+    if scene.environment is not None:
+        colours.append(scene.environment.radiance)
+    for c in colours:
+        if isinstance(c, spectra.Spectrum):
+            return False
+        v = [float(x) for x in (c if isinstance(c, (list, tuple)) else (c, c, c))]
+        if not (v[0] == v[1] == v[2]):
+            return False
+    return True
+
+
 def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Features:
     """Exactly what this scene needs."""
     shapes = scene.shapes
@@ -126,6 +151,7 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         time=motion or emit_time,
         motion=motion,
         emit_time=emit_time,
+        grey=_grey(scene),
         precision=precision,
         acc_fp64=acc_fp64,
         spheres=any(isinstance(s, Sphere) for s in shapes),

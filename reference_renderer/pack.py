@@ -10,7 +10,7 @@ import brdfs
 
 from . import bvh
 from .motion import pack_time
-from .scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+from .scene import Camera, Disk, Probe, Rectangle, Scene, Sphere
 
 PRIM_SPHERE, PRIM_DISK, PRIM_RECT, PRIM_TRI = 0, 1, 2, 3
 EMIT_AREA, EMIT_ENV = 0, 2

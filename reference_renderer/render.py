@@ -104,7 +104,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     ctx, q = dev.context, dev.queue
     mf = cl.mem_flags
     real_t = np.float64 if precision == "f64" else np.float32
-    acc_t = np.float64 if dev.fp64 else np.float32
+    acc_t = np.float64 if feats.acc_fp64 else np.float32
 
     def buf(arr):
         arr = np.ascontiguousarray(arr)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from brdfs import microfacet as mf, oren_nayar, phong, properties as P, suite
+from brdfs import oren_nayar, phong, properties as P, suite
 
 
 @pytest.fixture(scope="module")

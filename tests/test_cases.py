@@ -97,7 +97,7 @@ def test_check_unknown_case_is_input_error(tmp_path):
 
 def test_bsdf_furnace_albedo_quadrature_converged():
     """The twins' albedo quadratures used as closed forms agree with twice the nodes to 1e-6."""
-    from brdfs import conductor, phong
+    from brdfs import phong
 
     for mu in (0.05, 0.5, 1.0):
         a = phong.albedo(1.0, [20.0], mu)

@@ -68,3 +68,26 @@ def test_time_code_only_for_scenes_that_need_it():
     assert [p.name for p in box.files()][5:7] == ["time.cl", "motion.cl"]
     lit = detect(time_emission.scene())
     assert {"TIME", "MOTION", "EMIT_TIME"} <= set(lit.defines())
+
+
+def test_grey_scenes_carry_one_channel(monkeypatch):
+    """A scene whose colours all have equal channels compiles with GREY (one real per path instead of RGB);
+    an RGB colour, or a spectrum, turns it off. The grey kernel gives bitwise the image the RGB kernel gives."""
+    import dataclasses
+
+    import numpy as np
+
+    import reference_renderer.render as R
+    from analytic_cases import interior_sphere
+
+    sc = interior_sphere.scene(rho=0.6, nee=True, width=8, height=8)
+    assert "GREY" in detect(sc).defines()
+    tinted = interior_sphere.scene(rho=0.6, width=8, height=8)
+    next(iter(tinted.materials.values())).albedo = (0.6, 0.5, 0.6)
+    assert "GREY" not in detect(tinted.validate()).defines()
+    grey = R.render(sc, 16, seed=4)
+    orig = R.detect
+    monkeypatch.setattr(R, "detect", lambda s, p, **kw: dataclasses.replace(orig(s, p, **kw), grey=False))
+    rgb = R.render(sc, 16, seed=4)
+    assert "-DGREY" in grey.build.options and "-DGREY" not in rgb.build.options
+    assert np.array_equal(grey.moments.mean, rgb.moments.mean) and np.array_equal(grey.moments.m2, rgb.moments.m2)

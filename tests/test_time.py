@@ -156,7 +156,6 @@ def test_slerp_is_constant_speed_about_one_axis():
 def _brute_coverage(p, k=24, nt=200):
     """Pixel coverage by a (k × k) sub-pixel grid × nt shutter times: the box at each time, in world space."""
     W, V = p["width"], p["view"]
-    h = V / W
     c = (np.arange(W * k) + 0.5) / (W * k) * V - V / 2
     X, Y = np.meshgrid(c[::-1], c[::-1], indexing="ij")   # image row ↔ x from the top, column ↔ y from the left
     m = moving_box.scene(**{q: p[q] for q in p}).shapes[0].motion

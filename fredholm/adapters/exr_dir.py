@@ -141,10 +141,9 @@ class ExrDirAdapter(Adapter):
 def write_image(path: Path, mean: np.ndarray, var: np.ndarray | None = None, spp: int | None = None,
                 render_seconds: float | None = None) -> None:
     """Write an EXR in the generic layout above (used by tests and by users who script other renderers)."""
-    import os
-    import tempfile
-
     import OpenEXR
+
+    from reference_renderer.files import write_with
 
     chans = {c: np.ascontiguousarray(mean[..., i].astype(np.float32)) for i, c in enumerate("RGB")}
     if var is not None:
@@ -154,14 +153,5 @@ def write_image(path: Path, mean: np.ndarray, var: np.ndarray | None = None, spp
         header["spp"] = str(int(spp))
     if render_seconds is not None:
         header["render_seconds"] = repr(float(render_seconds))
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        OpenEXR.File(header, chans).write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_with(path, lambda tmp: OpenEXR.File(header, chans).write(tmp))
 

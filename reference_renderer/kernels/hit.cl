@@ -58,6 +58,8 @@ typedef struct {
 INLINE spec load_spec(const SceneData* sc, __global const real* p) {
     return spectrum_eval4(sc->spectra, (int)p[0], sc->lambda);
 }
+#elif defined(GREY)
+#define load_spec(sc, p) ((p)[0])   /* the record's three equal channels */
 #else
 #define load_spec(sc, p) load3(p)
 #endif

@@ -81,6 +81,13 @@ typedef real4 spec;
 INLINE real spec_max(spec a) { return fmax(fmax(a.x, a.y), fmax(a.z, a.w)); }
 INLINE bool is_black(spec s) { return s.x == 0 && s.y == 0 && s.z == 0 && s.w == 0; }
 INLINE bool spec_finite(spec s) { return !(isnan(s.x + s.y + s.z + s.w) || isinf(s.x + s.y + s.z + s.w)); }
+#elif defined(GREY)
+/* A grey scene (every albedo, radiance and intensity has equal channels): the three RGB channels of a path are
+ * equal, so one real carries them; the film writes it to R, G and B. */
+typedef real spec;
+INLINE real spec_max(spec a) { return a; }
+INLINE bool is_black(spec s) { return s == 0; }
+INLINE bool spec_finite(spec s) { return !(isnan(s) || isinf(s)); }
 #else
 /* RGB radiance (linear sRGB primaries). */
 typedef real3 spec;
@@ -90,7 +97,7 @@ INLINE real3 v3(real x, real y, real z) { return (real3)(x, y, z); }
 INLINE real3 load3(__global const real* p) { return (real3)(p[0], p[1], p[2]); }
 INLINE real max3(real3 a) { return fmax(a.x, fmax(a.y, a.z)); }
 INLINE real maxabs3(real3 a) { return fmax(fabs(a.x), fmax(fabs(a.y), fabs(a.z))); }
-#ifndef SPECTRAL
+#if !defined(SPECTRAL) && !defined(GREY)
 INLINE real spec_max(spec a) { return max3(a); }
 INLINE bool is_black(spec s) { return s.x == 0 && s.y == 0 && s.z == 0; }
 INLINE bool spec_finite(spec s) {

@@ -47,13 +47,18 @@ __kernel void render(
 #else
 #define NCH 3                     /* RGB */
 #endif
+#ifdef GREY
+#define NACC 1                    /* a grey scene: one channel carries R = G = B (real.cl) */
+#else
+#define NACC NCH
+#endif
 #ifdef TIME
     sc.tdata = tdata; sc.tmap = tmap;
 #endif
 
-    acc_t K[NCH], S1[NCH], S2[NCH];
-    uint n[NCH], nn[NCH], ni[NCH];
-    for (int c = 0; c < NCH; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
+    acc_t K[NACC], S1[NACC], S2[NACC];
+    uint n[NACC], nn[NACC], ni[NACC];
+    for (int c = 0; c < NACC; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
     uint verts = 0;
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         Sampler rng;
@@ -88,10 +93,12 @@ __kernel void render(
 #ifdef SPECTRAL
         real v[NCH];
         film_record(cmf, L, sc.lambda, v);
+#elif defined(GREY)
+        real v[1] = {L};
 #else
         real v[3] = {L.x, L.y, L.z};
 #endif
-        for (int c = 0; c < NCH; ++c) {   /* branch-free: NaN and Inf are counted and left out of the sums */
+        for (int c = 0; c < NACC; ++c) {   /* branch-free: NaN and Inf are counted and left out of the sums */
             bool bn = isnan(v[c]), bi = isinf(v[c]), ok = !(bn || bi);
             nn[c] += bn; ni[c] += bi;
             if (s == sample_begin) K[c] = ok ? (acc_t)v[c] : 0;
@@ -100,8 +107,9 @@ __kernel void render(
         }
     }
     for (int c = 0; c < NCH; ++c) {
-        out_shift[NCH * pix + c] = K[c]; out_s1[NCH * pix + c] = S1[c]; out_s2[NCH * pix + c] = S2[c];
-        out_n[NCH * pix + c] = n[c]; out_nan[NCH * pix + c] = nn[c]; out_inf[NCH * pix + c] = ni[c];
+        int a = min(c, NACC - 1);   /* grey: channel 0 to all three */
+        out_shift[NCH * pix + c] = K[a]; out_s1[NCH * pix + c] = S1[a]; out_s2[NCH * pix + c] = S2[a];
+        out_n[NCH * pix + c] = n[a]; out_nan[NCH * pix + c] = nn[a]; out_inf[NCH * pix + c] = ni[a];
     }
     out_vertices[pix] = verts;
 }

@@ -2,6 +2,7 @@
 script in a fresh process, headless, at FREDHOLM_NOTEBOOK_SCALE = 0.05, saving its figures."""
 
 import os
+import re
 import subprocess
 import sys
 import time
@@ -10,7 +11,18 @@ from pathlib import Path
 import pytest
 
 NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("[0-9][0-9]_*.py"))
-FIGURES = {"01_fredholm_equation": 3, "02_furnaces_and_brdfs": 4}
+FIGURES = {"01_fredholm_equation": 3, "02_furnaces_and_brdfs": 4, "03_spectral_and_time": 4,
+           "04_comparing_renderers": 3}
+# what a notebook must print (regular expressions, one line each): its verdicts, read as a reader reads them
+PRINTS = {
+    "03_spectral_and_time": [r"^against the spectral closed form: .* -> pass$",
+                             r"^against the averaged closed form: .* -> rejected$",
+                             r"and their ΔE bound: 24 of 24$"],
+    "04_comparing_renderers": [r"^reference +no bias detected: ", r"^too_bright_1pct +biased: \+",
+                               r"^named biased: \['too_bright_1pct'\]$", r"^honest +no bias detected: ",
+                               r"^one_percent_bright +biased: \+", r"^no_variance +no bias detected: .*between-pixel",
+                               r"^named biased: \['one_percent_bright'\]$"],
+}
 
 
 def test_notebooks_are_found():
@@ -28,4 +40,6 @@ def test_notebook_runs_small(nb, tmp_path):
     seconds = time.perf_counter() - t
     assert p.returncode == 0, p.stderr[-3000:]
     assert len(list(tmp_path.glob("*.png"))) == FIGURES[nb.stem]
+    for pattern in PRINTS.get(nb.stem, []):
+        assert re.search(pattern, p.stdout, re.M), (pattern, p.stdout[-3000:])
     assert seconds < 60, seconds

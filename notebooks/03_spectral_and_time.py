@@ -24,7 +24,9 @@
 # normalized so that a constant spectral radiance 1 gives $Y = 1$. This notebook goes from a spectrum to XYZ,
 # shows how the tracer samples wavelengths (hero wavelengths) and what its estimator weight is, renders the
 # spectral interior sphere with a reflectance step — where averaging ρ over λ before solving gives the wrong
-# answer — and the 24 ColorChecker patches in a D65 furnace against colour-science. Set
+# answer — and the 24 ColorChecker patches in a D65 furnace against colour-science. Then time: a pixel as the
+# average of the image over the camera's shutter — motion blur of a moving emitter against its exact trapezoid
+# profile, a zero-length shutter, very fast motion, and an emission L_e(t) varying during the shutter. Set
 # `FREDHOLM_NOTEBOOK_SCALE` (default 1) to scale every sample count; the test suite runs it at 0.05.
 
 # %%
@@ -44,7 +46,7 @@ with warnings.catch_warnings():
 # colour-science says when it aligns a table to its CMFs' shape (sd_to_XYZ below); that is expected here
 warnings.filterwarnings("ignore", category=colour.utilities.ColourRuntimeWarning)
 
-from analytic_cases import colorchecker_furnace, spectral_sphere
+from analytic_cases import colorchecker_furnace, moving_box, spectral_sphere, time_emission
 from fredholm import gate
 from fredholm.stats import sidak_level
 from reference_renderer import spectra
@@ -327,8 +329,204 @@ print(f"largest ΔE2000 {max(de):.3f} (patch {int(np.argmax(de))}); largest ΔE/
       f"method gap ≤ {max(gap):.3f}")
 
 # %% [markdown]
-# ## Time
+# ## Time: a pixel is an average over the shutter
 #
-# The time part follows: motion blur as a time average — a pixel as the average of the image over the shutter
-# interval, with objects moving by keyframed transforms and emission varying in time, against their closed
-# forms.
+# A camera with a shutter $[t_0, t_1]$ (`Camera.shutter`) gives each sample one time $t$, uniform over it, and a
+# whole path lives at that time — light transport is instantaneous at the scale of a shutter — so its
+# intersections, its NEE samples of emitters and the radiance they emit are all taken at $t$. A pixel is then a
+# box filter in space and in time, the time average of the still images:
+#
+# $$I = \frac{1}{t_1 - t_0} \int_{t_0}^{t_1} \frac{1}{|P|} \int_P L(x, t)\, dx\, dt ,$$
+#
+# and $I$ is the still image at $t_0$ when $t_1 = t_0$. Shapes move by keyframes (`reference_renderer/motion.py`:
+# $x_\text{world} = R(t)(x - \text{pivot}) + \text{pivot} + T(t)$, $T$ interpolated linearly, $R$ by quaternion
+# slerp, the pose held before the first and after the last key), and an emitter may be modulated in time,
+# $L_e(t) = L_0\,(1 + a \sin(2\pi t/P + \varphi))$ (`Emission.modulation`).
+#
+# ### Motion blur against the trapezoid profile
+#
+# `analytic_cases/moving_box.py`: an orthographic camera looks down at an emitting rectangle ($L_\text{box} = 3$,
+# albedo 0) over a uniform background ($L_\text{env} = 1$); while the shutter $[0, 1]$ is open the box moves by
+# $D = 1.1$ along $x$, linearly in $t$. A ray sees the box or the background, so a pixel expects
+# $L_\text{env} + (L_\text{box} - L_\text{env})\,\bar c$, where $\bar c$ is the time average of the fraction of
+# the pixel that the box covers. Along the motion that fraction is a trapezoid in the box's shift $s$ (zero, rising
+# with slope 1 while the box's edge crosses the pixel, flat, falling back), and $s$ is linear in $t$, so
+# $\bar c$ is the mean of a piecewise-linear function: exact by the trapezoid rule between its kinks
+# (`moving_box.expected`). The camera's up vector is $+x$: the motion runs along the image's columns (upwards),
+# and the gate's tiles of consecutive pixels, whole rows, resolve the profile along it. Left: the render.
+# Middle: one column of pixels against the closed form, with the still profiles at a few times (thin) — the blur
+# is their time average. Right: the z of each image row against the closed form.
+
+# %%
+mb = moving_box.params()
+W_mb, h_mb = mb["width"], mb["view"] / mb["width"]
+x_rows = mb["view"] / 2 - (np.arange(W_mb) + 0.5) * h_mb  # world x at the centre of each image row
+col = W_mb // 2  # the column at world y ∈ [−h, 0], inside the box's extent in y
+level_time = sidak_level(1e-3, gate.tests_per_check(gate.Check("", "moving_box", {}, "f32", 0)))
+
+
+def judged(label, case, params, result):
+    chk = gate.Check(label, case, params, "f32", result.spp)
+    return gate.judge(chk, result.moments, level_time, result.render_seconds)
+
+
+def pixel_line(result, column):
+    """A column of G against the rows, with twice its standard error."""
+    return result.moments.mean[:, column, 1], 2 * np.sqrt(result.moments.variance_of_mean[:, column, 1])
+
+
+n_mb = spp(16384, 1024)
+r_blur = render(moving_box.scene(), n_mb, seed=20)
+res_blur = judged("moving_box", "moving_box", {}, r_blur)
+exp_blur = moving_box.expected()[..., 1]
+
+fig, axs = plt.subplots(1, 3, figsize=(15, 3.8), gridspec_kw={"width_ratios": [1, 1.6, 1.1]})
+im = axs[0].imshow(r_blur.moments.mean[..., 1], cmap="gray", vmin=1, vmax=3)
+axs[0].axvline(col, color="C1", lw=1, ls=":")
+axs[0].set_title(f"moving_box, shutter [0, 1], {n_mb} spp (dotted: the column)", fontsize=9)
+fig.colorbar(im, ax=axs[0], fraction=0.046)
+for t in np.linspace(0, 1, 5):
+    axs[1].plot(x_rows, moving_box.expected(t0=t, t1=t)[:, col, 1], "-", color="0.7", lw=0.8)
+times = np.linspace(0, 1, 201)
+axs[1].plot(x_rows, exp_blur[:, col], "k-", lw=2.5, alpha=0.35, label="closed form (exact trapezoid average)")
+axs[1].plot(x_rows, np.mean([moving_box.expected(t0=t, t1=t)[:, col, 1] for t in times], axis=0), "C3--", lw=1,
+            label="mean of 201 still images")
+m_col, e_col = pixel_line(r_blur, col)
+axs[1].errorbar(x_rows, m_col, yerr=e_col, fmt="o", ms=3, color="C0", label="render ± 2 s.e.")
+axs[1].set_xlabel("world x of the pixel (the motion's direction)")
+axs[1].set_ylabel("radiance")
+axs[1].set_title("thin: the still box at t = 0, ¼, ½, ¾, 1", fontsize=9)
+axs[1].legend(fontsize=7)
+var_rows = r_blur.moments.variance_of_mean[..., 1].sum(1)
+seen = var_rows > 0  # rows the box never reaches are the background exactly: no noise, nothing to test
+z_rows = (r_blur.moments.mean[seen, :, 1] - exp_blur[seen]).sum(1) / np.sqrt(var_rows[seen])
+axs[2].bar(x_rows[seen], z_rows, width=0.8 * h_mb, color="C0")
+axs[2].axhline(0, color="k", lw=0.5)
+axs[2].set_xlabel("world x of the row")
+axs[2].set_ylabel("z of the row's sum")
+axs[2].set_ylim(-4, 4)
+axs[2].set_title(f"{seen.sum()} rows the box crosses: mean z {z_rows.mean():+.2f}, s.d. {z_rows.std():.2f} "
+                 "(expected 0 and 1)", fontsize=9)
+fig.tight_layout()
+show(fig, "motion_blur")
+
+
+def verdict(res):
+    return (f"image mean expected {res.expected_mean:.4f}, measured {res.measured_mean:.4f}, z = {res.z:+.1f}; "
+            f"{res.pixel_tests} tiles, worst |z| {res.worst_pixel_z:.1f} -> {'pass' if res.passed else 'rejected'}")
+
+
+print("motion blur, shutter [0, 1]:", verdict(res_blur))
+
+# %% [markdown]
+# ### A zero-length shutter, and very fast motion
+#
+# With $t_1 = t_0$ every sample has the time $t_0$: the render must be the still image of the box where the
+# motion has put it, $s = D t_0$. Beside it, the same rectangle written at that place with no motion at all (and
+# so no time code compiled): rendered with the same seed, the two images agree pixel for pixel, up to the
+# floating-point order of the moving box's object-space geometry at its edges. Then very fast motion: a box
+# 0.3 wide moved by $D = 20$ during the shutter crosses 320 pixels per shutter, each pixel sees it for under
+# 2 % of the time, and the image is a faint uniform streak, $1 + 2 \cdot 0.3/20 = 1.03$ where the box
+# passes fully — again the exact average.
+
+# %%
+t_zero = 0.37
+zero = {"t0": t_zero, "t1": t_zero}
+r_zero = render(moving_box.scene(**zero), n_mb, seed=21)
+s_zero = mb["D"] * (t_zero - mb["k0"]) / (mb["k1"] - mb["k0"])
+still = moving_box.scene(a=mb["a"] + s_zero, b=mb["b"] + s_zero, **zero)
+still.shapes[0].motion = None  # the rectangle at rest where the motion has put it at t0
+still.validate()
+r_still = render(still, n_mb, seed=21)
+res_zero = judged("moving_box_zero_shutter", "moving_box", zero, r_zero)
+res_still = judged("still", "moving_box", zero, r_still)  # same closed form: the still box at s(t0)
+same = int(np.sum(r_zero.moments.mean[..., 1] == r_still.moments.mean[..., 1]))
+largest = float(np.max(np.abs(r_zero.moments.mean[..., 1] - r_still.moments.mean[..., 1])))
+
+fast = {"D": 20.0, "a": -10.5, "b": -10.2}
+r_fast = render(moving_box.scene(**fast), n_mb, seed=22)
+res_fast = judged("moving_box_fast", "moving_box", fast, r_fast)
+
+fig, axs = plt.subplots(1, 3, figsize=(15, 3.8), gridspec_kw={"width_ratios": [1.5, 1, 1.5]})
+axs[0].plot(x_rows, moving_box.expected(**zero)[:, col, 1], "k-", lw=1, label=f"closed form, still at t = {t_zero}")
+m_col, e_col = pixel_line(r_zero, col)
+axs[0].errorbar(x_rows, m_col, yerr=e_col, fmt="o", ms=4, mfc="none", color="C0",
+                label="moving box, zero-length shutter ± 2 s.e.")
+axs[0].plot(x_rows, r_still.moments.mean[:, col, 1], "x", ms=5, color="C1", label="still rectangle, same seed")
+axs[0].set_xlabel("world x of the pixel")
+axs[0].set_ylabel("radiance")
+axs[0].set_title(f"{same} of {r_zero.moments.mean[..., 1].size} pixels identical, largest difference "
+                 f"{largest:.1g}", fontsize=9)
+axs[0].legend(fontsize=7)
+im = axs[1].imshow(r_fast.moments.mean[..., 1], cmap="gray", vmin=0.95, vmax=1.1)
+fig.colorbar(im, ax=axs[1], fraction=0.046)
+axs[1].set_title(f"D = {fast['D']:g}: 320 pixels per shutter", fontsize=9)
+exp_fast = moving_box.expected(**fast)[..., 1]
+axs[2].plot(x_rows, exp_fast[:, col], "k-", lw=1, label="closed form")
+m_col, e_col = pixel_line(r_fast, col)
+axs[2].errorbar(x_rows, m_col, yerr=e_col, fmt="o", ms=3, color="C0", label="render ± 2 s.e.")
+axs[2].set_xlabel("world x of the pixel")
+axs[2].set_ylabel("radiance")
+axs[2].set_title("very fast motion: a uniform streak", fontsize=9)
+axs[2].legend(fontsize=7)
+fig.tight_layout()
+show(fig, "zero_shutter_and_fast_motion")
+
+time_flags = lambda r: [o[2:] for o in r.build.options if o in ("-DTIME", "-DMOTION", "-DEMIT_TIME")]  # noqa: E731
+print(f"time code compiled: moving box {time_flags(r_zero)}, still rectangle {time_flags(r_still)}")
+ok_zero = res_zero.passed and res_still.passed and same >= 0.99 * r_zero.moments.mean[..., 1].size
+print(f"zero-length shutter at t = {t_zero}: z = {res_zero.z:+.1f} (the still rectangle {res_still.z:+.1f}); "
+      f"{same} of {r_zero.moments.mean[..., 1].size} pixels identical to the still render -> "
+      f"{'pass' if ok_zero else 'rejected'}")
+print("very fast motion, D = 20:", verdict(res_fast))
+
+# %% [markdown]
+# ### L_e(t) in the interior sphere: the shutter average of the closed form
+#
+# `analytic_cases/time_emission.py`: the interior sphere (ρ = 0.8, NEE, camera at the centre) with
+# $L_e(t) = L_0\,(1 + \sin(2\pi t/P + \varphi))$, $P = 2$, $\varphi = 0.7$, which also translates by 0.4 R and
+# turns by 60° while the shutter is open — so intersections and NEE must both be taken at the path's time. At a
+# fixed $t$ the scene is the interior sphere, $L(t) = L_e(t)/(1 - \rho)$ whatever the sphere's pose, and a pixel
+# expects its shutter average
+#
+# $$I(t_0, t_1) = \frac{L_0}{1 - \rho}\Big[1 + \frac{P\,(\cos(2\pi t_0/P + \varphi) - \cos(2\pi t_1/P
+# + \varphi))}{2\pi\,(t_1 - t_0)}\Big]$$
+#
+# (`Modulation.shutter_mean`), $L(t_0)$ for a zero-length shutter, and $L_0/(1 - \rho)$ over a whole number of
+# periods. Below: $I(0, t_1)$ against the shutter's length $t_1$, the instantaneous $L(t)$ beside it, and renders
+# at a few shutter lengths.
+
+# %%
+te = time_emission.params()
+n_te = spp(16384, 1024)
+shutters = [0.0, 0.3, 0.8, 1.4, 2.0, 3.0]
+level_te = sidak_level(1e-3, len(shutters) * gate.tests_per_check(gate.Check("", "time_emission", {}, "f32", 0)))
+te_res, te_mean, te_err = [], [], []
+for i, t1 in enumerate(shutters):
+    o = {"t1": t1, "width": 8}
+    rt = render(time_emission.scene(**o), n_te, seed=30 + i)
+    te_res.append(gate.judge(gate.Check(f"time_emission_t1={t1}", "time_emission", o, "f32", rt.spp), rt.moments,
+                             level_te, rt.render_seconds))
+    m, se = rt.moments.image_mean()
+    te_mean.append(m[1])
+    te_err.append(2 * se[1])
+
+tt = np.linspace(0, 4, 401)
+modulation = time_emission.scene().shapes[0].emission.modulation
+L_inf = te["L0"] / (1 - te["rho"])
+fig, ax = plt.subplots(figsize=(9, 3.8))
+ax.plot(tt, L_inf * modulation.factor(tt), color="0.6", lw=1, ls=":", label="L(t) = L_e(t)/(1 − ρ), instantaneous")
+ax.plot(tt, [time_emission.expected(t1=float(t), width=1)[0, 0, 1] for t in tt], "k-", lw=1,
+        label="I(0, t₁): its average over the shutter [0, t₁]")
+ax.axhline(L_inf, color="C3", ls="--", lw=0.8, label="L₀/(1 − ρ): whole periods")
+ax.errorbar(shutters, te_mean, yerr=te_err, fmt="o", ms=5, color="C0", label=f"render, 8 × 8 × {n_te} ± 2 s.e.")
+ax.set_xlabel("shutter close t₁ (open at t₀ = 0)")
+ax.set_ylabel("pixel radiance")
+ax.set_title(f"ρ = {te['rho']}, P = {te['period']:g}, φ = {te['phase']}; the sphere moves and turns during the "
+             "shutter", fontsize=9)
+ax.legend(fontsize=7)
+show(fig, "time_emission")
+
+n_pass = sum(r.passed for r in te_res)
+print(f"L_e(t) in the moving interior sphere: {n_pass} of {len(shutters)} shutter lengths pass, worst |z| "
+      f"{max(abs(r.z) for r in te_res):.1f} -> {'pass' if n_pass == len(shutters) else 'rejected'}")

@@ -11,13 +11,16 @@ from pathlib import Path
 import pytest
 
 NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("[0-9][0-9]_*.py"))
-FIGURES = {"01_fredholm_equation": 3, "02_furnaces_and_brdfs": 4, "03_spectral_and_time": 4,
+FIGURES = {"01_fredholm_equation": 3, "02_furnaces_and_brdfs": 4, "03_spectral_and_time": 7,
            "04_comparing_renderers": 3}
 # what a notebook must print (regular expressions, one line each): its verdicts, read as a reader reads them
 PRINTS = {
     "03_spectral_and_time": [r"^against the spectral closed form: .* -> pass$",
                              r"^against the averaged closed form: .* -> rejected$",
-                             r"and their ΔE bound: 24 of 24$"],
+                             r"and their ΔE bound: 24 of 24$", r"^motion blur, shutter \[0, 1\]: .* -> pass$",
+                             r"^zero-length shutter at t = 0\.37: .* pixels identical to the still render -> pass$",
+                             r"^very fast motion, D = 20: .* -> pass$",
+                             r"^L_e\(t\) in the moving interior sphere: 6 of 6 shutter lengths pass, .* -> pass$"],
     "04_comparing_renderers": [r"^reference +no bias detected: ", r"^too_bright_1pct +biased: \+",
                                r"^named biased: \['too_bright_1pct'\]$", r"^honest +no bias detected: ",
                                r"^one_percent_bright +biased: \+", r"^no_variance +no bias detected: .*between-pixel",

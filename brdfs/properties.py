@@ -346,7 +346,8 @@ def chi2_sampling(probe, rec, wo, n=200000, seed=0, grid: SphereGrid | None = No
     detail.update(dof=dof, bins=int(len(e_b)))
     if failure:
         detail["outright_failure"] = failure
-    k = int(np.argmax((o_b - e_b) ** 2 / np.maximum(e_b, 1e-300)))
+    with np.errstate(over="ignore"):   # a cell the pdf gives ~0 but sampling fills: +inf, the worst one
+        k = int(np.argmax((o_b - e_b) ** 2 / np.maximum(e_b, 1e-300)))
     nb = len(grid.u) - 1
     cells = {"observed": obs.reshape(nb, grid.n_phi), "expected": (n * mass).reshape(nb, grid.n_phi),
              "u_edges": np.asarray(grid.u), "axis": grid.R[2].tolist(), "lost_observed": lost_obs,

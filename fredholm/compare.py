@@ -244,17 +244,11 @@ def main(args, mode: str) -> int:
     """`fredholm report` (mode "report") and `fredholm compare` (mode "compare")."""
     import shlex
     import sys
-    from pathlib import Path
 
     from . import report
+    from .gate import check_run_args
 
-    if not 0 < args.alpha < 1:
-        raise InputError("--alpha", f"{args.alpha} is outside (0, 1)", "give a false-alarm budget such as 1e-3")
-    if not 0 <= args.seed < 2 ** 32:
-        raise InputError("--seed", f"{args.seed} is outside [0, 2^32)", "give a non-negative 32-bit seed")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", f"{out} is a file", "give a directory")
+    out = check_run_args(args)
     renderers = parse_renderers(args.renderer)
     rows = plan(args.cases or None, parse_counts(args.counts), stiff=getattr(args, "stiff", False))
     for ad in renderers:

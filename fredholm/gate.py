@@ -485,7 +485,8 @@ def junit(rep: dict) -> str:
     return ET.tostring(suite, encoding="unicode")
 
 
-def main(args) -> int:
+def check_run_args(args) -> Path:
+    """The options every statistical run shares (--alpha, --seed, --out); returns the output directory."""
     if not 0 < args.alpha < 1:
         raise InputError("--alpha", f"{args.alpha} is outside (0, 1)", "give a false-alarm budget such as 1e-3")
     if not 0 <= args.seed < 2 ** 32:
@@ -493,6 +494,11 @@ def main(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", f"{out} is a file", "give a directory")
+    return out
+
+
+def main(args) -> int:
+    out = check_run_args(args)
     for opt in ("json", "junit"):
         v = getattr(args, opt, None)
         # the directory must exist, or be the --out directory, which the run creates

@@ -34,37 +34,41 @@ INLINE real3 rough_dielectric_half(real3 wi, real3 w, real e, bool refr) {
     return h.z < 0 ? -h : h;
 }
 
-INLINE spec rough_dielectric_eval(const Bsdf* b, real3 wi, real3 wo) {
+/* What eval and pdf share: for the pair (ω_i, ω_o), the relative index e, the configuration mirrored to
+ * ω_o.z > 0 (in place), whether it refracts, h, ω_o·h, ω_i·h and F(ω_o·h). False where f and the pdf are 0:
+ * η = 1 (the delta pass-through), a grazing direction, or h on the wrong side of either direction. */
+typedef struct { real e, oh, ih, F; real3 h; bool refr; } RoughDielectricPair;
+
+INLINE bool rough_dielectric_pair(const Bsdf* b, real3* wi, real3* wo, RoughDielectricPair* q) {
     real eta = b->p[1];
-    if (eta == 1 || wo.z == 0 || wi.z == 0) return (spec)(0);
-    real alpha = b->p[0];
-    real e = wo.z > 0 ? eta : 1 / eta;
-    if (wo.z < 0) { wi.z = -wi.z; wo.z = -wo.z; }
-    bool refr = wi.z < 0;
-    real3 h = rough_dielectric_half(wi, wo, e, refr);
-    real oh = dot(wo, h), ih = dot(wi, h);
-    if (!(oh > 0) || !(ih * wi.z > 0)) return (spec)(0);
-    real F = fresnel_dielectric(oh, e);
-    real DG = mf_D(MF_GGX, alpha, h) * mf_G2(MF_GGX, alpha, wi, wo);
-    if (!refr) return b->albedo * (F * DG / (4 * wi.z * wo.z));
+    if (eta == 1 || wo->z == 0 || wi->z == 0) return false;
+    q->e = wo->z > 0 ? eta : 1 / eta;
+    if (wo->z < 0) { wi->z = -wi->z; wo->z = -wo->z; }
+    q->refr = wi->z < 0;
+    q->h = rough_dielectric_half(*wi, *wo, q->e, q->refr);
+    q->oh = dot(*wo, q->h); q->ih = dot(*wi, q->h);
+    if (!(q->oh > 0) || !(q->ih * wi->z > 0)) return false;
+    q->F = fresnel_dielectric(q->oh, q->e);
+    return true;
+}
+
+INLINE spec rough_dielectric_eval(const Bsdf* b, real3 wi, real3 wo) {
+    RoughDielectricPair q;
+    if (!rough_dielectric_pair(b, &wi, &wo, &q)) return (spec)(0);
+    real alpha = b->p[0], e = q.e, oh = q.oh, ih = q.ih, F = q.F;
+    real DG = mf_D(MF_GGX, alpha, q.h) * mf_G2(MF_GGX, alpha, wi, wo);
+    if (!q.refr) return b->albedo * (F * DG / (4 * wi.z * wo.z));
     real den = ih + oh / e;
     real v = (1 - F) * DG * fabs(ih) * oh / (fabs(wi.z) * wo.z * den * den);
     return b->albedo * (v / (e * e));
 }
 
 INLINE real rough_dielectric_pdf(const Bsdf* b, real3 wi, real3 wo) {
-    real eta = b->p[1];
-    if (eta == 1 || wo.z == 0 || wi.z == 0) return 0;
-    real alpha = b->p[0];
-    real e = wo.z > 0 ? eta : 1 / eta;
-    if (wo.z < 0) { wi.z = -wi.z; wo.z = -wo.z; }
-    bool refr = wi.z < 0;
-    real3 h = rough_dielectric_half(wi, wo, e, refr);
-    real oh = dot(wo, h), ih = dot(wi, h);
-    if (!(oh > 0) || !(ih * wi.z > 0)) return 0;
-    real F = fresnel_dielectric(oh, e);
-    real dvis = mf_G1(MF_GGX, alpha, wo) * mf_D(MF_GGX, alpha, h) / wo.z;   /* D_ωo(h) / (ω_o·h) */
-    if (!refr) return F * dvis / 4;
+    RoughDielectricPair q;
+    if (!rough_dielectric_pair(b, &wi, &wo, &q)) return 0;
+    real alpha = b->p[0], e = q.e, oh = q.oh, ih = q.ih, F = q.F;
+    real dvis = mf_G1(MF_GGX, alpha, wo) * mf_D(MF_GGX, alpha, q.h) / wo.z;   /* D_ωo(h) / (ω_o·h) */
+    if (!q.refr) return F * dvis / 4;
     real den = ih + oh / e;
     return (1 - F) * dvis * oh * fabs(ih) / (den * den);
 }

@@ -29,7 +29,7 @@ import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import adapters, metrics
-from .gate import Check, judge
+from .gate import Check, judge, tests_per_case
 from .stats import sidak_level
 
 
@@ -205,9 +205,10 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
 
 def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha: float = 1e-3,
         progress=None, image_metrics: bool = True) -> dict:
-    """Every renderer on every row; the family-wise budget α is split over 2 tests per (row, renderer)."""
+    """Every renderer on every row; the family-wise budget α is split over the gate's tests of each (row,
+    renderer): 2 per judged channel (gate.tests_per_case)."""
     t0 = time.perf_counter()
-    m = 2 * len(rows) * len(renderers)
+    m = sum(tests_per_case(r.case) for r in rows) * len(renderers)
     level = sidak_level(alpha, m)
     runs = []
     for i, row in enumerate(rows):

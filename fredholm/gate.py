@@ -211,8 +211,13 @@ def holm_sidak(p: np.ndarray, alpha: float) -> int:
 
 
 def tests_per_check(check: Check) -> int:
-    """Whole-image and per-pixel test per judged channel."""
-    return 2 * len(getattr(analytic_cases.get(check.case), "CHANNELS", (1,)))
+    """Whole-image and per-pixel test per judged channel (`judge`): 2 for a grey case, 6 for a spectral one.
+    Every run that splits a budget over checks (the gate, `compare`, the pytest plugin) counts them so."""
+    return tests_per_case(check.case)
+
+
+def tests_per_case(case: str) -> int:
+    return 2 * len(getattr(analytic_cases.get(case), "CHANNELS", (1,)))
 
 
 def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,

@@ -231,9 +231,10 @@ def pytest_collection_finish(session):
     st = session.config.stash.get(STATE, None)
     if st is None:
         return
+    from .gate import tests_per_check
     from .stats import sidak_level
 
-    n = sum(2 if isinstance(it, CheckItem) else 1 for it in session.items
+    n = sum(tests_per_check(it.check) if isinstance(it, CheckItem) else 1 for it in session.items
             if isinstance(it, (CheckItem, ConvergenceItem)))
     st.level = sidak_level(st.alpha_cases, max(n, 1))
 

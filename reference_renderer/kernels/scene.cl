@@ -49,30 +49,21 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
     case PRIM_SPHERE: {
         OBJECT_RAY(PRIM_SPHERE, index, ray);
         sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
-#ifdef MOTION
-        hit_to_world(sc, PRIM_SPHERE, index, hit);
-#endif
-        return true;
+        break;
     }
 #endif
 #ifdef HAS_DISKS
     case PRIM_DISK: {
         OBJECT_RAY(PRIM_DISK, index, ray);
         disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
-#ifdef MOTION
-        hit_to_world(sc, PRIM_DISK, index, hit);
-#endif
-        return true;
+        break;
     }
 #endif
 #ifdef HAS_RECTS
     case PRIM_RECT: {
         OBJECT_RAY(PRIM_RECT, index, ray);
         rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
-#ifdef MOTION
-        hit_to_world(sc, PRIM_RECT, index, hit);
-#endif
-        return true;
+        break;
     }
 #endif
 #ifdef HAS_MESHES
@@ -84,6 +75,10 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #endif
     default: return false;
     }
+#ifdef MOTION
+    hit_to_world(sc, kind, index, hit);   /* the analytic shapes were hit in object space (motion.cl) */
+#endif
+    return true;
 }
 
 /* Is the open segment from o (on primitive skip_o) to o + dist·d (on skip_q, or at infinity) blocked? */

@@ -77,6 +77,15 @@ CATALOGUE = [
            "the translation holds the previous key's value between keys", ("moving_box",)),
     Mutant("emission_phase_wrong", "time.cl", "sc->time / r[1] + r[2]", "sc->time / r[1] - r[2]",
            "L_e(t) with the phase of the wrong sign", ("time_emission",)),
+    # BSDF code as the tracer renders it (brdfs/*.cl is assembled into the tracer): the gate's furnace rows of
+    # the rough dielectric and of the compensated conductor must see what the BRDF suite sees
+    Mutant("rough_dielectric_missing_eta2", "rough_dielectric.cl", "return b->albedo * (v / (e * e));",
+           "return b->albedo * v;", "refraction without the radiance scaling 1/e² (the importance BTDF)",
+           ("bsdf_furnace",)),
+    Mutant("compensation_wrong_Eavg", "compensated_conductor.cl",
+           "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",
+           "    real mavg = b->p[4] * (real)1.05;\n    if (!(mavg > 0)) return f;",
+           "the Kulla–Conty lobe normalised with an E_avg 5 % off", ("bsdf_furnace",)),
 ]
 
 

@@ -1,6 +1,9 @@
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# flip-evaluator parallelises each small filter pass with OpenMP; on a busy machine the thread hand-offs cost
+# ~0.3 s a call against ~0.2 ms on one thread (the tests' images are tiny)
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import pytest  # noqa: E402
 

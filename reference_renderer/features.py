@@ -40,6 +40,12 @@ class Features:
     motion: bool = False     # keyframed rigid motion (MOTION)
     emit_time: bool = False  # time-varying emission L_e(t) (EMIT_TIME)
     grey: bool = False       # every colour of an RGB scene is grey: one channel carries the path (GREY)
+    # how many spheres, disks, rectangles and point lights: compile-time constants (N_SPHERES=k, ...), so that
+    # the loops over them unroll; 0 where the kind is absent
+    n_spheres: int = 0
+    n_disks: int = 0
+    n_rects: int = 0
+    n_points: int = 0
 
     @property
     def channels(self) -> int:
@@ -61,6 +67,10 @@ class Features:
                          (self.emit_time, "EMIT_TIME")):
             if on:
                 flags.append(name)
+        for n, name in ((self.n_spheres, "N_SPHERES"), (self.n_disks, "N_DISKS"), (self.n_rects, "N_RECTS"),
+                        (self.n_points, "N_POINTS")):
+            if n:
+                flags.append(f"{name}={n}")
         if self.spectral:
             flags.append("SPECTRAL")
             if self.spectral_bins:
@@ -157,6 +167,10 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         spheres=any(isinstance(s, Sphere) for s in shapes),
         disks=any(isinstance(s, Disk) for s in shapes),
         rects=any(isinstance(s, Rectangle) for s in shapes),
+        n_spheres=sum(isinstance(s, Sphere) for s in shapes),
+        n_disks=sum(isinstance(s, Disk) for s in shapes),
+        n_rects=sum(isinstance(s, Rectangle) for s in shapes),
+        n_points=len(scene.point_lights),
         meshes=any(isinstance(s, Mesh) for s in shapes),
         bsdfs=tuple(used),
         area_emitters=area,

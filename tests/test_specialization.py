@@ -36,6 +36,27 @@ def test_flags_follow_the_scene():
         assert flag in d
     assert "NEE" not in d and "HAS_SPHERES" not in d
     assert "INLINE int bvh_traverse(" in f.source()
+    # the numbers of analytic shapes and point lights are compile-time constants; triangles are not counted
+    assert "N_RECTS=1" in d and "N_POINTS=1" in d
+    assert not any(x.startswith(("N_SPHERES", "N_DISKS", "N_TRIS")) for x in d)
+
+
+def test_shape_counts_are_compiled_in(dev):
+    """Two spheres compile N_SPHERES=2 (a kernel of its own) and both are intersected: an emitting shell around a
+    black occluder that fills the view gives black, the shell alone gives its radiance."""
+    from reference_renderer.scene import Sphere
+
+    def scene(with_occluder):
+        shapes = [Sphere(radius=4.0, orientation="inward", material="w", emission=Emission(radiance=1.0))]
+        if with_occluder:
+            shapes.append(Sphere(center=(0, 0, -2.0), radius=1.5, material="b"))
+        return Scene(sensor=Camera(width=4, height=4, fov=20.0), shapes=shapes,
+                     materials={"w": Material("lambert", albedo=0.0), "b": Material("lambert", albedo=0.0)},
+                     ).validate()
+    one, two = scene(False), scene(True)
+    assert "N_SPHERES=1" in detect(one).defines() and "N_SPHERES=2" in detect(two).defines()
+    assert np.allclose(render(one, 4, device=dev).moments.mean, 1.0)
+    assert np.allclose(render(two, 4, device=dev).moments.mean, 0.0)
 
 
 def test_spectral_code_only_where_spectra_are():

@@ -39,6 +39,20 @@ __kernel void render(
     sc.emit_tris = emit_tris; sc.emit_cdf = emit_cdf;
     sc.points = points; sc.n_points = n_points;
     sc.materials = materials;
+    /* The scene's numbers of analytic shapes and point lights are also compile-time constants (features.py):
+     * with them the loops over the shapes unroll and the closest-hit bookkeeping folds away. */
+#ifdef N_SPHERES
+    sc.n_spheres = N_SPHERES;
+#endif
+#ifdef N_DISKS
+    sc.n_disks = N_DISKS;
+#endif
+#ifdef N_RECTS
+    sc.n_rects = N_RECTS;
+#endif
+#ifdef N_POINTS
+    sc.n_points = N_POINTS;
+#endif
     sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
     sc.offset_rel = offset_rel;
 #ifdef SPECTRAL

@@ -212,6 +212,20 @@ def test_mitsuba_translation_reasons():
     assert mt.why_not(analytic_cases.get("convex_furnace").scene()) is None
 
 
+def test_mitsuba_integrator_mapping():
+    """Depth and roulette translate to Mitsuba's counts: max_depth k scattering events is Mitsuba's k + 1 (it counts
+    the camera segment); roulette after the BSDF sample of the rr_start-th scattering event is Mitsuba's rr_depth
+    rr_start (its loop applies roulette once the number of vertices it has sampled reaches rr_depth)."""
+    from fredholm.adapters import mitsuba as mt
+
+    for k, rr_start in ((-1, 1), (3, 1), (5, 4)):
+        d = mt.translate(analytic_cases.get("interior_sphere").scene(max_depth=k, rr_start=rr_start), 4)
+        nested = d["integrator"]["nested"]
+        assert nested["max_depth"] == (k + 1 if k >= 0 else -1) and nested["rr_depth"] == rr_start
+    d = mt.translate(analytic_cases.get("interior_sphere").scene(max_depth=3, rr="off"), 4)
+    assert d["integrator"]["nested"]["rr_depth"] >= 1 << 30
+
+
 def test_mitsuba_scalar_rgb_renders_moments():
     pytest.importorskip("mitsuba", exc_type=ImportError)
     ad = adapters.get("mitsuba:scalar_rgb")

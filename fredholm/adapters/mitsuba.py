@@ -23,7 +23,7 @@ Translation of a case's scene (`translate`): a neutral description (plain dicts,
 | lambert albedo | `diffuse` reflectance (rgb) |
 | uniform area emission | `area` emitter, radiance (rgb; in spectral variants an illuminant spectrum so that white stays white) |
 | point light, constant environment | `point` (intensity), `constant` (radiance) |
-| max_depth k (scattering events), roulette from rr_start | `path` max_depth k + 1 (Mitsuba counts the camera segment), rr_depth rr_start + 1, wrapped in `moment` |
+| max_depth k (scattering events), roulette from rr_start | `path` max_depth k + 1 (Mitsuba counts the camera segment), rr_depth rr_start (both roulette right after the BSDF sample of the rr_start-th scattering event), wrapped in `moment` |
 
 Not translated (the adapter reports them as skipped, with the reason): probe sensors (interior_cap,
 interior_point, integrating_sphere, closed_box, bsdf_furnace, form_factors, mirror_sphere — Mitsuba's
@@ -118,7 +118,9 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
     d: dict = {"type": "scene"}
     it = scene.integrator
     nested = {"type": "path", "max_depth": it.max_depth + 1 if it.max_depth >= 0 else -1,
-              "rr_depth": (it.rr_start + 1) if it.rr == "throughput" else 1 << 30}
+              # Mitsuba's path loop counts the vertices it has sampled a BSDF direction at and applies roulette once
+              # that count reaches rr_depth, before tracing the new ray: our rr_start scattering events exactly
+              "rr_depth": max(it.rr_start, 1) if it.rr == "throughput" else 1 << 30}
     d["integrator"] = {"type": "moment", "nested": nested}
     film = {"type": "hdrfilm", "width": c.width, "height": c.height, "pixel_format": "rgb", "rfilter": {"type": "box"}}
     sampler = {"type": "independent", "sample_count": int(spp)}

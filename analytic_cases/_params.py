@@ -18,8 +18,17 @@ class Param:
     hi: float | None = None
     choices: tuple | None = None
     open_lo: bool = False
+    rgb: bool = False   # a colour: one number (grey) or three, one per RGB channel, each in the range
 
     def check(self, name: str, v: Any) -> Any:
+        if self.rgb and isinstance(v, (list, tuple)):
+            if len(v) != 3:
+                raise InputError(name, f"expected one number or 3 (R, G, B), got {len(v)}",
+                                 f"write {name}=<number> or {name}=[r, g, b]")
+            return tuple(self._number(f"{name}[{i}]", x) for i, x in enumerate(v))
+        return self._number(name, v)
+
+    def _number(self, name: str, v: Any) -> Any:
         if self.kind is bool:
             if not isinstance(v, bool):
                 raise InputError(name, f"expected true or false, got {v!r}", f"write {name}=true or {name}=false")

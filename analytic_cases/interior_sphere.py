@@ -17,6 +17,18 @@ Truncated at ``max_depth`` = k scattering events (the path stops after k bounces
 The result holds for any radius and any camera inside the sphere, and for every pixel: the expected image is
 constant. Russian roulette and NEE do not change the expectation. Source: the interior-sphere (integrating-
 sphere) argument is classical radiometry, e.g. Goral et al. 1984 and the furnace tests of pbrt-v4 §13.
+
+Colour. ρ and L_e may each be an RGB triple (ρ_c, L_e,c). Transport is linear and a Lambertian BRDF ρ_c/π
+couples no channel to another, so each channel c obeys its own scalar equation L_c = L_e,c + ρ_c L_c and
+
+    L_c = L_e,c / (1 − ρ_c),      L_k,c = L_e,c (1 − ρ_c^{k+1}) / (1 − ρ_c)      (c = R, G, B).
+
+The estimator, though, couples the channels: all three share one path, and roulette survives with
+q = min(1, max_c β_c), the largest channel of the throughput, dividing every channel by the same q. Each
+channel's estimate stays unbiased for any q > 0 (E[β_c 1{u < q}/q] = β_c), but only a scene with distinct
+channels runs the RGB kernel (a grey one compiles -DGREY and carries one real), so such a scene is what judges
+the RGB branches of the colour loads, the throughput and the film. A case with distinct channels is judged
+on R, G and B (`channels`).
 """
 
 from __future__ import annotations
@@ -29,8 +41,8 @@ from reference_renderer.scene import Camera, Emission, Integrator, Material, Sce
 NAME = "interior_sphere"
 
 PARAMETERS = {
-    "rho": Param(0.5, float, "Lambertian albedo ρ", 0.0, 1.0),
-    "Le": Param(1.0, float, "emitted radiance L_e (grey)", 0.0, None),
+    "rho": Param(0.5, float, "Lambertian albedo ρ (grey, or [r, g, b])", 0.0, 1.0, rgb=True),
+    "Le": Param(1.0, float, "emitted radiance L_e (grey, or [r, g, b])", 0.0, None, rgb=True),
     "max_depth": Param(-1, int, "scattering events, -1 = unbounded (needs rr)", -1, 100000),
     "nee": Param(False, bool, "next-event estimation with MIS"),
     "rr": Param("throughput", str, "Russian roulette", choices=("off", "throughput")),
@@ -72,7 +84,20 @@ def expected_value(rho: float, Le: float, max_depth: int) -> float:
     return Le * (-np.expm1((max_depth + 1) * np.log(rho)) if rho > 0 else 1.0) / (1.0 - rho)
 
 
-def expected(**overrides) -> np.ndarray:
+def _rgb(x) -> tuple[float, float, float]:
+    return tuple(float(c) for c in x) if isinstance(x, tuple) else (float(x),) * 3
+
+
+def channels(**overrides) -> tuple[int, ...]:
+    """The channels the gate judges: G alone when R = G = B (a grey scene carries one real for all three),
+    R, G and B when ρ or L_e has distinct channels."""
     p = params(**overrides)
-    v = expected_value(p["rho"], p["Le"], p["max_depth"])
-    return np.full((p["height"], p["width"], 3), v, dtype=np.float64)
+    grey = len(set(_rgb(p["rho"]))) == 1 and len(set(_rgb(p["Le"]))) == 1
+    return (1,) if grey else (0, 1, 2)
+
+
+def expected(**overrides) -> np.ndarray:
+    """Per channel c: L_e,c (1 − ρ_c^{k+1}) / (1 − ρ_c), the same in every pixel."""
+    p = params(**overrides)
+    v = [expected_value(r, e, p["max_depth"]) for r, e in zip(_rgb(p["rho"]), _rgb(p["Le"]))]
+    return np.broadcast_to(np.array(v, dtype=np.float64), (p["height"], p["width"], 3)).copy()

@@ -208,7 +208,7 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
     """Every renderer on every row; the family-wise budget α is split over the gate's tests of each (row,
     renderer): 2 per judged channel (gate.tests_per_case)."""
     t0 = time.perf_counter()
-    m = sum(tests_per_case(r.case) for r in rows) * len(renderers)
+    m = sum(tests_per_case(r.case, r.params) for r in rows) * len(renderers)
     level = sidak_level(alpha, m)
     runs = []
     for i, row in enumerate(rows):

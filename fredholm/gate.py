@@ -17,7 +17,8 @@ with probability 0.9 at its sample count. The convergence check renders the inte
 series of sample counts over independent seeds and fits the slope of log RMSE against log N: −½ for an
 unbiased Monte Carlo estimator; a plateau (slope above −0.4) means bias.
 
-Spectral cases (a module with CHANNELS = (0, 1, 2)) are judged on X, Y and Z, each channel with its own
+Spectral cases (a module with CHANNELS = (0, 1, 2)) are judged on X, Y and Z, and a check with distinct colour
+channels (a case's ``channels(**params)`` hook: the RGB interior sphere) on R, G and B, each channel with its own
 whole-image and per-pixel tests (so such a check counts six tests in the Šidák split); a case with a
 ``delta_e`` hook (colorchecker_furnace) must also keep its ΔE2000 against colour-science below the bound its
 noise sets. The RGB-versus-spectral comparison (``rgb_vs_spectral``) is a report row: the same scene rendered
@@ -149,7 +150,17 @@ QUICK = [
     _c("moving_box_mesh", "moving_box", 2048, shape="mesh"),
     _c("time_emission", "time_emission", 512),
     _c("time_emission_f64", "time_emission", 512, "f64"),
-] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 256, patch=i) for i in range(24)]
+] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 256, patch=i) for i in range(24)] + [
+    # distinct colour channels, judged on R, G and B: the only checks that compile the RGB kernel (every other
+    # RGB check is grey and carries one real, -DGREY). Per channel L_c = L_e,c(1 − ρ_c^{k+1})/(1 − ρ_c). With
+    # NEE and unbounded roulette, whose q = min(1, max_c β_c) follows the blue channel while β_R falls as
+    # (1/3)^k; then BSDF sampling alone, truncated at 4 events, the channels reversed, in fp64. (Appended, so
+    # the checks above keep their seeds.)
+    _c("sphere_rgb_nee_rr", "interior_sphere", 1024, rho=(0.3, 0.6, 0.9), Le=(1.0, 0.5, 0.25), nee=True,
+       width=32, height=32),
+    _c("sphere_rgb_depth4_f64", "interior_sphere", 1024, "f64", rho=(0.9, 0.6, 0.3), Le=(0.25, 0.5, 1.0),
+       max_depth=4, width=32, height=32),
+]
 
 FULL_SCALE = 8  # --full: eight times the samples of every quick check, plus the stiffer albedos
 FULL_EXTRA = [
@@ -210,28 +221,39 @@ def holm_sidak(p: np.ndarray, alpha: float) -> int:
     return m
 
 
+def judged_channels(case: str, params: dict | None = None) -> tuple[int, ...]:
+    """The image channels `judge` tests: those a case's ``channels(**params)`` names (R, G and B for a colour
+    setting of the interior sphere), else its CHANNELS (X, Y, Z for the spectral cases), else G alone (a grey
+    case: its three channels carry the same samples)."""
+    mod = analytic_cases.get(case)
+    if hasattr(mod, "channels"):
+        return tuple(mod.channels(**(params or {})))
+    return tuple(getattr(mod, "CHANNELS", (1,)))
+
+
 def tests_per_check(check: Check) -> int:
-    """Whole-image and per-pixel test per judged channel (`judge`): 2 for a grey case, 6 for a spectral one.
-    Every run that splits a budget over checks (the gate, `compare`, the pytest plugin) counts them so."""
-    return tests_per_case(check.case)
+    """Whole-image and per-pixel test per judged channel (`judge`): 2 for a grey check, 6 for a spectral or an
+    RGB one. Every run that splits a budget over checks (the gate, `compare`, the pytest plugin) counts them so."""
+    return tests_per_case(check.case, check.params)
 
 
-def tests_per_case(case: str) -> int:
-    return 2 * len(getattr(analytic_cases.get(case), "CHANNELS", (1,)))
+def tests_per_case(case: str, params: dict | None = None) -> int:
+    return 2 * len(judged_channels(case, params))
 
 
 def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,
           per_pixel: bool | None = None) -> Result:
     """Judge a render against the case's closed form: channel G for the grey cases (their channels carry the
-    same samples), X, Y and Z for the spectral ones (CHANNELS); the reported figures are the worst channel's.
+    same samples), X, Y and Z for the spectral ones, R, G and B for a colour check (`judged_channels`); the
+    reported figures are the worst channel's.
     ``per_pixel`` = False overrides the case: the whole-image test then takes its standard error from the
     between-pixel spread of the residuals and no per-pixel tests are run (for renderers that give no variance)."""
     case = analytic_cases.get(check.case)
     if per_pixel is None:
         per_pixel = getattr(case, "PER_PIXEL", True)
     exp = case.expected(**check.params)
-    chans = getattr(case, "CHANNELS", (1,))
-    names = ("X", "Y", "Z") if chans == (0, 1, 2) else ("R", "G", "B")
+    chans = judged_channels(check.case, check.params)
+    names = ("X", "Y", "Z") if getattr(case, "CHANNELS", None) == (0, 1, 2) else ("R", "G", "B")
     per = [_judge_channel(check, exp[..., c], moments, c, level, per_pixel) for c in chans]
     w = min(per, key=lambda r: r["p"])
     extra = {}

@@ -22,6 +22,9 @@ class Mutant:
 
 # the gate cases that compile spectral code (spectrum.cl, film.cl)
 SPECTRAL_CASES = ("spectral_sphere", "narrowband_sphere", "colorchecker_furnace")
+# the gate's one case with checks of distinct colour channels, the only ones that compile the RGB branches of
+# real.cl, hit.cl and render.cl (every other RGB check is grey and compiles -DGREY)
+RGB_CASES = ("interior_sphere",)
 
 CATALOGUE = [
     Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);",
@@ -47,6 +50,11 @@ CATALOGUE = [
            "1 % of BSDF samples return a NaN weight"),
     Mutant("depth_off_by_one", "integrator.cl", "if (depth == max_depth) break;",
            "if (depth == max_depth + 1) break;", "max_depth counts one event too many"),
+    # RGB code (neither GREY nor SPECTRAL): a grey scene compiles one real per path, so only the gate's checks
+    # with distinct channels (sphere_rgb_*) run it
+    Mutant("colour_records_bgr", "hit.cl", "#define load_spec(sc, p) load3(p)",
+           "#define load_spec(sc, p) ((real3)((p)[2], (p)[1], (p)[0]))",
+           "colour records (albedo, radiance, intensity) read in B, G, R order", RGB_CASES),
     # spectral mode (kernels/spectrum.cl, film.cl): caught by the spectral checks of the gate
     Mutant("lambda_pdf_weight", "film.cl", "const real wgt = (real)LAMBDA_RANGE / HERO_COUNT;",
            "const real wgt = (real)(LAMBDA_MAX - 400) / HERO_COUNT;",

@@ -60,6 +60,26 @@ def test_box_direct_area_mean():
     assert abs(d.mean() - 4 * np.pi / S) < 5 * d.std() / np.sqrt(d.size)
 
 
+def test_interior_sphere_per_channel_closed_form():
+    """A colour ρ or L_e: each channel is its own scalar Neumann series, L_k,c = L_e,c Σ_{j≤k} ρ_c^j."""
+    from analytic_cases import interior_sphere
+    from reference_renderer.errors import InputError
+
+    rho, Le = (0.3, 0.6, 0.9), (1.0, 0.5, 0.25)
+    for k in (-1, 0, 4):
+        e = interior_sphere.expected(rho=rho, Le=Le, max_depth=k, width=3, height=2)
+        assert e.shape == (2, 3, 3) and (e == e[:1, :1]).all()
+        series = [le * sum(r ** j for j in range(k + 1 if k >= 0 else 2000)) for r, le in zip(rho, Le)]
+        assert np.allclose(e[0, 0], series, rtol=1e-12, atol=0)
+    # a grey value and a grey triple give the same image and are judged on G alone
+    assert np.array_equal(interior_sphere.expected(rho=0.6), interior_sphere.expected(rho=[0.6, 0.6, 0.6]))
+    assert interior_sphere.channels(rho=[0.6, 0.6, 0.6]) == (1,)
+    assert interior_sphere.channels(rho=0.6, Le=[1, 2, 3]) == (0, 1, 2)
+    for bad in ([0.3, 0.6], [0.3, 1.2, 0.5], [0.3, "a", 0.5]):
+        with pytest.raises(InputError):
+            interior_sphere.params(rho=bad)
+
+
 def _run(*args):
     return subprocess.run([sys.executable, "-m", "fredholm", *args], capture_output=True, text=True,
                           env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})

@@ -22,6 +22,41 @@ def test_gate_passes_correct_code(dev):
         assert rep["passed"], [(t["name"], t["z"], t["pixel_failures"]) for t in rep["cases"] if not t["passed"]]
 
 
+def test_rgb_checks_judge_three_channels():
+    """The colour checks run the RGB kernel and are judged on R, G and B (six tests each in the Šidák split),
+    against L_e,c(1 − ρ_c^{k+1})/(1 − ρ_c) per channel; the grey sphere checks stay on G alone."""
+    from analytic_cases import interior_sphere
+    from reference_renderer.features import detect
+
+    rgb = [c for c in gate.QUICK if c.label.startswith("sphere_rgb")]
+    assert len(rgb) == 2
+    for c in rgb:
+        assert "GREY" not in detect(interior_sphere.scene(**c.params)).defines()
+        assert gate.judged_channels(c.case, c.params) == (0, 1, 2) and gate.tests_per_check(c) == 6
+        e = interior_sphere.expected(**c.params)[0, 0]
+        assert len(set(e)) == 3   # distinct channels, so a channel mix-up moves the image
+        for ch, (r, le) in enumerate(zip(c.params["rho"], c.params["Le"])):
+            assert e[ch] == interior_sphere.expected_value(r, le, c.params.get("max_depth", -1))
+    grey = gate.QUICK[0]
+    assert grey.case == "interior_sphere" and gate.judged_channels(grey.case, grey.params) == (1,)
+    assert gate.tests_per_check(grey) == 2
+
+
+def test_rgb_mutant_invisible_to_grey_scenes(dev):
+    """colour_records_bgr changes RGB-only code: a grey scene (-DGREY) renders bitwise the same image with it,
+    so only the checks with distinct channels can catch it (test_gate_catches_mutant shows that they do)."""
+    import numpy as np
+
+    from analytic_cases import interior_sphere
+    from reference_renderer.render import render
+
+    sc = interior_sphere.scene(rho=0.6, nee=True, width=8, height=8)
+    a = render(sc, 16, seed=4, device=dev)
+    b = render(sc, 16, seed=4, device=dev, mutant="colour_records_bgr")
+    assert "-DGREY" in b.build.options
+    assert np.array_equal(a.moments.mean, b.moments.mean) and np.array_equal(a.moments.m2, b.moments.m2)
+
+
 def test_holm_sidak():
     import numpy as np
 

@@ -139,11 +139,15 @@ def main(args) -> int:
 # ---------------------------------------------------------------------------------------------------------------
 # `fredholm bench --against SPEC`: the reference tracer and another renderer side by side
 
-AGAINST_CASES = [  # (label, case, parameters, spp): the standard cases, then the stiff interior sphere
-    ("interior_sphere rho=0.5", "interior_sphere", {"rho": 0.5, "width": 64, "height": 64}, 256),
-    ("interior_sphere rho=0.9", "interior_sphere", {"rho": 0.9, "width": 64, "height": 64}, 256),
+# (label, case, parameters, spp): the standard cases, then the stiff interior sphere. NEE is on in every row:
+# Mitsuba's path tracer always samples the emitters (with the power heuristic, as ours), so with it on both run
+# the same estimator and the efficiency ratio measures the implementations, not a choice of sampling technique.
+AGAINST_CASES = [
+    ("interior_sphere rho=0.5", "interior_sphere", {"rho": 0.5, "nee": True, "width": 64, "height": 64}, 256),
+    ("interior_sphere rho=0.9", "interior_sphere", {"rho": 0.9, "nee": True, "width": 64, "height": 64}, 256),
     ("convex_furnace", "convex_furnace", {"width": 64}, 256),
-    ("interior_sphere rho=0.99 (stiff)", "interior_sphere", {"rho": 0.99, "width": 64, "height": 64}, 64),
+    ("interior_sphere rho=0.99 (stiff)", "interior_sphere", {"rho": 0.99, "nee": True, "width": 64, "height": 64},
+     64),
 ]
 
 

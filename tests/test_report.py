@@ -226,6 +226,27 @@ def test_mitsuba_integrator_mapping():
     assert d["integrator"]["nested"]["rr_depth"] >= 1 << 30
 
 
+@pytest.mark.parametrize("case,params", [
+    ("convex_furnace", {"width": 32}),
+    ("interior_sphere", {"rho": 0.7, "nee": True, "rr_start": 3, "width": 32, "height": 32}),
+])
+def test_mitsuba_runs_the_same_estimator(case, params):
+    """With NEE on, the translated scene makes Mitsuba's path tracer the same estimator as ours (power-heuristic
+    MIS, uniform emitter choice, roulette on the max channel from the same vertex): the per-sample variances agree.
+    The mean over 1024 pixels of each pixel's variance from 64 samples has a sampling error of a few per cent;
+    a roulette one vertex later or earlier moves it by a factor (≈ 7 on the convex furnace, whose first-bounce
+    roulette drops the BSDF-sampled environment), far outside ±15 %."""
+    pytest.importorskip("mitsuba", exc_type=ImportError)
+    mi = adapters.get("mitsuba:scalar_rgb")
+    ok, why = mi.available()
+    if not ok:
+        pytest.skip(why)
+    ref = adapters.ReferenceAdapter("f64")
+    v_ref = ref.render(case, params, 64, 1).moments.variance[..., 1].mean()
+    v_mi = mi.render(case, params, 64, 1).moments.variance[..., 1].mean()
+    assert 0.85 < v_ref / v_mi < 1.15, (v_ref, v_mi)
+
+
 def test_mitsuba_scalar_rgb_renders_moments():
     pytest.importorskip("mitsuba", exc_type=ImportError)
     ad = adapters.get("mitsuba:scalar_rgb")

@@ -118,8 +118,9 @@ INLINE real3 mf_sample_visible(int dist, real alpha, real3 wo, real3 u) {
         real lensq = vh.x * vh.x + vh.y * vh.y;
         real3 t1 = lensq > 0 ? v3(-vh.y, vh.x, 0) * (1 / sqrt(lensq)) : v3(1, 0, 0);
         real3 t2 = cross(vh, t1);
-        real r = sqrt(u.x), phi = (real)(2 * PI) * u.y;
-        real p1 = r * cos(phi), p2 = r * sin(phi);
+        real r = sqrt(u.x);
+        real2 cs = sincos_turn(u.y);
+        real p1 = r * cs.x, p2 = r * cs.y;
         real s = (1 + vh.z) / 2;
         p2 = (1 - s) * sqrt(fmax((real)0, 1 - p1 * p1)) + s * p2;
         real3 nh = p1 * t1 + p2 * t2 + sqrt(fmax((real)0, 1 - p1 * p1 - p2 * p2)) * vh;

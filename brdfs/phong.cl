@@ -27,9 +27,10 @@ INLINE BsdfSample phong_sample(const Bsdf* b, real3 wo, real3 u) {
     real n = b->p[0];
     /* cos α = (1 − u₁)^{1/(n+1)} has density (n+1) cosⁿα sin α on [0, π/2]: the CDF of cos α is c^{n+1}. */
     real ca = pow(1 - u.x, 1 / (n + 1));
-    real sa = sqrt(fmax((real)0, 1 - ca * ca)), phi = (real)(2 * PI) * u.y;
+    real sa = sqrt(fmax((real)0, 1 - ca * ca));
+    real2 cs = sincos_turn(u.y);
     Frame fr = frame_from_normal(v3(-wo.x, -wo.y, wo.z));   /* the mirror direction r */
-    s.wi = to_world(&fr, v3(sa * cos(phi), sa * sin(phi), ca));
+    s.wi = to_world(&fr, v3(sa * cs.x, sa * cs.y, ca));
     s.pdf = phong_pdf(b, s.wi, wo);
     if (!(s.pdf > 0)) { s.pdf = 0; return s; }
     s.weight = phong_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);

@@ -11,113 +11,136 @@
  *
  * The irradiance probe starts at a virtual white Lambertian vertex (depth −1): E = π L_o there. */
 
-INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_virtual, Hit hit,
-                       int max_depth, int rr_start, uint* vertices) {
-    spec L = (spec)(0), beta = (spec)(1);
-    real pdf_prev = 0;            /* solid-angle pdf of the BSDF sample that produced `ray` */
-    bool prev_delta = true;       /* camera rays and delta lobes take no MIS weight */
-    int depth = start_virtual ? -1 : 0;
-    bool have_hit = start_virtual;
-    for (;;) {
-        if (!have_hit) {
-            if (!scene_intersect(sc, &ray, &hit)) {
+/* The state of a path between vertices: everything path_step reads and writes. */
+typedef struct {
+    Ray ray; Hit hit;
+    spec L, beta;
+    real pdf_prev;        /* solid-angle pdf of the BSDF sample that produced `ray` */
+    int depth;            /* scattering events so far (−1: the irradiance probe's virtual vertex is next) */
+    bool prev_delta;      /* camera rays and delta lobes take no MIS weight */
+    bool have_hit;        /* `hit` is already known (the virtual vertex): no ray to trace first */
+    bool done;
+} PathState;
+
+INLINE void path_start(PathState* ps, Ray ray, bool start_virtual, Hit hit) {
+    ps->ray = ray; ps->hit = hit;
+    ps->L = (spec)(0); ps->beta = (spec)(1);
+    ps->pdf_prev = 0; ps->prev_delta = true;
+    ps->depth = start_virtual ? -1 : 0;
+    ps->have_hit = start_virtual;
+    ps->done = false;
+}
+
+/* One vertex: trace the ray (emission found there, MIS-weighted), then at the hit NEE and the BSDF sample that
+ * makes the next ray, and roulette. Sets ps->done when the path ends; a path is `while (!done) path_step`. */
+INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_depth, int rr_start,
+                      uint* vertices) {
+    if (!ps->have_hit) {
+        if (!scene_intersect(sc, &ps->ray, &ps->hit)) {
 #ifdef HAS_ENV
+            real w = 1;
+#ifdef NEE
+            if (!ps->prev_delta) w = power_heuristic(ps->pdf_prev, sc->env_pdf_select * (real)INV_4PI);
+#endif
+            ps->L += ps->beta * w * load_spec(sc, emitter_rec(sc, sc->env_emitter));
+#endif
+            ps->done = true; return;
+        }
+        *vertices += 1;
+#ifdef HAS_AREA_EMITTERS
+        if (ps->hit.emitter >= 0) {
+            spec Le = emitted_radiance(sc, ps->hit.emitter, ps->hit.p, ps->hit.n, -ps->ray.d);
+            if (!is_black(Le)) {
                 real w = 1;
 #ifdef NEE
-                if (!prev_delta) w = power_heuristic(pdf_prev, sc->env_pdf_select * (real)INV_4PI);
+                if (!ps->prev_delta)
+                    w = power_heuristic(ps->pdf_prev, emitter_pdf_solid_angle(sc, ps->hit.emitter, ps->hit.t,
+                                                                              dot(ps->hit.n, ps->ray.d)));
 #endif
-                L += beta * w * load_spec(sc, emitter_rec(sc, sc->env_emitter));
-#endif
-                break;
+                ps->L += ps->beta * w * Le;
             }
-            *vertices += 1;
-#ifdef HAS_AREA_EMITTERS
-            if (hit.emitter >= 0) {
-                spec Le = emitted_radiance(sc, hit.emitter, hit.p, hit.n, -ray.d);
-                if (!is_black(Le)) {
-                    real w = 1;
-#ifdef NEE
-                    if (!prev_delta)
-                        w = power_heuristic(pdf_prev,
-                                            emitter_pdf_solid_angle(sc, hit.emitter, hit.t, dot(hit.n, ray.d)));
-#endif
-                    L += beta * w * Le;
-                }
-            }
-#endif
-        }
-        have_hit = false;
-        if (depth == max_depth) break;
-
-        Bsdf b;
-        if (depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = (spec)(1); b.p = sc->materials; }
-        else b = bsdf_load(sc, hit.material);
-        Frame fr = frame_from_normal(hit.n);
-        real3 wo = depth < 0 ? v3(0, 0, 1) : to_local(&fr, -ray.d);
-
-#ifdef NEE
-        {   /* next-event estimation: one emitter, uniformly chosen */
-            U4 un = next4(rng);
-            real us = un.a; real2 u = (real2)(un.b, un.c); real u3 = un.d;
-            int e = min((int)(us * sc->n_emitters), sc->n_emitters - 1);
-            real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = (spec)(0);
-            Ray sr;
-            if (sc->emitter_info[4 * e] == EMIT_ENV) {
-                wi = square_to_sphere(u);
-                sr = spawn_ray(sc, &hit, wi);
-                dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI; Le = load_spec(sc, emitter_rec(sc, e));
-            } else {
-                AreaSample a = emitter_sample_area(sc, e, u, u3);
-                if (a.pdf_area > 0 && connect_to(sc, &hit, a.p, &sr, &dist)) {
-                    wi = sr.d;
-                    real cos_l = dot(a.n, -wi);
-                    Le = emitted_radiance(sc, e, a.p, a.n, -wi);
-                    pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
-                    target = a.prim;
-                }
-            }
-            if (pdf_l > 0 && !is_black(Le)) {
-                real3 wil = to_local(&fr, wi);
-                spec f = bsdf_eval(&b, wil, wo);
-                if (!is_black(f) && !scene_occluded(sc, sr.o, wi, dist, hit.prim, target)) {
-                    real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));
-                    L += beta * f * fabs(wil.z) * Le * (w / pdf_l);
-                }
-            }
-        }
-#endif
-#ifdef POINT_LIGHTS
-        for (int i = 0; i < sc->n_points; ++i) {   /* E = I cos θ / d² from each point light */
-            __global const real* pl = sc->points + 6 * i;
-            Ray sr; real dist;
-            if (!connect_to(sc, &hit, load3(pl), &sr, &dist)) continue;
-            real3 wil = to_local(&fr, sr.d);
-            spec f = bsdf_eval(&b, wil, wo);
-            if (!is_black(f) && !scene_occluded(sc, sr.o, sr.d, dist, hit.prim, NO_PRIM))
-                L += beta * f * fabs(wil.z) * load_spec(sc, pl + 3) / (dist * dist);
-        }
-#endif
-        U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */
-        BsdfSample bs = bsdf_sample(&b, wo, v3(ub.a, ub.b, ub.c));
-        if (!(bs.pdf > 0) || is_black(bs.weight)) break;
-        beta *= bs.weight;
-        depth++;
-        /* A NaN or Inf throughput would defeat roulette (fmin/fmax drop NaN) and never end the path: end it
-         * here and hand the non-finite value on, so that the sample is counted as NaN/Inf, not lost. */
-        if (!spec_finite(beta)) {
-            L += beta;
-            break;
-        }
-        pdf_prev = bs.pdf;
-        prev_delta = (bs.flags & BSDF_FLAG_DELTA) != 0;
-        ray = spawn_ray(sc, &hit, to_world(&fr, bs.wi));
-#ifdef RR
-        if (depth >= rr_start) {
-            real q = fmin((real)1, spec_max(beta));
-            if (ub.d >= q) break;
-            beta *= 1 / q;   /* one division, not one per channel */
         }
 #endif
     }
-    return L;
+    ps->have_hit = false;
+    if (ps->depth == max_depth) { ps->done = true; return; }
+
+    Bsdf b;
+    if (ps->depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = (spec)(1); b.p = sc->materials; }
+    else b = bsdf_load(sc, ps->hit.material);
+    Frame fr = frame_from_normal(ps->hit.n);
+    real3 wo = ps->depth < 0 ? v3(0, 0, 1) : to_local(&fr, -ps->ray.d);
+
+#ifdef NEE
+    {   /* next-event estimation: one emitter, uniformly chosen */
+        U4 un = next4(rng);
+        real us = un.a; real2 u = (real2)(un.b, un.c); real u3 = un.d;
+        int e = min((int)(us * sc->n_emitters), sc->n_emitters - 1);
+        real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = (spec)(0);
+        Ray sr;
+        if (sc->emitter_info[4 * e] == EMIT_ENV) {
+            wi = square_to_sphere(u);
+            sr = spawn_ray(sc, &ps->hit, wi);
+            dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI;
+        Le = load_spec(sc, emitter_rec(sc, e));
+        } else {
+            AreaSample a = emitter_sample_area(sc, e, u, u3);
+            if (a.pdf_area > 0 && connect_to(sc, &ps->hit, a.p, &sr, &dist)) {
+                wi = sr.d;
+                real cos_l = dot(a.n, -wi);
+                Le = emitted_radiance(sc, e, a.p, a.n, -wi);
+                pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
+                target = a.prim;
+            }
+        }
+        if (pdf_l > 0 && !is_black(Le)) {
+            real3 wil = to_local(&fr, wi);
+            spec f = bsdf_eval(&b, wil, wo);
+            if (!is_black(f) && !scene_occluded(sc, sr.o, wi, dist, ps->hit.prim, target)) {
+                real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));
+                ps->L += ps->beta * f * fabs(wil.z) * Le * (w / pdf_l);
+            }
+        }
+    }
+#endif
+#ifdef POINT_LIGHTS
+    for (int i = 0; i < sc->n_points; ++i) {   /* E = I cos θ / d² from each point light */
+        __global const real* pl = sc->points + 6 * i;
+        Ray sr; real dist;
+        if (!connect_to(sc, &ps->hit, load3(pl), &sr, &dist)) continue;
+        real3 wil = to_local(&fr, sr.d);
+        spec f = bsdf_eval(&b, wil, wo);
+        if (!is_black(f) && !scene_occluded(sc, sr.o, sr.d, dist, ps->hit.prim, NO_PRIM))
+            ps->L += ps->beta * f * fabs(wil.z) * load_spec(sc, pl + 3) / (dist * dist);
+    }
+#endif
+    U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */
+    BsdfSample bs = bsdf_sample(&b, wo, v3(ub.a, ub.b, ub.c));
+    if (!(bs.pdf > 0) || is_black(bs.weight)) { ps->done = true; return; }
+    ps->beta *= bs.weight;
+    ps->depth++;
+    /* A NaN or Inf throughput would defeat roulette (fmin/fmax drop NaN) and never end the path: end it
+     * here and hand the non-finite value on, so that the sample is counted as NaN/Inf, not lost. */
+    if (!spec_finite(ps->beta)) {
+        ps->L += ps->beta;
+        ps->done = true; return;
+    }
+    ps->pdf_prev = bs.pdf;
+    ps->prev_delta = (bs.flags & BSDF_FLAG_DELTA) != 0;
+    ps->ray = spawn_ray(sc, &ps->hit, to_world(&fr, bs.wi));
+#ifdef RR
+    if (ps->depth >= rr_start) {
+        real q = fmin((real)1, spec_max(ps->beta));
+        if (ub.d >= q) { ps->done = true; return; }
+        ps->beta *= 1 / q;   /* one division, not one per channel */
+    }
+#endif
+}
+
+INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_virtual, Hit hit,
+                       int max_depth, int rr_start, uint* vertices) {
+    PathState ps;
+    path_start(&ps, ray, start_virtual, hit);
+    while (!ps.done) path_step(sc, rng, &ps, max_depth, rr_start, vertices);
+    return ps.L;
 }

@@ -4,6 +4,72 @@
  * finite samples, and the NaN and Inf counts: such samples are counted, never added or replaced. The host
  * turns the sums into mean and M2 and merges launches exactly (Chan, Golub & LeVeque 1979). */
 
+#ifdef SPECTRAL
+#define NCH (3 + SPECTRAL_BINS)   /* XYZ and the bins (film.cl) */
+#else
+#define NCH 3                     /* RGB */
+#endif
+#ifdef GREY
+#define NACC 1                    /* a grey scene: one channel carries R = G = B (real.cl) */
+#else
+#define NACC NCH
+#endif
+
+/* A sample's start: its sampler, its time and wavelengths (one per path), and its first ray — from the camera,
+ * or the probe's ray or virtual vertex. */
+INLINE void sample_start(SceneData* sc, __global const real* sensor, int pix, int width, int height, uint s,
+                         uint seed, Sampler* rng, PathState* ps, bool* virt) {
+    sampler_init(rng, (uint)pix, s, seed);
+#ifdef TIME
+    sc->time = shutter_time(sc->tdata, (uint)pix, s, seed);
+#endif
+    Ray ray; Hit start;
+    start.prim = NO_PRIM; start.emitter = -1; start.material = 0; start.t = 0;
+    *virt = false;
+#ifdef SENSOR_PROBE
+    __global const real* pr = sensor + PROBE_STRIDE * pix;
+    if (pr[0] == 0) { ray.o = load3(pr + 1); ray.d = load3(pr + 4); ray.skip = NO_PRIM; }
+    else {   /* irradiance: a virtual vertex on the primitive the probe sits on (kind pr[0] − 2), if any */
+        *virt = true;
+        start.n = load3(pr + 4);
+        start.p = load3(pr + 1);
+        start.prim = pr[0] >= 2 ? PRIM_ID((int)pr[0] - 2, (int)pr[7]) : NO_PRIM;
+        ray.o = start.p; ray.d = start.n; ray.skip = start.prim;
+    }
+#else
+    U4 uc = next4(rng);
+    ray = camera_ray(sensor, pix % width, pix / width, width, height, (real2)(uc.a, uc.b));
+#endif
+#ifdef SPECTRAL
+    U4 ul = next4(rng);   /* the hero wavelength (spectrum.cl) */
+    sc->lambda = sample_wavelengths(ul.a);
+#endif
+    path_start(ps, ray, *virt, start);
+}
+
+/* A finished sample into the shifted sums: branch-free, NaN and Inf are counted and left out of the sums. */
+INLINE void sample_record(const SceneData* sc, spec L, bool virt, __global const real* cmf, bool first,
+                          acc_t* K, acc_t* S1, acc_t* S2, uint* n, uint* nn, uint* ni) {
+#ifdef SENSOR_PROBE
+    if (virt) L *= (real)PI;
+#endif
+#ifdef SPECTRAL
+    real v[NCH];
+    film_record(cmf, L, sc->lambda, v);
+#elif defined(GREY)
+    real v[1] = {L};
+#else
+    real v[3] = {L.x, L.y, L.z};
+#endif
+    for (int c = 0; c < NACC; ++c) {
+        bool bn = isnan(v[c]), bi = isinf(v[c]), ok = !(bn || bi);
+        nn[c] += bn; ni[c] += bi;
+        if (first) K[c] = ok ? (acc_t)v[c] : 0;
+        acc_t d = ok ? (acc_t)v[c] - K[c] : 0;
+        S1[c] += d; S2[c] += d * d; n[c] += ok;
+    }
+}
+
 __kernel void render(
     __global const real* spheres, int n_spheres,
     __global const real* disks, int n_disks,
@@ -28,7 +94,6 @@ __kernel void render(
     )
 {
     int pix = get_global_id(0);
-    if (pix >= width * height) return;
     SceneData sc;
     sc.spheres = spheres; sc.n_spheres = n_spheres;
     sc.disks = disks; sc.n_disks = n_disks;
@@ -39,6 +104,11 @@ __kernel void render(
     sc.emit_tris = emit_tris; sc.emit_cdf = emit_cdf;
     sc.points = points; sc.n_points = n_points;
     sc.materials = materials;
+#ifdef SPECTRAL
+    __global const real* cmf_arg = cmf;
+#else
+    __global const real* cmf_arg = 0;
+#endif
     /* The scene's numbers of analytic shapes and point lights are also compile-time constants (features.py):
      * with them the loops over the shapes unroll and the closest-hit bookkeeping folds away. */
 #ifdef N_SPHERES
@@ -57,14 +127,6 @@ __kernel void render(
     sc.offset_rel = offset_rel;
 #ifdef SPECTRAL
     sc.spectra = spectra;
-#define NCH (3 + SPECTRAL_BINS)   /* XYZ and the bins (film.cl) */
-#else
-#define NCH 3                     /* RGB */
-#endif
-#ifdef GREY
-#define NACC 1                    /* a grey scene: one channel carries R = G = B (real.cl) */
-#else
-#define NACC NCH
 #endif
 #ifdef TIME
     sc.tdata = tdata; sc.tmap = tmap;
@@ -74,51 +136,14 @@ __kernel void render(
     uint n[NACC], nn[NACC], ni[NACC];
     for (int c = 0; c < NACC; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
     uint verts = 0;
+    Sampler rng;
+    PathState ps;
+    bool virt = false;
+    if (pix >= width * height) return;
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
-        Sampler rng;
-        sampler_init(&rng, (uint)pix, s, seed);
-#ifdef TIME
-        sc.time = shutter_time(tdata, (uint)pix, s, seed);   /* one time per path */
-#endif
-        Ray ray; Hit start; bool virt = false;
-        start.prim = NO_PRIM; start.emitter = -1; start.material = 0; start.t = 0;
-#ifdef SENSOR_PROBE
-        __global const real* pr = sensor + PROBE_STRIDE * pix;
-        if (pr[0] == 0) { ray.o = load3(pr + 1); ray.d = load3(pr + 4); ray.skip = NO_PRIM; }
-        else {   /* irradiance: a virtual vertex on the primitive the probe sits on (kind pr[0] − 2), if any */
-            virt = true;
-            start.n = load3(pr + 4);
-            start.p = load3(pr + 1);
-            start.prim = pr[0] >= 2 ? PRIM_ID((int)pr[0] - 2, (int)pr[7]) : NO_PRIM;
-            ray.o = start.p; ray.d = start.n; ray.skip = start.prim;
-        }
-#else
-        U4 uc = next4(&rng);
-        ray = camera_ray(sensor, pix % width, pix / width, width, height, (real2)(uc.a, uc.b));
-#endif
-#ifdef SPECTRAL
-        U4 ul = next4(&rng);   /* the hero wavelength (spectrum.cl) */
-        sc.lambda = sample_wavelengths(ul.a);
-#endif
-        spec L = path_trace(&sc, &rng, ray, virt, start, max_depth, rr_start, &verts);
-#ifdef SENSOR_PROBE
-        if (virt) L *= (real)PI;
-#endif
-#ifdef SPECTRAL
-        real v[NCH];
-        film_record(cmf, L, sc.lambda, v);
-#elif defined(GREY)
-        real v[1] = {L};
-#else
-        real v[3] = {L.x, L.y, L.z};
-#endif
-        for (int c = 0; c < NACC; ++c) {   /* branch-free: NaN and Inf are counted and left out of the sums */
-            bool bn = isnan(v[c]), bi = isinf(v[c]), ok = !(bn || bi);
-            nn[c] += bn; ni[c] += bi;
-            if (s == sample_begin) K[c] = ok ? (acc_t)v[c] : 0;
-            acc_t d = ok ? (acc_t)v[c] - K[c] : 0;
-            S1[c] += d; S2[c] += d * d; n[c] += ok;
-        }
+        sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
+        while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
+        sample_record(&sc, ps.L, virt, cmf_arg, s == sample_begin, K, S1, S2, n, nn, ni);
     }
     for (int c = 0; c < NCH; ++c) {
         int a = min(c, NACC - 1);   /* grey: channel 0 to all three */

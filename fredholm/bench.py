@@ -3,8 +3,9 @@
 Rows: the interior sphere (64×64, NEE off, Russian roulette) at ρ = 0.5, 0.9, 0.99 in fp32 and fp64; a
 20,480-triangle inward icosphere enclosure (the BVH path); and the yardstick, a single-purpose kernel for the
 ρ = 0.5 sphere (reference_renderer/kernels/bench/plain_sphere.cl), run alternately with the general tracer so
-that both see the same machine load. Figures: Msamples/s and path vertices/s (render time only; the build time
-is reported apart).
+that both see the same machine load, and beside them the same single-purpose tracer run in lockstep by each
+work-group so that PoCL vectorises it across paths (kernels/bench/lockstep_sphere.cl): what SIMD across paths is
+worth on this CPU. Figures: Msamples/s and path vertices/s (render time only; the build time is reported apart).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from reference_renderer.files import write_atomic
 
 PLAIN = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "bench" / "plain_sphere.cl"
 HEADER = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "real.cl"
+LOCKSTEP = PLAIN.parent / "lockstep_sphere.cl"
 
 
 def plain_kernel(dev):
@@ -33,12 +35,31 @@ def plain_kernel(dev):
     return cl.Kernel(prg, "plain_sphere")
 
 
+def lockstep_kernel(dev):
+    """The yardstick's scene traced in lockstep by a work-group (kernels/bench/lockstep_sphere.cl), vectorised."""
+    import pyopencl as cl
+
+    warp = HEADER.parent / "warp.cl"
+    src = HEADER.read_text() + "\n" + warp.read_text() + "\n" + LOCKSTEP.read_text()
+    prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
+    return cl.Kernel(prg, "lockstep_sphere")
+
+
+LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernel: 4 × the 16 float lanes of AVX-512
+
+
 def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5) -> tuple[float, float]:
+    """Samples per second and the image mean of the plain or (by the kernel's name) the lockstep yardstick."""
     import pyopencl as cl
 
     bufs = [cl.Buffer(dev.context, cl.mem_flags.WRITE_ONLY, W * H * 4) for _ in range(3)]
+    if kern.function_name == "lockstep_sphere":
+        g = -(-W * H // LOCKSTEP_GROUP) * LOCKSTEP_GROUP
+        shape = ((g,), (LOCKSTEP_GROUP,))
+    else:
+        shape = ((W * H,), None)
     t0 = time.perf_counter()
-    kern(dev.queue, (W * H,), None, np.int32(W), np.int32(H), np.uint32(spp), np.uint32(seed), np.float32(rho),
+    kern(dev.queue, *shape, np.int32(W), np.int32(H), np.uint32(spp), np.uint32(seed), np.float32(rho),
          np.float32(1.0), *bufs)
     dev.queue.finish()
     dt = time.perf_counter() - t0
@@ -81,13 +102,14 @@ def main(args) -> int:
         return statistics.median(xs)
 
     # 1. side by side: the yardstick and the general tracer on the rho = 0.5 sphere, alternating
-    kern = plain_kernel(dev)
+    kern, lock = plain_kernel(dev), lockstep_kernel(dev)
     sphere = interior_sphere.scene(rho=0.5)
     run_plain(dev, kern, 16, 0)
+    run_plain(dev, lock, 16, 0)
     render(sphere, 16, seed=0, device=dev)
     # Wall time and process CPU time (PoCL's worker threads included): on a shared machine the CPU seconds a
     # render costs move much less with the other load than its wall time, so both ratios are reported.
-    plain_sps, gen_sps, gen_vps, plain_cpu, gen_cpu = [], [], [], [], []
+    plain_sps, gen_sps, gen_vps, plain_cpu, gen_cpu, lock_sps, lock_cpu = [], [], [], [], [], [], []
     n = sphere.width * sphere.height * args.spp
     for i in range(args.runs):
         c0 = time.process_time()
@@ -99,14 +121,21 @@ def main(args) -> int:
         gen_cpu.append(n / (c2 - c1))
         gen_sps.append(r.samples_per_second)
         gen_vps.append(r.vertices / r.render_seconds)
+        c3 = time.process_time()
+        lock_sps.append(run_plain(dev, lock, args.spp, i + 1)[0])
+        lock_cpu.append(n / (time.process_time() - c3))
     ratio = med(gen_sps) / med(plain_sps)
     ratio_cpu = med(gen_cpu) / med(plain_cpu)
     rows.append({"scene": "plain_sphere (yardstick)", "precision": "f32", "msamples_per_s": med(plain_sps) / 1e6,
                  "mvertices_per_s": None, "build_seconds": None})
+    rows.append({"scene": "lockstep_sphere (vectorised yardstick)", "precision": "f32",
+                 "msamples_per_s": med(lock_sps) / 1e6, "mvertices_per_s": None, "build_seconds": None,
+                 "msamples_per_cpu_s": med(lock_cpu) / 1e6})
     rows.append({"scene": "interior_sphere rho=0.5 (beside yardstick)", "precision": "f32",
                  "msamples_per_s": med(gen_sps) / 1e6, "mvertices_per_s": med(gen_vps) / 1e6,
                  "build_seconds": r.build.seconds, "ratio_to_yardstick": ratio,
                  "ratio_to_yardstick_cpu_time": ratio_cpu,
+                 "ratio_to_lockstep_yardstick_cpu_time": med(gen_cpu) / med(lock_cpu),
                  "msamples_per_cpu_s": med(gen_cpu) / 1e6, "yardstick_msamples_per_cpu_s": med(plain_cpu) / 1e6})
     # 2. the sphere at three albedos, fp32 and fp64; 3. the 20k-triangle mesh
     scenes = [(f"interior_sphere rho={rho}", interior_sphere.scene(rho=rho)) for rho in (0.5, 0.9, 0.99)]
@@ -131,6 +160,8 @@ def main(args) -> int:
         print(f"{row['scene']:45s} {row['precision']:4s} {row['msamples_per_s']:11.2f} {mv} {bs}")
     print(f"general tracer / yardstick (rho=0.5, fp32, side by side): {ratio:.2f} in wall time, "
           f"{ratio_cpu:.2f} in CPU time ({med(gen_cpu) / 1e6:.2f} / {med(plain_cpu) / 1e6:.2f} Msamples per CPU-s)")
+    print(f"general tracer / vectorised lockstep yardstick: {med(gen_cpu) / med(lock_cpu):.2f} in CPU time "
+          f"({med(lock_cpu) / 1e6:.2f} Msamples per CPU-s)")
     if args.json:
         write_atomic(args.json, json.dumps(out, indent=2))
     return 0

@@ -1,0 +1,71 @@
+/* lockstep_sphere.cl — the yardstick's scene (plain_sphere.cl) traced by a work-group in lockstep: the paths of
+ * the group advance one vertex at a time together, with a barrier after every vertex. PoCL turns the code between
+ * two barriers into a loop over the work-items, and since that code has no loop, no library call and no
+ * vector-typed value left in it, LLVM vectorises it: one path per SIMD lane. A work-item whose path ends records it
+ * and starts its next sample at its next step; every 16 steps the group checks whether any work-item has samples
+ * left. Each sample draws the random numbers plain_sphere.cl draws for it, and the estimator is the same.
+ * `fredholm bench` reports it beside the plain yardstick: it shows what vectorising across paths is worth on this
+ * CPU, which the general tracer's kernel does not get (its real3 algebra and branches keep the loop vectoriser off). */
+inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
+    x ^= x >> 16; x *= 0x7feb352dU; x ^= x >> 15; x *= 0x846ca68bU; x ^= x >> 16;
+    return x;
+}
+inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (float)(h >> 8) * 0x1p-24f; }
+
+__kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float rho, float Le,
+                              __global float* out_sum, __global float* out_sum2, __global float* out_check) {
+    int pix = get_global_id(0);
+    bool in_image = pix < width * height;
+    __local int busy;
+    float sum = 0, sum2 = 0, check = 0, L = 0, beta = 1;
+    float ox = 0, oy = 0, oz = 0, dx = 0, dy = 0, dz = 0;   /* the path's ray, as scalars across the barriers */
+    uint s = 0, end = in_image ? spp : 0, st = 0;
+    int alive = 0;
+    for (;;) {
+        for (int k = 0; k < 16; ++k) {
+            int act = s < end;
+            /* a new camera ray where the previous path has ended (computed always, kept where needed) */
+            uint st0 = hash_u(seed ^ hash_u((uint)pix * 9781u + s * 6271u));
+            float px0 = (2.0f * ((pix % width) + rnd(&st0)) / width - 1.0f);
+            float py0 = (1.0f - 2.0f * ((pix / width) + rnd(&st0)) / height);
+            float il = 1 / sqrt(px0 * px0 + py0 * py0 + 1.0f);
+            int fresh = !alive;
+            st = fresh ? st0 : st;
+            ox = fresh ? 0.0f : ox; oy = fresh ? 0.0f : oy; oz = fresh ? 0.0f : oz;
+            dx = fresh ? px0 * il : dx; dy = fresh ? py0 * il : dy; dz = fresh ? -il : dz;
+            L = fresh ? 0.0f : L; beta = fresh ? 1.0f : beta;
+            /* one vertex, as in plain_sphere.cl */
+            float od = ox * dx + oy * dy + oz * dz, oo = ox * ox + oy * oy + oz * oz;
+            float t = -od + sqrt(od * od - oo + 1.0f);
+            float qx = ox + t * dx, qy = oy + t * dy, qz = oz + t * dz;
+            float ip = 1 / sqrt(qx * qx + qy * qy + qz * qz);
+            qx *= ip; qy *= ip; qz *= ip;
+            L += beta * Le;
+            check += act ? qz : 0.0f;
+            float nx = -qx, ny = -qy, nz = -qz;
+            float r = sqrt(rnd(&st));
+            float2 cs = sincos_turn(rnd(&st));   /* warp.cl */
+            float sgn = copysign(1.0f, nz), a = -1.0f / (sgn + nz), b = nx * ny * a;   /* frame.cl's basis */
+            float tx = 1 + sgn * nx * nx * a, ty = sgn * b, tz = -sgn * nx;
+            float bx = b, by = sgn + ny * ny * a, bz = -ny;
+            float z = sqrt(fmax(0.0f, 1.0f - r * r)), u = r * cs.x, v = r * cs.y;
+            dx = u * tx + v * bx + z * nx; dy = u * ty + v * by + z * ny; dz = u * tz + v * bz + z * nz;
+            ox = qx; oy = qy; oz = qz;
+            beta *= rho;
+            float q = fmin(1.0f, beta);
+            int die = rnd(&st) >= q;
+            beta /= q;
+            alive = !die;
+            sum += (act && die) ? L : 0.0f;
+            sum2 += (act && die) ? L * L : 0.0f;
+            s += act && die;
+            barrier(CLK_LOCAL_MEM_FENCE);
+        }
+        if (get_local_id(0) == 0) busy = 0;
+        barrier(CLK_LOCAL_MEM_FENCE);
+        if (s < end) busy = 1;
+        barrier(CLK_LOCAL_MEM_FENCE);
+        if (!busy) break;
+    }
+    if (in_image) { out_sum[pix] = sum; out_sum2[pix] = sum2; out_check[pix] = check; }
+}

@@ -155,11 +155,17 @@ for i in (0, 5, 14, 18):
 #
 # $$\frac14 \sum_{j=0}^{3} \frac{f(\lambda_j)}{p(\lambda_j)} = \frac{470}{4} \sum_{j=0}^{3} f(\lambda_j):$$
 #
-# every wavelength has the same, bounded weight 470/4 nm (uniform sampling; an importance-sampled λ would
-# have a weight that grows where its pdf is small). The four are stratified — one per quarter of the range
-# after rotation — so they are better than four independent wavelengths. Left: the four wavelengths against
-# $u$ (the dots: one path, $u = 0.3$). Right: the per-sample estimate of $Y$ for a constant spectral radiance 1
-# (exact answer 1) with one wavelength (weight 470), four independent ones and the four hero wavelengths.
+# every wavelength has the same, bounded weight 470/4 nm. The four are stratified — one per quarter of the range
+# after rotation — so they are better than four independent wavelengths.
+#
+# The tracer also importance-samples them: it rotates $u$ in probability rather than in nm,
+# $u_j = (u + j/4) \bmod 1$, and maps each $u_j$ through the inverse CDF of a pdf $p(\lambda)$ that follows the
+# scene's emitted spectra weighted by $\bar x + \bar y + \bar z$, with a quarter kept uniform
+# (`spectra.wavelength_cdf`, piecewise constant on 1-nm bins). Each $\lambda_j$ then has pdf $p$ and weight
+# $1/(4p(\lambda_j))$, at most $470/(4 \cdot 0.25)$. A 1-nm emission line gets most of the samples instead of
+# one in 470. Left: the four wavelengths against $u$ for uniform hero sampling (the dots: one path, $u = 0.3$).
+# Right: the per-sample estimate of $Y$ for a constant spectral radiance 1 (exact answer 1) with one
+# wavelength (weight 470), four independent ones, the four hero wavelengths, and the importance-sampled four.
 
 # %%
 u = np.linspace(0, 1, 1001, endpoint=False)
@@ -181,7 +187,13 @@ n = 200000
 one = 470 * ybar(360 + 470 * rng.random(n))
 four_indep = 470 / 4 * ybar(360 + 470 * rng.random((n, 4))).sum(1)
 hero = 470 / 4 * ybar(360 + 470 * ((rng.random(n)[:, None] + np.arange(4) / 4) % 1)).sum(1)
-est = {"one λ, weight 470": one, "four independent λ, weight 470/4": four_indep, "four hero λ, weight 470/4": hero}
+cdf = spectra.wavelength_cdf([spectra.constant(1.0)])   # what the tracer samples for this scene
+uj = (rng.random(n)[:, None] + np.arange(4) / 4) % 1
+b = np.minimum(np.searchsorted(cdf, uj, side="right") - 1, 469)
+pb = cdf[b + 1] - cdf[b]
+hero_is = (ybar(360 + b + (uj - cdf[b]) / pb) / (4 * pb)).sum(1)
+est = {"one λ, weight 470": one, "four independent λ, weight 470/4": four_indep, "four hero λ, weight 470/4": hero,
+       "four hero λ, importance-sampled": hero_is}
 for label, v in est.items():
     axs[1].hist(v, bins=120, range=(0, 5), histtype="step", density=True, label=f"{label}: s.d. {v.std():.3f}")
 axs[1].axvline(1, color="k", ls=":", lw=1)
@@ -192,15 +204,16 @@ show(fig, "hero_wavelengths")
 
 # %% [markdown]
 # The tracer does exactly this: a sphere of constant spectral radiance 1 seen directly (`max_depth` 0, albedo
-# 0) has $Y = 1$ in every pixel, and the spread of its samples is the hero estimator's spread computed above.
+# 0) has $Y = 1$ in every pixel, and the spread of its samples is the importance-sampled hero estimator's spread
+# computed above.
 
 # %%
 r = render(spectral_sphere.scene(rho="constant", rho_hi=0.0, max_depth=0, width=16, height=16), spp(4096, 256),
            seed=1)
 m, se = r.moments.image_mean()
 print(f"rendered Y = {m[1]:.5f} ± {se[1]:.5f} (exact 1); per-sample s.d. of Y: rendered "
-      f"{np.sqrt(r.moments.variance[..., 1].mean()):.4f}, hero estimator {hero.std():.4f}, one wavelength "
-      f"{one.std():.4f}")
+      f"{np.sqrt(r.moments.variance[..., 1].mean()):.4f}, importance-sampled hero estimator {hero_is.std():.4f}, "
+      f"uniform hero {hero.std():.4f}, one wavelength {one.std():.4f}")
 print("build flags:", " ".join(o for o in r.build.options if o.startswith("-D")))
 
 # %% [markdown]

@@ -56,9 +56,10 @@ CATALOGUE = [
            "#define load_spec(sc, p) ((real3)((p)[2], (p)[1], (p)[0]))",
            "colour records (albedo, radiance, intensity) read in B, G, R order", RGB_CASES),
     # spectral mode (kernels/spectrum.cl, film.cl): caught by the spectral checks of the gate
-    Mutant("lambda_pdf_weight", "film.cl", "const real wgt = (real)LAMBDA_RANGE / HERO_COUNT;",
-           "const real wgt = (real)(LAMBDA_MAX - 400) / HERO_COUNT;",
-           "wavelength estimator weighted by a range of 430 nm instead of 1/p = 470 nm", SPECTRAL_CASES),
+    Mutant("lambda_pdf_weight", "spectrum.cl", "*w = 1 / (HERO_COUNT * p);",
+           "*w = (real)LAMBDA_RANGE / HERO_COUNT;",
+           "wavelengths importance-sampled but weighted as if uniform (1/(4 · 1/470) instead of 1/(4 p(λ)))",
+           SPECTRAL_CASES),
     Mutant("cmf_off_by_one", "film.cl", "__global const real* a = cmf + 3 * i;",
            "__global const real* a = cmf + 3 * (i + 1);", "CMF table read one 1-nm bin too far", SPECTRAL_CASES),
     Mutant("hero_not_rotated", "spectrum.cl", "wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75)",

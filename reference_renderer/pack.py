@@ -284,6 +284,10 @@ def pack(scene: Scene, precision: str) -> Packed:
         from . import spectra
 
         table, offs = spectra.pack_table(spectra_list)
+        # the wavelength pdf follows the emitted spectra (area emitters, the environment, point lights)
+        emitted = [spectra_list[int(k)] for k in (np.array(emit_rec)[:, 0] if emit_rec else [])]
+        emitted += [spectra_list[int(k)] for k in pts[: len(scene.point_lights), 3]]
+        out.reals["lambda_cdf"] = f(spectra.wavelength_cdf(emitted))
         for arr in (mats[:, 1], ):
             arr[:] = [offs[int(k)] for k in arr]
         out.reals["spectra"] = f(table)

@@ -137,7 +137,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
         lsize = (local_size,)
     else:
         gsize, lsize = (npix,), None
-    extra = [buf(R["spectra"]), buf(R["cmf"])] if feats.spectral else []
+    extra = [buf(R["spectra"]), buf(R["cmf"]), buf(R["lambda_cdf"])] if feats.spectral else []
 
     def launch(s, cnt):
         kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),

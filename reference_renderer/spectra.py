@@ -385,6 +385,35 @@ def pack_cmf() -> np.ndarray:
     return np.concatenate([(cmf_table()[1] / y_integral()).ravel(), np.zeros(3)])  # + a zero guard row
 
 
+# share of the wavelength pdf kept uniform whatever the emitters (defensive sampling, Hesterberg 1995): the
+# weight 1/(4 p) stays below 470/(4 · DEFENSIVE) and no wavelength a reflectance or a bin needs is starved
+DEFENSIVE = 0.25
+
+
+def wavelength_cdf(emission: list[Spectrum]) -> np.ndarray:
+    """The CDF (471 values, C_0 = 0 … C_470 = 1) of the wavelength pdf the kernel samples the hero wavelength from
+    (kernels/spectrum.cl): piecewise constant over the 470 1-nm bins of [360, 830),
+        p_b = (1 − a) g_b / Σ g + a / 470,   g_b = ∫_bin Σ_e L_e(λ) (x̄ + ȳ + z̄)(λ) dλ,   a = DEFENSIVE,
+    so wavelengths go where the scene's emitters put light the observer sees (a 1-nm line gets most samples), and
+    a quarter stays uniform. The integrals are exact (Gauss–Legendre on every piece between the CMF nodes and the
+    spectra's breakpoints, where the integrand is quadratic). No emission, or none the observer sees: uniform."""
+    nodes, _ = cmf_table()
+    brk = [nodes] + [np.clip(e.breakpoints(), LAMBDA_MIN, LAMBDA_MAX) for e in emission]
+    b = np.unique(np.concatenate(brk))
+    a, c = b[:-1], b[1:]
+    half = 0.5 * (c - a)
+    lam = (0.5 * (a + c))[:, None] + half[:, None] * _GL_X[None, :]
+    sens = cmf(lam).sum(-1)
+    f = sum((e(lam) for e in emission), np.zeros_like(lam)) * sens
+    piece = (half[:, None] * _GL_W[None, :] * f).sum(1)
+    g = np.bincount(np.minimum((0.5 * (a + c) - LAMBDA_MIN).astype(int), 469), weights=piece, minlength=470)
+    total = g.sum()
+    n = int(LAMBDA_MAX - LAMBDA_MIN)
+    p = (1 - DEFENSIVE) * g / total + DEFENSIVE / n if total > 0 and np.isfinite(total) else np.full(n, 1.0 / n)
+    cdf = np.concatenate([[0.0], np.cumsum(p)])
+    return cdf / cdf[-1]
+
+
 def bin_edges(bins: int) -> np.ndarray:
     return np.linspace(LAMBDA_MIN, LAMBDA_MAX, bins + 1)
 

@@ -107,18 +107,25 @@ def test_json_syntax_and_one_line_errors():
 # device: wavelength sampling, spectra and CMFs at the range's ends
 
 
-def _device_eval(dev, precision, u, lam, spec):
-    """Run spectrum.cl and film.cl's functions on arrays: hero wavelengths of u, a spectrum and the CMFs at lam."""
+UNIFORM_CDF = np.linspace(0.0, 1.0, 471)
+
+
+def _device_eval(dev, precision, u, lam, spec, cdf=UNIFORM_CDF):
+    """Run spectrum.cl and film.cl's functions on arrays: hero wavelengths of u (and their weights 1/(4p)) drawn
+    from the wavelength CDF `cdf`, a spectrum and the CMFs at lam."""
     import pyopencl as cl
 
     from reference_renderer.features import KERNELS
 
     src = "\n".join((KERNELS / f).read_text() for f in ("real.cl", "spectrum.cl", "film.cl")) + """
     __kernel void probe(__global const real* u, __global real* heros, __global const real* lam,
-                        __global const real* table, __global const real* cmf, __global real* out) {
+                        __global const real* table, __global const real* cmf, __global real* out,
+                        __global const real* cdf, __global real* weights) {
         int i = get_global_id(0);
-        spec h = sample_wavelengths(u[i]);
+        spec w;
+        spec h = sample_wavelengths(cdf, u[i], &w);
         heros[4 * i] = h.x; heros[4 * i + 1] = h.y; heros[4 * i + 2] = h.z; heros[4 * i + 3] = h.w;
+        weights[4 * i] = w.x; weights[4 * i + 1] = w.y; weights[4 * i + 2] = w.z; weights[4 * i + 3] = w.w;
         spec l4 = (spec)(lam[i]);
         spec v = spectrum_eval4(table, 0, l4);
         real3 c = cmf_at(cmf, lam[i]);
@@ -129,14 +136,15 @@ def _device_eval(dev, precision, u, lam, spec):
     dt = np.float64 if precision == "f64" else np.float32
     mf = cl.mem_flags
     table, _ = spectra.pack_table([spec])
-    ins = [np.asarray(a, dt) for a in (u, lam, table, spectra.pack_cmf())]
+    ins = [np.asarray(a, dt) for a in (u, lam, table, spectra.pack_cmf(), cdf)]
     bufs = [cl.Buffer(dev.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=a) for a in ins]
-    heros, out = np.empty(4 * len(u), dt), np.empty(4 * len(lam), dt)
-    dh, do = (cl.Buffer(dev.context, mf.WRITE_ONLY, a.nbytes) for a in (heros, out))
-    prg.probe(dev.queue, (len(u),), None, bufs[0], dh, bufs[1], bufs[2], bufs[3], do)
-    cl.enqueue_copy(dev.queue, heros, dh)
-    cl.enqueue_copy(dev.queue, out, do)
-    return heros.reshape(-1, 4).astype(np.float64), out.reshape(-1, 4).astype(np.float64)
+    heros, out, wts = np.empty(4 * len(u), dt), np.empty(4 * len(lam), dt), np.empty(4 * len(u), dt)
+    dh, do, dw = (cl.Buffer(dev.context, mf.WRITE_ONLY, a.nbytes) for a in (heros, out, wts))
+    prg.probe(dev.queue, (len(u),), None, bufs[0], dh, bufs[1], bufs[2], bufs[3], do, bufs[4], dw)
+    for h, d in ((heros, dh), (out, do), (wts, dw)):
+        cl.enqueue_copy(dev.queue, h, d)
+    return heros.reshape(-1, 4).astype(np.float64), out.reshape(-1, 4).astype(np.float64), \
+        wts.reshape(-1, 4).astype(np.float64)
 
 
 @pytest.mark.parametrize("precision", ["f32", "f64"])
@@ -148,12 +156,14 @@ def test_device_wavelengths_spectra_and_cmfs(dev, precision):
     u = np.concatenate([[0.0, 1 - 2.0 ** -24, 0.25, 0.75 - 2.0 ** -24], rng.random(n - 4)])
     lam = np.concatenate([[360.0, 830.0, 549.5, 550.0], rng.uniform(360, 830, n - 4)])
     spec = spectra.tabulated([360, 360, 549.5, 549.5, 830, 830], [0, 1, 1, 0.25, 0.5, 0])
-    heros, out = _device_eval(dev, precision, u, lam, spec)
+    heros, out, wts = _device_eval(dev, precision, u, lam, spec)
     assert np.isfinite(heros).all() and np.isfinite(out).all()
-    # hero wavelengths: in [360, 830], offsets of exactly 470/4 nm modulo the range
+    # with the uniform CDF, hero wavelengths are plain hero sampling: in [360, 830], offsets of exactly 470/4 nm
+    # modulo the range, weight 470/4
     assert heros.min() >= 360 and heros.max() < 830 + 1e-3
     d = (heros - heros[:, :1]) % 470
     assert np.allclose(d, [0, 117.5, 235, 352.5], atol=2e-3)
+    assert np.allclose(wts, 470 / 4, rtol=1e-4 if precision == "f32" else 1e-12)
     # each λ_j alone is uniform on [360, 830): equal counts in 47 bins (χ², 46 dof, far tail)
     from scipy import stats
 
@@ -168,20 +178,59 @@ def test_device_wavelengths_spectra_and_cmfs(dev, precision):
     assert np.allclose(out[:, 1:], ref, rtol=rtol, atol=1e-7 if precision == "f32" else 1e-14)
 
 
+@pytest.mark.parametrize("precision", ["f32", "f64"])
+def test_importance_sampled_wavelengths(dev, precision):
+    """Wavelengths drawn from the CDF the host builds for a 1-nm line at 829.5 nm (the narrowband case's
+    emitter, spectra.wavelength_cdf): each hero λ_j alone follows the pdf (χ² over its 1-nm bins, the line's bin holding
+    most of the mass), its weight is 1/(4 p(λ_j)) of its bin, and the four stay stratified, one per quarter of
+    probability. So Σ_j w_j f(λ_j) estimates ∫ f: checked for f = the line times ȳ against its exact integral."""
+    if precision == "f64" and not dev.fp64:
+        pytest.skip("no fp64")
+    from scipy import stats
+
+    line = spectra.line(829.5, 1.0, 50.0)
+    cdf = spectra.wavelength_cdf([line])
+    p = np.diff(cdf)
+    assert p[469] > 0.7 and p.min() >= spectra.DEFENSIVE / 470 * (1 - 1e-12)
+    n = 1 << 16
+    u = (np.arange(n) + np.random.default_rng(5).random(n)) / n   # stratified, so the χ² test is a strict one
+    heros, _, wts = _device_eval(dev, precision, u, np.full(n, 500.0), spectra.constant(1.0), cdf)
+    assert heros.min() >= 360 and heros.max() <= 830
+    for j in range(4):
+        c = np.histogram(heros[:, j], bins=470, range=(360, 830))[0]
+        assert stats.chisquare(c, n * p).pvalue > 1e-6
+        b = np.minimum((heros[:, j] - 360).astype(int), 469)
+        assert np.allclose(wts[:, j], 1 / (4 * p[b]), rtol=1e-4 if precision == "f32" else 1e-9)
+    # stratified in probability: the CDF at λ_j minus j/4 is the hero's own u, modulo 1 (a circular distance);
+    # fp32 resolves λ near 830 nm to 2⁻²⁴ · 830 ≈ 5e-5 nm, which the line's bin (p ≈ 0.75 per nm) turns into 4e-5
+    cum = np.interp(heros, np.arange(360, 831), cdf)
+    d = ((cum - np.arange(4) / 4) - cum[:, :1] + 0.5) % 1 - 0.5
+    assert np.abs(d).max() < (2e-4 if precision == "f32" else 1e-9)
+    est = (wts * line(heros) * spectra.cmf(heros)[..., 1]).sum(1)
+    exact = spectra.integrate(lambda l: line(l) * spectra.cmf(l)[..., 1], line.breakpoints())
+    assert est.mean() == pytest.approx(exact, rel=5 * est.std() / np.sqrt(n) / exact + 1e-6)
+
+
 def test_wavelength_estimator_weight_is_one_over_pdf(dev):
     """A constant spectral radiance 1 seen directly (max_depth 0): every sample's X, Y, Z is
-    (470/4) Σ_j x̄(λ_j)/∫ȳ, whose expectation is ∫x̄/∫ȳ, Y = 1 exactly in expectation; the per-sample spread
-    of Y is that of the stratified hero estimator (measured here against its float64 value)."""
+    Σ_j x̄(λ_j)/(4 p(λ_j) ∫ȳ), whose expectation is ∫x̄/∫ȳ, Y = 1 exactly in expectation; the per-sample spread
+    of Y is that of the stratified, importance-sampled hero estimator (measured here against its float64
+    value)."""
     sc = spectral_sphere.scene(rho="constant", rho_hi=0.0, max_depth=0, width=16, height=16)
     r = render(sc, 1024, seed=5, device=dev)
     m, se = r.moments.image_mean()
     e = spectra.xyz_of(lambda l: np.ones_like(l))
     assert e[1] == pytest.approx(1.0, rel=1e-13)
     assert np.all(np.abs(m - e) < 5 * se), (m, e, se)
-    # the hero estimator's variance in float64 on the host: Var[(470/4) Σ_j ȳ(λ_j)]/∫ȳ² for u uniform
+    # the hero estimator's variance in float64 on the host: Var[Σ_j ȳ(λ_j) / (4 p(λ_j))]/∫ȳ² for u uniform,
+    # λ_j = C⁻¹((u + j/4) mod 1) with the scene's CDF (a constant emitter: p ∝ x̄ + ȳ + z̄ with a uniform share)
+    cdf = spectra.wavelength_cdf([spectra.constant(1.0)])
     uu = (np.arange(200000) + 0.5) / 200000
-    lam = 360 + 470 * ((uu[:, None] + np.arange(4) / 4) % 1)
-    y = 470 / 4 * spectra.cmf(lam)[..., 1].sum(1) / spectra.y_integral()
+    uj = (uu[:, None] + np.arange(4) / 4) % 1
+    b = np.minimum(np.searchsorted(cdf, uj, side="right") - 1, 469)
+    pb = cdf[b + 1] - cdf[b]
+    lam = 360 + b + (uj - cdf[b]) / pb
+    y = (spectra.cmf(lam)[..., 1] / (4 * pb)).sum(1) / spectra.y_integral()
     assert y.mean() == pytest.approx(1.0, rel=1e-6)
     s_dev = np.sqrt(r.moments.variance[..., 1].mean())
     assert s_dev == pytest.approx(y.std(), rel=0.05)

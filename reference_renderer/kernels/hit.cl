@@ -44,7 +44,9 @@ typedef struct {
     real offset_rel;       /* relative origin offset for triangle meshes */
 #ifdef SPECTRAL
     __global const real* spectra;   /* the scene's spectra (spectrum.cl) */
+    __global const real* lambda_cdf; /* the wavelength pdf's CDF over 1-nm bins (spectrum.cl) */
     spec lambda;                    /* this path's four wavelengths, nm */
+    spec lambda_w;                  /* their estimator weights 1 / (4 p(λ_j)) (film.cl) */
 #endif
 #ifdef TIME
     real time;             /* the path's time (time.cl) */

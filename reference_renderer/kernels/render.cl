@@ -42,7 +42,7 @@ INLINE void sample_start(SceneData* sc, __global const real* sensor, int pix, in
 #endif
 #ifdef SPECTRAL
     U4 ul = next4(rng);   /* the hero wavelength (spectrum.cl) */
-    sc->lambda = sample_wavelengths(ul.a);
+    sc->lambda = sample_wavelengths(sc->lambda_cdf, ul.a, &sc->lambda_w);
 #endif
     path_start(ps, ray, *virt, start);
 }
@@ -55,7 +55,7 @@ INLINE void sample_record(const SceneData* sc, spec L, bool virt, __global const
 #endif
 #ifdef SPECTRAL
     real v[NCH];
-    film_record(cmf, L, sc->lambda, v);
+    film_record(cmf, L, sc->lambda, sc->lambda_w, v);
 #elif defined(GREY)
     real v[1] = {L};
 #else
@@ -86,7 +86,7 @@ __kernel void render(
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
     __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices
 #ifdef SPECTRAL
-    , __global const real* spectra, __global const real* cmf
+    , __global const real* spectra, __global const real* cmf, __global const real* lambda_cdf
 #endif
 #ifdef TIME
     , __global const real* tdata, __global const int* tmap   /* shutter and time records (time.cl) */
@@ -126,7 +126,7 @@ __kernel void render(
     sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
     sc.offset_rel = offset_rel;
 #ifdef SPECTRAL
-    sc.spectra = spectra;
+    sc.spectra = spectra; sc.lambda_cdf = lambda_cdf;
 #endif
 #ifdef TIME
     sc.tdata = tdata; sc.tmap = tmap;

@@ -1,13 +1,16 @@
 /* spectrum.cl — spectral mode (-DSPECTRAL): the path's wavelengths and the scene's spectra evaluated at them.
  *
  * Wavelengths: hero wavelength sampling (Wilkie, Nawaz, Droske, Weidlich & Hanika, "Hero Wavelength Spectral
- * Sampling", EGSR 2014). One uniform number u gives the hero λ₀ = 360 + 470 u nm and the three others are
- * rotated by equal offsets of the range, λ_j = 360 + 470 ((u + j/4) mod 1), j = 0…3. Each λ_j alone is uniform on
- * [360, 830) (pdf p(λ) = 1/470 nm⁻¹), so with f the path's spectral contribution the estimator of ∫ f dλ is
- *     (1/4) Σ_j f(λ_j) / p(λ_j) = (470/4) Σ_j f(λ_j),
- * and the four are stratified over the range (one per quarter, after rotation). The path's directions do not
- * depend on λ (no dispersion here: conductors' (n, k) are not dispersive), so no MIS between wavelengths is
- * needed; `spec` is the 4-wide vector of the path's values at λ₀…λ₃.
+ * Sampling", EGSR 2014), importance-sampled. One uniform number u is rotated into four, u_j = (u + j/4) mod 1,
+ * and each is mapped through the inverse CDF of a pdf p(λ) on [360, 830) that is constant on each 1-nm bin:
+ * λ_j = 360 + b + (u_j − C_b)/p_b for the bin b with C_b ≤ u_j < C_{b+1}, p_b = C_{b+1} − C_b (the host builds C
+ * from the scene's emitted spectra weighted by x̄ + ȳ + z̄, with a uniform share: spectra.wavelength_cdf). Each λ_j
+ * alone has pdf p, so with f the path's spectral contribution the estimator of ∫ f dλ is
+ *     (1/4) Σ_j f(λ_j) / p(λ_j),
+ * the weights 1/(4 p(λ_j)) travel with the path to the film (film.cl), and the four are stratified in the CDF
+ * (one per quarter of probability). The path's directions do not depend on λ (no dispersion here: conductors'
+ * (n, k) are not dispersive), so no MIS between wavelengths is needed; `spec` is the 4-wide vector of the path's
+ * values at λ₀…λ₃. With a uniform CDF (p = 1/470) this is plain hero sampling, weight 470/4.
  *
  * Spectra: record [n, λ_0 … λ_{n−1}, v_0 … v_{n−1}] (reference_renderer/spectra.py), piecewise linear between
  * the nodes, a repeated node is a jump (right-continuous), constant beyond the ends. Evaluation is a binary
@@ -20,9 +23,25 @@
 
 INLINE real wrap_unit(real x) { return x >= 1 ? x - 1 : x; }   /* x ∈ [0, 2) → [0, 1), exact */
 
-INLINE spec sample_wavelengths(real u) {
+/* λ = C⁻¹(u) on the piecewise-constant pdf, and 1/(HERO_COUNT p(λ)). */
+INLINE real sample_lambda(__global const real* cdf, real u, real* w) {
+    int lo = 0, hi = LAMBDA_RANGE;             /* invariant: C_lo ≤ u < C_hi (C_0 = 0, C_470 = 1 > u) */
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (cdf[mid] <= u) lo = mid; else hi = mid;
+    }
+    real p = cdf[lo + 1] - cdf[lo];            /* > 0: the pdf keeps a uniform share */
+    *w = 1 / (HERO_COUNT * p);
+    return fmin((real)LAMBDA_MIN + lo + (u - cdf[lo]) / p, (real)LAMBDA_MIN + lo + 1);
+}
+
+INLINE spec sample_wavelengths(__global const real* cdf, real u, spec* w) {
     real4 o = (real4)(u, wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75));
-    return (real)LAMBDA_MIN + (real)LAMBDA_RANGE * o;
+    real w0, w1, w2, w3;
+    spec lam = (spec)(sample_lambda(cdf, o.x, &w0), sample_lambda(cdf, o.y, &w1), sample_lambda(cdf, o.z, &w2),
+                      sample_lambda(cdf, o.w, &w3));
+    *w = (spec)(w0, w1, w2, w3);
+    return lam;
 }
 
 INLINE real spectrum_eval1(__global const real* s, real lam) {

@@ -136,11 +136,3 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
     }
 #endif
 }
-
-INLINE spec path_trace(const SceneData* sc, Sampler* rng, Ray ray, bool start_virtual, Hit hit,
-                       int max_depth, int rr_start, uint* vertices) {
-    PathState ps;
-    path_start(&ps, ray, start_virtual, hit);
-    while (!ps.done) path_step(sc, rng, &ps, max_depth, rr_start, vertices);
-    return ps.L;
-}

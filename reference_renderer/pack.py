@@ -287,7 +287,8 @@ def pack(scene: Scene, precision: str) -> Packed:
         # the wavelength pdf follows the emitted spectra (area emitters, the environment, point lights)
         emitted = [spectra_list[int(k)] for k in (np.array(emit_rec)[:, 0] if emit_rec else [])]
         emitted += [spectra_list[int(k)] for k in pts[: len(scene.point_lights), 3]]
-        out.reals["lambda_cdf"] = f(spectra.wavelength_cdf(emitted))
+        grid = 2.0 ** -24 if precision == "f32" else 2.0 ** -32   # the resolution of the random numbers (rng.cl)
+        out.reals["lambda_cdf"] = f(spectra.wavelength_cdf(emitted, grid=grid))
         for arr in (mats[:, 1], ):
             arr[:] = [offs[int(k)] for k in arr]
         out.reals["spectra"] = f(table)

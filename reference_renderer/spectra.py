@@ -390,13 +390,16 @@ def pack_cmf() -> np.ndarray:
 DEFENSIVE = 0.25
 
 
-def wavelength_cdf(emission: list[Spectrum]) -> np.ndarray:
+def wavelength_cdf(emission: list[Spectrum], grid: float | None = None) -> np.ndarray:
     """The CDF (471 values, C_0 = 0 … C_470 = 1) of the wavelength pdf the kernel samples the hero wavelength from
     (kernels/spectrum.cl): piecewise constant over the 470 1-nm bins of [360, 830),
         p_b = (1 − a) g_b / Σ g + a / 470,   g_b = ∫_bin Σ_e L_e(λ) (x̄ + ȳ + z̄)(λ) dλ,   a = DEFENSIVE,
     so wavelengths go where the scene's emitters put light the observer sees (a 1-nm line gets most samples), and
     a quarter stays uniform. The integrals are exact (Gauss–Legendre on every piece between the CMF nodes and the
-    spectra's breakpoints, where the integrand is quadratic). No emission, or none the observer sees: uniform."""
+    spectra's breakpoints, where the integrand is quadratic). No emission, or none the observer sees: uniform.
+    ``grid``: round the CDF to multiples of the random numbers' resolution (2⁻²⁴ in fp32, 2⁻³² in fp64, rng.cl), so
+    that the probability of a uniform u on that grid falling in bin b is exactly C_{b+1} − C_b, the p the kernel
+    weights with; every bin keeps far more than one grid step (p_b ≥ a/470 ≈ 5e-4)."""
     nodes, _ = cmf_table()
     brk = [nodes] + [np.clip(e.breakpoints(), LAMBDA_MIN, LAMBDA_MAX) for e in emission]
     b = np.unique(np.concatenate(brk))
@@ -411,7 +414,10 @@ def wavelength_cdf(emission: list[Spectrum]) -> np.ndarray:
     n = int(LAMBDA_MAX - LAMBDA_MIN)
     p = (1 - DEFENSIVE) * g / total + DEFENSIVE / n if total > 0 and np.isfinite(total) else np.full(n, 1.0 / n)
     cdf = np.concatenate([[0.0], np.cumsum(p)])
-    return cdf / cdf[-1]
+    cdf /= cdf[-1]
+    if grid is not None:
+        cdf = np.round(cdf / grid) * grid
+    return cdf
 
 
 def bin_edges(bins: int) -> np.ndarray:

@@ -211,6 +211,19 @@ def test_importance_sampled_wavelengths(dev, precision):
     assert est.mean() == pytest.approx(exact, rel=5 * est.std() / np.sqrt(n) / exact + 1e-6)
 
 
+@pytest.mark.parametrize("precision,bits", [("f32", 24), ("f64", 32)])
+def test_packed_wavelength_cdf_is_on_the_random_numbers_grid(precision, bits):
+    """The packed CDF is a multiple of the random numbers' resolution (rng.cl: 24 bits in fp32, 32 in fp64), held
+    exactly in the device's precision, so a bin's probability is exactly the p its weight uses."""
+    from reference_renderer.pack import pack
+
+    pk = pack(narrowband_sphere.scene(center=829.5, width_nm=1.0), precision)
+    c = np.asarray(pk.reals["lambda_cdf"], np.float64)
+    k = c * 2.0 ** bits
+    assert np.array_equal(k, np.round(k)) and c[0] == 0 and c[-1] == 1 and np.all(np.diff(c) > 0)
+    assert np.diff(c).max() > 0.5   # the line's bin holds most of the mass
+
+
 def test_wavelength_estimator_weight_is_one_over_pdf(dev):
     """A constant spectral radiance 1 seen directly (max_depth 0): every sample's X, Y, Z is
     Σ_j x̄(λ_j)/(4 p(λ_j) ∫ȳ), whose expectation is ∫x̄/∫ȳ, Y = 1 exactly in expectation; the per-sample spread

@@ -94,6 +94,7 @@ __kernel void render(
     )
 {
     int pix = get_global_id(0);
+    if (pix >= width * height) return;
     SceneData sc;
     sc.spheres = spheres; sc.n_spheres = n_spheres;
     sc.disks = disks; sc.n_disks = n_disks;
@@ -139,7 +140,6 @@ __kernel void render(
     Sampler rng;
     PathState ps;
     bool virt = false;
-    if (pix >= width * height) return;
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
         while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);

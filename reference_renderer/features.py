@@ -21,16 +21,18 @@ KERNELS = Path(__file__).resolve().parent / "kernels"
 class Features:
     precision: str = "f32"
     acc_fp64: bool = True
-    spheres: bool = False
-    disks: bool = False
-    rects: bool = False
+    # how many spheres, disks, rectangles and point lights: compile-time constants (N_SPHERES=k, ...), so that
+    # the loops over them unroll; 0 where the kind is absent (HAS_SPHERES … follow from them)
+    n_spheres: int = 0
+    n_disks: int = 0
+    n_rects: int = 0
+    n_points: int = 0
     meshes: bool = False
     bsdfs: tuple[str, ...] = ()
     area_emitters: bool = False
     emit_cap: bool = False
     sphere_caps: bool = False
     env: bool = False
-    point_lights: bool = False
     nee: bool = False
     rr: bool = False
     sensor: str = "perspective"
@@ -40,12 +42,22 @@ class Features:
     motion: bool = False     # keyframed rigid motion (MOTION)
     emit_time: bool = False  # time-varying emission L_e(t) (EMIT_TIME)
     grey: bool = False       # every colour of an RGB scene is grey: one channel carries the path (GREY)
-    # how many spheres, disks, rectangles and point lights: compile-time constants (N_SPHERES=k, ...), so that
-    # the loops over them unroll; 0 where the kind is absent
-    n_spheres: int = 0
-    n_disks: int = 0
-    n_rects: int = 0
-    n_points: int = 0
+
+    @property
+    def spheres(self) -> bool:
+        return self.n_spheres > 0
+
+    @property
+    def disks(self) -> bool:
+        return self.n_disks > 0
+
+    @property
+    def rects(self) -> bool:
+        return self.n_rects > 0
+
+    @property
+    def point_lights(self) -> bool:
+        return self.n_points > 0
 
     @property
     def channels(self) -> int:
@@ -164,9 +176,6 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         grey=_grey(scene),
         precision=precision,
         acc_fp64=acc_fp64,
-        spheres=any(isinstance(s, Sphere) for s in shapes),
-        disks=any(isinstance(s, Disk) for s in shapes),
-        rects=any(isinstance(s, Rectangle) for s in shapes),
         n_spheres=sum(isinstance(s, Sphere) for s in shapes),
         n_disks=sum(isinstance(s, Disk) for s in shapes),
         n_rects=sum(isinstance(s, Rectangle) for s in shapes),
@@ -177,7 +186,6 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         emit_cap=any(s.emission is not None and s.emission.profile == "cap" for s in shapes),
         sphere_caps=any(isinstance(s, Sphere) and s.cap_material is not None for s in shapes),
         env=env,
-        point_lights=bool(scene.point_lights),
         nee=scene.integrator.nee and (area or env),
         rr=scene.integrator.rr != "off",
         sensor=sensor,

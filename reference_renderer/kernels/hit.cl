@@ -45,6 +45,7 @@ typedef struct {
 #ifdef SPECTRAL
     __global const real* spectra;   /* the scene's spectra (spectrum.cl) */
     __global const real* lambda_cdf; /* the wavelength pdf's CDF over 1-nm bins (spectrum.cl) */
+    __global const real* cmf;       /* the film's matching functions (film.cl) */
     spec lambda;                    /* this path's four wavelengths, nm */
     spec lambda_w;                  /* their estimator weights 1 / (4 p(λ_j)) (film.cl) */
 #endif

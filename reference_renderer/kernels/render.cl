@@ -48,14 +48,14 @@ INLINE void sample_start(SceneData* sc, __global const real* sensor, int pix, in
 }
 
 /* A finished sample into the shifted sums: branch-free, NaN and Inf are counted and left out of the sums. */
-INLINE void sample_record(const SceneData* sc, spec L, bool virt, __global const real* cmf, bool first,
+INLINE void sample_record(const SceneData* sc, spec L, bool virt, bool first,
                           acc_t* K, acc_t* S1, acc_t* S2, uint* n, uint* nn, uint* ni) {
 #ifdef SENSOR_PROBE
     if (virt) L *= (real)PI;
 #endif
 #ifdef SPECTRAL
     real v[NCH];
-    film_record(cmf, L, sc->lambda, sc->lambda_w, v);
+    film_record(sc->cmf, L, sc->lambda, sc->lambda_w, v);
 #elif defined(GREY)
     real v[1] = {L};
 #else
@@ -105,11 +105,6 @@ __kernel void render(
     sc.emit_tris = emit_tris; sc.emit_cdf = emit_cdf;
     sc.points = points; sc.n_points = n_points;
     sc.materials = materials;
-#ifdef SPECTRAL
-    __global const real* cmf_arg = cmf;
-#else
-    __global const real* cmf_arg = 0;
-#endif
     /* The scene's numbers of analytic shapes and point lights are also compile-time constants (features.py):
      * with them the loops over the shapes unroll and the closest-hit bookkeeping folds away. */
 #ifdef N_SPHERES
@@ -127,7 +122,7 @@ __kernel void render(
     sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
     sc.offset_rel = offset_rel;
 #ifdef SPECTRAL
-    sc.spectra = spectra; sc.lambda_cdf = lambda_cdf;
+    sc.spectra = spectra; sc.lambda_cdf = lambda_cdf; sc.cmf = cmf;
 #endif
 #ifdef TIME
     sc.tdata = tdata; sc.tmap = tmap;
@@ -143,7 +138,7 @@ __kernel void render(
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
         while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
-        sample_record(&sc, ps.L, virt, cmf_arg, s == sample_begin, K, S1, S2, n, nn, ni);
+        sample_record(&sc, ps.L, virt, s == sample_begin, K, S1, S2, n, nn, ni);
     }
     for (int c = 0; c < NCH; ++c) {
         int a = min(c, NACC - 1);   /* grey: channel 0 to all three */

@@ -48,16 +48,13 @@ def lockstep_kernel(dev):
 LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernel: 4 × the 16 float lanes of AVX-512
 
 
-def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5) -> tuple[float, float]:
-    """Samples per second and the image mean of the plain or (by the kernel's name) the lockstep yardstick."""
+def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5, group: int | None = None) -> tuple[float, float]:
+    """Samples per second and the image mean of a yardstick; ``group``: the work-group size it must run with
+    (LOCKSTEP_GROUP for the lockstep kernel; the global size is padded to a multiple of it)."""
     import pyopencl as cl
 
     bufs = [cl.Buffer(dev.context, cl.mem_flags.WRITE_ONLY, W * H * 4) for _ in range(3)]
-    if kern.function_name == "lockstep_sphere":
-        g = -(-W * H // LOCKSTEP_GROUP) * LOCKSTEP_GROUP
-        shape = ((g,), (LOCKSTEP_GROUP,))
-    else:
-        shape = ((W * H,), None)
+    shape = ((-(-W * H // group) * group,), (group,)) if group else ((W * H,), None)
     t0 = time.perf_counter()
     kern(dev.queue, *shape, np.int32(W), np.int32(H), np.uint32(spp), np.uint32(seed), np.float32(rho),
          np.float32(1.0), *bufs)
@@ -105,7 +102,7 @@ def main(args) -> int:
     kern, lock = plain_kernel(dev), lockstep_kernel(dev)
     sphere = interior_sphere.scene(rho=0.5)
     run_plain(dev, kern, 16, 0)
-    run_plain(dev, lock, 16, 0)
+    run_plain(dev, lock, 16, 0, group=LOCKSTEP_GROUP)
     render(sphere, 16, seed=0, device=dev)
     # Wall time and process CPU time (PoCL's worker threads included): on a shared machine the CPU seconds a
     # render costs move much less with the other load than its wall time, so both ratios are reported.
@@ -122,7 +119,7 @@ def main(args) -> int:
         gen_sps.append(r.samples_per_second)
         gen_vps.append(r.vertices / r.render_seconds)
         c3 = time.process_time()
-        lock_sps.append(run_plain(dev, lock, args.spp, i + 1)[0])
+        lock_sps.append(run_plain(dev, lock, args.spp, i + 1, group=LOCKSTEP_GROUP)[0])
         lock_cpu.append(n / (time.process_time() - c3))
     ratio = med(gen_sps) / med(plain_sps)
     ratio_cpu = med(gen_cpu) / med(plain_cpu)

@@ -188,10 +188,8 @@ one = 470 * ybar(360 + 470 * rng.random(n))
 four_indep = 470 / 4 * ybar(360 + 470 * rng.random((n, 4))).sum(1)
 hero = 470 / 4 * ybar(360 + 470 * ((rng.random(n)[:, None] + np.arange(4) / 4) % 1)).sum(1)
 cdf = spectra.wavelength_cdf([spectra.constant(1.0)])   # what the tracer samples for this scene
-uj = (rng.random(n)[:, None] + np.arange(4) / 4) % 1
-b = np.minimum(np.searchsorted(cdf, uj, side="right") - 1, 469)
-pb = cdf[b + 1] - cdf[b]
-hero_is = (ybar(360 + b + (uj - cdf[b]) / pb) / (4 * pb)).sum(1)
+lam_is, p_is = spectra.sample_wavelengths(cdf, rng.random(n))
+hero_is = (ybar(lam_is) / (4 * p_is)).sum(1)
 est = {"one λ, weight 470": one, "four independent λ, weight 470/4": four_indep, "four hero λ, weight 470/4": hero,
        "four hero λ, importance-sampled": hero_is}
 for label, v in est.items():

@@ -136,20 +136,24 @@ def cmf(lam) -> np.ndarray:
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 
 
-def integrate(f, breakpoints=(), order: int = 8) -> float | np.ndarray:
-    """∫_{360}^{830} f(λ) dλ, f vectorized (may return shape (n,) + extra), by ``order``-point Gauss–Legendre
-    on every piece between the CMF nodes and the given breakpoints (exact for piecewise polynomials of degree
-    ≤ 2·order − 1)."""
+def _gauss_pieces(breakpoints=(), order: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pieces of [360, 830] between the CMF nodes and the given breakpoints, with ``order``-point
+    Gauss–Legendre nodes and weights on each: (piece midpoints (P,), nodes (P, order), weights (P, order))."""
     nodes, _ = cmf_table()
     b = np.unique(np.concatenate([nodes, np.clip(np.asarray(breakpoints, np.float64).ravel(),
                                                  LAMBDA_MIN, LAMBDA_MAX)]))
     x, w = (_GL_X, _GL_W) if order == 8 else np.polynomial.legendre.leggauss(order)
-    a, c = b[:-1], b[1:]
-    half = 0.5 * (c - a)
-    lam = (0.5 * (a + c))[:, None] + half[:, None] * x[None, :]
+    mid, half = 0.5 * (b[:-1] + b[1:]), 0.5 * (b[1:] - b[:-1])
+    return mid, mid[:, None] + half[:, None] * x[None, :], half[:, None] * w[None, :]
+
+
+def integrate(f, breakpoints=(), order: int = 8) -> float | np.ndarray:
+    """∫_{360}^{830} f(λ) dλ, f vectorized (may return shape (n,) + extra), by ``order``-point Gauss–Legendre
+    on every piece between the CMF nodes and the given breakpoints (exact for piecewise polynomials of degree
+    ≤ 2·order − 1)."""
+    _, lam, wts = _gauss_pieces(breakpoints, order)
     vals = np.asarray(f(lam.ravel()), np.float64)
     vals = vals.reshape(lam.shape + vals.shape[1:])
-    wts = (half[:, None] * w[None, :])
     return np.tensordot(wts, vals, axes=([0, 1], [0, 1]))
 
 
@@ -400,16 +404,9 @@ def wavelength_cdf(emission: list[Spectrum], grid: float | None = None) -> np.nd
     ``grid``: round the CDF to multiples of the random numbers' resolution (2⁻²⁴ in fp32, 2⁻³² in fp64, rng.cl), so
     that the probability of a uniform u on that grid falling in bin b is exactly C_{b+1} − C_b, the p the kernel
     weights with; every bin keeps far more than one grid step (p_b ≥ a/470 ≈ 5e-4)."""
-    nodes, _ = cmf_table()
-    brk = [nodes] + [np.clip(e.breakpoints(), LAMBDA_MIN, LAMBDA_MAX) for e in emission]
-    b = np.unique(np.concatenate(brk))
-    a, c = b[:-1], b[1:]
-    half = 0.5 * (c - a)
-    lam = (0.5 * (a + c))[:, None] + half[:, None] * _GL_X[None, :]
-    sens = cmf(lam).sum(-1)
-    f = sum((e(lam) for e in emission), np.zeros_like(lam)) * sens
-    piece = (half[:, None] * _GL_W[None, :] * f).sum(1)
-    g = np.bincount(np.minimum((0.5 * (a + c) - LAMBDA_MIN).astype(int), 469), weights=piece, minlength=470)
+    mid, lam, wts = _gauss_pieces(np.concatenate([[LAMBDA_MIN]] + [e.breakpoints() for e in emission]))
+    f = sum((e(lam) for e in emission), np.zeros_like(lam)) * cmf(lam).sum(-1)
+    g = np.bincount(np.minimum((mid - LAMBDA_MIN).astype(int), 469), weights=(wts * f).sum(1), minlength=470)
     total = g.sum()
     n = int(LAMBDA_MAX - LAMBDA_MIN)
     p = (1 - DEFENSIVE) * g / total + DEFENSIVE / n if total > 0 and np.isfinite(total) else np.full(n, 1.0 / n)
@@ -418,6 +415,15 @@ def wavelength_cdf(emission: list[Spectrum], grid: float | None = None) -> np.nd
     if grid is not None:
         cdf = np.round(cdf / grid) * grid
     return cdf
+
+
+def sample_wavelengths(cdf: np.ndarray, u) -> tuple[np.ndarray, np.ndarray]:
+    """The host twin of kernels/spectrum.cl's sampling, in float64: for uniform numbers u, the four hero
+    wavelengths λ_j = C⁻¹((u + j/4) mod 1) (shape u.shape + (4,)) and their pdf p(λ_j)."""
+    uj = (np.asarray(u, np.float64)[..., None] + np.arange(4) / 4) % 1
+    b = np.minimum(np.searchsorted(cdf, uj, side="right") - 1, 469)
+    p = cdf[b + 1] - cdf[b]
+    return LAMBDA_MIN + b + (uj - cdf[b]) / p, p
 
 
 def bin_edges(bins: int) -> np.ndarray:

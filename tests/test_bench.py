@@ -13,8 +13,8 @@ def test_yardsticks_estimate_the_closed_form(dev):
     """Both single-purpose kernels trace the interior sphere of albedo 0.5 and unit emission: L = 1/(1 − ρ) = 2.
     Their image means over 4096 pixels × 64 samples are within 5 standard errors of it (the per-sample standard
     deviation of this estimator is about 1.4, so the standard error is ≈ 0.0027)."""
-    for kern in (bench.plain_kernel(dev), bench.lockstep_kernel(dev)):
-        _, mean = bench.run_plain(dev, kern, 64, 3)
+    for kern, group in ((bench.plain_kernel(dev), None), (bench.lockstep_kernel(dev), bench.LOCKSTEP_GROUP)):
+        _, mean = bench.run_plain(dev, kern, 64, 3, group=group)
         se = 1.5 / np.sqrt(64 * 64 * 64)
         assert abs(mean - 2.0) < 5 * se, (kern.function_name, mean)
 

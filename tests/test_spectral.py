@@ -238,11 +238,7 @@ def test_wavelength_estimator_weight_is_one_over_pdf(dev):
     # the hero estimator's variance in float64 on the host: Var[Σ_j ȳ(λ_j) / (4 p(λ_j))]/∫ȳ² for u uniform,
     # λ_j = C⁻¹((u + j/4) mod 1) with the scene's CDF (a constant emitter: p ∝ x̄ + ȳ + z̄ with a uniform share)
     cdf = spectra.wavelength_cdf([spectra.constant(1.0)])
-    uu = (np.arange(200000) + 0.5) / 200000
-    uj = (uu[:, None] + np.arange(4) / 4) % 1
-    b = np.minimum(np.searchsorted(cdf, uj, side="right") - 1, 469)
-    pb = cdf[b + 1] - cdf[b]
-    lam = 360 + b + (uj - cdf[b]) / pb
+    lam, pb = spectra.sample_wavelengths(cdf, (np.arange(200000) + 0.5) / 200000)
     y = (spectra.cmf(lam)[..., 1] / (4 * pb)).sum(1) / spectra.y_integral()
     assert y.mean() == pytest.approx(1.0, rel=1e-6)
     s_dev = np.sqrt(r.moments.variance[..., 1].mean())

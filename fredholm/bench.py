@@ -6,6 +6,11 @@ Rows: the interior sphere (64×64, NEE off, Russian roulette) at ρ = 0.5, 0.9, 
 that both see the same machine load, and beside them the same single-purpose tracer run in lockstep by each
 work-group so that PoCL vectorises it across paths (kernels/bench/lockstep_sphere.cl): what SIMD across paths is
 worth on this CPU. Figures: Msamples/s and path vertices/s (render time only; the build time is reported apart).
+
+`--against SPEC` runs the reference tracer and another renderer side by side on the standard cases with NEE on,
+and beside them, where one exists, a bound: the same estimator (NEE with the power heuristic, throughput
+roulette) in a single-purpose kernel vectorised across paths (kernels/bench/lockstep_interior.cl,
+lockstep_furnace.cl), i.e. the most this CPU gives for that estimator with nothing general left in the kernel.
 """
 
 from __future__ import annotations
@@ -35,14 +40,15 @@ def plain_kernel(dev):
     return cl.Kernel(prg, "plain_sphere")
 
 
-def lockstep_kernel(dev):
-    """The yardstick's scene traced in lockstep by a work-group (kernels/bench/lockstep_sphere.cl), vectorised."""
+def lockstep_kernel(dev, name: str = "lockstep_sphere"):
+    """A single-purpose kernel of kernels/bench/ traced in lockstep by a work-group, vectorised: by default the
+    yardstick's scene (lockstep_sphere.cl); lockstep_interior and lockstep_furnace are the NEE bounds below."""
     import pyopencl as cl
 
     warp = HEADER.parent / "warp.cl"
-    src = HEADER.read_text() + "\n" + warp.read_text() + "\n" + LOCKSTEP.read_text()
+    src = HEADER.read_text() + "\n" + warp.read_text() + "\n" + (PLAIN.parent / f"{name}.cl").read_text()
     prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
-    return cl.Kernel(prg, "lockstep_sphere")
+    return cl.Kernel(prg, name)
 
 
 LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernel: 4 × the 16 float lanes of AVX-512
@@ -63,6 +69,48 @@ def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5, group: int | 
     s = np.empty(W * H, np.float32)
     cl.enqueue_copy(dev.queue, s, bufs[0])
     return W * H * spp / dt, float(s.mean() / spp)
+
+
+def bound_args(case: str, params: dict) -> tuple[str, tuple] | None:
+    """The single-purpose lockstep kernel that runs ``case`` with the general tracer's estimator (NEE with the
+    power heuristic, throughput roulette from the first bounce, no depth limit), and its scalar arguments after
+    the image size and before spp, seed; None where no such kernel covers the case or its parameters."""
+    import analytic_cases
+
+    p = analytic_cases.get(case).params(**params)
+    if not p.get("nee") or p.get("max_depth") != -1 or not all(np.ndim(v) == 0 for v in p.values()):
+        return None
+    if case == "interior_sphere" and p["rr"] == "throughput" and p["rr_start"] == 1 and p["radius"] == 1.0:
+        return "lockstep_interior", (np.int32(p["width"]), np.int32(p["height"]))
+    if case == "convex_furnace":
+        return "lockstep_furnace", (np.int32(p["width"]),)
+    return None
+
+
+def run_bound(dev, kern, case: str, params: dict, spp: int, seed: int):
+    """Samples per second, per-pixel mean and per-sample variance of a bound kernel (bound_args) on ``case``."""
+    import pyopencl as cl
+
+    import analytic_cases
+
+    p = analytic_cases.get(case).params(**params)
+    _, size = bound_args(case, params)
+    npix = int(np.prod([int(v) for v in size])) if len(size) == 2 else int(size[0]) ** 2
+    if case == "interior_sphere":
+        tail = (np.float32(p["rho"]), np.float32(p["Le"]))
+    else:
+        tail = (np.float32(p["rho"]), np.float32(p["L_env"]), np.float32(p["radius"]), np.float32(p["view"]))
+    bufs = [cl.Buffer(dev.context, cl.mem_flags.WRITE_ONLY, npix * 4) for _ in range(2)]
+    G = LOCKSTEP_GROUP
+    t0 = time.perf_counter()
+    kern(dev.queue, (-(-npix // G) * G,), (G,), *size, np.uint32(spp), np.uint32(seed), *tail, *bufs)
+    dev.queue.finish()
+    dt = time.perf_counter() - t0
+    s, s2 = np.empty(npix, np.float32), np.empty(npix, np.float32)
+    cl.enqueue_copy(dev.queue, s, bufs[0])
+    cl.enqueue_copy(dev.queue, s2, bufs[1])
+    mean = s.astype(np.float64) / spp
+    return npix * spp / dt, mean, s2.astype(np.float64) / spp - mean**2
 
 
 def mesh_scene(subdivisions: int = 5, rho: float = 0.5):
@@ -190,15 +238,24 @@ def against(spec: str, runs: int, device=None) -> dict:
     ok, why = other.available()
     if not ok:
         raise InputError("--against", f"{spec} cannot run here: {why}", "install it, or bench another renderer")
+    from reference_renderer.device import select_device
+
     ref = adapters.ReferenceAdapter("f32", device=device)
+    dev = select_device(device)
     rows = []
+    kernels = {}
     for label, case, params, spp in AGAINST_CASES:
         e = analytic_cases.get(case).expected(**params)
         npix = e.shape[0] * e.shape[1]
+        bound = bound_args(case, params)
+        if bound and bound[0] not in kernels:
+            kernels[bound[0]] = lockstep_kernel(dev, bound[0])
         for ad in (ref, other):
             for w in range(2):
                 ad.render(case, params, spp, 1000 + w)
-        fig = {ref.name: {"sps": [], "eff": [], "vps": []}, other.name: {"sps": [], "eff": [], "vps": []}}
+        if bound:  # PoCL builds the work-group function at the first launch
+            run_bound(dev, kernels[bound[0]], case, params, 2, 999)
+        fig = {k: {"sps": [], "eff": [], "vps": []} for k in (ref.name, other.name, "bound")}
         for i in range(runs):
             for ad in (ref, other):
                 r = ad.render(case, params, spp, i + 1)
@@ -206,13 +263,23 @@ def against(spec: str, runs: int, device=None) -> dict:
                 fig[ad.name]["eff"].append(metrics.efficiency(r.moments.mean, e, r.render_seconds))
                 if "vertices_per_sample" in r.info:
                     fig[ad.name]["vps"].append(r.info["vertices_per_sample"])
+            if bound:
+                sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)
+                fig["bound"]["sps"].append(sps)
+                fig["bound"]["eff"].append(metrics.efficiency(mean.reshape(e.shape[:2]), e[..., 0],
+                                                              npix * spp / sps))
         med = {k: {q: (statistics.median(v) if v else None) for q, v in d.items()} for k, d in fig.items()}
-        a, b = med[ref.name], med[other.name]
+        a, b, c = med[ref.name], med[other.name], med["bound"]
         rows.append({"case": label, "spp": spp, "resolution": [e.shape[1], e.shape[0]],
                      "reference_msamples_per_s": a["sps"] / 1e6, "other_msamples_per_s": b["sps"] / 1e6,
                      "throughput_ratio": a["sps"] / b["sps"], "reference_efficiency": a["eff"],
                      "other_efficiency": b["eff"], "efficiency_ratio": a["eff"] / b["eff"],
-                     "reference_vertices_per_sample": a["vps"]})
+                     "reference_vertices_per_sample": a["vps"],
+                     "bound_kernel": bound[0] if bound else None,
+                     "bound_msamples_per_s": c["sps"] / 1e6 if bound else None,
+                     "bound_throughput_ratio": c["sps"] / b["sps"] if bound else None,
+                     "bound_efficiency_ratio": c["eff"] / b["eff"] if bound else None,
+                     "reference_to_bound": a["sps"] / c["sps"] if bound else None})
     return {"against": other.name, "runs": runs, "rows": rows, "device": ref.device}
 
 
@@ -225,3 +292,9 @@ def print_against(out: dict) -> None:
         print(f"{r['case']:34s} {r['spp']:5d} {r['reference_msamples_per_s']:9.2f} {r['other_msamples_per_s']:10.2f} "
               f"{r['throughput_ratio']:6.2f} {r['reference_efficiency']:10.4g} {r['other_efficiency']:10.4g} "
               f"{r['efficiency_ratio']:6.2f}")
+    print("bound: the same estimator in a single-purpose kernel vectorised across paths (kernels/bench/lockstep_*)")
+    print(f"{'case':34s} {'kernel':18s} {'Ms/s':>7s} {'/other':>7s} {'eff/other':>9s} {'ref/bound':>9s}")
+    for r in out["rows"]:
+        if r["bound_kernel"]:
+            print(f"{r['case']:34s} {r['bound_kernel']:18s} {r['bound_msamples_per_s']:7.2f} "
+                  f"{r['bound_throughput_ratio']:7.2f} {r['bound_efficiency_ratio']:9.2f} {r['reference_to_bound']:9.2f}")

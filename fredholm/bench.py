@@ -51,7 +51,7 @@ def lockstep_kernel(dev, name: str = "lockstep_sphere"):
     return cl.Kernel(prg, name)
 
 
-LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernel: 4 × the 16 float lanes of AVX-512
+LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernels: 8 × the 8 float lanes LLVM picks here (256-bit)
 
 
 def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5, group: int | None = None) -> tuple[float, float]:
@@ -227,10 +227,17 @@ AGAINST_CASES = [
 ]
 
 
+# Pause before every timed render of `--against`: after a render, Mitsuba's LLVM thread pool keeps spinning for
+# about 10 ms per thread (measured: 0.02 CPU-s in the 0.3 s after a 64×64 render), which slowed a convex-furnace
+# render started right after it by a third (0.054 s against 0.040 s). Each renderer starts on an idle machine.
+SETTLE_SECONDS = 0.2
+
+
 def against(spec: str, runs: int, device=None) -> dict:
     """Per case: median samples/s and median efficiency 1/(MSE·t) (MSE against the closed form, t the render
     seconds) of the reference tracer (fp32) and of `spec`, alternating run by run so that both see the same
-    machine load; two untimed warm-up renders each first (kernel builds, JIT compilation)."""
+    machine load, each after a pause of SETTLE_SECONDS; two untimed warm-up renders each first (kernel builds, JIT
+    compilation)."""
     import analytic_cases
     from fredholm import adapters, metrics
 
@@ -257,17 +264,20 @@ def against(spec: str, runs: int, device=None) -> dict:
             run_bound(dev, kernels[bound[0]], case, params, 2, 999)
         fig = {k: {"sps": [], "eff": [], "vps": []} for k in (ref.name, other.name, "bound")}
         for i in range(runs):
-            for ad in (ref, other):
+            for ad in (ref, "bound", other):
+                time.sleep(SETTLE_SECONDS)
+                if ad == "bound":
+                    if bound:
+                        sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)
+                        fig["bound"]["sps"].append(sps)
+                        fig["bound"]["eff"].append(metrics.efficiency(mean.reshape(e.shape[:2]), e[..., 0],
+                                                                      npix * spp / sps))
+                    continue
                 r = ad.render(case, params, spp, i + 1)
                 fig[ad.name]["sps"].append(npix * spp / r.render_seconds)
                 fig[ad.name]["eff"].append(metrics.efficiency(r.moments.mean, e, r.render_seconds))
                 if "vertices_per_sample" in r.info:
                     fig[ad.name]["vps"].append(r.info["vertices_per_sample"])
-            if bound:
-                sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)
-                fig["bound"]["sps"].append(sps)
-                fig["bound"]["eff"].append(metrics.efficiency(mean.reshape(e.shape[:2]), e[..., 0],
-                                                              npix * spp / sps))
         med = {k: {q: (statistics.median(v) if v else None) for q, v in d.items()} for k, d in fig.items()}
         a, b, c = med[ref.name], med[other.name], med["bound"]
         rows.append({"case": label, "spp": spp, "resolution": [e.shape[1], e.shape[0]],

@@ -227,12 +227,6 @@ AGAINST_CASES = [
 ]
 
 
-# Pause before every timed render of `--against`: after a render, Mitsuba's LLVM thread pool keeps spinning for
-# about 10 ms per thread (measured: 0.02 CPU-s in the 0.3 s after a 64×64 render), which slowed a convex-furnace
-# render started right after it by a third (0.054 s against 0.040 s). Each renderer starts on an idle machine.
-SETTLE_SECONDS = 0.2
-
-
 def against(spec: str, runs: int, device=None) -> dict:
     """Per case: median samples/s and median efficiency 1/(MSE·t) (MSE against the closed form, t the render
     seconds) of the reference tracer (fp32) and of `spec`, alternating run by run so that both see the same
@@ -240,6 +234,7 @@ def against(spec: str, runs: int, device=None) -> dict:
     compilation)."""
     import analytic_cases
     from fredholm import adapters, metrics
+    from fredholm.adapters.mitsuba import SETTLE_SECONDS
 
     other = adapters.get(spec)
     ok, why = other.available()
@@ -265,7 +260,7 @@ def against(spec: str, runs: int, device=None) -> dict:
         fig = {k: {"sps": [], "eff": [], "vps": []} for k in (ref.name, other.name, "bound")}
         for i in range(runs):
             for ad in (ref, "bound", other):
-                time.sleep(SETTLE_SECONDS)
+                time.sleep(SETTLE_SECONDS)  # every renderer starts on an idle machine (adapters.mitsuba.settle)
                 if ad == "bound":
                     if bound:
                         sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)

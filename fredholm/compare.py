@@ -149,7 +149,7 @@ def verdict_of(g: dict, has_variance: bool) -> tuple[str, str]:
 def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: int, progress=None,
             image_metrics: bool = True) -> Run:
     from .adapters.exr_dir import ExrDirAdapter
-    from .adapters.mitsuba import NotTranslatable
+    from .adapters.mitsuba import NotTranslatable, settle
 
     run = Run(ad.name, row)
     ok, why = ad.available()
@@ -167,6 +167,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
             elif getattr(ad, "variant", "").startswith("llvm"):
                 r = ad.render(row.case, row.params, n, s, row.precision, warmup=True)
             else:
+                settle()  # not right after a Mitsuba render, whose thread pool still spins
                 r = ad.render(row.case, row.params, n, s, row.precision)
         except NotTranslatable as exc:
             run.status, run.reason = "skipped", str(exc)

@@ -374,3 +374,19 @@ def test_compare_reference_unbiased_over_seeds():
     rows = [compare.Row("sphere", "interior_sphere", {"rho": 0.5, "width": 32, "height": 32}, (64, 256))]
     for seed in range(100, 120):
         assert compare.run([bad], rows, seed=seed, image_metrics=False)["biased_renderers"] == [bad.name], seed
+
+
+def test_renders_wait_for_mitsubas_thread_pool(monkeypatch):
+    """settle() returns at once when Mitsuba has not rendered, and otherwise waits until SETTLE_SECONDS have
+    passed since its last render (its thread pool spins for a while and would slow the next renderer)."""
+    import time
+
+    from fredholm.adapters import mitsuba
+
+    monkeypatch.setattr(mitsuba, "_LAST_END", -float("inf"))
+    t0 = time.perf_counter()
+    mitsuba.settle()
+    assert time.perf_counter() - t0 < 0.05
+    monkeypatch.setattr(mitsuba, "_LAST_END", time.perf_counter())
+    mitsuba.settle()
+    assert time.perf_counter() - mitsuba._LAST_END >= mitsuba.SETTLE_SECONDS

@@ -286,6 +286,19 @@ s = mi.load_dict({{'type': 'scene', 'integrator': {{'type': 'path'}},
 print(float(np.array(mi.render(s)).mean()))
 """
 _AVAILABLE: dict[str, tuple[bool, str]] = {}
+_LAST_END = -math.inf  # perf_counter() at the end of this process's last Mitsuba render
+
+# After a render Mitsuba's LLVM thread pool keeps spinning for about 10 ms per thread (0.02 CPU-s measured in the
+# 0.3 s after a 64×64 render); a render of another renderer started at once ran a third slower (0.054 s against
+# 0.040 s on the convex furnace). Timed renders of other renderers wait this long after one of Mitsuba's.
+SETTLE_SECONDS = 0.2
+
+
+def settle() -> None:
+    """Wait until SETTLE_SECONDS have passed since this process's last Mitsuba render (no wait if none)."""
+    left = _LAST_END + SETTLE_SECONDS - time.perf_counter()
+    if left > 0:
+        time.sleep(left)
 
 
 def mitsuba_version() -> str | None:
@@ -357,6 +370,8 @@ class MitsubaAdapter(Adapter):
         img = mi.render(ms, seed=seed, spp=spp)
         np.asarray(img)  # forces evaluation in the JIT variants
         seconds = time.perf_counter() - t0
+        global _LAST_END
+        _LAST_END = time.perf_counter()
         bm = dict(ms.sensors()[0].film().bitmap().split())
         rgb = np.asarray(bm["<root>"], np.float64)[..., :3]
         m1 = np.asarray(bm["nested"], np.float64)[..., 1]

@@ -160,7 +160,8 @@ for i in (0, 5, 14, 18):
 #
 # The tracer also importance-samples them: it rotates $u$ in probability rather than in nm,
 # $u_j = (u + j/4) \bmod 1$, and maps each $u_j$ through the inverse CDF of a pdf $p(\lambda)$ that follows the
-# scene's emitted spectra weighted by $\bar x + \bar y + \bar z$, with a quarter kept uniform
+# scene's emitted spectra weighted by $\bar x + \bar y + \bar z$ and by the radiance factor of a closed enclosure,
+# $\sum_{j \le k} \hat\rho^j$ with $\hat\rho(\lambda)$ the largest albedo of the scene, with a quarter kept uniform
 # (`spectra.wavelength_cdf`, piecewise constant on 1-nm bins). Each $\lambda_j$ then has pdf $p$ and weight
 # $1/(4p(\lambda_j))$, at most $470/(4 \cdot 0.25)$. A 1-nm emission line gets most of the samples instead of
 # one in 470. Left: the four wavelengths against $u$ for uniform hero sampling (the dots: one path, $u = 0.3$).

@@ -284,17 +284,20 @@ def pack(scene: Scene, precision: str) -> Packed:
         from . import spectra
 
         table, offs = spectra.pack_table(spectra_list)
+        albedo = [spectra_list[int(k)] for k in mats[:, 1]]   # the materials' albedo spectra, for the pdf below
         for arr in (mats[:, 1], ):
             arr[:] = [offs[int(k)] for k in arr]
         out.reals["spectra"] = f(table)
         out.reals["cmf"] = f(spectra.pack_cmf())
         out.reals["materials"] = f(mats)
         er = np.array(emit_rec) if emit_rec else np.zeros((1, 16))
-        # the wavelength pdf follows the emitted spectra (area emitters, the environment, point lights)
+        # the wavelength pdf follows the emitted spectra (area emitters, the environment, point lights) and the
+        # materials' albedos (spectra.wavelength_cdf)
         emitted = [spectra_list[int(k)] for k in (er[:, 0] if emit_rec else [])]
         emitted += [spectra_list[int(k)] for k in pts[: len(scene.point_lights), 3]]
         grid = 2.0 ** -24 if precision == "f32" else 2.0 ** -32   # the resolution of the random numbers (rng.cl)
-        out.reals["lambda_cdf"] = f(spectra.wavelength_cdf(emitted, grid=grid))
+        out.reals["lambda_cdf"] = f(spectra.wavelength_cdf(emitted, grid=grid, albedo=albedo,
+                                                                  max_depth=scene.integrator.max_depth))
         if emit_rec:
             er[:, 0] = [offs[int(k)] for k in er[:, 0]]
         out.reals["emitters"] = f(er)

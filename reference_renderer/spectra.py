@@ -394,18 +394,35 @@ def pack_cmf() -> np.ndarray:
 DEFENSIVE = 0.25
 
 
-def wavelength_cdf(emission: list[Spectrum], grid: float | None = None) -> np.ndarray:
+# The albedo factor of the wavelength pdf: a closed enclosure of albedo ρ(λ) has radiance L_e(λ)/(1 − ρ(λ)) (the
+# interior sphere's Neumann series), so the pdf follows 1/(1 − ρ̂(λ)) with ρ̂ the largest albedo of the scene's
+# materials at λ, capped here so that a white material (ρ → 1) does not take every sample.
+ALBEDO_CAP = 0.95
+
+
+def wavelength_cdf(emission: list[Spectrum], grid: float | None = None,
+                   albedo: list[Spectrum] | None = None, max_depth: int = -1) -> np.ndarray:
     """The CDF (471 values, C_0 = 0 … C_470 = 1) of the wavelength pdf the kernel samples the hero wavelength from
     (kernels/spectrum.cl): piecewise constant over the 470 1-nm bins of [360, 830),
-        p_b = (1 − a) g_b / Σ g + a / 470,   g_b = ∫_bin Σ_e L_e(λ) (x̄ + ȳ + z̄)(λ) dλ,   a = DEFENSIVE,
-    so wavelengths go where the scene's emitters put light the observer sees (a 1-nm line gets most samples), and
-    a quarter stays uniform. The integrals are exact (Gauss–Legendre on every piece between the CMF nodes and the
-    spectra's breakpoints, where the integrand is quadratic). No emission, or none the observer sees: uniform.
+        p_b = (1 − a) g_b / Σ g + a / 470,   g_b = ∫_bin Σ_e L_e(λ) (x̄ + ȳ + z̄)(λ) S_k(ρ̂(λ)) dλ,   a = DEFENSIVE,
+    with ρ̂(λ) = min(ALBEDO_CAP, max_m ρ_m(λ)) over the ``albedo`` spectra of the scene's materials (0 without
+    them) and S_k(ρ) = Σ_{j≤k} ρ^j = (1 − ρ^{k+1})/(1 − ρ) for ``max_depth`` k (1/(1 − ρ) unbounded). So
+    wavelengths go where the emitters put light the observer sees (a 1-nm line gets most samples) and where the
+    scene's reflectances let it survive more bounces: exactly proportional to the radiance times the observer's
+    sum for a closed enclosure of one material (L_k = L_e S_k(ρ), the interior sphere), a heuristic elsewhere; a
+    quarter stays uniform. Only the pdf's shape is a heuristic: the kernel weights each wavelength by
+    the p it was drawn with, so the estimator is unbiased for any g. g is integrated by Gauss–Legendre on every piece
+    between the CMF nodes and the spectra's breakpoints (exact without albedo spectra, where the integrand is
+    quadratic). No emission, or none the observer sees: uniform.
     ``grid``: round the CDF to multiples of the random numbers' resolution (2⁻²⁴ in fp32, 2⁻³² in fp64, rng.cl), so
     that the probability of a uniform u on that grid falling in bin b is exactly C_{b+1} − C_b, the p the kernel
     weights with; every bin keeps far more than one grid step (p_b ≥ a/470 ≈ 5e-4)."""
-    mid, lam, wts = _gauss_pieces(np.concatenate([[LAMBDA_MIN]] + [e.breakpoints() for e in emission]))
+    albedo = list(albedo or [])
+    mid, lam, wts = _gauss_pieces(np.concatenate([[LAMBDA_MIN]] + [e.breakpoints() for e in emission + albedo]))
     f = sum((e(lam) for e in emission), np.zeros_like(lam)) * cmf(lam).sum(-1)
+    if albedo:
+        rho = np.clip(np.max([np.asarray(a(lam), np.float64) for a in albedo], axis=0), 0.0, ALBEDO_CAP)
+        f = f * ((1 - rho ** (max_depth + 1)) / (1 - rho) if max_depth >= 0 else 1 / (1 - rho))
     g = np.bincount(np.minimum((mid - LAMBDA_MIN).astype(int), 469), weights=(wts * f).sum(1), minlength=470)
     total = g.sum()
     n = int(LAMBDA_MAX - LAMBDA_MIN)

@@ -327,3 +327,30 @@ def test_spectral_exr_round_trip_and_naming(tmp_path, dev):
     # RGB channels are the linear sRGB of the mean XYZ
     rgb = np.stack([np.asarray(f.channels()[k].pixels, np.float64) for k in "RGB"], -1)
     assert np.allclose(rgb, spectra.xyz_to_linear_srgb(ma.mean[..., :3]), rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("max_depth", [-1, 0, 2])
+def test_wavelength_pdf_follows_the_albedo(max_depth):
+    """With the materials' albedos the pdf's non-uniform part is the emitters' one times S_k(ρ̂) = Σ_{j≤k} ρ̂^j
+    (1/(1 − ρ̂) unbounded), the radiance of a closed enclosure: for the step albedo (0.9 below 550 nm, 0.1 above)
+    a bin below the edge gains S_k(0.9)/S_k(0.1) over one above, relative to the emitter-only pdf. A white
+    material is capped (ALBEDO_CAP), so that its flat factor leaves the pdf as it was; and the packed scene carries
+    this CDF."""
+    from analytic_cases import spectral_sphere
+    from reference_renderer.pack import pack
+
+    a = spectra.DEFENSIVE
+    emit = [spectra.constant(1.0)]
+    step = spectra.steps([550.0], [0.9, 0.1])
+    q = lambda cdf: (np.diff(cdf) - a / 470) / (1 - a)  # noqa: E731
+    qe, qa = q(spectra.wavelength_cdf(emit)), q(spectra.wavelength_cdf(emit, albedo=[step], max_depth=max_depth))
+    S = (lambda r: 1 / (1 - r)) if max_depth < 0 else (lambda r: (1 - r ** (max_depth + 1)) / (1 - r))
+    r = qa / qe
+    below, above = r[:189], r[191:]   # bins [360, 549) and [551, 830)
+    assert np.allclose(below, below[0], rtol=1e-9) and np.allclose(above, above[0], rtol=1e-9)
+    assert below[0] / above[0] == pytest.approx(S(0.9) / S(0.1), rel=1e-9)
+    white = spectra.wavelength_cdf(emit, albedo=[spectra.constant(1.0), step])
+    assert np.allclose(white, spectra.wavelength_cdf(emit), rtol=0, atol=1e-15)
+    sc = spectral_sphere.scene(max_depth=max_depth) if max_depth >= 0 else spectral_sphere.scene()
+    packed = pack(sc, "f64").reals["lambda_cdf"]
+    assert np.array_equal(packed, spectra.wavelength_cdf(emit, grid=2.0 ** -32, albedo=[step], max_depth=max_depth))

@@ -28,27 +28,28 @@ from reference_renderer.files import write_atomic
 
 PLAIN = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "bench" / "plain_sphere.cl"
 HEADER = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "real.cl"
-LOCKSTEP = PLAIN.parent / "lockstep_sphere.cl"
+
+
+def bench_kernel(dev, name: str):
+    """A single-purpose kernel of kernels/bench/, compiled with the tracer's fp32 helpers (real.cl, warp.cl) and
+    the bench kernels' common.cl."""
+    import pyopencl as cl
+
+    parts = (HEADER, HEADER.parent / "warp.cl", PLAIN.parent / "common.cl", PLAIN.parent / f"{name}.cl")
+    src = "\n".join(p.read_text() for p in parts)
+    prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
+    return cl.Kernel(prg, name)
 
 
 def plain_kernel(dev):
-    """The yardstick kernel, compiled with the same fp32 helpers (real.cl) as the tracer."""
-    import pyopencl as cl
-
-    src = HEADER.read_text() + "\n" + PLAIN.read_text()
-    prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
-    return cl.Kernel(prg, "plain_sphere")
+    """The yardstick kernel (plain_sphere.cl)."""
+    return bench_kernel(dev, "plain_sphere")
 
 
 def lockstep_kernel(dev, name: str = "lockstep_sphere"):
     """A single-purpose kernel of kernels/bench/ traced in lockstep by a work-group, vectorised: by default the
     yardstick's scene (lockstep_sphere.cl); lockstep_interior and lockstep_furnace are the NEE bounds below."""
-    import pyopencl as cl
-
-    warp = HEADER.parent / "warp.cl"
-    src = HEADER.read_text() + "\n" + warp.read_text() + "\n" + (PLAIN.parent / f"{name}.cl").read_text()
-    prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
-    return cl.Kernel(prg, name)
+    return bench_kernel(dev, name)
 
 
 LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernels: 8 × the 8 float lanes LLVM picks here (256-bit)

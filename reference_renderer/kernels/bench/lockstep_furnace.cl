@@ -8,11 +8,6 @@
  * this CPU gives for this estimator when nothing general is left in the kernel, an upper bound for the tracer.
  * Every vertex test is a real one (the shadow ray meets the sphere's intersection test like any other ray), so
  * the work per vertex is that of a renderer which does not know the sphere is convex. */
-inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
-    x ^= x >> 16; x *= 0x7feb352dU; x ^= x >> 15; x *= 0x846ca68bU; x ^= x >> 16;
-    return x;
-}
-inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (float)(h >> 8) * 0x1p-24f; }
 
 /* Distance along the unit direction (dx, dy, dz) from (ox, oy, oz) to the sphere |p| = R, or INFINITY:
  * t² + 2bt + c = 0 with b = o·d, c = |o|² − R²; the near root when it is ahead, else the far one. */
@@ -64,14 +59,10 @@ __kernel void lockstep_furnace(int width, uint spp, uint seed, float rho, float 
             float pb = cosl * INV_PI;
             float wl = PDF_ENV * PDF_ENV / (PDF_ENV * PDF_ENV + pb * pb);
             L += (hit && cosl > 0.0f && ts == INFINITY) ? beta * rho * INV_PI * cosl * Lenv * wl / PDF_ENV : 0.0f;
-            /* the BSDF ray: cosine-weighted about n in the branchless orthonormal basis (frame.cl) */
-            float r = sqrt(rnd(&st));
-            float2 cb = sincos_turn(rnd(&st));
-            float sgn = copysign(1.0f, nz), a = -1.0f / (sgn + nz), b = nx * ny * a;
-            float tx = 1 + sgn * nx * nx * a, ty = sgn * b, tz = -sgn * nx;
-            float bx = b, by = sgn + ny * ny * a, bz = -ny;
-            float z = sqrt(fmax(0.0f, 1.0f - r * r)), u = r * cb.x, v = r * cb.y;
-            dx = u * tx + v * bx + z * nx; dy = u * ty + v * by + z * ny; dz = u * tz + v * bz + z * nz;
+            /* the BSDF ray, cosine-weighted about n */
+            float u1 = rnd(&st);
+            float u2 = rnd(&st);
+            float z = cosine_about(nx, ny, nz, u1, u2, &dx, &dy, &dz);   /* common.cl */
             ox = px + e * nx; oy = py + e * ny; oz = pz + e * nz;
             pdf_prev = z * INV_PI; delta = 0;
             beta *= rho;
@@ -85,11 +76,7 @@ __kernel void lockstep_furnace(int width, uint spp, uint seed, float rho, float 
             s += act && die;
             barrier(CLK_LOCAL_MEM_FENCE);
         }
-        if (get_local_id(0) == 0) busy = 0;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        if (s < end) busy = 1;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        if (!busy) break;
+        if (!group_busy(&busy, s < end)) break;   /* common.cl */
     }
     if (in_image) { out_sum[pix] = sum; out_sum2[pix] = sum2; }
 }

@@ -7,11 +7,6 @@
  * vectorises the step across paths: `fredholm bench --against` runs it as an upper bound for the tracer on this
  * estimator. The shadow ray is tested against the sphere like any other ray (its far root must reach the sampled
  * point), so no knowledge of the scene's convexity is used. */
-inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
-    x ^= x >> 16; x *= 0x7feb352dU; x ^= x >> 15; x *= 0x846ca68bU; x ^= x >> 16;
-    return x;
-}
-inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (float)(h >> 8) * 0x1p-24f; }
 
 /* the far root of t² + 2bt + c = 0 (b = o·d, c = |o|² − R²): the exit distance from inside the sphere */
 inline float sphere_exit(float ox, float oy, float oz, float dx, float dy, float dz, float R) {
@@ -67,14 +62,10 @@ __kernel void lockstep_interior(int width, int height, uint spp, uint seed, floa
             float pl = PDF_AREA * d2 / fmax(cos_l, 1e-12f), pb = cos_i * (float)INV_PI;
             float wl = pl * pl / (pl * pl + pb * pb);
             L += visible ? beta * rho * (float)INV_PI * cos_i * Le * wl / pl : 0.0f;
-            /* the BSDF ray: cosine-weighted about n in the branchless orthonormal basis (frame.cl) */
-            float r = sqrt(rnd(&st));
-            float2 cb = sincos_turn(rnd(&st));
-            float sgn = copysign(1.0f, nz), a = -1.0f / (sgn + nz), b = nx * ny * a;
-            float tx = 1 + sgn * nx * nx * a, ty = sgn * b, tz = -sgn * nx;
-            float bx = b, by = sgn + ny * ny * a, bz = -ny;
-            float z = sqrt(fmax(0.0f, 1.0f - r * r)), u = r * cb.x, v = r * cb.y;
-            dx = u * tx + v * bx + z * nx; dy = u * ty + v * by + z * ny; dz = u * tz + v * bz + z * nz;
+            /* the BSDF ray, cosine-weighted about n */
+            float u1 = rnd(&st);
+            float u2 = rnd(&st);
+            float z = cosine_about(nx, ny, nz, u1, u2, &dx, &dy, &dz);   /* common.cl */
             ox = qx + e * nx; oy = qy + e * ny; oz = qz + e * nz;
             pdf_prev = z * (float)INV_PI; delta = 0;
             beta *= rho;
@@ -87,11 +78,7 @@ __kernel void lockstep_interior(int width, int height, uint spp, uint seed, floa
             s += act && die;
             barrier(CLK_LOCAL_MEM_FENCE);
         }
-        if (get_local_id(0) == 0) busy = 0;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        if (s < end) busy = 1;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        if (!busy) break;
+        if (!group_busy(&busy, s < end)) break;   /* common.cl */
     }
     if (in_image) { out_sum[pix] = sum; out_sum2[pix] = sum2; }
 }

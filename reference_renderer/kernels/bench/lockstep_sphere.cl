@@ -6,11 +6,6 @@
  * left. Each sample draws the random numbers plain_sphere.cl draws for it, and the estimator is the same.
  * `fredholm bench` reports it beside the plain yardstick: it shows what vectorising across paths is worth on this
  * CPU, which the general tracer's kernel does not get (its real3 algebra and branches keep the loop vectoriser off). */
-inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
-    x ^= x >> 16; x *= 0x7feb352dU; x ^= x >> 15; x *= 0x846ca68bU; x ^= x >> 16;
-    return x;
-}
-inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (float)(h >> 8) * 0x1p-24f; }
 
 __kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float rho, float Le,
                               __global float* out_sum, __global float* out_sum2, __global float* out_check) {
@@ -43,13 +38,9 @@ __kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float 
             L += beta * Le;
             check += act ? qz : 0.0f;
             float nx = -qx, ny = -qy, nz = -qz;
-            float r = sqrt(rnd(&st));
-            float2 cs = sincos_turn(rnd(&st));   /* warp.cl */
-            float sgn = copysign(1.0f, nz), a = -1.0f / (sgn + nz), b = nx * ny * a;   /* frame.cl's basis */
-            float tx = 1 + sgn * nx * nx * a, ty = sgn * b, tz = -sgn * nx;
-            float bx = b, by = sgn + ny * ny * a, bz = -ny;
-            float z = sqrt(fmax(0.0f, 1.0f - r * r)), u = r * cs.x, v = r * cs.y;
-            dx = u * tx + v * bx + z * nx; dy = u * ty + v * by + z * ny; dz = u * tz + v * bz + z * nz;
+            float u1 = rnd(&st);
+            float u2 = rnd(&st);
+            cosine_about(nx, ny, nz, u1, u2, &dx, &dy, &dz);   /* common.cl */
             ox = qx; oy = qy; oz = qz;
             beta *= rho;
             float q = fmin(1.0f, beta);
@@ -61,11 +52,7 @@ __kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float 
             s += act && die;
             barrier(CLK_LOCAL_MEM_FENCE);
         }
-        if (get_local_id(0) == 0) busy = 0;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        if (s < end) busy = 1;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        if (!busy) break;
+        if (!group_busy(&busy, s < end)) break;   /* common.cl */
     }
     if (in_image) { out_sum[pix] = sum; out_sum2[pix] = sum2; out_check[pix] = check; }
 }

@@ -4,12 +4,6 @@
  * `fredholm bench` runs it side by side with the general tracer on the same scene. In this scene the radiance
  * does not depend on the directions, so the kernel also sums the z of every hit point into out_check: without it
  * the compiler would drop the geometry and time only the roulette. */
-inline uint hash_u(uint x) {   /* lowbias32 integer hash (C. Wellons, 2018) */
-    x ^= x >> 16; x *= 0x7feb352dU; x ^= x >> 15; x *= 0x846ca68bU; x ^= x >> 16;
-    return x;
-}
-/* a counter through the hash: st is (pixel, sample) mixed once, then incremented per number */
-inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (float)(h >> 8) * 0x1p-24f; }
 
 __kernel void plain_sphere(int width, int height, uint spp, uint seed, float rho, float Le,
                            __global float* out_sum, __global float* out_sum2,

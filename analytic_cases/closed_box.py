@@ -22,6 +22,8 @@ Source: CIE 171:2006, "Test cases to assess the accuracy of lighting computer pr
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from reference_renderer.scene import Integrator, IrradianceProbe, Material, PointLight, Probe, Rectangle, Scene
@@ -57,26 +59,32 @@ def _walls(a, b, c):
 
 
 def _probes(p):
-    a, b, c = p["size"]
-    walls = _walls(a, b, c)
+    """The probes' points and normals ((N, 3) arrays, read-only) and the total wall area S_T."""
+    return _layout(tuple(float(x) for x in p["size"]), int(p["probes"]), int(p["layout_seed"]))
+
+
+@lru_cache(maxsize=8)
+def _layout(size, probes, layout_seed):
+    walls = _walls(*size)
     areas = np.array([np.linalg.norm(np.cross(u, v)) for _, u, v in walls])
-    rng = np.random.default_rng(p["layout_seed"])
-    w = rng.choice(6, size=p["probes"], p=areas / areas.sum())
-    uv = rng.random((p["probes"], 2))
-    out = []
-    for k, (s, t) in zip(w, uv):
-        o, u, v = (np.asarray(x, float) for x in walls[k])
-        n = np.cross(u, v)
-        out.append((tuple(o + s * u + t * v), tuple(n / np.linalg.norm(n))))
-    return out, areas.sum()
+    rng = np.random.default_rng(layout_seed)
+    w = rng.choice(6, size=probes, p=areas / areas.sum())
+    uv = rng.random((probes, 2))
+    o, u, v = (np.array([wall[j] for wall in walls], float)[w] for j in range(3))
+    n = np.cross(u, v)
+    pts = o + uv[:, :1] * u + uv[:, 1:] * v
+    nrm = n / np.linalg.norm(n, axis=1, keepdims=True)
+    pts.flags.writeable = nrm.flags.writeable = False
+    return (pts, nrm), float(areas.sum())
 
 
 def scene(**o) -> Scene:
     p = params(**o)
     a, b, c = (float(x) for x in p["size"])
-    probes, _ = _probes(p)
+    (pts, nrm), _ = _probes(p)
     src = tuple(f * s for f, s in zip(p["source"], (a, b, c)))
-    return Scene(name=NAME, sensor=Probe(irradiance=[IrradianceProbe(q, n) for q, n in probes]),
+    return Scene(name=NAME, sensor=Probe(irradiance=[IrradianceProbe(q, n) for q, n in
+                                                     zip(map(tuple, pts.tolist()), map(tuple, nrm.tolist()))]),
                  materials={"wall": Material("lambert", albedo=p["rho"])},
                  shapes=[Rectangle(corner=cr, edge_u=u, edge_v=v, material="wall") for cr, u, v in _walls(a, b, c)],
                  point_lights=[PointLight(src, p["I"])],
@@ -95,10 +103,8 @@ def direct(**o) -> np.ndarray:
     """E_d(x_i) = I cos θ_i / d_i² at each probe (float64)."""
     p = params(**o)
     a, b, c = (float(x) for x in p["size"])
-    probes, _ = _probes(p)
+    (x, n), _ = _probes(p)
     src = np.array([f * s for f, s in zip(p["source"], (a, b, c))])
-    x = np.array([q for q, _ in probes])
-    n = np.array([m for _, m in probes])
     dv = src - x
     d2 = np.einsum("ij,ij->i", dv, dv)
     return p["I"] * np.maximum(np.einsum("ij,ij->i", n, dv), 0) / d2 ** 1.5

@@ -37,42 +37,49 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _surface_under(point, spheres, disks, rects, packed) -> tuple[int, int]:
-    """The primitive an irradiance probe sits on (kind, index), or (−1, 0) for a probe in free space. Rays
-    leaving the probe then skip that primitive exactly, as rays leaving a hit do: no offset is needed."""
-    x = np.asarray(point, np.float64)
+def _surfaces_under(points, spheres, disks, rects, packed) -> tuple[np.ndarray, np.ndarray]:
+    """For each irradiance probe point (N, 3): the primitive it sits on (kind, index), the first match in the
+    order spheres, disks, rectangles, triangles, or (−1, 0) for a probe in free space. Rays leaving the probe then
+    skip that primitive exactly, as rays leaving a hit do: no offset is needed."""
+    x = np.asarray(points, np.float64).reshape(-1, 3)
+    kind, index = np.full(len(x), -1, np.int64), np.zeros(len(x), np.int64)
     tol = 1e-6
-    for i, s in enumerate(spheres):
-        if abs(np.linalg.norm(x - s.center) - s.radius) <= tol * s.radius:
-            return PRIM_SPHERE, i
+
+    def claim(hit, k, i):
+        new = hit & (kind < 0)
+        kind[new], index[new] = k, i
+
+    for i, sp in enumerate(spheres):
+        claim(np.abs(np.linalg.norm(x - sp.center, axis=1) - sp.radius) <= tol * sp.radius, PRIM_SPHERE, i)
     for i, d in enumerate(disks):
         n = _unit(d.normal)
         q = x - d.center
-        if abs(q @ n) <= tol * d.radius and np.linalg.norm(q - (q @ n) * n) <= d.radius * (1 + tol):
-            return PRIM_DISK, i
+        h = q @ n
+        claim((np.abs(h) <= tol * d.radius) & (np.linalg.norm(q - h[:, None] * n, axis=1) <= d.radius * (1 + tol)),
+              PRIM_DISK, i)
     for i, r in enumerate(rects):
         u, v = np.asarray(r.edge_u, np.float64), np.asarray(r.edge_v, np.float64)
         c = np.cross(u, v)
         n = c / np.linalg.norm(c)
         q = x - r.corner
+        h = q @ n
         size = max(np.linalg.norm(u), np.linalg.norm(v))
-        if abs(q @ n) <= tol * size:
-            ab = np.linalg.lstsq(np.stack([u, v], 1), q - (q @ n) * n, rcond=None)[0]
-            if (ab >= -tol).all() and (ab <= 1 + tol).all():
-                return PRIM_RECT, i
-    t = packed.reals.get("tris")
+        ab = np.linalg.lstsq(np.stack([u, v], 1), (q - h[:, None] * n).T, rcond=None)[0].T   # (N, 2)
+        claim((np.abs(h) <= tol * size) & (ab >= -tol).all(1) & (ab <= 1 + tol).all(1), PRIM_RECT, i)
     if packed.triangles:
-        tr = np.asarray(t, np.float64).reshape(-1, 9)
+        tr = np.asarray(packed.reals.get("tris"), np.float64).reshape(-1, 9)
         v0, e1, e2 = tr[:, 0:3], tr[:, 3:6], tr[:, 6:9]
         nrm = np.cross(e1, e2)
-        ln = np.linalg.norm(nrm, axis=1)
-        dist = np.abs(np.einsum("ij,ij->i", x - v0, nrm)) / np.maximum(ln, 1e-300)
+        ln = np.maximum(np.linalg.norm(nrm, axis=1), 1e-300)
         size = np.maximum(np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1))
-        for k in np.nonzero(dist <= tol * size)[0]:
-            ab = np.linalg.lstsq(np.stack([e1[k], e2[k]], 1), x - v0[k], rcond=None)[0]
-            if ab.min() >= -tol and ab.sum() <= 1 + tol:
-                return PRIM_TRI, int(k)
-    return -1, 0
+        for j in np.nonzero(kind < 0)[0]:   # few probes reach here; each is tested against every triangle
+            dist = np.abs(np.einsum("ij,ij->i", x[j] - v0, nrm)) / ln
+            for k in np.nonzero(dist <= tol * size)[0]:
+                ab = np.linalg.lstsq(np.stack([e1[k], e2[k]], 1), x[j] - v0[k], rcond=None)[0]
+                if ab.min() >= -tol and ab.sum() <= 1 + tol:
+                    kind[j], index[j] = PRIM_TRI, int(k)
+                    break
+    return kind, index
 
 
 def _spectral_packer(scene: Scene):
@@ -260,9 +267,12 @@ def pack(scene: Scene, precision: str) -> Packed:
         sensor = np.zeros((s.count, 8))
         for i, r in enumerate(s.rays):
             sensor[i] = [0, *r.origin, *_unit(r.direction), 0]
-        for j, q in enumerate(s.irradiance):
-            kind, index = _surface_under(q.point, spheres, disks, rects, out)
-            sensor[len(s.rays) + j] = [2 + kind if kind >= 0 else 1, *q.point, *_unit(q.normal), index]
+        if s.irradiance:
+            at = np.array([q.point for q in s.irradiance], np.float64)
+            up = np.array([q.normal for q in s.irradiance], np.float64)
+            kind, index = _surfaces_under(at, spheres, disks, rects, out)
+            sensor[len(s.rays):] = np.column_stack([np.where(kind >= 0, 2 + kind, 1), at,
+                                                    up / np.linalg.norm(up, axis=1, keepdims=True), index])
 
     eps = np.finfo(dt).eps
     out.offset_rel = float(64 * eps)

@@ -10,7 +10,10 @@ L(λ) = D65(λ)[1 − (1 − ρ(λ)) c], and its XYZ is linear in c:
 
     XYZ = (1 − c) XYZ[D65] + c XYZ[ρ·D65],   XYZ[f] = ∫ f (x̄, ȳ, z̄) dλ / ∫ ȳ dλ,
 
-exact in float64 (products of piecewise-linear factors are integrated exactly, spectra.integrate). The gate
+exact in float64 (products of piecewise-linear factors are integrated exactly, spectra.integrate). Roulette and
+NEE do not change it. Roulette starts after the second scattering event by default (``rr_start`` = 2): a path
+leaves the convex sphere after its one bounce, so roulette from the first would only add noise, the more the
+darker the patch (survival ≈ ρ: the black patch's detectable bias was 20 % with it and is 1.6 % without). The gate
 tests the render against it on all three channels: the whole-image test always, the per-pixel (tile) tests
 once a tile can gather 65536 samples (not at the quick gate's 8×8 × 256 samples).
 
@@ -42,6 +45,7 @@ PARAMETERS = {
     "view": Param(1.2, float, "view width in units of R (≤ √2: every pixel inside the silhouette)", 0.0, None,
                   open_lo=True),
     "nee": Param(True, bool, "next-event estimation with MIS"),
+    "rr_start": Param(2, int, "scattering events before roulette starts (2: none on a convex sphere)", 0, None),
     "width": Param(8, int, "image width (= height)", 1, 4096),
 }
 
@@ -58,7 +62,7 @@ def scene(**o) -> Scene:
                  materials={"m": Material("lambert", albedo=spectra.colorchecker(p["patch"]))},
                  shapes=[Sphere(radius=1.0, material="m")],
                  environment=Environment(spectra.illuminant("D65")),
-                 integrator=Integrator(nee=p["nee"]), film=Film(mode="spectral")).validate()
+                 integrator=Integrator(nee=p["nee"], rr_start=p["rr_start"]), film=Film(mode="spectral")).validate()
 
 
 def _xyz_pair(patch: int) -> tuple[np.ndarray, np.ndarray]:

@@ -99,11 +99,11 @@ QUICK = [
     _c("furnace_bsdf_only", "convex_furnace", 256, nee=False),
     _c("furnace_white_invisible", "convex_furnace", 16, rho=1.0),
     _c("ff_disk_nee", "form_factors", 262144, geometry="disk", nee=True),
-    _c("ff_disk_bsdf", "form_factors", 262144, geometry="disk", nee=False),
+    _c("ff_disk_bsdf", "form_factors", 2097152, geometry="disk", nee=False),
     _c("ff_parallel_nee", "form_factors", 262144, geometry="parallel_rect", nee=True),
-    _c("ff_parallel_bsdf", "form_factors", 262144, geometry="parallel_rect", nee=False),
+    _c("ff_parallel_bsdf", "form_factors", 2097152, geometry="parallel_rect", nee=False),
     _c("ff_perpendicular_nee", "form_factors", 262144, "f64", geometry="perpendicular_rect", nee=True),
-    _c("ff_perpendicular_bsdf", "form_factors", 262144, geometry="perpendicular_rect", nee=False),
+    _c("ff_perpendicular_bsdf", "form_factors", 2097152, geometry="perpendicular_rect", nee=False),
     _c("bsdf_furnace_lambert", "bsdf_furnace", 16384, bsdf="lambert"),
     _c("bsdf_furnace_oren_nayar", "bsdf_furnace", 16384, bsdf="oren_nayar"),
     _c("bsdf_furnace_phong", "bsdf_furnace", 16384, bsdf="phong"),
@@ -130,7 +130,7 @@ QUICK = [
     _c("mirror_sphere", "mirror_sphere", 16384),
     _c("mirror_sphere_f64", "mirror_sphere", 16384, "f64"),
     _c("mirror_sphere_depth5", "mirror_sphere", 16384, max_depth=5),
-    _c("mirror_sphere_grazing", "mirror_sphere", 4096, min_cos=0.005),
+    _c("mirror_sphere_grazing", "mirror_sphere", 32768, min_cos=0.005),
     # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
     # spectral (XYZ on all three channels): a reflectance step, lines down to 1 nm at the range's ends, the

@@ -70,7 +70,7 @@ QUICK = [
     _c("sphere_rho0.8_nee_f64", "interior_sphere", 1024, "f64", rho=0.8, nee=True, width=64, height=64),
     _c("sphere_rho0.7_depth3_nee", "interior_sphere", 256, rho=0.7, max_depth=3, rr="off", nee=True, width=32,
        height=32),
-    _c("sphere_rho0.99_stiff", "interior_sphere", 64, rho=0.99, width=32, height=32),
+    _c("sphere_rho0.99_stiff", "interior_sphere", 256, rho=0.99, width=32, height=32),
     _c("sphere_scale1e-4", "interior_sphere", 256, rho=0.7, nee=True, radius=1e-4, width=32, height=32),
     _c("sphere_scale1e4", "interior_sphere", 256, rho=0.7, nee=True, radius=1e4, width=32, height=32),
     _c("cap", "interior_cap", 16384),
@@ -135,13 +135,13 @@ QUICK = [
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
     # spectral (XYZ on all three channels): a reflectance step, lines down to 1 nm at the range's ends, the
     # ColorChecker in D65
-    _c("spectral_step", "spectral_sphere", 256),
-    _c("spectral_step_f64", "spectral_sphere", 256, "f64"),
-    _c("spectral_step_D65_depth2", "spectral_sphere", 128, emission="D65", max_depth=2, width=8,
+    _c("spectral_step", "spectral_sphere", 1024),
+    _c("spectral_step_f64", "spectral_sphere", 1024, "f64"),
+    _c("spectral_step_D65_depth2", "spectral_sphere", 2048, emission="D65", max_depth=2, width=8,
        height=8),
-    _c("narrowband_3nm", "narrowband_sphere", 256),
-    _c("narrowband_1nm_at_360", "narrowband_sphere", 256, center=360.5, width_nm=1.0),
-    _c("narrowband_1nm_at_830_f64", "narrowband_sphere", 256, "f64", center=829.5, width_nm=1.0),
+    _c("narrowband_3nm", "narrowband_sphere", 4096),
+    _c("narrowband_1nm_at_360", "narrowband_sphere", 4096, center=360.5, width_nm=1.0),
+    _c("narrowband_1nm_at_830_f64", "narrowband_sphere", 4096, "f64", center=829.5, width_nm=1.0),
     # time: motion blur (the trapezoid profile, resolved row by row), very fast motion (320 pixels per shutter),
     # a zero-length shutter, a turned box whose motion ended before the shutter opened, L_e(t) in a moving
     # interior sphere with NEE
@@ -153,7 +153,7 @@ QUICK = [
     _c("moving_box_mesh", "moving_box", 2048, shape="mesh"),
     _c("time_emission", "time_emission", 512),
     _c("time_emission_f64", "time_emission", 512, "f64"),
-] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 256, patch=i) for i in range(24)] + [
+] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 1024, patch=i) for i in range(24)] + [
     # distinct colour channels, judged on R, G and B: the only checks that compile the RGB kernel (every other
     # RGB check is grey and carries one real, -DGREY). Per channel L_c = L_e,c(1 − ρ_c^{k+1})/(1 − ρ_c). With
     # NEE and unbounded roulette, whose q = min(1, max_c β_c) follows the blue channel while β_R falls as

@@ -15,7 +15,7 @@ NEE do not change it. Roulette starts after the second scattering event by defau
 leaves the convex sphere after its one bounce, so roulette from the first would only add noise, the more the
 darker the patch (survival ≈ ρ: the black patch's detectable bias was 20 % with it and is 1.6 % without). The gate
 tests the render against it on all three channels: the whole-image test always, the per-pixel (tile) tests
-once a tile can gather 65536 samples (not at the quick gate's 8×8 × 256 samples).
+once a tile can gather 65536 samples (not at the quick gate's 8×8 × 1024 samples, one tile's worth).
 
 Against colour-science. ``reference(patch)`` is colour-science's own colorimetry of the patch under D65,
 ``colour.sd_to_XYZ(ρ, cmfs, D65)/100`` (ASTM E308), i.e. normalized to Y[D65] = 1 as the film is, and its CIELAB

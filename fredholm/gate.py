@@ -90,7 +90,7 @@ QUICK = [
     _c("generalized_furnace_scale1e-4", "generalized_furnace", 256, scale=1e-4),
     # the box's σ is the between-probe spread, mostly the indirect light's variation over the walls: many probes
     # with few samples each test the mean more tightly than few probes with many (65536 × 16 against 4096 × 256,
-    # the same samples: detectable bias 0.34 % against 1.0 %)
+    # the same samples: detectable bias 0.40 % against 1.2 %, at depth 2 0.35 % against 1.2 %)
     _c("box", "closed_box", 16, probes=65536),
     _c("box_f64", "closed_box", 16, "f64", probes=65536),
     _c("box_depth2", "closed_box", 16, max_depth=2, probes=65536),

@@ -394,9 +394,9 @@ def pack_cmf() -> np.ndarray:
 DEFENSIVE = 0.25
 
 
-# The albedo factor of the wavelength pdf: a closed enclosure of albedo ρ(λ) has radiance L_e(λ)/(1 − ρ(λ)) (the
-# interior sphere's Neumann series), so the pdf follows 1/(1 − ρ̂(λ)) with ρ̂ the largest albedo of the scene's
-# materials at λ, capped here so that a white material (ρ → 1) does not take every sample.
+# The albedo factor of the wavelength pdf: a closed enclosure of albedo ρ(λ) has radiance L_e(λ) S_k(ρ(λ)) (the
+# interior sphere's Neumann series, truncated at k bounces), so the pdf follows S_k(ρ̂(λ)) with ρ̂ the largest albedo
+# of the scene's materials at λ, capped here so that a white material (ρ → 1) does not take every sample.
 ALBEDO_CAP = 0.95
 
 

@@ -31,3 +31,30 @@ INLINE int group_busy(__local int* busy, int mine) {
     barrier(CLK_LOCAL_MEM_FENCE);
     return *busy;
 }
+
+/* The interior scenes' camera: a 90° pinhole at the centre looking down −z, the pixel (pix % width, pix / width)
+ * jittered by the next two numbers of st; the unit direction. */
+INLINE void centre_camera_dir(int pix, int width, int height, uint* st, float* dx, float* dy, float* dz) {
+    float px = (2.0f * ((pix % width) + rnd(st)) / width - 1.0f);
+    float py = (1.0f - 2.0f * ((pix / width) + rnd(st)) / height);
+    float il = 1 / sqrt(px * px + py * py + 1.0f);
+    *dx = px * il; *dy = py * il; *dz = -il;
+}
+
+/* Throughput roulette after a bounce that scales β by ρ: survive with q = min(1, β), then β /= q. Always draws
+ * one number; returns 1 when the path ends. */
+INLINE int roulette(float* beta, float rho, uint* st) {
+    *beta *= rho;
+    float q = fmin(1.0f, *beta);
+    int die = rnd(st) >= q;
+    *beta /= q;
+    return die;
+}
+
+/* Lockstep: a path that has ended (`ended`, on a work-item with samples left) adds L and L² to the sums and
+ * counts one sample. */
+INLINE void record_path(int ended, float L, float* sum, float* sum2, uint* s) {
+    *sum += ended ? L : 0.0f;
+    *sum2 += ended ? L * L : 0.0f;
+    *s += ended;
+}

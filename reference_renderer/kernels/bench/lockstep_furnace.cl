@@ -65,15 +65,9 @@ __kernel void lockstep_furnace(int width, uint spp, uint seed, float rho, float 
             float z = cosine_about(nx, ny, nz, u1, u2, &dx, &dy, &dz);   /* common.cl */
             ox = px + e * nx; oy = py + e * ny; oz = pz + e * nz;
             pdf_prev = z * INV_PI; delta = 0;
-            beta *= rho;
-            float q = fmin(1.0f, beta);
-            float ur = rnd(&st);
-            int die = !hit || ur >= q;
-            beta /= q;
+            int die = roulette(&beta, rho, &st) | !hit;   /* common.cl; a miss ends the path */
             alive = !die;
-            sum += (act && die) ? L : 0.0f;
-            sum2 += (act && die) ? L * L : 0.0f;
-            s += act && die;
+            record_path(act && die, L, &sum, &sum2, &s);
             barrier(CLK_LOCAL_MEM_FENCE);
         }
         if (!group_busy(&busy, s < end)) break;   /* common.cl */

@@ -28,13 +28,12 @@ __kernel void lockstep_interior(int width, int height, uint spp, uint seed, floa
         for (int k = 0; k < 16; ++k) {
             int act = s < end;
             uint st0 = hash_u(seed ^ hash_u((uint)pix * 9781u + s * 6271u));
-            float px0 = (2.0f * ((pix % width) + rnd(&st0)) / width - 1.0f);
-            float py0 = (1.0f - 2.0f * ((pix / width) + rnd(&st0)) / height);
-            float il = 1 / sqrt(px0 * px0 + py0 * py0 + 1.0f);
+            float cx, cy, cz;
+            centre_camera_dir(pix, width, height, &st0, &cx, &cy, &cz);   /* common.cl */
             int fresh = !alive;
             st = fresh ? st0 : st;
             ox = fresh ? 0.0f : ox; oy = fresh ? 0.0f : oy; oz = fresh ? 0.0f : oz;
-            dx = fresh ? px0 * il : dx; dy = fresh ? py0 * il : dy; dz = fresh ? -il : dz;
+            dx = fresh ? cx : dx; dy = fresh ? cy : dy; dz = fresh ? cz : dz;
             L = fresh ? 0.0f : L; beta = fresh ? 1.0f : beta;
             delta = fresh ? 1 : delta; pdf_prev = fresh ? 0.0f : pdf_prev;
             /* trace to the wall; its emission, MIS-weighted against NEE's pdf of the same point */
@@ -68,14 +67,9 @@ __kernel void lockstep_interior(int width, int height, uint spp, uint seed, floa
             float z = cosine_about(nx, ny, nz, u1, u2, &dx, &dy, &dz);   /* common.cl */
             ox = qx + e * nx; oy = qy + e * ny; oz = qz + e * nz;
             pdf_prev = z * (float)INV_PI; delta = 0;
-            beta *= rho;
-            float q = fmin(1.0f, beta);
-            int die = rnd(&st) >= q;
-            beta /= q;
+            int die = roulette(&beta, rho, &st);   /* common.cl */
             alive = !die;
-            sum += (act && die) ? L : 0.0f;
-            sum2 += (act && die) ? L * L : 0.0f;
-            s += act && die;
+            record_path(act && die, L, &sum, &sum2, &s);
             barrier(CLK_LOCAL_MEM_FENCE);
         }
         if (!group_busy(&busy, s < end)) break;   /* common.cl */

@@ -21,13 +21,12 @@ __kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float 
             int act = s < end;
             /* a new camera ray where the previous path has ended (computed always, kept where needed) */
             uint st0 = hash_u(seed ^ hash_u((uint)pix * 9781u + s * 6271u));
-            float px0 = (2.0f * ((pix % width) + rnd(&st0)) / width - 1.0f);
-            float py0 = (1.0f - 2.0f * ((pix / width) + rnd(&st0)) / height);
-            float il = 1 / sqrt(px0 * px0 + py0 * py0 + 1.0f);
+            float cx, cy, cz;
+            centre_camera_dir(pix, width, height, &st0, &cx, &cy, &cz);   /* common.cl */
             int fresh = !alive;
             st = fresh ? st0 : st;
             ox = fresh ? 0.0f : ox; oy = fresh ? 0.0f : oy; oz = fresh ? 0.0f : oz;
-            dx = fresh ? px0 * il : dx; dy = fresh ? py0 * il : dy; dz = fresh ? -il : dz;
+            dx = fresh ? cx : dx; dy = fresh ? cy : dy; dz = fresh ? cz : dz;
             L = fresh ? 0.0f : L; beta = fresh ? 1.0f : beta;
             /* one vertex, as in plain_sphere.cl */
             float od = ox * dx + oy * dy + oz * dz, oo = ox * ox + oy * oy + oz * oz;
@@ -42,14 +41,9 @@ __kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float 
             float u2 = rnd(&st);
             cosine_about(nx, ny, nz, u1, u2, &dx, &dy, &dz);   /* common.cl */
             ox = qx; oy = qy; oz = qz;
-            beta *= rho;
-            float q = fmin(1.0f, beta);
-            int die = rnd(&st) >= q;
-            beta /= q;
+            int die = roulette(&beta, rho, &st);   /* common.cl */
             alive = !die;
-            sum += (act && die) ? L : 0.0f;
-            sum2 += (act && die) ? L * L : 0.0f;
-            s += act && die;
+            record_path(act && die, L, &sum, &sum2, &s);
             barrier(CLK_LOCAL_MEM_FENCE);
         }
         if (!group_busy(&busy, s < end)) break;   /* common.cl */

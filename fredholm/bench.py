@@ -72,19 +72,23 @@ def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5, group: int | 
     return W * H * spp / dt, float(s.mean() / spp)
 
 
-def bound_args(case: str, params: dict) -> tuple[str, tuple] | None:
+def bound_args(case: str, params: dict) -> tuple[str, tuple, int] | None:
     """The single-purpose lockstep kernel that runs ``case`` with the general tracer's estimator (NEE with the
-    power heuristic, throughput roulette from the first bounce, no depth limit), and its scalar arguments after
-    the image size and before spp, seed; None where no such kernel covers the case or its parameters."""
+    power heuristic, throughput roulette from the first bounce, no depth limit): its name, its arguments after
+    spp and seed (the image size, then the scene's numbers) and its number of pixels; None where no such kernel
+    covers the case or its parameters."""
     import analytic_cases
 
     p = analytic_cases.get(case).params(**params)
     if not p.get("nee") or p.get("max_depth") != -1 or not all(np.ndim(v) == 0 for v in p.values()):
         return None
+    f = np.float32
     if case == "interior_sphere" and p["rr"] == "throughput" and p["rr_start"] == 1 and p["radius"] == 1.0:
-        return "lockstep_interior", (np.int32(p["width"]), np.int32(p["height"]))
+        return ("lockstep_interior", (np.int32(p["width"]), np.int32(p["height"]), f(p["rho"]), f(p["Le"])),
+                p["width"] * p["height"])
     if case == "convex_furnace":
-        return "lockstep_furnace", (np.int32(p["width"]),)
+        return ("lockstep_furnace", (np.int32(p["width"]), f(p["rho"]), f(p["L_env"]), f(p["radius"]), f(p["view"])),
+                p["width"] ** 2)
     return None
 
 
@@ -92,19 +96,11 @@ def run_bound(dev, kern, case: str, params: dict, spp: int, seed: int):
     """Samples per second, per-pixel mean and per-sample variance of a bound kernel (bound_args) on ``case``."""
     import pyopencl as cl
 
-    import analytic_cases
-
-    p = analytic_cases.get(case).params(**params)
-    _, size = bound_args(case, params)
-    npix = int(np.prod([int(v) for v in size])) if len(size) == 2 else int(size[0]) ** 2
-    if case == "interior_sphere":
-        tail = (np.float32(p["rho"]), np.float32(p["Le"]))
-    else:
-        tail = (np.float32(p["rho"]), np.float32(p["L_env"]), np.float32(p["radius"]), np.float32(p["view"]))
+    _, args, npix = bound_args(case, params)
     bufs = [cl.Buffer(dev.context, cl.mem_flags.WRITE_ONLY, npix * 4) for _ in range(2)]
     G = LOCKSTEP_GROUP
     t0 = time.perf_counter()
-    kern(dev.queue, (-(-npix // G) * G,), (G,), *size, np.uint32(spp), np.uint32(seed), *tail, *bufs)
+    kern(dev.queue, (-(-npix // G) * G,), (G,), np.uint32(spp), np.uint32(seed), *args, *bufs)
     dev.queue.finish()
     dt = time.perf_counter() - t0
     s, s2 = np.empty(npix, np.float32), np.empty(npix, np.float32)
@@ -231,11 +227,11 @@ AGAINST_CASES = [
 def against(spec: str, runs: int, device=None) -> dict:
     """Per case: median samples/s and median efficiency 1/(MSE·t) (MSE against the closed form, t the render
     seconds) of the reference tracer (fp32) and of `spec`, alternating run by run so that both see the same
-    machine load, each after a pause of SETTLE_SECONDS; two untimed warm-up renders each first (kernel builds, JIT
-    compilation)."""
+    machine load, none started before Mitsuba's thread pool has settled (adapters.mitsuba.settle); two untimed
+    warm-up renders each first (kernel builds, JIT compilation)."""
     import analytic_cases
     from fredholm import adapters, metrics
-    from fredholm.adapters.mitsuba import SETTLE_SECONDS
+    from fredholm.adapters.mitsuba import settle
 
     other = adapters.get(spec)
     ok, why = other.available()
@@ -260,20 +256,18 @@ def against(spec: str, runs: int, device=None) -> dict:
             run_bound(dev, kernels[bound[0]], case, params, 2, 999)
         fig = {k: {"sps": [], "eff": [], "vps": []} for k in (ref.name, other.name, "bound")}
         for i in range(runs):
-            for ad in (ref, "bound", other):
-                time.sleep(SETTLE_SECONDS)  # every renderer starts on an idle machine (adapters.mitsuba.settle)
-                if ad == "bound":
-                    if bound:
-                        sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)
-                        fig["bound"]["sps"].append(sps)
-                        fig["bound"]["eff"].append(metrics.efficiency(mean.reshape(e.shape[:2]), e[..., 0],
-                                                                      npix * spp / sps))
-                    continue
+            for ad in (ref, other):
+                settle()  # not right after a Mitsuba render, whose thread pool still spins
                 r = ad.render(case, params, spp, i + 1)
                 fig[ad.name]["sps"].append(npix * spp / r.render_seconds)
                 fig[ad.name]["eff"].append(metrics.efficiency(r.moments.mean, e, r.render_seconds))
                 if "vertices_per_sample" in r.info:
                     fig[ad.name]["vps"].append(r.info["vertices_per_sample"])
+            if bound:
+                settle()
+                sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)
+                fig["bound"]["sps"].append(sps)
+                fig["bound"]["eff"].append(metrics.efficiency(mean.reshape(e.shape[:2]), e[..., 0], npix * spp / sps))
         med = {k: {q: (statistics.median(v) if v else None) for q, v in d.items()} for k, d in fig.items()}
         a, b, c = med[ref.name], med[other.name], med["bound"]
         rows.append({"case": label, "spp": spp, "resolution": [e.shape[1], e.shape[0]],

@@ -38,7 +38,7 @@ BOUND_CASES = [("interior_sphere", {"rho": 0.5, "nee": True, "width": 32, "heigh
 
 
 def _bound(dev, case, params, spp, seed):
-    name, _ = bench.bound_args(case, params)
+    name = bench.bound_args(case, params)[0]
     return bench.run_bound(dev, bench.lockstep_kernel(dev, name), case, params, spp, seed)
 
 

@@ -19,7 +19,7 @@ inline float sphere_t(float ox, float oy, float oz, float dx, float dy, float dz
     return disc >= 0.0f ? t : INFINITY;
 }
 
-__kernel void lockstep_furnace(int width, uint spp, uint seed, float rho, float Lenv, float R, float view,
+__kernel void lockstep_furnace(uint spp, uint seed, int width, float rho, float Lenv, float R, float view,
                                __global float* out_sum, __global float* out_sum2) {
     int pix = get_global_id(0);
     bool in_image = pix < width * width;

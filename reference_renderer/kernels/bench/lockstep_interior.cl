@@ -14,7 +14,7 @@ inline float sphere_exit(float ox, float oy, float oz, float dx, float dy, float
     return -b + sqrt(fmax(b * b - c, 0.0f));
 }
 
-__kernel void lockstep_interior(int width, int height, uint spp, uint seed, float rho, float Le,
+__kernel void lockstep_interior(uint spp, uint seed, int width, int height, float rho, float Le,
                                 __global float* out_sum, __global float* out_sum2) {
     int pix = get_global_id(0);
     bool in_image = pix < width * height;

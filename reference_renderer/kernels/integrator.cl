@@ -82,7 +82,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
             wi = square_to_sphere(u);
             sr = spawn_ray(sc, &ps->hit, wi);
             dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI;
-        Le = load_spec(sc, emitter_rec(sc, e));
+            Le = load_spec(sc, emitter_rec(sc, e));
         } else {
             AreaSample a = emitter_sample_area(sc, e, u, u3);
             if (a.pdf_area > 0 && connect_to(sc, &ps->hit, a.p, &sr, &dist)) {

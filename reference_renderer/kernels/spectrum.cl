@@ -4,8 +4,9 @@
  * Sampling", EGSR 2014), importance-sampled. One uniform number u is rotated into four, u_j = (u + j/4) mod 1,
  * and each is mapped through the inverse CDF of a pdf p(λ) on [360, 830) that is constant on each 1-nm bin:
  * λ_j = 360 + b + (u_j − C_b)/p_b for the bin b with C_b ≤ u_j < C_{b+1}, p_b = C_{b+1} − C_b (the host builds C
- * from the scene's emitted spectra weighted by x̄ + ȳ + z̄, with a uniform share, and rounds it to the random
- * numbers' grid, so that a bin's probability is exactly p_b: spectra.wavelength_cdf). Each λ_j alone has pdf p,
+ * from the scene's emitted spectra weighted by x̄ + ȳ + z̄ and by the albedos' enclosure factor Σ_{j≤k} ρ̂^j, with
+ * a uniform share, and rounds it to the random numbers' grid, so that a bin's probability is exactly p_b:
+ * spectra.wavelength_cdf). Each λ_j alone has pdf p,
  * so with f the path's spectral contribution the estimator of ∫ f dλ is
  *     (1/4) Σ_j f(λ_j) / p(λ_j),
  * the weights 1/(4 p(λ_j)) travel with the path to the film (film.cl), and the four are stratified in the CDF

@@ -160,15 +160,44 @@ def summary(result, scene, case=None, params=None, out=None) -> dict:
         "interrupted": result.interrupted,
     }
     if case is not None:
-        exp = case.expected(**(params or {}))
-        em = exp.reshape(-1, exp.shape[-1]).mean(0)
-        d["case"] = case.NAME
-        d["parameters"] = case.params(**(params or {}))
-        d["expected_mean"] = [float(x) for x in em]
-        d["z"] = [float((a - b) / s) if s > 0 else None for a, b, s in zip(m, em, se)]
+        d.update(_judged(result, case, params or {}))
     if out is not None:
         d["output"] = str(out)
     return d
+
+
+def _judged(result, case, params: dict) -> dict:
+    """A case render's closed-form figures as the gate computes them (fredholm.gate.judge): per channel the
+    expected mean, σ (the image mean's standard error from the per-pixel variances, or for a case whose closed
+    form is an area mean over probes, PER_PIXEL = False, the between-probe spread of the residuals; both with the
+    precision's rounding allowance), z = (M − E)/σ and its two-sided p. A channel the gate does not judge (R and
+    B of a grey case, which carry the same samples as G) takes the judged channel's figures when its moments are
+    the same, else null. ``mc_stderr`` keeps the Monte Carlo standard error alone."""
+    import numpy as np
+
+    from fredholm import gate
+    from fredholm.stats import sidak_level
+
+    check = gate.Check(case.NAME, case.NAME, dict(params), result.precision, result.spp)
+    level = sidak_level(1e-3, gate.tests_per_check(check))   # the gate's default α over this check's tests
+    r = gate.judge(check, result.moments, level, result.render_seconds)
+    chans = gate.judged_channels(case.NAME, params)
+    per = {c: row for c, row in zip(chans, r.channels)} if r.channels else {
+        chans[0]: {"E": r.expected_mean, "M": r.measured_mean, "sigma": r.stderr, "z": r.z, "p": r.p_value}}
+    mo = result.moments
+    for c in range(mo.mean.shape[-1]):
+        if c not in per:
+            same = next((j for j in chans if np.array_equal(mo.mean[..., c], mo.mean[..., j])
+                         and np.array_equal(mo.variance_of_mean[..., c], mo.variance_of_mean[..., j])), None)
+            per[c] = per[same] if same is not None else None
+    exp = case.expected(**params)
+    em = exp.reshape(-1, exp.shape[-1]).mean(0)
+    _, se = mo.image_mean()
+    col = lambda k: [None if per[c] is None else float(per[c][k]) for c in range(len(em))]  # noqa: E731
+    return {"case": case.NAME, "parameters": case.params(**params), "expected_mean": [float(x) for x in em],
+            "z": col("z"), "p": col("p"), "stderr": col("sigma"), "mc_stderr": [float(x) for x in se],
+            "sigma_from": "per-pixel variances" if getattr(case, "PER_PIXEL", True) else "between-probe spread",
+            "pixel_tests": r.pixel_tests, "pixel_failures": r.pixel_failures}
 
 
 def exr_meta(result, scene) -> dict:
@@ -231,7 +260,7 @@ def cmd_render(args) -> int:
         print(json.dumps(d, indent=2))
     else:
         mean = ", ".join(f"{x:.6g}" for x in d["mean"])
-        se = ", ".join(f"{x:.2g}" for x in d["stderr"])
+        se = ", ".join("n/a" if x is None else f"{x:.2g}" for x in d["stderr"])
         print(f"{out}: {scene.width}x{scene.height}, {result.spp} spp, mean ({mean}) ± ({se}), "
               f"{d['samples_per_second'] / 1e6:.2f} Msamples/s, build {d['build_seconds']:.2f} s, "
               f"NaN {d['nan_count']}, Inf {d['inf_count']}")

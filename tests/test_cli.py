@@ -170,3 +170,29 @@ def test_scene_file_with_mesh_and_set(tmp_path):
     out = json.loads(p.stdout)
     assert abs(out["mean"][0] - 5.0) < 5 * out["stderr"][0]
     assert "-DHAS_MESHES" in out["build_options"]
+
+
+@pytest.mark.parametrize("case, sets", [("closed_box", []), ("interior_sphere", ["rho=[0.3, 0.6, 0.9]"])])
+def test_render_json_z_is_the_gates(tmp_path, case, sets):
+    """render --json's z, p and stderr are the gate's judge of the same image: for the closed box (PER_PIXEL =
+    False) σ is the between-probe spread, not the Monte Carlo standard error alone (which the summary keeps as
+    mc_stderr, and which is smaller there); for a colour interior sphere each channel is judged on its own."""
+    from fredholm import gate
+    from reference_renderer import exr
+
+    out = tmp_path / "a.exr"
+    args = [x for s in sets for x in ("--set", s)]
+    p = run("render", case, *args, "--spp", "32", "--seed", "5", "--json", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    moments, _ = exr.read(out)
+    params = dict(cli._parse_sets(sets))
+    r = gate.judge(gate.Check(case, case, dict(params), "f32", 32), moments, 1e-3, 0.0)
+    rows = r.channels or [{"z": r.z, "p": r.p_value, "sigma": r.stderr}] * 3
+    for c in range(3):
+        assert d["z"][c] == pytest.approx(rows[c]["z"], rel=1e-12)
+        assert d["p"][c] == pytest.approx(rows[c]["p"], rel=1e-9)
+        assert d["stderr"][c] == pytest.approx(rows[c]["sigma"], rel=1e-12)
+    if case == "closed_box":
+        assert d["sigma_from"] == "between-probe spread"
+        assert all(s > 1.2 * m for s, m in zip(d["stderr"], d["mc_stderr"]))

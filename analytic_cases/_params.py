@@ -18,6 +18,7 @@ class Param:
     hi: float | None = None
     choices: tuple | None = None
     open_lo: bool = False
+    open_hi: bool = False
     rgb: bool = False   # a colour: one number (grey) or three, one per RGB channel, each in the range
 
     def check(self, name: str, v: Any) -> Any:
@@ -33,12 +34,16 @@ class Param:
             if not isinstance(v, bool):
                 raise InputError(name, f"expected true or false, got {v!r}", f"write {name}=true or {name}=false")
             return v
-        if self.kind is tuple:
+        if self.kind is tuple:   # positive numbers, each in [lo, hi] (or the open ends) where those are given
             if not isinstance(v, (list, tuple)) or len(v) != len(self.default) or not all(
                     isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
                     for x in v):
                 raise InputError(name, f"expected {len(self.default)} positive numbers, got {v!r}",
                                  f"write {name}=[{', '.join(str(x) for x in self.default)}]")
+            for i, x in enumerate(v):
+                if not self._in_range(float(x)):
+                    raise InputError(f"{name}[{i}]", f"{x} is outside {self._range()}",
+                                     f"give each of {name} in {self._range()}")
             return tuple(float(x) for x in v)
         if self.kind is str:
             if self.choices and v not in self.choices:
@@ -54,12 +59,19 @@ class Param:
             v = float(v)
             if not math.isfinite(v):
                 raise InputError(name, f"{v} is not finite", "give a finite number")
-        rng = f"[{self.lo}, {self.hi if self.hi is not None else '∞'}" + ("]" if self.hi is not None else ")")
-        if self.lo is not None and (v < self.lo or (self.open_lo and v <= self.lo)):
-            raise InputError(name, f"{v} is outside {rng}", f"give a value in {rng}")
-        if self.hi is not None and v > self.hi:
-            raise InputError(name, f"{v} is outside {rng}", f"give a value in {rng}")
+        if not self._in_range(v):
+            raise InputError(name, f"{v} is outside {self._range()}", f"give a value in {self._range()}")
         return v
+
+    def _in_range(self, v: float) -> bool:
+        if self.lo is not None and (v < self.lo or (self.open_lo and v <= self.lo)):
+            return False
+        return self.hi is None or (v < self.hi if self.open_hi else v <= self.hi)
+
+    def _range(self) -> str:
+        lo = "(" if self.open_lo or self.lo is None else "["
+        hi = ")" if self.open_hi or self.hi is None else "]"
+        return f"{lo}{self.lo if self.lo is not None else '−∞'}, {self.hi if self.hi is not None else '∞'}{hi}"
 
 
 def resolve(case: str, spec: dict[str, Param], overrides: dict) -> dict:

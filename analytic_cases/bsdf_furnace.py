@@ -7,8 +7,9 @@ view is μ_j = √(1 − r_j²/R²); two more probes pass beside the sphere.
 Closed form. A convex reflector cannot see itself: light leaving it has scattered exactly once, so the radiance
 towards the viewer is L_env ∫ f(ω_i, ω_o) cos θ_i dω_i = a(μ) L_env, with a the directional albedo of the BSDF
 at μ (Lambert: ρ; Oren–Nayar in Fujii's form: closed form; normalized Phong and the GGX/Beckmann conductors:
-float64 quadrature of their twins, brdfs/<name>.py, whose node-doubling error is below 1e-6 — far under the
-Monte Carlo error of the check). Probes beside the sphere see L_env. A lossless smooth dielectric (albedo 1,
+float64 quadrature of their twins, brdfs/<name>.py, with error below 1e-6 at every μ — Gauss–Legendre on
+pieces split at the integrands' kinks, checked against an adaptive reference at μ = 1, near 1 and grazing in
+tests/test_quadrature.py; far under the Monte Carlo error of the check). Probes beside the sphere see L_env. A lossless smooth dielectric (albedo 1,
 any η) makes the sphere invisible: every probe sees L_env (the furnace argument with the η² radiance scaling
 inside; with η = 1 trivially). Probe points, not pixel footprints, keep the closed form exact at every μ.
 Source: the white furnace test (e.g. Heitz 2014 §5 for microfacet models; pbrt-v4's furnace tests).
@@ -22,8 +23,8 @@ z = 0, normal +z, probed at its centre from above (cos θ_o = μ_j) and from bel
 cannot see itself, so both the reflected and the refracted ray leave to the environment after one scattering
 event: the probe sees a(μ) L_env, with a the radiance albedo ∫ f(ω_i, ω_o)|cos θ_i| dω_i over the whole sphere
 (rough_dielectric.albedo: reflection plus refraction with its 1/e² radiance scaling, so a(−μ) can exceed 1 by
-up to η²; float64 quadrature over microfacet normals, whose node-doubling error is below 1e-4: ~5e-5 from inside past
-the critical angle, where F has a square-root kink). On the sphere a
+up to η²; float64 quadrature over microfacet normals split at the lobes' kinks — the horizons and total internal
+reflection, where F has a square-root kink — with error below 1e-6). On the sphere a
 rough dielectric is only exact at η = 1 (the pass-through: invisible); for η ≠ 1 the interior sees itself.
 """
 
@@ -47,7 +48,7 @@ PARAMETERS = {
     "exponent": Param(20.0, float, "Phong exponent", 0.0, 10000.0),
     "alpha": Param(0.3, float, "microfacet roughness α", 1e-4, 1.0),
     "distribution": Param(0, int, "0 GGX, 1 Beckmann", 0, 1),
-    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.0, 10.0),
+    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.01, 10.0),   # the materials' range
     "k": Param(0.0, float, "conductor extinction k", 0.0, 10.0),
     "L_env": Param(1.0, float, "environment radiance", 0.0, None, open_lo=True),
     "nee": Param(True, bool, "next-event estimation with MIS"),
@@ -56,6 +57,9 @@ PARAMETERS = {
                       choices=("sphere", "disk")),
 }
 TRANSMISSIVE = ("dielectric", "rough_dielectric")
+# parameter values whose expected() takes seconds (a float64 quadrature of the twin per probe): the parameter-
+# extremes test renders them in its slow part
+EXPENSIVE = {"bsdf": ("phong", "compensated_conductor")}
 
 
 def params(**o) -> dict:
@@ -73,6 +77,11 @@ def params(**o) -> dict:
                              "use geometry=disk, or eta=1 and albedo=1")
     if p["geometry"] == "disk" and p["bsdf"] == "dielectric":
         raise InputError("geometry", "the smooth dielectric's furnace is the sphere", "use geometry=sphere")
+    if p["geometry"] == "disk" and p["bsdf"] not in TRANSMISSIVE:
+        # the probes below the disk need a(−μ) over the whole sphere, which only the transmitting twins give;
+        # the tracer shades a reflector's back face as its front, where the twins' a(−μ) does not apply
+        raise InputError("geometry", f"the disk furnace is for the transmitting models, not {p['bsdf']}",
+                         "use geometry=sphere, or bsdf=rough_dielectric")
     return p
 
 
@@ -110,8 +119,8 @@ def scene(**o) -> Scene:
 
 
 def albedo(p) -> np.ndarray:
-    """a(μ_j) in float64 from the model's twin (exact μ of each probe, which sits at y = 0.013); cached, since
-    the quadratures take a second or two."""
+    """a(μ_j) in float64 from the model's twin (exact μ of each probe, which sits at y = 0.013), error < 1e-6;
+    cached, since the quadratures take a fraction of a second."""
     return np.array(_albedo(tuple(sorted((k, v) for k, v in p.items() if k not in ("nee", "L_env")))))
 
 

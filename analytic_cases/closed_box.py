@@ -36,7 +36,11 @@ PARAMETERS = {
     "rho": Param(0.5, float, "wall albedo ρ", 0.0, 0.9999),
     "I": Param(1.0, float, "source intensity I (W/sr)", 0.0, None),
     "size": Param((2.0, 1.5, 1.0), tuple, "box sides a, b, c"),
-    "source": Param((0.7, 0.4, 0.6), tuple, "source position, as fractions of the sides"),
+    # a source δ from a wall puts most of its flux on a spot of size ~δ there, which the probes' paths reach
+    # with probability ~δ² and a weight ~1/δ²: the estimate's variance grows as 1/δ² (heavy-tailed at a
+    # small budget), so the source keeps 5 % of each side from the walls
+    "source": Param((0.7, 0.4, 0.6), tuple, "source position, as fractions of the sides, each in [0.05, 0.95]",
+                    0.05, 0.95),
     "probes": Param(256, int, "number of irradiance probes", 2, 100000),
     "max_depth": Param(-1, int, "scattering events, -1 = unbounded", -1, 100000),
     "nee": Param(True, bool, "next-event estimation with MIS"),

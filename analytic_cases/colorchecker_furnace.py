@@ -103,6 +103,8 @@ def delta_e(moments, z: float, **o) -> dict:
     p = params(**o)
     c = _colour()
     inside = coverage(p["width"], p["view"], 1.0) >= 1.0
+    if not inside.any():   # a view wider than the silhouette's inscribed square at this resolution: no pixel
+        return {"delta_e_pixels": 0}   # shows the patch alone, so there is no ΔE to take (the XYZ tests stand)
     m = moments.mean[..., :3][inside]
     se = np.sqrt(moments.variance_of_mean[..., :3][inside].sum(0)) / inside.sum()
     xyz_ref, lab_ref, wxy = reference(p["patch"])
@@ -112,4 +114,5 @@ def delta_e(moments, z: float, **o) -> dict:
     gap = float(c.delta_E(lab(exact), lab_ref, method="CIE 2000"))
     noise = sum(float(c.delta_E(lab(xyz_ref + z * se[k] * np.eye(3)[k]), lab_ref, method="CIE 2000"))
                 for k in range(3))
-    return {"delta_e": de, "delta_e_bound": noise + gap, "delta_e_method_gap": gap}
+    return {"delta_e": de, "delta_e_bound": noise + gap, "delta_e_method_gap": gap,
+            "delta_e_pixels": int(inside.sum())}

@@ -9,6 +9,11 @@ surface a(μ) = ρ for every μ. A pixel is the mean over its square footprint (
 value is L_env [1 − (1 − ρ) c] with c the fraction of the pixel covered by the sphere's silhouette, the disk of
 radius R. The coverage is computed exactly from the area of a disk–rectangle intersection,
 ∫ (clip of √(R² − x²)) dx in closed form, in float64. With ρ = 1 the sphere is invisible.
+
+Truncated depth. ``max_depth`` = k counts scattering events. The one bounce that light leaving the sphere has
+taken is a scattering event, so for every k ≥ 1 (and k = −1) the pixel is L_env [1 − (1 − ρ) c]. At k = 0 the
+path ends at the sphere, which does not emit: the sphere is black and a pixel sees only the environment around
+its silhouette, L_env (1 − c).
 (Other BSDFs of brdfs/ follow when their albedo closed forms or quadratures are wired in.)
 """
 
@@ -83,17 +88,21 @@ def coverage(width: int, view: float, R: float) -> np.ndarray:
     """Exact fraction of each pixel covered by the disk of radius R centred in a square view of side view."""
     px = view / width
     edges = -view / 2 + px * np.arange(width + 1)
-    cov = np.zeros((width, width))
-    for i in range(width):          # rows: y from top
-        y1, y0 = view / 2 - px * i, view / 2 - px * (i + 1)
-        for j in range(width):
-            x0, x1 = edges[j], edges[j + 1]
-            cov[i, j] = rect_disk_area(x0, x1, y0, y1, R) / (px * px)
+    x0, x1 = edges[None, :-1], edges[None, 1:]
+    y1, y0 = (view / 2 - px * np.arange(width))[:, None], (view / 2 - px * np.arange(1, width + 1))[:, None]
+    # a pixel whose nearest point lies outside the disk is uncovered, one whose farthest corner lies inside it
+    # is covered; only the pixels the rim crosses (O(width) of them) need the exact area
+    near = np.hypot(np.clip(0.0, x0, x1), np.clip(0.0, y0, y1))
+    far = np.hypot(np.maximum(abs(x0), abs(x1)), np.maximum(abs(y0), abs(y1)))
+    cov = np.where(far <= R, 1.0, 0.0)
+    for i, j in zip(*np.nonzero((near < R) & (far > R))):   # rows: y from the top
+        cov[i, j] = rect_disk_area(edges[j], edges[j + 1], y0[i, 0], y1[i, 0], R) / (px * px)
     return np.clip(cov, 0.0, 1.0)
 
 
 def expected(**o) -> np.ndarray:
     p = params(**o)
     c = coverage(p["width"], p["view"] * p["radius"], p["radius"])
-    v = p["L_env"] * (1 - (1 - p["rho"]) * c)
+    a = 0.0 if p["max_depth"] == 0 else p["rho"]   # the sphere's directional albedo; 0 at depth 0 (black)
+    v = p["L_env"] * (1 - (1 - a) * c)
     return np.repeat(v[:, :, None], 3, axis=2)

@@ -4,7 +4,11 @@ Three configurations (the ``geometry`` parameter), each with the receiver point 
 The irradiance is E = π L F with F the differential-area-to-area form factor, and the receiver's radiance is
 ρE/π = ρ L F. Probe 0 measures E (irradiance probe); probe 1 is a radiance ray looking down at the receiver
 point (a white-ish Lambertian plane), which measures ρE/π. The emitter is black (ρ = 0) and the receiver is a
-plane that cannot see itself, so the result holds at any max_depth ≥ 1.
+plane that cannot see itself, so the result holds at any max_depth ≥ 1 (and −1).
+
+Depth 0. ``max_depth`` counts scattering events, and the irradiance probe's own virtual vertex is not one (its
+direct light is the emission seen from the probe point), so E = π L F at every depth, 0 included. The radiance
+probe sees the receiver, which does not emit: its light has scattered once, so at max_depth = 0 it is 0.
 
 - ``disk``: a disk of radius a, coaxial, at height h, facing down: F = a²/(a² + h²).
 - ``parallel_rect``: an a × b rectangle parallel to the receiver at height c with one corner above the point:
@@ -104,5 +108,6 @@ def expected(**o) -> np.ndarray:
     p = params(**o)
     F = form_factor(p)
     E = np.pi * p["L"] * F
-    v = np.array([p["rho"] * E / np.pi, E])  # radiance probe first, then the irradiance probe
+    Lr = 0.0 if p["max_depth"] == 0 else p["rho"] * E / np.pi   # the receiver's reflected radiance
+    v = np.array([Lr, E])  # radiance probe first, then the irradiance probe
     return np.repeat(v[None, :, None], 3, axis=2)

@@ -36,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._params import Param, resolve
+from reference_renderer.errors import InputError
 from reference_renderer.scene import Camera, Emission, Integrator, Material, Scene, Sphere
 
 NAME = "interior_sphere"
@@ -54,7 +55,12 @@ PARAMETERS = {
 
 
 def params(**overrides) -> dict:
-    return resolve(NAME, PARAMETERS, overrides)
+    p = resolve(NAME, PARAMETERS, overrides)
+    if p["max_depth"] < 0 and max(_rgb(p["rho"])) >= 1.0:
+        # L = L_e/(1 − ρ) diverges, and a path of throughput 1 survives roulette forever
+        raise InputError("rho", "albedo 1 with unbounded depth has no finite solution (L = L_e/(1 − ρ))",
+                         "give rho < 1, or max_depth >= 0")
+    return p
 
 
 def scene(**overrides) -> Scene:

@@ -24,6 +24,7 @@ from reference_renderer.scene import Emission, Integrator, Material, Probe, Radi
 
 from ._geometry import sphere_exit
 from ._params import Param, resolve
+from reference_renderer.errors import InputError
 
 NAME = "mirror_sphere"
 PARAMETERS = {
@@ -37,8 +38,21 @@ PARAMETERS = {
 }
 
 
+MAX_MEAN_BOUNCES = 1e6   # unbounded depth: the largest mean path length 1/(1 − R) a probe may ask for
+
+
 def params(**o) -> dict:
-    return resolve(NAME, PARAMETERS, o)
+    p = resolve(NAME, PARAMETERS, o)
+    if p["max_depth"] < 0:
+        # a chord's path has R(θ)^j weight after j bounces and roulette survives with R itself: its mean length
+        # is 1/(1 − R) = L/L_e, infinite where R = 1 (a conductor with k = 0 and n < 1 reflects totally
+        # beyond sin θ = n, as a dielectric does from inside)
+        Rmax = float(np.max(mf.fresnel_conductor(_geometry(p)[2], p["eta"], p["k"])))
+        if not Rmax < 1 - 1 / MAX_MEAN_BOUNCES:
+            raise InputError("k", f"R(θ) = {Rmax:.9g} at the most grazing probe: paths of mean length "
+                             f"1/(1 − R) above {MAX_MEAN_BOUNCES:g} bounces (infinite at R = 1)",
+                             "raise k or eta, raise min_cos, or give max_depth >= 0")
+    return p
 
 
 def _geometry(p):
@@ -48,7 +62,8 @@ def _geometry(p):
     smax = np.sqrt(1 - p["min_cos"] ** 2)
     x0 = np.array([smax * R, 0.0, 0.0])
     c = np.linspace(p["min_cos"], 1.0, n)
-    beta = np.arcsin(np.clip(np.sqrt(1 - c * c) / smax, 0, 1))
+    # min_cos = 1: every chord is a diameter (x₀ at the centre, β = 0)
+    beta = np.arcsin(np.clip(np.sqrt(1 - c * c) / smax, 0, 1)) if smax > 0 else np.zeros(n)
     psi = np.linspace(0.3, 5.9, n)
     sign = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)  # both ways along the axis
     d = np.stack([sign * np.cos(beta), np.sin(beta) * np.cos(psi), np.sin(beta) * np.sin(psi)], 1)

@@ -29,9 +29,13 @@ from reference_renderer import spectra
 from reference_renderer.scene import Camera, Emission, Film, Integrator, Material, Scene, Sphere
 
 from ._params import Param, resolve
+from reference_renderer.errors import InputError
 
 NAME = "spectral_sphere"
 CHANNELS = (0, 1, 2)   # judged on X, Y and Z
+# parameter values whose expected image is by design not the render's closed form (reported, not judged): the
+# ρ-averaged solution, which the gate must reject, and the RGB film's sRGB reduction of the spectral answer
+REPORTED_ONLY = {"solution": ("averaged",), "film": ("rgb",)}
 PARAMETERS = {
     "rho": Param("step", str, "albedo spectrum", choices=("step", "constant", "checker")),
     "rho_hi": Param(0.9, float, "step: albedo below the edge (constant: the albedo)", 0.0, 1.0),
@@ -51,7 +55,14 @@ PARAMETERS = {
 
 
 def params(**o) -> dict:
-    return resolve(NAME, PARAMETERS, o)
+    p = resolve(NAME, PARAMETERS, o)
+    if p["max_depth"] < 0 and p["rho"] != "checker":
+        used = ("rho_hi", "rho_lo") if p["rho"] == "step" else ("rho_hi",)
+        for k in used:
+            if p[k] >= 1.0:   # L(λ) = L_e/(1 − ρ(λ)) diverges where ρ = 1, and such paths never end
+                raise InputError(k, "albedo 1 with unbounded depth has no finite solution (L = L_e/(1 − ρ))",
+                                 f"give {k} < 1, or max_depth >= 0")
+    return p
 
 
 def albedo(p) -> spectra.Spectrum:

@@ -57,6 +57,9 @@ def params(**o) -> dict:
     p = resolve(NAME, PARAMETERS, o)
     if p["t1"] < p["t0"]:
         raise InputError("t1", f"{p['t1']} is before t0 = {p['t0']}", "give t1 >= t0")
+    if p["max_depth"] < 0 and p["rho"] >= 1.0:
+        raise InputError("rho", "albedo 1 with unbounded depth has no finite solution (L = L_e/(1 − ρ))",
+                         "give rho < 1, or max_depth >= 0")
     return p
 
 

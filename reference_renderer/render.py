@@ -96,6 +96,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     dev = device if isinstance(device, devmod.Device) else devmod.select_device(device)
     if precision == "f64" and not dev.fp64:
         raise InputError("--precision", "f64 needs cl_khr_fp64, which this device lacks", "use f32")
+    from .limits import check as check_limits; check_limits(scene, precision)  # noqa: E702  (limits.py)
     feats = detect(scene, precision, acc_fp64=dev.fp64)
     prg, binfo = build_program(dev, feats, mutant)
     pk = pack(scene, precision)

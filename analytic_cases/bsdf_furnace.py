@@ -48,7 +48,7 @@ PARAMETERS = {
     "exponent": Param(20.0, float, "Phong exponent", 0.0, 10000.0),
     "alpha": Param(0.3, float, "microfacet roughness α", 1e-4, 1.0),
     "distribution": Param(0, int, "0 GGX, 1 Beckmann", 0, 1),
-    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.01, 10.0),   # the materials' range
+    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.0, 10.0),   # per model: params()
     "k": Param(0.0, float, "conductor extinction k", 0.0, 10.0),
     "L_env": Param(1.0, float, "environment radiance", 0.0, None, open_lo=True),
     "nee": Param(True, bool, "next-event estimation with MIS"),
@@ -67,6 +67,9 @@ def params(**o) -> dict:
     if p["bsdf"] == "dielectric" and p["albedo"] != 1.0:
         raise InputError("albedo", "a dielectric furnace has a closed form only when lossless",
                          "set albedo=1 for the dielectric")
+    if p["bsdf"] == "conductor" and p["eta"] < 0.01:   # the conductor's range (brdfs/conductor.py); the
+        # compensated conductor takes n = k = 0, the ideal reflector F ≡ 1
+        raise InputError("eta", f"{p['eta']} is below 0.01 for the conductor", "give eta >= 0.01")
     if p["bsdf"] == "dielectric" and p["eta"] < 1.0:
         raise InputError("eta", f"{p['eta']} is below 1 for the dielectric", "give eta >= 1")
     if p["bsdf"] == "rough_dielectric":

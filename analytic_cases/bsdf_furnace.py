@@ -9,9 +9,9 @@ towards the viewer is L_env ∫ f(ω_i, ω_o) cos θ_i dω_i = a(μ) L_env, with
 at μ (Lambert: ρ; Oren–Nayar in Fujii's form: closed form; normalized Phong and the GGX/Beckmann conductors:
 float64 quadrature of their twins, brdfs/<name>.py, with error below 1e-6 at every μ — Gauss–Legendre on
 pieces split at the integrands' kinks, checked against an adaptive reference at μ = 1, near 1 and grazing in
-tests/test_quadrature.py; far under the Monte Carlo error of the check). Probes beside the sphere see L_env. A lossless smooth dielectric (albedo 1,
-any η) makes the sphere invisible: every probe sees L_env (the furnace argument with the η² radiance scaling
-inside; with η = 1 trivially). Probe points, not pixel footprints, keep the closed form exact at every μ.
+tests/test_quadrature.py; far under the Monte Carlo error of the check). Probes beside the sphere see L_env.
+A lossless smooth dielectric (albedo 1, any η) makes the sphere invisible: every probe sees L_env (the
+furnace argument with the η² radiance scaling inside; with η = 1 trivially). Probe points, not pixel footprints, keep the closed form exact at every μ.
 Source: the white furnace test (e.g. Heitz 2014 §5 for microfacet models; pbrt-v4's furnace tests).
 
 The Kulla–Conty compensated conductor is a reflector like the others: a(μ) = ρE_F(μ) + F_ms M(μ) from its twin

@@ -9,15 +9,16 @@ Sampling: with probability q = M(μ_o) the cosine-weighted hemisphere, else the 
 pdf = (1 − q) pdf_ss + q cos θ_i/π.
 
 The table (`table(alpha)`): TABLE_SIZE = 48 values of M at μ_j = μ₀ + (1 − μ₀)(j/47)³, μ₀ = 1e-5, each
-E(μ_j) by 192 × 192 Gauss–Legendre quadrature over microfacet normals (`microfacet.single_scatter_albedo`),
+E(μ_j) by Gauss–Legendre quadrature over microfacet normals (`microfacet.single_scatter_albedo`, error ≤ 1e-6),
 clipped to [0, 1]; linear interpolation in μ between nodes, constant below μ₀. M_avg is the exact integral
 2∫M_lin(μ)μ dμ of that interpolant (two-point Gauss–Legendre per segment is exact for the quadratic M_lin·μ),
 so the compensation lobe returns exactly M_lin(μ_o) of the energy. Error bound of the table: `table` also
 evaluates E at every segment midpoint; the bound on |E(μ) − (1 − M_lin(μ))| is 1.5 × (the segment's
-|midpoint − interpolant|) + 2e-4 (`bound_at`; `table` returns the largest over μ), where 2e-4 covers the
-quadrature's own error at 192² nodes (measured against 384² and 512² nodes over α ∈ {1, 0.3, 0.05, 0.01, 1e-3}:
-≤ 1e-4). Largest bounds over μ: α = 1: 6e-4, α = 0.3: 5e-4, α = 0.05: 1e-3, α = 1e-3: 1e-2, α = 1e-4: 2e-2
-(the last two at grazing μ < 0.01, where M spikes); at μ ≥ 0.05 all are ≤ 1e-3.
+|midpoint − interpolant|) + 1e-6 (`bound_at`; `table` returns the largest over μ), where 1e-6 is the
+quadrature's own bound (QUAD_ERROR = `microfacet.ERROR_BOUND`, tested at μ = 1, near 1 and grazing against an
+adaptive reference in tests/test_quadrature.py). Largest bounds over μ: α = 1: 3e-4, α = 0.3: 3e-4,
+α = 0.05: 7e-4, α = 1e-3: 1e-2, α = 1e-4: 2e-2 (the last two at grazing μ < 0.01, where M spikes); at μ ≥ 0.05
+all are ≤ 1e-3.
 
 ========  =======  ============  ==========================================================================
 name      default  valid range   meaning and source
@@ -45,7 +46,7 @@ MICROFACET = True
 TABLE_SIZE = 48
 MU0 = 1e-5
 NODES = MU0 + (1 - MU0) * (np.arange(TABLE_SIZE) / (TABLE_SIZE - 1)) ** 3
-QUAD_ERROR = 2e-4
+QUAD_ERROR = mf.ERROR_BOUND
 
 
 def _read(material, path):
@@ -58,29 +59,12 @@ def check(material, path: str) -> None:
     _read(material, path)
 
 
-def _missing_many(alpha, mus, n_t=192, n_phi=192, fresnel=None):
-    """1 − E(μ) for GGX at each μ (F = 1 unless ``fresnel(cos)`` is given): the quadrature of
-    `microfacet.single_scatter_albedo` (same nodes, E = ∫ F D G₂ (ω_o·h)/cos θ_o dω_h over ω_i·z > 0) with D and
-    the node weights computed once for all μ, and the φ range halved by the mirror symmetry φ → −φ of a
-    configuration with ω_o in the xz plane."""
-    m, W = mf.normal_grid(alpha, n_t, n_phi)
-    keep = m[..., 1] >= 0           # φ ∈ [0, π]: nodes of the (even) Gauss–Legendre rule pair up as φ, 2π − φ
-    m, W = m[keep], W[keep] * 2
-    dw = mf.D(mf.GGX, alpha, m) * W
-    a2 = alpha * alpha
-    out = []
-    for mu in np.atleast_1d(mus):
-        mu = float(mu)
-        wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
-        om = m @ wo
-        wiz = 2 * om * m[:, 2] - mu
-        ok = (om > 0) & (wiz > 0)
-        wiz2 = np.where(ok, wiz * wiz, 1.0)
-        lam_i = (np.sqrt(1 + a2 * np.maximum(0.0, 1 - wiz2) / wiz2) - 1) / 2
-        lam_o = (np.sqrt(1 + a2 * (1 - mu * mu) / (mu * mu)) - 1) / 2
-        F = 1.0 if fresnel is None else fresnel(np.clip(om, 0, 1))
-        out.append(1 - float(np.sum(np.where(ok, F * dw * om / mu / (1 + lam_i + lam_o), 0.0))))
-    return np.array(out)
+def _missing_many(alpha, mus, n_t=64, n_phi=32, fresnel=None):
+    """1 − E(μ) for GGX at each μ (F = 1 unless ``fresnel(cos)`` is given): `microfacet.single_scatter_albedo`,
+    whose error is ≤ `microfacet.ERROR_BOUND` = 1e-6 at every μ ∈ (0, 1] and α ∈ [1e-4, 1]."""
+    F = (lambda c: np.ones_like(c)) if fresnel is None else fresnel
+    return np.array([1 - mf.single_scatter_albedo(mf.GGX, alpha, float(mu), F, n_t, n_phi)
+                     for mu in np.atleast_1d(mus)])
 
 
 def _missing(alpha, mu):
@@ -174,7 +158,7 @@ def albedo(rho, params, mu):
     + F_ms M_lin(μ) (the compensation lobe's exact albedo). With n = k = 0 and ρ = 1 it is
     E(μ) + M_lin(μ) = 1 to within the table bound."""
     alpha, n, k, mavg, favg, M = _unpack(params)
-    # E_F(μ) at the 256 × 256 nodes of conductor.albedo (node-doubling error < 1e-6), evaluated faster
-    ss = 1 - _missing_many(alpha, [abs(mu)], 256, 256, lambda c: mf.fresnel_conductor(c, n, k))[0]
+    # E_F(μ) as conductor.albedo computes it (error ≤ microfacet.ERROR_BOUND = 1e-6)
+    ss = float(conductor.albedo(1.0, [alpha, 0.0, n, k], abs(mu)))
     rho = np.asarray(rho, np.float64)
     return rho * ss + fms(rho, mavg, favg) * float(interp(M, abs(mu)))

@@ -16,9 +16,10 @@ eta       1.5      [0.01, 10]    real part n of the complex index (vacuum outsid
 k         0        [0, 10]       extinction coefficient k (Born & Wolf §14.2)
 ========  =======  ============  ==========================================================================
 
-Known albedo: E(μ) = ∫ F D G₂ (ω_o·h)/cos θ_o dω_h by 256×256 Gauss–Legendre quadrature over normals
-(`microfacet.single_scatter_albedo`). Sources: Cook & Torrance 1982; Walter et al. EGSR 2007; Heitz JCGT 2014;
-Heitz & d'Eon EGSR 2014; Heitz JCGT 2018.
+Known albedo: E(μ) = ∫ F D G₂ (ω_o·h)/cos θ_o dω_h by Gauss–Legendre quadrature over normals split at the
+support's edge (`microfacet.single_scatter_albedo`; error ≤ 1e-6 at every μ ∈ (0, 1], α ∈ [1e-4, 1]).
+Sources: Cook & Torrance 1982; Walter et al. EGSR 2007; Heitz JCGT 2014; Heitz & d'Eon EGSR 2014;
+Heitz JCGT 2018.
 """
 
 from __future__ import annotations
@@ -78,8 +79,11 @@ def pdf(params, wi, wo):
 
 
 def albedo(rho, params, mu, fresnel=True):
-    """Single-scattering directional albedo E(μ) per channel (with the Fresnel of (n, k) unless fresnel=False)."""
+    """Single-scattering directional albedo E(μ) per channel (with the Fresnel of (n, k) unless fresnel=False),
+    to within `microfacet.ERROR_BOUND` = 1e-6. With k = 0 and n < 1 the Fresnel factor has a square-root kink at
+    total reflection, ω_o·h = √(1 − n²), which the quadrature takes as a breakpoint."""
     alpha, dist, n, k = params
     F = (lambda c: mf.fresnel_conductor(c, n, k)) if fresnel else (lambda c: np.ones_like(c))
-    e = mf.single_scatter_albedo(int(dist), alpha, mu, F)
+    kink = float(np.sqrt(1 - n * n)) if fresnel and k == 0 and 0 < n < 1 else None
+    e = mf.single_scatter_albedo(int(dist), alpha, mu, F, kink=kink)
     return np.asarray(rho, np.float64) * e

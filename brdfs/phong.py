@@ -14,8 +14,9 @@ albedo    0.5      [0, 1] RGB    ρ: the directional albedo at normal incidence 
 exponent  20       [0, 10000]    Phong exponent n
 ========  =======  ============  ================================================================
 
-Known albedo: E(1) = ρ in closed form (∫ (n+2)/(2π) cosⁿθ cos θ dω = 1); for other μ, float64 Gauss–Legendre
-quadrature of this twin in a frame around the mirror direction (`albedo`), where the clipped lobe is smooth.
+Known albedo: E(1) = ρ in closed form (∫ (n+2)/(2π) cosⁿθ cos θ dω = 1); for other μ, in a frame around the
+mirror direction the integral over the azimuth is closed-form and the rest is a one-dimensional Gauss–Legendre
+quadrature of an analytic integrand (`albedo`, error < 1e-12).
 """
 
 from __future__ import annotations
@@ -56,27 +57,35 @@ def pdf(params, wi, wo):
     return np.where(ok, (n + 1) / (2 * np.pi) * np.maximum(ca, 0) ** n, 0.0)
 
 
-def albedo(rho, params, mu, n_a=400, n_phi=400):
-    """E(μ) = ∫ f cos θ_i dω_i, by quadrature in (α, φ) around the mirror direction r of ω_o, with cos α
-    nodes concentrated where cosⁿα lives (c = 1 − (1 − x)^{...} substitution via t = (1 − cos α) scaled)."""
-    n = params[0]
+def albedo(rho, params, mu, n_a=16, n_phi=None):
+    """E(μ) = ∫ f cos θ_i dω_i (cos θ_o = μ ∈ (0, 1]), error < 1e-12 for exponents in [0, 10000] (tested against
+    an adaptive reference at μ = 1, 1 − 1e-6 and grazing μ, tests/test_quadrature.py).
+
+    In a frame around the mirror direction r = (−sin θ_o, 0, μ), with c = cos α and ψ the azimuth about r
+    (dω_i = dc dψ), cos θ_i = cμ + √(1 − c²) sin θ_o cos ψ: the lobe (n + 2)/(2π) cⁿ is clipped at the horizon
+    where cos ψ < −cμ/(√(1 − c²) sin θ_o). For c ≥ sin θ_o the cone of half-angle α lies above the horizon and
+    the ψ-integral of cos θ_i is 2πcμ; below, over |ψ| < ψ_m = arccos(−cμ/(√(1 − c²) sin θ_o)) it is
+    2(cμψ_m + √(sin²θ_o − c²)) (using (1 − c²)sin²θ_o − c²μ² = sin²θ_o − c²). Hence, exactly,
+      E = μ(1 − sin^{n+2}θ_o) + (n + 2)/π ∫₀^{sin θ_o} cⁿ (cμ ψ_m(c) + √(sin²θ_o − c²)) dc,
+    and with c = sin θ_o sin τ the last integrand is analytic in τ ∈ [0, π/2] (ψ_m → π like √(sin θ_o − c) ∝
+    π/2 − τ): Gauss–Legendre in τ, n_a nodes on each of 80 pieces graded geometrically towards both ends (for cⁿ
+    at τ = 0 with non-integer n, and its peak within ~1/√n of π/2 for large n), converged to rounding (no
+    two-dimensional grid for the horizon's kink to cut through). ``n_phi`` is unused (kept for callers)."""
+    n = float(params[0])
     mu = float(mu)
-    wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
-    r = np.array([-wo[0], 0.0, mu])
-    # c = cos α = (1 − s)^{1/(n+1)} maps s ∈ (0,1) to the lobe with dc = (1/(n+1)) (1−s)^{1/(n+1)−1} ds:
-    # the integrand (n+2)/(2π) cⁿ · cos θ_i dc dφ becomes smooth in s.
-    x, wx = np.polynomial.legendre.leggauss(n_a)
-    s, ws = (x + 1) / 2, wx / 2
-    c = (1 - s) ** (1 / (n + 1))
-    jac = (1 / (n + 1)) * (1 - s) ** (1 / (n + 1) - 1)
-    p, wp = np.polynomial.legendre.leggauss(n_phi)
-    p, wp = np.pi * (p + 1), wp * np.pi
-    C, P = np.meshgrid(c, p, indexing="ij")
-    S = np.sqrt(np.maximum(0, 1 - C * C))
-    # frame around r: t1 in the plane of incidence, t2 = y
-    t1 = np.array([r[2], 0.0, -r[0]])
-    wi = (S * np.cos(P))[..., None] * t1 + (S * np.sin(P))[..., None] * np.array([0, 1.0, 0]) + C[..., None] * r
-    cz = np.maximum(wi[..., 2], 0)
-    g = (n + 2) / (2 * np.pi) * C ** n * cz
-    e = float(np.sum(g * np.outer(ws * jac, wp)))
+    so = np.sqrt(max(0.0, 1 - mu * mu))
+    # τ ∈ [0, π/2] in pieces graded geometrically towards both ends: cⁿ ∝ sinⁿτ is not analytic at τ = 0 for
+    # non-integer n and peaks within ~1/√n of π/2 for large n; n_a nodes per piece
+    g = 2.0 ** -np.arange(1, 41)
+    edges = np.pi / 2 * np.unique(np.concatenate([[0.0, 1.0], g, 1 - g]))
+    x, w = np.polynomial.legendre.leggauss(n_a)
+    h = np.diff(edges)[:, None] / 2
+    tau, wt = ((edges[:-1, None] + h) + h * x).ravel(), (h * w).ravel()
+    c = so * np.sin(tau)
+    dc = so * np.cos(tau)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        arg = np.where(c < 1, -c * mu / (np.sqrt(np.maximum(1 - c * c, 1e-300)) * so), -1.0)
+    psi = np.arccos(np.clip(arg, -1, 1))
+    low = (n + 2) / np.pi * np.sum(wt * dc * c ** n * (c * mu * psi + so * np.cos(tau))) if so > 0 else 0.0
+    e = mu * (1 - so ** (n + 2)) + low
     return np.asarray(rho, np.float64) * e

@@ -21,8 +21,9 @@ eta       1.5      [1, 10]       index inside (z < 0) over outside (Born & Wolf 
 ========  =======  ============  ==========================================================================
 
 Known albedo (what sample() weights average to, the radiance albedo): by Gauss–Legendre quadrature over
-microfacet normals of the visible-normal density times the two lobes' weights (`albedo`; 256² nodes,
-node-doubling error < 1e-4, the worst from inside past the critical angle where F has a square-root kink). Energy: the power
+microfacet normals of the visible-normal density times the two lobes' weights (`albedo`), on pieces split at
+the lobes' kinks (`_cuts`: the mirror and refracted directions' horizons, total internal reflection), error
+≤ 1e-6 at every μ (measured ≤ 1e-8 against an adaptive reference, tests/test_quadrature.py). Energy: the power
 albedo ∫ f(ω, ω') |cos θ'| dω' ≤ 1 — by reciprocity, the sampled weights with each transmission sample
 multiplied by e² (`power_albedo`).
 """
@@ -111,14 +112,41 @@ def pdf(params, wi, wo):
     return np.where(ok, v, 0.0)
 
 
-def _lobes(params, mu, n_t=256, n_phi=256):
+def _cuts(mu, e):
+    """Breakpoints in θ of the two lobes' integrands on each azimuth φ, and the azimuths where one appears or
+    vanishes. With ω_o·m = R cos(θ − β) (`microfacet.visible_tilt`): the mirror direction's horizon θ_v/2;
+    from the denser side (e < 1), total internal reflection at ω_o·m = c₀ = √(1 − e²), where F and the
+    refracted weight have square-root kinks (θ = β ± arccos(c₀/R), present for R > c₀: the events
+    cos φ = ±√(c₀² − μ²)/sin θ_o); and the refracted direction's horizon: ω_t horizontal makes m ∥ ω_o + e ω_t,
+    whose azimuth is φ when e sin(ψ − φ) = sin θ_o sin φ, so tan θ = (sin θ_o cos φ ± √(e² − sin²θ_o sin²φ))/μ
+    (present for e ≥ sin θ_o |sin φ|: the events sin φ = e/sin θ_o). Candidates that are not edges of the
+    support in a given configuration are harmless extra breakpoints."""
+    so = np.sqrt(max(0.0, 1 - mu * mu))
+    events = mf.cos_events(mu, np.sqrt(1 - e * e)) if e < 1 else []
+    if so > e:
+        events += [np.arcsin(e / so), np.pi - np.arcsin(e / so)]
+
+    def cuts(phi):
+        out = [mf.reflect_top(mu)(phi)]
+        if e < 1:
+            out += mf.cos_cuts(mu, phi, np.sqrt(1 - e * e))
+        with np.errstate(invalid="ignore"):
+            r = np.sqrt(e * e - (so * np.sin(phi)) ** 2)
+        out += [np.arctan2(so * np.cos(phi) + r, mu), np.arctan2(so * np.cos(phi) - r, mu)]
+        return out
+    return cuts, events
+
+
+def _lobes(params, mu, n_t=64, n_phi=32):
     """Quadrature nodes over microfacet normals m for ω_o at cos θ_o = μ: the visible-normal density times dω_m,
-    and the weights of the reflected and refracted directions (0 where they leave on the wrong side)."""
+    and the weights of the reflected and refracted directions (0 where they leave on the wrong side). The rule
+    (`microfacet.normal_rule`) covers the visible normals, θ < θ_v(φ), split at the breakpoints of `_cuts`."""
     alpha, eta = params[0], params[1]
     e = eta if mu > 0 else 1 / eta
     mu = abs(float(mu))
     wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
-    m, W = mf.normal_grid(alpha, n_t, n_phi)
+    cuts, events = _cuts(mu, e)
+    m, W = mf.normal_rule(alpha, mu, mf.visible_top(mu), cuts, n_t, n_phi, events)
     om = m @ wo
     with np.errstate(invalid="ignore", divide="ignore"):
         dvis = np.where(om > 0, mf.G1(mf.GGX, alpha, wo) * om * mf.D(mf.GGX, alpha, m) / mu, 0.0) * W
@@ -136,7 +164,8 @@ def _lobes(params, mu, n_t=256, n_phi=256):
 
 def albedo(rho, params, mu):
     """The radiance albedo E[weight] = ∫ f(ω_i, ω_o) |cos θ_i| dω_i at cos θ_o = μ (μ < 0: from inside), per
-    channel: ∫ D_ωo(m) [F w_r + (1 − F) w_t / e²] dω_m, 256 × 256 Gauss–Legendre nodes over normals."""
+    channel: ∫ D_ωo(m) [F w_r + (1 − F) w_t / e²] dω_m over normals (`_lobes`), error ≤ 1e-6 for |μ| ∈ (0, 1],
+    α ∈ [1e-3, 1] (the breakpoints make every piece analytic; tested at μ = ±1, near 1 and grazing)."""
     if params[1] == 1.0:
         return np.asarray(rho, np.float64) * 1.0
     dvis, F, w_r, w_t, e = _lobes(params, mu)

@@ -36,12 +36,12 @@ def test_rough_dielectric_twin_generalized_reciprocity_and_energy():
 
 
 def test_rough_dielectric_albedo_quadrature_converged():
-    """256² nodes against 512²: below 1e-4 (the worst, ~5e-5, from inside past the critical angle, where F has a
-    square-root kink at total internal reflection)."""
+    """The default nodes against twice as many per piece: below 1e-8 (the pieces are analytic; the bound 1e-6
+    against an independent reference is tests/test_quadrature.py's)."""
     for mu in (1.0, 0.5, 0.05, -0.5, -0.9):
         a = rd.power_albedo(1.0, [0.3, 1.5], mu)
-        dvis, F, w_r, w_t, e = rd._lobes([0.3, 1.5], mu, 512, 512)
-        assert abs(a - float(np.sum(dvis * (F * w_r + (1 - F) * w_t)))) < 1e-4, mu
+        dvis, F, w_r, w_t, e = rd._lobes([0.3, 1.5], mu, 128, 64)
+        assert abs(a - float(np.sum(dvis * (F * w_r + (1 - F) * w_t)))) < 1e-8, mu
 
 
 def test_ideal_reflector_fresnel_is_one(dev):
@@ -56,11 +56,11 @@ def test_ideal_reflector_fresnel_is_one(dev):
 
 @pytest.mark.parametrize("alpha", [1.0, 0.3, 0.05, 1e-3])
 def test_kulla_conty_table_bound_and_average(alpha):
-    """The table's stated bound holds at random μ against the quadrature at twice the nodes (384²), and M_avg is
-    the exact 2∫M_lin μ dμ of the interpolant (checked by a 2e5-step trapezoid rule)."""
+    """The table's stated bound holds at random μ against the quadrature at twice the nodes per piece, and M_avg
+    is the exact 2∫M_lin μ dμ of the interpolant (checked by a 2e5-step trapezoid rule)."""
     M, mavg, bound = cc.table(alpha)
     mus = np.random.default_rng(7).uniform(cc.MU0, 1, 12)
-    ref = cc._missing_many(alpha, mus, 384, 384)   # the quadrature of microfacet.single_scatter_albedo at 384²
+    ref = cc._missing_many(alpha, mus, 128, 64)   # microfacet.single_scatter_albedo at twice the nodes
     err = np.abs(ref - cc.interp(M, mus))
     assert (err <= [cc.bound_at(alpha, m) for m in mus]).all() and err.max() <= bound
     x = np.unique(np.concatenate([np.linspace(0, 1, 200001), cc.NODES]))   # trapezoid, nodes included: exact

@@ -70,7 +70,7 @@ INLINE BsdfSample compensated_conductor_sample(const Bsdf* b, real3 wo, real3 u)
     }
     s.pdf = compensated_conductor_pdf(b, s.wi, wo);
     s.weight = (spec)(0);
-    if (!(s.pdf > 0)) { s.pdf = 0; return s; }
+    if (!(s.pdf > 0)) return s;   /* 0 (below the horizon), or a NaN handed on to be counted */
     s.weight = compensated_conductor_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
     return s;
 }

@@ -40,7 +40,7 @@ INLINE BsdfSample conductor_sample(const Bsdf* b, real3 wo, real3 u) {
     s.wi = v3(wi.x, wi.y, sg * wi.z);
     if (!(wi.z > 0) || !(om > 0)) return s;
     s.pdf = conductor_pdf(b, s.wi, wo);
-    if (!(s.pdf > 0)) { s.pdf = 0; return s; }
+    if (!(s.pdf > 0)) return s;   /* 0 (below the horizon), or a NaN handed on to be counted */
     s.weight = conductor_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
     return s;
 }

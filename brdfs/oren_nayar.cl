@@ -23,7 +23,7 @@ INLINE BsdfSample oren_nayar_sample(const Bsdf* b, real3 wo, real3 u) {
     s.wi = cosine_direction_beside(u.xy, wo);
     s.pdf = oren_nayar_pdf(b, s.wi, wo);
     s.weight = (s.pdf > 0) ? oren_nayar_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf) : (spec)(0);
-    if (!(s.pdf > 0)) s.pdf = 0;
+    if (s.pdf < 0) s.pdf = 0;   /* a NaN stays NaN: the integrator counts it */
     s.flags = 0;
     return s;
 }

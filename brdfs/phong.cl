@@ -32,7 +32,7 @@ INLINE BsdfSample phong_sample(const Bsdf* b, real3 wo, real3 u) {
     Frame fr = frame_from_normal(v3(-wo.x, -wo.y, wo.z));   /* the mirror direction r */
     s.wi = to_world(&fr, v3(sa * cs.x, sa * cs.y, ca));
     s.pdf = phong_pdf(b, s.wi, wo);
-    if (!(s.pdf > 0)) { s.pdf = 0; return s; }
+    if (!(s.pdf > 0)) return s;   /* 0 (below the horizon), or a NaN handed on to be counted */
     s.weight = phong_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
     return s;
 }

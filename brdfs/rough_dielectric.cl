@@ -102,7 +102,7 @@ INLINE BsdfSample rough_dielectric_sample(const Bsdf* b, real3 wo, real3 u) {
     }
     s.wi = v3(wi.x, wi.y, sg * wi.z);
     s.pdf = rough_dielectric_pdf(b, s.wi, wo);
-    if (!(s.pdf > 0)) { s.pdf = 0; return s; }
+    if (!(s.pdf > 0)) return s;   /* 0, or a NaN handed on to be counted */
     s.weight = rough_dielectric_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
     return s;
 }

@@ -40,6 +40,7 @@ from scipy import stats
 import analytic_cases
 from reference_renderer.errors import InputError
 
+from . import calibration, tails
 from .stats import ROUNDING, sidak_level
 
 # Samples per per-pixel test. The per-sample distributions are right-skewed (rare large NEE or roulette
@@ -163,6 +164,14 @@ QUICK = [
        width=32, height=32),
     _c("sphere_rgb_depth4_f64", "interior_sphere", 1024, "f64", rho=(0.9, 0.6, 0.3), Le=(0.25, 0.5, 1.0),
        max_depth=4, width=32, height=32),
+    # a still convex mesh in the furnace, a bipyramid whose outline carries triangle edges of every kind: a
+    # triangle too large pokes past the outline (more coverage), one too small or shifted opens a crack into the
+    # dark inside. At one event without roulette every hit returns exactly ρ L_env, so only the outline's pixels
+    # are noisy; then unbounded with roulette and NEE; then depth 0 in fp64 (L_env(1 − c)). (Appended, so the
+    # checks above keep their seeds.)
+    _c("mesh_furnace_depth1", "mesh_furnace", 256, max_depth=1, rr="off"),
+    _c("mesh_furnace_nee", "mesh_furnace", 256, nee=True),
+    _c("mesh_furnace_depth0_f64", "mesh_furnace", 64, "f64", max_depth=0),
 ]
 
 FULL_SCALE = 8  # --full: eight times the samples of every quick check, plus the stiffer albedos
@@ -195,12 +204,27 @@ class Result:
     vertices_per_sample: float = 0.0
     channels: list = field(default_factory=list)   # per judged channel: name, expected, measured, z, p
     extra: dict = field(default_factory=dict)      # delta_e, delta_e_bound (colorchecker)
+    tail: dict | None = None         # tail index of the samples (fredholm.tails), where the renderer counts them
+    calibration: dict | None = None  # this check's variance-calibration term (fredholm.calibration)
+
+    @property
+    def verdict(self) -> str:
+        """What was measured: ``non-finite`` (NaN or Inf samples), ``heavy-tailed`` (tail index below
+        tails.HEAVY_TAIL_INDEX: the σ of every test is not to be trusted, whatever z says), ``biased`` (the
+        whole-image test, a per-pixel test or the ΔE bound rejects) or ``no bias detected`` (with
+        min_detectable_bias, the smallest relative bias the run would have caught with probability 0.9)."""
+        if self.nan_count or self.inf_count or not math.isfinite(self.measured_mean):
+            return "non-finite"
+        if tails.heavy(self.tail):
+            return "heavy-tailed"
+        ok_de = self.extra.get("delta_e", 0.0) <= self.extra.get("delta_e_bound", math.inf)
+        if self.p_value < self.level or self.pixel_failures or not ok_de:
+            return "biased"
+        return "no bias detected"
 
     @property
     def passed(self) -> bool:
-        ok_de = self.extra.get("delta_e", 0.0) <= self.extra.get("delta_e_bound", math.inf)
-        return (self.nan_count == 0 and self.inf_count == 0 and math.isfinite(self.measured_mean)
-                and self.p_value >= self.level and self.pixel_failures == 0 and ok_de)
+        return self.verdict == "no bias detected"
 
     def as_dict(self) -> dict:
         c = self.check
@@ -211,7 +235,8 @@ class Result:
                 "pixel_failures": self.pixel_failures, "worst_pixel_z": self.worst_pixel_z,
                 "nan_count": self.nan_count, "inf_count": self.inf_count, "seconds": self.seconds,
                 "build_options": self.build_options, "samples_per_second": self.samples_per_second,
-                "vertices_per_sample": self.vertices_per_sample, "channels": self.channels, **self.extra}
+                "vertices_per_sample": self.vertices_per_sample, "channels": self.channels, "verdict": self.verdict,
+                "tail": self.tail, "calibration": self.calibration, **self.extra}
 
 
 def holm_sidak(p: np.ndarray, alpha: float) -> int:
@@ -245,12 +270,16 @@ def tests_per_case(case: str, params: dict | None = None) -> int:
 
 
 def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,
-          per_pixel: bool | None = None) -> Result:
+          per_pixel: bool | None = None, tail=None, halves=None) -> Result:
     """Judge a render against the case's closed form: channel G for the grey cases (their channels carry the
     same samples), X, Y and Z for the spectral ones, R, G and B for a colour check (`judged_channels`); the
     reported figures are the worst channel's.
     ``per_pixel`` = False overrides the case: the whole-image test then takes its standard error from the
-    between-pixel spread of the residuals and no per-pixel tests are run (for renderers that give no variance)."""
+    between-pixel spread of the residuals and no per-pixel tests are run (for renderers that give no variance).
+    ``tail`` is the renderer's sample-magnitude histogram (RenderResult.tail), judged by fredholm.tails;
+    ``halves`` = (moments of [0, n/2), moments of [n/2, n)) gives the check's variance-calibration term by
+    independent halves, else, where the renderer gives its own variances, the term is the residual spread
+    (fredholm.calibration); the run pools the terms into one test."""
     case = analytic_cases.get(check.case)
     if per_pixel is None:
         per_pixel = getattr(case, "PER_PIXEL", True)
@@ -262,11 +291,21 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     extra = {}
     if hasattr(case, "delta_e"):
         extra = case.delta_e(moments, float(stats.norm.isf(level / 2)), **check.params)
+    cc = chans[len(chans) // 2]   # one channel (G or Y): a pixel's channels share its paths
+    if halves is not None:
+        cal = calibration.halves(*halves, cc)
+    elif per_pixel:
+        cal = calibration.residuals(moments.mean, moments.variance_of_mean, exp, cc, int(moments.n.max()))
+    else:
+        cal = None
+    if cal is not None:
+        cal["check"] = check.label
     return Result(check, w["E"], w["M"], w["sigma"], w["z"], w["p"], level, max(r["mdb"] for r in per),
                   sum(r["tests"] for r in per), sum(r["fails"] for r in per), max(r["worst"] for r in per),
                   max(r["nan"] for r in per), max(r["inf"] for r in per), seconds, list(build_options), sps, vps,
                   [{"channel": names[c], **{k: r[k] for k in ("E", "M", "sigma", "z", "p")}}
-                   for c, r in zip(chans, per)] if len(chans) > 1 else [], extra)
+                   for c, r in zip(chans, per)] if len(chans) > 1 else [], extra,
+                  tails.tail_index(tail) if tail is not None else None, cal)
 
 
 def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool) -> dict:
@@ -345,7 +384,8 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
 
     checks = plan(mode, cases)
     conv = with_convergence and (not cases or "interior_sphere" in cases)
-    level = sidak_level(alpha, sum(tests_per_check(c) for c in checks) + (1 if conv else 0))
+    # the Šidák split: the checks' tests, the variance calibration, the convergence check
+    level = sidak_level(alpha, sum(tests_per_check(c) for c in checks) + 1 + (1 if conv else 0))
     results = []
     dev_info = {}
     t0 = time.perf_counter()
@@ -353,20 +393,25 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
         case = analytic_cases.get(c.case)
         scene = case.scene(**c.params)
         t = time.perf_counter()
-        r = render(scene, c.spp, seed=(seed * 7919 + 104729 * i) % 2 ** 32, precision=c.precision, device=device,
-                   mutant=mutant)
-        dev_info = r.device
+        # two independent halves of the sample range, merged exactly: the halves calibrate the variances
+        sd, h = (seed * 7919 + 104729 * i) % 2 ** 32, c.spp // 2
+        ra, rb = (render(scene, samples=s, seed=sd, precision=c.precision, device=device, mutant=mutant)
+                  for s in ((0, h), (h, c.spp)))
+        dev_info = ra.device
         npix = scene.width * scene.height
-        results.append(judge(c, r.moments, level, time.perf_counter() - t, r.build.options, r.samples_per_second,
-                             r.vertices / (npix * c.spp)))
+        secs = ra.render_seconds + rb.render_seconds
+        results.append(judge(c, ra.moments.merge(rb.moments), level, time.perf_counter() - t, ra.build.options,
+                             npix * c.spp / secs if secs > 0 else math.inf, (ra.vertices + rb.vertices) / (npix * c.spp),
+                             tail=ra.tail + rb.tail, halves=(ra.moments, rb.moments)))
         if progress:
             progress(results[-1])
         if stop_on_fail and not results[-1].passed:
             break
     rows = [x.as_dict() for x in results]
+    cal = calibration.pooled([x.calibration for x in results], level)
     out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": rows,
-           "device": dev_info, "mutant": mutant}
-    passed = all(x.passed for x in results)
+           "variance_calibration": cal, "device": dev_info, "mutant": mutant}
+    passed = all(x.passed for x in results) and cal["passed"]
     if conv and not (stop_on_fail and not passed):
         cv = convergence(seed, device, mutant)
         out["convergence"] = cv

@@ -48,6 +48,22 @@ CATALOGUE = [
            "pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist;", "area-to-solid-angle Jacobian without cos θ_l"),
     Mutant("nan_weight", "lambert.cl", "s.flags = 0;", "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = (spec)(NAN);",
            "1 % of BSDF samples return a NaN weight"),
+    Mutant("nan_pdf", "lambert.cl", "s.pdf = fabs(s.wi.z) * (real)INV_PI;",
+           "s.pdf = (u.x < (real)0.01) ? (real)NAN : fabs(s.wi.z) * (real)INV_PI;",
+           "1 % of BSDF samples return a NaN pdf (a path that ended there would hide it as a darker image)"),
+    # the statistics' own foundation: the per-pixel variance the tests divide by (render.cl writes S2, the host
+    # forms M2 = S2 − S1²/n); caught by the gate's variance calibration (fredholm/calibration.py)
+    Mutant("variance_x2", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
+           "out_s2[NCH * pix + c] = 2 * S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1);",
+           "per-pixel M2 doubled: every test's σ √2 too large, its power silently lower"),
+    Mutant("variance_x0.5", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
+           "out_s2[NCH * pix + c] = (S2[a] + S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) / 2;",
+           "per-pixel M2 halved: every z √2 too large"),
+    # unbiased but heavy-tailed: survivors of q = min(0.95, max β) are reweighted by 1/q, so β grows as
+    # (ρ/0.95)^k where ρ > 0.95 and the weight's tail index falls below 2 (infinite variance)
+    Mutant("roulette_capped", "integrator.cl", "real q = fmin((real)1, spec_max(ps->beta));",
+           "real q = fmin((real)0.95, spec_max(ps->beta));",
+           "roulette survival capped at 0.95: unbiased, infinite variance where the albedo exceeds 0.95"),
     Mutant("depth_off_by_one", "integrator.cl", "if (ps->depth == max_depth) {",
            "if (ps->depth == max_depth + 1) {", "max_depth counts one event too many"),
     # RGB code (neither GREY nor SPECTRAL): a grey scene compiles one real per path, so only the gate's checks
@@ -95,6 +111,21 @@ CATALOGUE = [
            "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",
            "    real mavg = b->p[4] * (real)1.05;\n    if (!(mavg > 0)) return f;",
            "the Kulla–Conty lobe normalised with an E_avg 5 % off", ("bsdf_furnace",)),
+    # the ray–triangle test (shape_mesh.cl, still and moving meshes alike): the mesh furnace sees a triangle
+    # that pokes past the solid's outline or opens a crack into its dark inside (the moving box's mesh row
+    # sees them too)
+    Mutant("tri_enlarged", "shape_mesh.cl", "if (v < 0 || u + v > 1) return false;",
+           "if (v < 0 || u + v > (real)1.02) return false;", "triangles 2 % too large (u + v ≤ 1.02)",
+           ("mesh_furnace",)),
+    Mutant("tri_shrunk", "shape_mesh.cl", "if (v < 0 || u + v > 1) return false;",
+           "if (v < 0 || u + v > (real)0.98) return false;", "triangles 2 % too small (u + v ≤ 0.98)",
+           ("mesh_furnace",)),
+    Mutant("tri_shifted", "shape_mesh.cl", "real u = dot(tv, pv) * inv;", "real u = dot(tv, pv) * inv - (real)0.01;",
+           "triangles shifted in their planes by 1 % of their first edge", ("mesh_furnace",)),
+    Mutant("tri_vertex_offset", "shape_mesh.cl", "real3 v0 = load3(tr), e1 = load3(tr + 3), e2 = load3(tr + 6);",
+           "real3 v0 = load3(tr) * (real)1.01, e1 = load3(tr + 3), e2 = load3(tr + 6);",
+           "each triangle moved by 1 % of its first vertex's position (the solid opens at its edges)",
+           ("mesh_furnace",)),
 ]
 
 

@@ -21,6 +21,7 @@ from .moments import Moments
 from .pack import pack
 from .scene import Scene
 
+TAIL_BINS, TAIL_OFFSET = 128, 63  # the sample-magnitude histogram of kernels/render.cl
 SAMPLES_PER_LAUNCH = 1 << 18  # a launch per ~0.02-2 s: progress and Ctrl-C stay responsive
 _PROGRAMS: dict[tuple, object] = {}
 _LAUNCHED: set = set()
@@ -63,6 +64,8 @@ class RenderResult:
     device: dict
     interrupted: bool = False
     stats: dict = field(default_factory=dict)
+    # finite samples by binary magnitude: bin 0 zeros, bin 1 + (ilogb|x| + TAIL_OFFSET) (kernels/render.cl)
+    tail: np.ndarray | None = None
 
     @property
     def spp(self) -> int:
@@ -126,6 +129,9 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     outs_u = [np.empty(nch * npix, np.uint32) for _ in range(3)]
     time_args = [buf(R["tdata"]), buf(I["tmap"])] if feats.time else []  # shutter and motion (motion.py)
     out_v = np.empty(npix, np.uint32)
+    # sample magnitudes by power of two, summed over the pixels and launches on the device (render.cl)
+    tail = np.zeros(TAIL_BINS, np.uint32)
+    d_tail = cl.Buffer(ctx, mf.READ_WRITE | mf.COPY_HOST_PTR, hostbuf=tail)
     d_acc = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_acc]
     d_u = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in outs_u]
     d_v = cl.Buffer(ctx, mf.WRITE_ONLY, out_v.nbytes)
@@ -142,7 +148,7 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
 
     def launch(s, cnt):
         kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.int32(max_depth),
-             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, *extra, *time_args)
+             np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, d_tail, *extra, *time_args)
 
     # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
     # an empty sample range and count it as build time, so that render_seconds is rendering only.
@@ -173,6 +179,8 @@ def render(scene: Scene, spp: int | None = None, *, samples: tuple[int, int] | N
     except KeyboardInterrupt:
         interrupted = True
     seconds = time.perf_counter() - t0
+    cl.enqueue_copy(q, tail, d_tail)
+    q.finish()
     return RenderResult(total, feats, binfo, seconds, (a, done_to), seed, precision, vertices, dev.describe(),
                         interrupted, {"bvh_depth": pk.bvh_depth, "triangles": pk.triangles,
-                                      "samples_per_launch": per})
+                                      "samples_per_launch": per}, tail.astype(np.uint64))

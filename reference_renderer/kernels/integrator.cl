@@ -9,7 +9,12 @@
  * Point lights can only be reached by NEE and are always connected, with weight 1. Russian roulette (-DRR):
  * from rr_start scattering events on, the path survives with q = min(1, max channel of β) and β /= q.
  *
- * The irradiance probe starts at a virtual white Lambertian vertex (depth −1): E = π L_o there. */
+ * The irradiance probe starts at a virtual white Lambertian vertex (depth −1): E = π L_o there.
+ *
+ * A non-finite quantity met on a path (a ray, a shading direction, a light point or pdf, a BSDF sample's pdf or
+ * direction) ends the path with L = NaN: the sample is counted as NaN by the film (render.cl) and the gate fails
+ * on it. Such a quantity must never end a path as if it had merely found nothing, which would hide it as a
+ * darker image. */
 
 /* The state of a path between vertices: everything path_step reads and writes. */
 typedef struct {
@@ -21,6 +26,9 @@ typedef struct {
     bool have_hit;        /* `hit` is already known (the virtual vertex): no ray to trace first */
     bool done;
 } PathState;
+
+/* End the path because a quantity on it is not finite: the sample is counted as NaN, never as zero. */
+INLINE void path_fail(PathState* ps) { ps->L = (spec)(NAN); ps->done = true; }
 
 INLINE void path_start(PathState* ps, Ray ray, bool start_virtual, Hit hit) {
     ps->ray = ray; ps->hit = hit;
@@ -36,6 +44,7 @@ INLINE void path_start(PathState* ps, Ray ray, bool start_virtual, Hit hit) {
 INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_depth, int rr_start,
                       uint* vertices) {
     if (!ps->have_hit) {
+        if (!(real3_finite(ps->ray.o) && real3_finite(ps->ray.d))) { path_fail(ps); return; }
         if (!scene_intersect(sc, &ps->ray, &ps->hit)) {
 #ifdef HAS_ENV
             real w = 1;
@@ -70,6 +79,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
     else b = bsdf_load(sc, ps->hit.material);
     Frame fr = frame_from_normal(ps->hit.n);
     real3 wo = ps->depth < 0 ? v3(0, 0, 1) : to_local(&fr, -ps->ray.d);
+    if (!real3_finite(wo)) { path_fail(ps); return; }   /* a singular shading frame or normal */
 
 #ifdef NEE
     {   /* next-event estimation: one emitter, uniformly chosen */
@@ -85,14 +95,18 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
             Le = load_spec(sc, emitter_rec(sc, e));
         } else {
             AreaSample a = emitter_sample_area(sc, e, u, u3);
+            if (isnan(a.pdf_area) || !real3_finite(a.p)) { path_fail(ps); return; }
             if (a.pdf_area > 0 && connect_to(sc, &ps->hit, a.p, &sr, &dist)) {
                 wi = sr.d;
                 real cos_l = dot(a.n, -wi);
-                Le = emitted_radiance(sc, e, a.p, a.n, -wi);
-                pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
-                target = a.prim;
+                if (cos_l != 0) {   /* edge-on (a planar emitter from its own plane): no light, pdf_l = ∞ */
+                    Le = emitted_radiance(sc, e, a.p, a.n, -wi);
+                    pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
+                    target = a.prim;
+                }
             }
         }
+        if (isnan(pdf_l) || isinf(pdf_l)) { path_fail(ps); return; }
         if (pdf_l > 0 && !is_black(Le)) {
             real3 wil = to_local(&fr, wi);
             spec f = bsdf_eval(&b, wil, wo);
@@ -116,6 +130,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
 #endif
     U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */
     BsdfSample bs = bsdf_sample(&b, wo, v3(ub.a, ub.b, ub.c));
+    if (isnan(bs.pdf) || isinf(bs.pdf) || (bs.pdf > 0 && !real3_finite(bs.wi))) { path_fail(ps); return; }
     if (!(bs.pdf > 0) || is_black(bs.weight)) { ps->done = true; return; }
     ps->beta *= bs.weight;
     ps->depth++;

@@ -2,7 +2,16 @@
  * [sample_begin, sample_begin + sample_count). Per channel it keeps shifted sums S1 = Σ(x − K), S2 = Σ(x − K)²
  * about K = the launch's first sample of the pixel (0 if it is not finite) (so the variance does not cancel catastrophically), the count of
  * finite samples, and the NaN and Inf counts: such samples are counted, never added or replaced. The host
- * turns the sums into mean and M2 and merges launches exactly (Chan, Golub & LeVeque 1979). */
+ * turns the sums into mean and M2 and merges launches exactly (Chan, Golub & LeVeque 1979).
+ *
+ * It also counts the finite samples of the launch by binary order of magnitude, for the gate's tail diagnostic
+ * (fredholm/tails.py): bin 0 holds the zeros, bin 1 + clamp(ilogb|x| + TAIL_OFFSET, 0, TAIL_BINS − 2) the rest,
+ * where |x| is the largest magnitude over the first three channels (RGB or XYZ). Summed over the pixels (atomic
+ * adds once per work-item), the histogram is the survival function of the sample magnitudes at the powers of two,
+ * from which the tail index of the estimator follows. */
+
+#define TAIL_BINS 128
+#define TAIL_OFFSET 63
 
 #ifdef SPECTRAL
 #define NCH (3 + SPECTRAL_BINS)   /* XYZ and the bins (film.cl) */
@@ -49,7 +58,7 @@ INLINE void sample_start(SceneData* sc, __global const real* sensor, int pix, in
 
 /* A finished sample into the shifted sums: branch-free, NaN and Inf are counted and left out of the sums. */
 INLINE void sample_record(const SceneData* sc, spec L, bool virt, bool first,
-                          acc_t* K, acc_t* S1, acc_t* S2, uint* n, uint* nn, uint* ni) {
+                          acc_t* K, acc_t* S1, acc_t* S2, uint* n, uint* nn, uint* ni, uint* tail) {
 #ifdef SENSOR_PROBE
     if (virt) L *= (real)PI;
 #endif
@@ -68,6 +77,10 @@ INLINE void sample_record(const SceneData* sc, spec L, bool virt, bool first,
         acc_t d = ok ? (acc_t)v[c] - K[c] : 0;
         S1[c] += d; S2[c] += d * d; n[c] += ok;
     }
+    real mag = 0;
+    bool fin = true;
+    for (int c = 0; c < min(NACC, 3); ++c) { fin = fin && !(isnan(v[c]) || isinf(v[c])); mag = fmax(mag, fabs(v[c])); }
+    if (fin) tail[mag == 0 ? 0 : 1 + clamp(ilogb(mag) + TAIL_OFFSET, 0, TAIL_BINS - 2)] += 1;
 }
 
 __kernel void render(
@@ -84,7 +97,8 @@ __kernel void render(
     uint seed, uint sample_begin, uint sample_count,
     int max_depth, int rr_start, real offset_rel,
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
-    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices
+    __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices,
+    volatile __global uint* out_tail
 #ifdef SPECTRAL
     , __global const real* spectra, __global const real* cmf, __global const real* lambda_cdf
 #endif
@@ -132,13 +146,15 @@ __kernel void render(
     uint n[NACC], nn[NACC], ni[NACC];
     for (int c = 0; c < NACC; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
     uint verts = 0;
+    uint tail[TAIL_BINS];
+    for (int i = 0; i < TAIL_BINS; ++i) tail[i] = 0;
     Sampler rng;
     PathState ps;
     bool virt = false;
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
         while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
-        sample_record(&sc, ps.L, virt, s == sample_begin, K, S1, S2, n, nn, ni);
+        sample_record(&sc, ps.L, virt, s == sample_begin, K, S1, S2, n, nn, ni, tail);
     }
     for (int c = 0; c < NCH; ++c) {
         int a = min(c, NACC - 1);   /* grey: channel 0 to all three */
@@ -146,4 +162,6 @@ __kernel void render(
         out_n[NCH * pix + c] = n[a]; out_nan[NCH * pix + c] = nn[a]; out_inf[NCH * pix + c] = ni[a];
     }
     out_vertices[pix] = verts;
+    for (int i = 0; i < TAIL_BINS; ++i)
+        if (tail[i]) atomic_add(out_tail + i, tail[i]);
 }

@@ -8,12 +8,20 @@ For each row of the plan (a case at one setting) and each renderer (an adapter s
    ΔE2000, efficiency 1/(MSE·t)) and the convergence slope of log RMSE against log N and against log t;
 3. run the gate's tests (fredholm.gate.judge) on the largest count: the whole-image z-test of the mean against
    the closed form and the Holm–Šidák per-pixel tests, with one family-wise false-alarm budget α for the whole
-   run split by Šidák over all its tests (two per row and renderer). A renderer that gives no variance is
-   judged on the between-pixel spread of its residuals (whole-image test only, said in the row);
-4. the bias verdict: **biased** when the whole-image test rejects (the relative bias (M − E)/E with its standard
-   error, z and p are given), **locally biased** when only per-pixel tests reject, **invalid** on any NaN or
-   Inf, otherwise **no bias detected**, with the smallest relative bias the test detects with probability 0.9;
-5. the efficiency ratio against the reference tracer (the first `reference…` renderer of the run), both at
+   run split by Šidák over all its tests (two per judged channel of each row and renderer, plus one variance
+   calibration per renderer). A renderer that gives no variance is judged on the between-pixel spread of its
+   residuals (whole-image test only, said in the row); one that counts its samples by order of magnitude
+   (the reference tracer: Rendered.tail) has its tail index estimated (fredholm.tails);
+4. the verdict, the gate's own (gate.Result.verdict): **non-finite** on any NaN or Inf, **heavy-tailed** when
+   the tail index is below tails.HEAVY_TAIL_INDEX (the variance of a sample is infinite or not yet estimable,
+   so σ and z cannot be trusted, whatever they say), **biased** when the whole-image test rejects (the relative
+   bias (M − E)/E with its standard error, z and p are given) or only per-pixel tests do ("biased locally"),
+   otherwise **no bias detected**, with the smallest relative bias the test detects with probability 0.9;
+5. the variance calibration of each renderer that gives its own per-pixel variances: the rows' residual-spread
+   terms (fredholm.calibration.residuals: R = Σ(r − r̄)²/Σv, 1 when the variances are right) pooled into one
+   test (calibration.pooled). A renderer that fails it keeps its verdicts as measured, each flagged
+   ``variance miscalibrated (ratio R)``: they were judged with variances the data contradict;
+6. the efficiency ratio against the reference tracer (the first `reference…` renderer of the run), both at
    their largest counts: eff_renderer / eff_reference, and the ratio of samples per second.
 """
 
@@ -28,7 +36,7 @@ import numpy as np
 import analytic_cases
 from reference_renderer.errors import InputError
 
-from . import adapters, metrics
+from . import adapters, calibration, metrics, tails
 from .gate import Check, judge, tests_per_case
 from .stats import sidak_level
 
@@ -113,6 +121,7 @@ class Run:
     slope_spp: float = float("nan")
     slope_time: float = float("nan")
     has_variance: bool = True
+    flags: list = field(default_factory=list)    # run-level findings beside the verdict (variance miscalibrated)
     info: dict = field(default_factory=dict)
     last: object = None         # the largest render's Rendered (images for the report; not serialised)
 
@@ -121,29 +130,75 @@ class Run:
                 "parameters": self.row.params, "status": self.status, "reason": self.reason, "points": self.points,
                 "gate": self.gate, "verdict": self.verdict, "verdict_text": self.verdict_text,
                 "convergence_slope_spp": self.slope_spp, "convergence_slope_time": self.slope_time,
-                "has_variance": self.has_variance, "info": self.info}
+                "has_variance": self.has_variance, "flags": self.flags, "info": self.info}
 
 
 def verdict_of(g: dict, has_variance: bool) -> tuple[str, str]:
-    """(verdict, one sentence) from a gate row (fredholm.gate.Result.as_dict)."""
+    """(verdict, one sentence) from a gate row (fredholm.gate.Result.as_dict): the verdict is the gate's own
+    (non-finite, heavy-tailed, biased, no bias detected), the sentence gives the figures behind it."""
     E, M, se = g["expected_mean"], g["measured_mean"], g["stderr"]
     rel = (M - E) / E if E else M - E
     rse = se / abs(E) if E else se
     mdb = g["min_detectable_bias"]
     how = "" if has_variance else " (no variance given: standard error from the between-pixel spread)"
-    if g["nan_count"] or g["inf_count"]:
-        return "invalid", f"invalid: {g['nan_count']} NaN and {g['inf_count']} Inf samples"
-    if not math.isfinite(M):
-        return "invalid", "invalid: the image mean is not finite"
-    if g["p_value"] < g["level"]:
-        return "biased", (f"biased: {100 * rel:+.3f} % ± {100 * rse:.3f} % (z = {g['z']:+.2f}, p = {g['p_value']:.2g} "
-                          f"< level {g['level']:.2g}){how}")
-    if g["pixel_failures"]:
-        return "locally biased", (f"locally biased: {g['pixel_failures']} of {g['pixel_tests']} pixel tests reject "
-                                  f"(worst |z| = {g['worst_pixel_z']:.2f}); whole image {100 * rel:+.3f} %{how}")
-    return "no bias detected", (f"no bias detected: {100 * rel:+.3f} % ± {100 * rse:.3f} % (z = {g['z']:+.2f}, "
-                                f"p = {g['p_value']:.2g}); a bias of {100 * mdb:.3f} % would be detected with "
-                                f"probability 0.9{how}")
+    v = g["verdict"]
+    if v == "non-finite":
+        if g["nan_count"] or g["inf_count"]:
+            return v, f"non-finite: {g['nan_count']} NaN and {g['inf_count']} Inf samples"
+        return v, "non-finite: the image mean is not finite"
+    if v == "heavy-tailed":
+        t = g["tail"]
+        return v, (f"heavy-tailed: tail index {t['alpha']:.2f} ± {t['alpha_se']:.2f} from the largest "
+                   f"{t['tail_samples']} samples, below {tails.HEAVY_TAIL_INDEX:g} (a sample's variance is infinite "
+                   f"or not yet estimable, so σ and z = {g['z']:+.2f} cannot be trusted); whole image "
+                   f"{100 * rel:+.3f} %")
+    if v == "biased":
+        if g["p_value"] < g["level"]:
+            return v, (f"biased: {100 * rel:+.3f} % ± {100 * rse:.3f} % (z = {g['z']:+.2f}, p = {g['p_value']:.2g} "
+                       f"< level {g['level']:.2g}){how}")
+        if g["pixel_failures"]:
+            return v, (f"biased locally: {g['pixel_failures']} of {g['pixel_tests']} pixel tests reject (worst "
+                       f"|z| = {g['worst_pixel_z']:.2f}); whole image {100 * rel:+.3f} %{how}")
+        return v, (f"biased: ΔE2000 {g.get('delta_e', float('nan')):.4f} above its bound "
+                   f"{g.get('delta_e_bound', float('nan')):.4f}; whole image {100 * rel:+.3f} %{how}")
+    return v, (f"no bias detected: {100 * rel:+.3f} % ± {100 * rse:.3f} % (z = {g['z']:+.2f}, "
+               f"p = {g['p_value']:.2g}); a bias of {100 * mdb:.3f} % would be detected with "
+               f"probability 0.9{how}")
+
+
+def miscalibration_flag(c: dict) -> str:
+    """The flag a renderer's rows carry when its pooled variance calibration rejects."""
+    return f"variance miscalibrated (ratio {c['ratio']:.3g})"
+
+
+def calibration_text(c: dict, spp: list[int] | tuple[int, ...] = ()) -> str:
+    """One line on a renderer's pooled variance calibration (calibration.pooled): the ratio R of the residuals'
+    spread to the renderer's variances, which is 1 when they are right, 1/k for variances k times too large and
+    n/(n − 1) for M2/n written for M2/(n − 1); the test, and what a rejection means."""
+    if not c.get("checks"):
+        return "variance calibration: not checked (no row gave per-pixel variances)"
+    R = c["ratio"]
+    unit = "tiles" if c.get("method") == "halves" else "pixels"
+    head = (f"variance calibration: ratio {R:.4g} over {c['dof']} {unit} of {c['checks']} "
+            f"row{'s' if c['checks'] != 1 else ''} (1 when calibrated), z = {c['z']:+.2f}, p = {c['p_value']:.3g} "
+            f"at level {c['level']:.3g}")
+    if c["passed"]:
+        return head + ": pass, no miscalibration detected"
+    if not math.isfinite(R):
+        what = "a zero or non-finite variance where the residuals spread: the variances cannot be right"
+    elif R < 1:
+        what = (f"the variances are about {1 / R:.3g}× too large: every test's σ is {math.sqrt(1 / R):.3g}× too "
+                f"wide and its power lower than stated")
+    else:
+        what = f"the variances are about {R:.3g}× too small: every z is {math.sqrt(R):.3g}× too large"
+        ns = sorted({int(n) for n in spp if n and n > 1})
+        # the hint where R lies far nearer n/(n − 1) than 1 (on a log scale)
+        if len(ns) == 1 and abs(math.log(R) - math.log(ns[0] / (ns[0] - 1))) < math.log(R) / 2:
+            n = ns[0]
+            what += f" (M2/n written for M2/(n − 1) gives n/(n − 1) = {n / (n - 1):.4g} at n = {n})"
+    w = c.get("worst") or {}
+    worst = f"; furthest row {w['check']} (ratio {w['ratio']:.4g})" if w.get("check") else ""
+    return f"{head}: FAIL, {miscalibration_flag(c)}: {what}{worst}"
 
 
 def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: int, progress=None,
@@ -192,8 +247,10 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
     prec = r.info.get("precision")
     if prec in ("f32", "f64"):
         chk = Check(row.label, row.case, row.params, prec, spp)
+    # the tail histogram where the renderer counts one (the reference tracer); the variance-calibration term
+    # (residual spread) where it gives its own per-pixel variances
     res = judge(chk, r.moments, level, run.points[-1]["render_seconds"] or 0.0, r.info.get("build_options", ()),
-                per_pixel=None if r.has_variance else False)
+                per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None))
     run.gate = res.as_dict()
     run.verdict, run.verdict_text = verdict_of(run.gate, r.has_variance)
     sp = [p["spp"] for p in run.points]
@@ -207,9 +264,9 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
 def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha: float = 1e-3,
         progress=None, image_metrics: bool = True) -> dict:
     """Every renderer on every row; the family-wise budget α is split over the gate's tests of each (row,
-    renderer): 2 per judged channel (gate.tests_per_case)."""
+    renderer), 2 per judged channel (gate.tests_per_case), and each renderer's variance calibration."""
     t0 = time.perf_counter()
-    m = sum(tests_per_case(r.case, r.params) for r in rows) * len(renderers)
+    m = (sum(tests_per_case(r.case, r.params) for r in rows) + 1) * len(renderers)
     level = sidak_level(alpha, m)
     runs = []
     for i, row in enumerate(rows):
@@ -227,10 +284,27 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
         s_r, s_b = r.points[-1]["samples_per_second"], base.points[-1]["samples_per_second"]
         r.info["efficiency_ratio_vs_reference"] = (e_r / e_b) if e_r and e_b and math.isfinite(e_r * e_b) else None
         r.info["throughput_ratio_vs_reference"] = (s_r / s_b) if s_r and s_b else None
-    biased = sorted({r.renderer for r in runs if r.verdict in ("biased", "locally biased", "invalid")})
+    # each renderer's variance calibration: its rows' terms pooled into one test (rows without per-pixel
+    # variances give none, nor do non-finite rows, already failed, whose NaN residuals say nothing about the
+    # variances); a rejection flags every row of that renderer
+    cal = {}
+    for ad in renderers:
+        mine = [r for r in runs if r.renderer == ad.name and r.status == "ok"]
+        used = [r for r in mine if r.gate.get("calibration") and r.verdict != "non-finite"]
+        c = calibration.pooled([r.gate["calibration"] for r in used], level)
+        c["text"] = calibration_text(c, [r.points[-1]["spp"] for r in used])
+        cal[ad.name] = c
+        if not c["passed"]:
+            for r in mine:
+                r.flags.append(miscalibration_flag(c))
+                r.verdict_text += f"; {miscalibration_flag(c)}: judged with variances the calibration rejects"
+    biased = sorted({r.renderer for r in runs if r.verdict in ("biased", "non-finite")})
+    heavy = sorted({r.renderer for r in runs if r.verdict == "heavy-tailed"})
+    miscal = sorted(k for k, c in cal.items() if not c["passed"])
     return {"alpha": alpha, "tests": m, "level_per_test": level, "seed": seed, "reference": ref,
             "renderers": [a.name for a in renderers], "rows": [r.label for r in rows],
-            "runs": runs, "biased_renderers": biased, "seconds": time.perf_counter() - t0}
+            "runs": runs, "biased_renderers": biased, "heavy_tailed_renderers": heavy,
+            "miscalibrated_renderers": miscal, "variance_calibration": cal, "seconds": time.perf_counter() - t0}
 
 
 def _progress_line(run: Run, j: int) -> None:
@@ -263,5 +337,7 @@ def main(args, mode: str) -> int:
     paths = report.write(rep, out, title, cmd)
     for r in rep["runs"]:
         print(f"{r.row.label:28s} {r.renderer:28s} " + (r.verdict_text if r.status == "ok" else f"skipped: {r.reason}"))
+    for name, c in rep["variance_calibration"].items():
+        print(f"{name}: {c['text']}")
     print(f"report: {paths['html']}, {paths['md']}, {paths['json']}")
-    return 1 if rep["biased_renderers"] else 0
+    return 1 if rep["biased_renderers"] or rep["heavy_tailed_renderers"] or rep["miscalibrated_renderers"] else 0

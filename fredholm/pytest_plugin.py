@@ -6,6 +6,8 @@ gate's plan and per BRDF property, with ids a CI log and `-k` can name:
 
     fredholm::interior_sphere::sphere_rho0.5_rr          a check: one case at one setting and precision
     fredholm::interior_sphere::convergence_slope         log RMSE against log N, when interior_sphere runs
+    fredholm::variance_calibration                       the renderer's own per-pixel variances, pooled over
+                                                         the checks that ran (after them)
     fredholm::brdfs::lambert[albedo=1]::albedo_known[mu=0.5]   a BRDF property
 
 Options (each also an ini key, `fredholm_renderer = reference` in pytest.ini / [tool.pytest.ini_options]):
@@ -27,8 +29,17 @@ Options (each also an ini key, `fredholm_renderer = reference` in pytest.ini / [
 
 The budget: α is split by Šidák between the cases and the BRDF suite when both run (α/2 each, as in
 `fredholm check`); the case share is split again by Šidák over the tests the selected checks make (two per
-check — the whole-image z-test and the per-pixel Holm–Šidák family — plus the convergence slope), counted after
-`-k`/`-m` deselection; the BRDF share is one Holm–Šidák step-down over the whole suite of the chosen models.
+judged channel of a check — the whole-image z-test and the per-pixel Holm–Šidák family — plus the convergence
+slope and the variance calibration), counted after `-k`/`-m` deselection; the BRDF share is one Holm–Šidák
+step-down over the whole suite of the chosen models.
+
+A check is judged by fredholm.gate.judge, with the renderer's sample-magnitude histogram where its Rendered
+carries one (`tail`: the verdict heavy-tailed); its failure names the verdict (non-finite, heavy-tailed,
+biased). Where the renderer gives per-pixel variances, each check also gives a variance-calibration term (the
+residuals' spread against those variances, fredholm.calibration.residuals), and `variance_calibration` pools
+them: it fails when the pooled test rejects, with the ratio (1 when calibrated, ½ for variances 2× too large,
+n/(n − 1) for M2/n written for M2/(n − 1)) and what it means; the terminal summary then flags the checks'
+verdicts as judged with miscalibrated variances. With no variances (exr:DIR without var.*) it is skipped.
 The BRDF suite runs once, during collection (its test ids come from its results), so `--collect-only` with
 --fredholm-brdfs takes the suite's time.
 """
@@ -67,6 +78,8 @@ class _State:
     seed: int = 1
     mode: str = "quick"
     brdf_report: dict = field(default_factory=dict)
+    results: dict = field(default_factory=dict)       # check label -> gate.Result, as the checks run
+    calibration: dict | None = None                   # the pooled variance calibration, once it ran
 
 
 def pytest_addhooks(pluginmanager):
@@ -187,6 +200,8 @@ def pytest_collection_modifyitems(session, config, items):
             new.append(CheckItem.from_parent(col, name=c.label, check=c, index=i))
         if "interior_sphere" in by_case:
             new.append(ConvergenceItem.from_parent(by_case["interior_sphere"], name="convergence_slope"))
+        if by_case:  # after the checks, whose terms it pools
+            new.append(CalibrationItem.from_parent(root, name="variance_calibration"))
     if brdfs_opt:
         new += _brdf_items(config, root, brdfs_opt, share, seed, mode)
     if config.getoption("fredholm_only"):
@@ -235,8 +250,21 @@ def pytest_collection_finish(session):
     from .stats import sidak_level
 
     n = sum(tests_per_check(it.check) if isinstance(it, CheckItem) else 1 for it in session.items
-            if isinstance(it, (CheckItem, ConvergenceItem)))
+            if isinstance(it, (CheckItem, ConvergenceItem, CalibrationItem)))
     st.level = sidak_level(st.alpha_cases, max(n, 1))
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """Beside the checks' verdicts: the variance calibration's flag when it rejected."""
+    st = config.stash.get(STATE, None)
+    if st is None or not st.calibration or st.calibration["passed"]:
+        return
+    from .compare import miscalibration_flag
+
+    terminalreporter.write_sep("-", "fredholm")
+    terminalreporter.write_line(
+        f"fredholm: {miscalibration_flag(st.calibration)}: the verdicts of {len(st.results)} checks "
+        f"({', '.join(st.results)}) were judged with per-pixel variances the calibration rejects")
 
 
 def pytest_report_header(config):
@@ -315,17 +343,29 @@ class CheckItem(_Item):
         info = r.info or {}
         # without per-pixel variances (images with no var.* channels) the whole-image test takes its standard
         # error from the between-pixel spread and no per-pixel tests run (fredholm.gate.judge, per_pixel=False)
+        # the tail histogram where the adapter's Rendered carries one (the verdict heavy-tailed)
         res = gate.judge(c, r.moments, st.level, secs, info.get("build_options", ()),
                          info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0),
-                         per_pixel=None if r.has_variance else False)
+                         per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None))
+        st.results[c.label] = res
         d = res.as_dict()
-        for k in ("expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",
+        for k in ("verdict", "expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",
                   "pixel_failures", "nan_count", "inf_count"):
             self.user_properties.append((k, d[k]))
+        if res.calibration:
+            self.user_properties.append(("calibration_ratio", res.calibration["ratio"]))
         if not res.passed:
+            from . import tails
+
             why = []
             if res.nan_count or res.inf_count:
                 why.append(f"{res.nan_count} NaN and {res.inf_count} Inf samples (any fails)")
+            if res.verdict == "heavy-tailed":
+                t = res.tail
+                why.append(f"tail index {t['alpha']:.2f} ± {t['alpha_se']:.2f} from the largest {t['tail_samples']} "
+                           f"samples, below {tails.HEAVY_TAIL_INDEX:g}: a sample's variance is infinite or not yet "
+                           f"estimable, so σ and z = {res.z:+.2f} cannot be trusted (a better estimator is needed, "
+                           f"not more samples)")
             if not (res.p_value >= res.level):
                 why.append(f"image mean {res.measured_mean:.6g}, closed form {res.expected_mean:.6g}: "
                            f"z = {res.z:+.2f}, p = {res.p_value:.3g} below the level {res.level:.3g}")
@@ -333,8 +373,30 @@ class CheckItem(_Item):
                 why.append(f"{res.pixel_failures} of {res.pixel_tests} pixel tiles reject (max |z| "
                            f"{res.worst_pixel_z:.2f}, Holm–Šidák at {res.level:.3g})")
             raise FredholmFailure(
-                f"{c.case} {c.params} {c.precision} {c.spp} spp seed {seed}: " + "; ".join(why) +
+                f"{res.verdict}: {c.case} {c.params} {c.precision} {c.spp} spp seed {seed}: " + "; ".join(why) +
                 f". The test detects a relative bias of {100 * res.min_detectable_bias:.3g} % with probability 0.9.")
+
+
+class CalibrationItem(_Item):
+    """The renderer's per-pixel variances, tested once over the checks that ran before it: their residual-spread
+    terms pooled by fredholm.calibration.pooled at the run's Šidák level (one test of the split)."""
+
+    def runtest(self):
+        from . import calibration
+        from .compare import calibration_text
+
+        st = self.config.stash[STATE]
+        # non-finite checks (already failed) give no term: their NaN residuals say nothing about the variances
+        used = [r for r in st.results.values() if r.calibration and r.verdict != "non-finite"]
+        c = calibration.pooled([r.calibration for r in used], st.level)
+        if not c["checks"]:
+            pytest.skip("variance calibration: no check that ran gave per-pixel variances")
+        st.calibration = c
+        for k in ("ratio", "z", "p_value", "level", "checks", "dof"):
+            self.user_properties.append((k, c[k]))
+        if not c["passed"]:
+            spp = [r.check.spp for r in used]
+            raise FredholmFailure(calibration_text(c, spp))
 
 
 class ConvergenceItem(_Item):

@@ -11,6 +11,9 @@ Writes into DIR (each file to a temporary name, then renamed):
   version), package versions, Python, the precision and the build flags of every render;
 - ``error_vs_time.png`` — RMSE against render seconds on log–log axes, one curve per renderer, one panel per
   row, shared axes within a panel, with a line of slope −½ through the reference's first point;
+- per renderer, one line on its variance calibration (compare.calibration_text: the pooled residual-spread
+  ratio, 1 when its per-pixel variances are right, the test and what a rejection means), in the Markdown and
+  HTML reports and, with every figure of the test, under ``variance_calibration`` in report.json;
 - ``images_<row>.png`` — per renderer: the rendered image, the expected image (both tone-mapped with one
   exposure: x/(x + m), m the expected image's mean, then the sRGB curve) and the per-pixel z-score
   (x − e)/σ (σ from the pixel's variance, or the between-pixel spread when none was given) on a diverging map
@@ -227,15 +230,20 @@ def write(rep: dict, out: Path, title: str, command: str = "") -> dict:
     dev = env.get("device") or {}
     flags = sorted({" ".join(r.info.get("build_options", [])) for r in rep["runs"] if r.info.get("build_options")})
     biased = rep["biased_renderers"]
+    heavy, miscal = rep.get("heavy_tailed_renderers", []), rep.get("miscalibrated_renderers", [])
     summary = (f"Family-wise false-alarm budget α = {rep['alpha']:g} over {rep['tests']} tests (Šidák level "
                f"{rep['level_per_test']:.3g} each); seed {rep['seed']}. "
-               + (f"**Biased: {', '.join(biased)}.**" if biased else "No renderer was found biased."))
+               + (f"**Biased: {', '.join(biased)}.**" if biased else "No renderer was found biased.")
+               + (f" **Heavy-tailed: {', '.join(heavy)}.**" if heavy else "")
+               + (f" **Variance miscalibrated: {', '.join(miscal)}.**" if miscal else ""))
+    cal = [f"{name}: {c['text']}" for name, c in rep.get("variance_calibration", {}).items()]
     envline = (f"Device: {dev.get('platform', '?')} / {dev.get('device', '?')} (driver {dev.get('driver_version', '?')}); "
                f"Python {env['python']}; {env['platform']}; packages: "
                + ", ".join(f"{k} {v}" for k, v in env["packages"].items() if v))
     md = [f"# {title}", "", f"`{command}`" if command else "", "", summary, "", envline, "",
           "Build flags: " + ("; ".join(f"`{f}`" for f in flags) if flags else "–"), "",
-          "## Bias verdicts (largest sample count)", ""] + _md_table(vh, vr) + [
+          "## Variance calibration", ""] + [f"- {x}" for x in cal] + [
+          "", "## Bias verdicts (largest sample count)", ""] + _md_table(vh, vr) + [
           "", "## Metrics at every sample count", "",
           "PSNR and SSIM use the data range max(e) − min(0, min(e)) of the expected image; relMSE uses ε = "
           "1e-2; FLIP is HDR-FLIP; ΔE2000 is the mean over pixels.", ""] + _md_table(mh, mr) + [
@@ -248,6 +256,7 @@ def write(rep: dict, out: Path, title: str, command: str = "") -> dict:
     body = [f"<h1>{html.escape(title)}</h1>", f"<p><code>{html.escape(command)}</code></p>" if command else "",
             f"<p>{html.escape(summary.replace('**', ''))}</p>", f"<p>{html.escape(envline)}</p>",
             "<p>Build flags: " + html.escape("; ".join(flags) or "–") + "</p>",
+            "<h2>Variance calibration</h2>", "<ul>" + "".join(f"<li>{html.escape(x)}</li>" for x in cal) + "</ul>",
             "<h2>Bias verdicts (largest sample count)</h2>", _html_table(vh, vr),
             "<h2>Metrics at every sample count</h2>", _html_table(mh, mr),
             "<h2>Error against time</h2>", img("error_vs_time.png"), "<h2>Images</h2>"]

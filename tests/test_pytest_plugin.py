@@ -19,6 +19,7 @@ import reference_renderer.render  # noqa: F401,E402
 SAMPLE = Path(__file__).parent / "sample_renderer"
 FURNACE = ["fredholm::convex_furnace::" + n for n in
            ("furnace", "furnace_f64", "furnace_bsdf_only", "furnace_white_invisible")]
+CAL = "fredholm::variance_calibration"
 
 
 @pytest.fixture
@@ -47,7 +48,7 @@ def test_cases_pass_on_reference_and_fail_on_planted_bias(project):
                                  "--fredholm-cases", "convex_furnace")
         passed, failed = _outcomes(rec)
         assert not failed, (spec, failed)
-        assert sorted(passed) == sorted(FURNACE + ["test_own.py::test_own_unit_test"]), passed
+        assert sorted(passed) == sorted(FURNACE + [CAL, "test_own.py::test_own_unit_test"]), passed
     # the conftest hook's adapter: 1 % too bright with NEE off; only that check fails, by its id
     rec = project.inline_run("-p", "no:cacheprovider", "--fredholm-renderer", "biased",
                              "--fredholm-cases", "convex_furnace")
@@ -62,7 +63,7 @@ def test_cases_pass_on_reference_and_fail_on_planted_bias(project):
     # --fredholm-only leaves the project's own tests out
     rec = project.inline_run("-p", "no:cacheprovider", "--fredholm-renderer", "reference", "--fredholm-only",
                              "--fredholm-cases", "furnace_white_invisible")
-    assert _outcomes(rec) == (["fredholm::convex_furnace::furnace_white_invisible"], [])
+    assert _outcomes(rec) == (["fredholm::convex_furnace::furnace_white_invisible", CAL], [])
     assert len(rec.getcalls("pytest_deselected")[0].items) == 1
 
 
@@ -121,4 +122,6 @@ def test_exr_directory_renderer(project, tmp_path, with_variance):
     passed, failed = _outcomes(rec)
     assert failed == ["fredholm::convex_furnace::furnace_bsdf_only"], (failed, passed)
     assert sorted(passed) == sorted([f for f in FURNACE if not f.endswith("bsdf_only")]
-                                    + ["test_own.py::test_own_unit_test"])
+                                    + ["test_own.py::test_own_unit_test"] + ([CAL] if with_variance else []))
+    # without variances there is nothing to calibrate: the item says so by skipping
+    assert [r.nodeid for r in rec.listoutcomes()[1]] == ([] if with_variance else [CAL])

@@ -163,12 +163,12 @@ def test_exr_dir_layouts_nan_and_missing(tmp_path):
     got = adapters.get(f"exr:{tmp_path}").render(row.case, row.params, 0, 0, label=row.label)
     # hi + lo float32 pairs carry ~48 bits
     assert np.allclose(got.moments.mean, m.mean, rtol=1e-13, atol=0) and np.allclose(got.moments.m2, m.m2, rtol=1e-12)
-    # a NaN pixel is counted, and the verdict is "invalid"
+    # a NaN pixel is counted, and the verdict is "non-finite"
     mean = e.copy()
     mean[3, 4, :] = np.nan
     exr_dir.write_image(tmp_path / f"{row.label}.exr", mean, np.ones(e.shape), spp=64)
     v, rep = _verdicts(tmp_path, [row])
-    assert v == ["invalid"] and rep["runs"][0].gate["nan_count"] == 1
+    assert v == ["non-finite"] and rep["runs"][0].gate["nan_count"] == 1
     # a missing file or a wrong resolution: one clear InputError
     with pytest.raises(InputError, match="convex_furnace"):
         adapters.get(f"exr:{tmp_path}").render("convex_furnace", {}, 0, 0)

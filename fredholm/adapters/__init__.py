@@ -4,7 +4,9 @@ An adapter renders an analytic case (a name from analytic_cases.CASES and its pa
 seed and returns a `Rendered`: per-pixel moments in the tracer's own `Moments` form (n, mean, M2, NaN and Inf
 counts per pixel and channel), so that `fredholm.gate.judge` and the report builder treat every renderer alike.
 A renderer that reports no variance returns moments with `m2` set to NaN (`Rendered.has_variance` is False); the
-statistics then fall back on between-pixel spread where the case allows it, and say so.
+statistics then fall back on between-pixel spread where the case allows it, and say so. A renderer that counts
+its samples by binary order of magnitude (the reference tracer's RenderResult.tail) returns that histogram as
+`Rendered.tail`, from which the judge estimates the tail index (fredholm.tails: the verdict heavy-tailed).
 
 Adapters are named by a spec string: `reference` (this package's tracer), `reference:f64`, settings of it
 (`reference:f32:nee`, `reference:f64:nonee`, `reference:f32:rroff` set the integrator's NEE or roulette on top of
@@ -31,6 +33,7 @@ class Rendered:
     render_seconds: float
     build_seconds: float = 0.0
     info: dict = field(default_factory=dict)   # device, versions, variant, build flags …
+    tail: np.ndarray | None = None             # sample-magnitude histogram (fredholm.tails), where counted
 
     @property
     def has_variance(self) -> bool:
@@ -79,7 +82,8 @@ class ReferenceAdapter(Adapter):
         return Rendered(r.moments, r.render_seconds, r.build.seconds,
                         {"renderer": "reference", "device": r.device, "build_options": r.build.options,
                          "precision": r.precision, "samples_per_second": r.samples_per_second,
-                         "vertices_per_sample": r.vertices / (npix * spp), "wall_seconds": time.perf_counter() - t})
+                         "vertices_per_sample": r.vertices / (npix * spp), "wall_seconds": time.perf_counter() - t},
+                        r.tail)
 
 
 # spec prefix -> factory(argument or None). Other modules add their adapters here (mitsuba, exr).

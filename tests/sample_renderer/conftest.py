@@ -6,9 +6,21 @@ the adapter this hook returns; `--fredholm-renderer my_renderer:ScaledReference`
 
 import my_renderer
 
+from fredholm.adapters import ReferenceAdapter
+
 
 def pytest_fredholm_adapter(config, spec):
     if spec == "biased":
         # the planted bug: 1 % too much light, only where the renderer samples the BSDF alone (NEE off)
         return my_renderer.ScaledReference(scale=1.01, only_bsdf_sampling=True)
+    # planted errors in the variances the renderer reports (its means are right)
+    if spec == "variance_x2":
+        return my_renderer.MiscalibratedReference(variance_scale=2.0)
+    if spec == "variance_x0.5":
+        return my_renderer.MiscalibratedReference(variance_scale=0.5)
+    if spec == "m2_over_n":
+        return my_renderer.MiscalibratedReference(m2_over_n=True)
+    # unbiased but heavy-tailed: roulette survival capped at 0.95 (reference_renderer/mutants.py)
+    if spec == "roulette_capped":
+        return ReferenceAdapter(mutant="roulette_capped")
     return None

@@ -24,3 +24,26 @@ class ScaledReference(Adapter):
         # every sample times s: the mean scales by s and M2 = Σ(x − mean)² by s²
         r.moments = replace(m, mean=m.mean * self.scale, m2=m.m2 * self.scale ** 2)
         return r
+
+
+class MiscalibratedReference(Adapter):
+    """The reference tracer's images with a planted error in the per-pixel variance it reports (the means are
+    untouched): ``variance_scale`` k writes k s² (k = 2: twice too large, ½: twice too small), ``m2_over_n``
+    writes M2/n where the unbiased s² = M2/(n − 1) belongs, (n − 1)/n too small."""
+
+    name = "miscalibrated-reference"
+
+    def __init__(self, variance_scale=1.0, m2_over_n=False):
+        self.variance_scale, self.m2_over_n = variance_scale, m2_over_n
+        self.inner = ReferenceAdapter()
+
+    def render(self, case, params, spp, seed, precision="f32"):
+        r = self.inner.render(case, params, spp, seed, precision)
+        m = r.moments
+        k = self.variance_scale
+        if self.m2_over_n:
+            # the variance the renderer reports, s'² = M2/n, is what Moments reads from m2' = s'² (n − 1)
+            n = m.n.astype(float)
+            k = k * (n - 1) / n
+        r.moments = replace(m, m2=m.m2 * k)
+        return r

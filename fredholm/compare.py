@@ -202,10 +202,7 @@ def calibration_text(c: dict, spp: list[int] | tuple[int, ...] = ()) -> str:
 
 
 def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: int, progress=None,
-            image_metrics: bool = True) -> Run:
-    from .adapters.exr_dir import ExrDirAdapter
-    from .adapters.mitsuba import NotTranslatable, settle
-
+            image_metrics: bool = True, others=()) -> Run:
     run = Run(ad.name, row)
     ok, why = ad.available()
     if not ok:
@@ -213,20 +210,21 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
         return run
     case = analytic_cases.get(row.case)
     e = case.expected(**row.params)
-    counts = (None,) if isinstance(ad, ExrDirAdapter) else row.counts
+    fixed = adapters.is_fixed_output(ad)
+    counts = (None,) if fixed else row.counts
     for j, n in enumerate(counts):
         s = _seed(seed, row_index, j)
+        req = adapters.Request(row.case, dict(row.params), row.label, n, None, s, row.precision)
         try:
-            if isinstance(ad, ExrDirAdapter):
-                r = ad.render(row.case, row.params, 0, s, row.precision, label=row.label)
-            elif getattr(ad, "variant", "").startswith("llvm"):
-                r = ad.render(row.case, row.params, n, s, row.precision, warmup=True)
-            else:
-                settle()  # not right after a Mitsuba render, whose thread pool still spins
-                r = ad.render(row.case, row.params, n, s, row.precision)
-        except NotTranslatable as exc:
-            run.status, run.reason = "skipped", str(exc)
-            return run
+            if j == 0:
+                adapters.prepare(ad, req)
+            adapters.settle([ad, *others])  # no timed render while another renderer's threads still spin
+            r = adapters.render(ad, req)
+        except Exception as exc:
+            if adapters.not_translatable(exc):
+                run.status, run.reason = "skipped", str(exc)
+                return run
+            raise
         spp = int(np.max(r.moments.n + r.moments.nan + r.moments.inf)) if n is None else n
         sec = r.render_seconds if math.isfinite(r.render_seconds) else None
         if image_metrics:
@@ -271,7 +269,7 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
     runs = []
     for i, row in enumerate(rows):
         for ad in renderers:
-            runs.append(run_one(ad, row, seed, level, i, progress, image_metrics))
+            runs.append(run_one(ad, row, seed, level, i, progress, image_metrics, renderers))
     ref = next((a.name for a in renderers if a.name.startswith("reference")), None)
     for r in runs:
         if r.status != "ok" or ref is None:

@@ -27,7 +27,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
-from . import Adapter, Rendered
+from . import Adapter, Rendered, Request
 
 FIX = ("write one EXR per case named <label>.exr or <case>.exr with channels R G B "
        "(optional var.R var.G var.B and n.* or an spp header attribute)")
@@ -99,7 +99,11 @@ def read_image(path: Path) -> tuple[Moments, dict]:
 
 
 class ExrDirAdapter(Adapter):
-    """Reads DIR/<label>.exr (or DIR/<case>.exr); spp and seed are those of the files, not the request."""
+    """Reads DIR/<label>.exr (or DIR/<case>.exr); spp and seed are those of the files, not the request
+    (fixed_output: compare asks once per row and takes the count from the moments). The older call
+    render(case, params, spp, seed, precision, label=LABEL) still works (Adapter.render)."""
+
+    fixed_output = True
 
     def __init__(self, directory: str | None):
         if not directory:
@@ -119,17 +123,17 @@ class ExrDirAdapter(Adapter):
                 return p
         return None
 
-    def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32",
-               label: str | None = None) -> Rendered:
+    def render_request(self, req: Request) -> Rendered:
         import analytic_cases
 
+        case, label = req.case, req.label or None
         if not self.dir.is_dir():
             raise InputError("--renderer", f"exr:{self.dir}: not a directory", "give exr:DIR with one EXR per case")
         p = self.path_for(case, label)
         if p is None:
             raise InputError(f"exr:{self.dir}", f"no {label or case}.exr or {case}.exr", FIX)
         m, meta = read_image(p)
-        exp = analytic_cases.get(case).expected(**params)
+        exp = analytic_cases.get(case).expected(**req.params)
         if m.mean.shape != exp.shape:
             raise InputError(str(p), f"image is {m.mean.shape[1]}x{m.mean.shape[0]}, the case expects "
                              f"{exp.shape[1]}x{exp.shape[0]}", "render the exported scene at its resolution")

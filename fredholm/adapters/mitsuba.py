@@ -107,14 +107,121 @@ def _matrix(m) -> dict:
     return {"matrix": np.asarray(m, np.float64).tolist()}
 
 
+# Probes. A radiance probe is a `radiancemeter` (one ray origin and direction, a 1×1 film); an irradiance probe is
+# an `irradiancemeter`, which Mitsuba attaches to a shape and which measures the mean irradiance over it: here a
+# disk of radius PROBE_RADIUS · (scene size) at the probe point, facing the probe normal, lifted off the point by
+# the same length along the normal (a probe on a wall must not coincide with it) and given the `null` BSDF (paths
+# pass through it). Its error is the irradiance's variation over the disk and the lift, O(r ∇E), about 1e-6 of E
+# in these cases, far below any budget's detectable bias; the disk's area (≈ 3e-12 of the scene's) is what a path
+# can hit. Each probe is a sensor of the one scene, rendered by `mi.render(scene, sensor=i)`.
+PROBE_RADIUS = 1e-6
+# Two-sided emission (Mitsuba's `area` emitter emits on the front only): two copies of the shape, front to back,
+# EMITTER_GAP · (scene size) apart, each emitting on its own front; each hides the other from its side.
+EMITTER_GAP = 1e-5
+# The cap of a sphere (emission or material): a `checkerboard` texture over the sphere's (u, v) = (φ/2π, θ/π),
+# θ from the local z axis (Mitsuba's sphere.cpp). to_uv maps u to 0.25 and v affinely so that v < v_c falls in
+# [0, 0.5) (color0) and v ≥ v_c in [0.5, 1) (color1); the sphere's to_world turns local z onto the cap axis.
+
+
+def _size(scene: Scene) -> float:
+    pts = [np.zeros(3)]
+    for sh in scene.shapes:
+        if isinstance(sh, Sphere):
+            pts += [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
+        elif isinstance(sh, Disk):
+            pts += [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
+        elif isinstance(sh, Rectangle):
+            c = np.asarray(sh.corner)
+            pts += [c, c + sh.edge_u, c + sh.edge_v, c + np.asarray(sh.edge_u) + sh.edge_v]
+        elif isinstance(sh, Mesh):
+            pts += list(sh.triangles().reshape(-1, 3))
+    pts = np.asarray(pts)
+    return float(np.max(pts.max(0) - pts.min(0)))
+
+
+def _cap_texture(inside, outside, axis_cos: float) -> dict:
+    """The checkerboard that is `inside` where cos θ ≥ axis_cos (θ from the sphere's local z), else `outside`."""
+    vc = math.acos(max(-1.0, min(1.0, axis_cos))) / math.pi
+    s = 0.49 / max(vc, 1.0 - vc)
+    return {"type": "checkerboard", "color0": inside, "color1": outside,
+            "to_uv": {"matrix3": [[0.0, 0.0, 0.25], [0.0, s, 0.5 - s * vc], [0.0, 0.0, 1.0]]}}
+
+
+def _z_to(axis) -> np.ndarray:
+    """A rotation (4×4) taking local z onto `axis`."""
+    t1, t2 = _frame(axis)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2] = t1, t2, _unit(axis)
+    return m
+
+
+def _colour(c, spectral: bool, what: str) -> dict:
+    """A grey, RGB or spectral value. RGB variants refuse spectra (the per-wavelength solution is what the
+    spectral cases test); spectral variants take grey values as `uniform` spectra and spectra as `irregular`."""
+    from reference_renderer.spectra import Spectrum
+
+    if isinstance(c, Spectrum):
+        if not spectral:
+            raise NotTranslatable(f"{what} is a spectrum: the per-wavelength solution needs mitsuba:scalar_spectral")
+        w, v = list(c.wavelengths), list(c.values)
+        for i in range(1, len(w)):   # a jump (a repeated wavelength): Mitsuba's knots must increase
+            if w[i] <= w[i - 1]:
+                w[i] = w[i - 1] + 1e-4
+        return {"type": "irregular", "wavelengths": ", ".join(repr(float(x)) for x in w),
+                "values": ", ".join(repr(float(x)) for x in v)}
+    c = [float(x) for x in c]
+    if spectral:
+        if len(set(c)) > 1:
+            raise NotTranslatable(f"{what} is a colour: its RGB upsampling in a spectral variant is not our spectrum")
+        return {"type": "uniform", "value": c[0]}
+    return _rgb(c)
+
+
+def _bsdf(m, name: str, spectral: bool) -> dict:
+    """Mitsuba's BSDF for our material. Ours are two-sided (they reflect on the side the ray arrives from);
+    Mitsuba's reflect on the front only, so the reflectors are wrapped in `twosided`."""
+    P = m.params
+    if m.type == "lambert":
+        return {"type": "twosided", "bsdf": {"type": "diffuse",
+                                             "reflectance": _colour(m.albedo, spectral, f"material {name!r}")}}
+    if m.type in ("mirror", "conductor"):
+        b = {"type": "conductor" if m.type == "mirror" else "roughconductor",
+             "eta": {"type": "uniform" if spectral else "rgb", "value": float(P.get("eta", 1.5)) if spectral
+                     else [float(P.get("eta", 1.5))] * 3},
+             "k": {"type": "uniform" if spectral else "rgb", "value": float(P.get("k", 0.0)) if spectral
+                   else [float(P.get("k", 0.0))] * 3},
+             "specular_reflectance": _colour(m.albedo, spectral, f"material {name!r}")}
+        if m.type == "conductor":
+            b.update({"distribution": "beckmann" if int(P.get("distribution", 0)) == 1 else "ggx",
+                      "alpha": float(P.get("alpha", 0.3)), "sample_visible": True})
+        return {"type": "twosided", "bsdf": b}
+    if m.type == "dielectric":
+        if any(float(x) != 1.0 for x in m.albedo):
+            raise NotTranslatable(f"material {name!r}: a tinted dielectric (Mitsuba's tints are per lobe)")
+        return {"type": "dielectric", "int_ior": float(P.get("eta", 1.5)), "ext_ior": 1.0}
+    if m.type == "rough_dielectric":
+        raise NotTranslatable(f"material {name!r}: rough_dielectric: no expected value for Mitsuba's roughdielectric "
+                              "(separable Smith G) is computed yet")
+    raise NotTranslatable(f"material {name!r}: BSDF {m.type} has no Mitsuba 3 plugin (Mitsuba 3 has no "
+                          f"{'Oren-Nayar' if m.type == 'oren_nayar' else m.type} model)")
+
+
 def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = None,
-              mesh_prefix: str = "mesh") -> dict:
-    """The neutral description of `scene` (raises NotTranslatable). Meshes are written as PLY into mesh_dir
-    (a temporary directory when None) and referenced by path relative to it (absolute when temporary)."""
-    if isinstance(scene.sensor, Probe):
-        raise NotTranslatable("probe sensor: Mitsuba's radiancemeter is one ray per sensor and its irradiancemeter "
-                              "must be attached to a shape")
-    c: Camera = scene.sensor
+              mesh_prefix: str = "mesh", variant: str = "scalar_rgb") -> dict:
+    """The neutral description of `scene` for `variant` (raises NotTranslatable). Meshes are written as PLY into
+    mesh_dir (a temporary directory when None) and referenced by path relative to it (absolute when temporary)."""
+    spectral = "spectral" in variant
+    if scene.spectral and not spectral:
+        raise NotTranslatable("spectral scene: the per-wavelength solution needs mitsuba:scalar_spectral")
+    if scene.film.mode == "rgb" and spectral:
+        raise NotTranslatable("an RGB film: the spectral variant would not reduce the spectra to RGB first")
+    if isinstance(scene.sensor, Camera) and scene.sensor.shutter[1] > scene.sensor.shutter[0]:
+        raise NotTranslatable("motion blur: Mitsuba 3's shapes have no keyframed motion")
+    for i, sh in enumerate(scene.shapes):
+        if getattr(sh, "motion", None) is not None:
+            raise NotTranslatable(f"shapes[{i}]: motion (Mitsuba 3's shapes have no keyframed motion)")
+        if sh.emission is not None and sh.emission.modulation is not None:
+            raise NotTranslatable(f"shapes[{i}]: time-varying emission L_e(t) (Mitsuba 3's emitters are constant)")
     d: dict = {"type": "scene"}
     it = scene.integrator
     nested = {"type": "path", "max_depth": it.max_depth + 1 if it.max_depth >= 0 else -1,
@@ -122,44 +229,93 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
               # that count reaches rr_depth, before tracing the new ray: our rr_start scattering events exactly
               "rr_depth": max(it.rr_start, 1) if it.rr == "throughput" else 1 << 30}
     d["integrator"] = {"type": "moment", "nested": nested}
-    film = {"type": "hdrfilm", "width": c.width, "height": c.height, "pixel_format": "rgb", "rfilter": {"type": "box"}}
     sampler = {"type": "independent", "sample_count": int(spp)}
-    frame = look_at(c.position, c.look_at, c.up)
-    if c.type == "perspective":
-        d["sensor"] = {"type": "perspective", "fov": float(c.fov), "fov_axis": "y", "to_world": _matrix(frame),
-                       "film": film, "sampler": sampler}
+    fmt = "xyz" if spectral and scene.spectral else "rgb"
+    size = _size(scene)
+    if isinstance(scene.sensor, Probe):
+        one = {"type": "hdrfilm", "width": 1, "height": 1, "pixel_format": fmt, "rfilter": {"type": "box"}}
+        for j, r in enumerate(scene.sensor.rays):
+            d[f"sensor_{j:03d}"] = {"type": "radiancemeter", "id": f"sensor_{j:03d}", "origin": list(r.origin),
+                                    "direction": list(_unit(r.direction)), "film": dict(one), "sampler": dict(sampler)}
+        if scene.sensor.irradiance and scene.point_lights:
+            raise NotTranslatable("irradiance probes lit by a point light: Mitsuba's irradiancemeter starts paths at "
+                                  "the probe and the path integrator makes no light connection at the sensor, so a "
+                                  "delta light's direct term is never collected (measured: closed_box -51 %)")
+        for j, q in enumerate(scene.sensor.irradiance, len(scene.sensor.rays)):
+            t1, t2 = _frame(q.normal)
+            r = PROBE_RADIUS * size
+            m = np.eye(4)
+            m[:3, 0], m[:3, 1], m[:3, 2] = t1 * r, t2 * r, _unit(q.normal)
+            m[:3, 3] = np.asarray(q.point, float) + r * _unit(q.normal)
+            d[f"probe_{j:03d}"] = {"type": "disk", "to_world": _matrix(m), "bsdf": {"type": "null"},
+                                   "sensor": {"type": "irradiancemeter", "id": f"irradiance_{j:03d}", "film": dict(one),
+                                              "sampler": dict(sampler)}}
     else:
-        if c.width != c.height:
-            raise NotTranslatable("orthographic camera with a non-square film")
-        s = np.diag([c.view_width / 2, c.view_width / 2, 1.0, 1.0])
-        d["sensor"] = {"type": "orthographic", "to_world": _matrix(frame @ s), "film": film, "sampler": sampler}
-    for name, m in scene.materials.items():
-        if m.type != "lambert":
-            raise NotTranslatable(f"material {name!r}: BSDF {m.type} has no translation (only lambert)")
+        c: Camera = scene.sensor
+        film = {"type": "hdrfilm", "width": c.width, "height": c.height, "pixel_format": fmt,
+                "rfilter": {"type": "box"}}
+        frame = look_at(c.position, c.look_at, c.up)
+        if c.type == "perspective":
+            d["sensor"] = {"type": "perspective", "fov": float(c.fov), "fov_axis": "y", "to_world": _matrix(frame),
+                           "film": film, "sampler": sampler}
+        else:
+            if c.width != c.height:
+                raise NotTranslatable("orthographic camera with a non-square film")
+            s = np.diag([c.view_width / 2, c.view_width / 2, 1.0, 1.0])
+            d["sensor"] = {"type": "orthographic", "to_world": _matrix(frame @ s), "film": film, "sampler": sampler}
+    bsdfs = {name: _bsdf(m, name, spectral) for name, m in scene.materials.items()}
     tmp = mesh_dir is None
     if tmp:
         mesh_dir = tempfile.mkdtemp(prefix="fredholm-mitsuba-")
     mesh_dir = Path(mesh_dir)
     for i, sh in enumerate(scene.shapes):
         key = f"shape_{i:03d}"
-        mat = scene.materials[sh.material]
         e: dict
+        flip = None   # the to_world of the back copy of a two-sided emitter
+        bsdf = bsdfs[sh.material]
         if isinstance(sh, Sphere):
-            if sh.cap_material is not None:
-                raise NotTranslatable(f"shapes[{i}]: the sphere's cap material has no Mitsuba equivalent")
-            e = {"type": "sphere", "center": list(sh.center), "radius": float(sh.radius),
-                 "flip_normals": sh.orientation == "inward"}
+            e = {"type": "sphere", "flip_normals": sh.orientation == "inward"}
+            caps = sh.cap_material is not None or (sh.emission is not None and sh.emission.profile == "cap")
+            if caps:
+                axes = [tuple(_unit(sh.cap_axis)) for _ in [0] if sh.cap_material is not None]
+                axes += [tuple(_unit(sh.emission.axis)) for _ in [0] if sh.emission is not None
+                         and sh.emission.profile == "cap"]
+                # one local frame for both caps: their axes must be parallel (the integrating sphere's port is the
+                # complement of its emitting wall)
+                if len(axes) == 2 and abs(abs(float(np.dot(axes[0], axes[1]))) - 1.0) > 1e-12:
+                    raise NotTranslatable(f"shapes[{i}]: a cap material and a cap emission about different axes")
+                m = _z_to(axes[0]) @ np.diag([sh.radius, sh.radius, sh.radius, 1.0])
+                m[:3, 3] = sh.center
+                e["to_world"] = _matrix(m)
+                zsign = 1.0
+                if sh.cap_material is not None:
+                    if bsdf["type"] != "twosided" or bsdf["bsdf"]["type"] != "diffuse" or \
+                            bsdfs[sh.cap_material]["type"] != "twosided" or \
+                            bsdfs[sh.cap_material]["bsdf"]["type"] != "diffuse":
+                        raise NotTranslatable(f"shapes[{i}]: a cap material that is not Lambert on a Lambert sphere")
+                    cap = bsdfs[sh.cap_material]["bsdf"]["reflectance"]
+                    bsdf = {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _cap_texture(
+                        cap, bsdf["bsdf"]["reflectance"], sh.cap_cos)}}
+                    zsign = 1.0
+            else:
+                e.update({"center": list(sh.center), "radius": float(sh.radius)})
         elif isinstance(sh, Disk):
             t1, t2 = _frame(sh.normal)
             m = np.eye(4)
             m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = t1 * sh.radius, t2 * sh.radius, _unit(sh.normal), sh.center
             e = {"type": "disk", "to_world": _matrix(m)}
+            flip = m.copy()
+            flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
+            flip[:3, 3] -= EMITTER_GAP * size * _unit(sh.normal)
         elif isinstance(sh, Rectangle):
             u, v = np.asarray(sh.edge_u, float), np.asarray(sh.edge_v, float)
             m = np.eye(4)
             m[:3, 0], m[:3, 1], m[:3, 2] = u / 2, v / 2, _unit(np.cross(u, v))
             m[:3, 3] = np.asarray(sh.corner, float) + (u + v) / 2
             e = {"type": "rectangle", "to_world": _matrix(m)}
+            flip = m.copy()
+            flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
+            flip[:3, 3] -= EMITTER_GAP * size * m[:3, 2]
         elif isinstance(sh, Mesh):
             import trimesh
 
@@ -173,20 +329,51 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
                  "face_normals": True}
         else:  # pragma: no cover - the scene model has no other shapes
             raise NotTranslatable(f"shapes[{i}]: unknown shape")
-        e["bsdf"] = {"type": "diffuse", "reflectance": _rgb(mat.albedo)}
+        e["bsdf"] = bsdf
         if sh.emission is not None:
             em = sh.emission
-            if em.profile != "uniform":
+            le = _colour(em.radiance, spectral, f"shapes[{i}].emission.radiance")
+            if em.profile == "cap":
+                # a checkerboard's colours are reflectances ([0, 1]) when given as RGB: a grey radiance goes in as
+                # a uniform spectrum, which takes any value
+                off = {"type": "uniform", "value": 0.0}
+                if le.get("type") == "rgb":
+                    if len(set(le["value"])) > 1:
+                        raise NotTranslatable(f"shapes[{i}]: a coloured cap emission (Mitsuba's checkerboard clamps "
+                                              "RGB to [0, 1])")
+                    le = {"type": "uniform", "value": le["value"][0]}
+                # the cap about the emission axis: in the local frame set above its axis is ±z
+                axis = _unit(em.axis)
+                local_z = np.asarray(e["to_world"]["matrix"])[:3, 2]
+                c = em.cos_theta if float(np.dot(axis, local_z)) > 0 else -em.cos_theta
+                le = _cap_texture(le, off, c) if float(np.dot(axis, local_z)) > 0 else _cap_texture(off, le, c)
+            elif em.profile != "uniform":
                 raise NotTranslatable(f"shapes[{i}]: the {em.profile} emission profile has no Mitsuba equivalent")
+            e["emitter"] = {"type": "area", "radiance": le}
             if em.two_sided:
-                raise NotTranslatable(f"shapes[{i}]: two-sided emission (Mitsuba's area emitter is one-sided)")
-            e["emitter"] = {"type": "area", "radiance": _rgb(em.radiance)}
+                if flip is None:
+                    raise NotTranslatable(f"shapes[{i}]: two-sided emission on a {type(sh).__name__.lower()} "
+                                          "(Mitsuba's area emitter is one-sided; only disks and rectangles are "
+                                          "doubled back to back)")
+                d[key + "_back"] = dict(e, to_world=_matrix(flip))
         d[key] = e
     for i, p in enumerate(scene.point_lights):
-        d[f"point_{i:03d}"] = {"type": "point", "position": list(p.position), "intensity": _rgb(p.intensity)}
+        d[f"point_{i:03d}"] = {"type": "point", "position": list(p.position),
+                               "intensity": _colour(p.intensity, spectral, f"point_lights[{i}].intensity")}
     if scene.environment is not None:
-        d["environment"] = {"type": "constant", "radiance": _rgb(scene.environment.radiance)}
+        d["environment"] = {"type": "constant",
+                            "radiance": _colour(scene.environment.radiance, spectral, "environment.radiance")}
     return d
+
+
+def desc_format(desc: dict) -> str:
+    """The film's pixel format of a neutral description (the camera's, or the first probe's)."""
+    for k, v in desc.items():
+        if isinstance(v, dict):
+            f = v.get("film") or v.get("sensor", {}).get("film")
+            if f:
+                return f["pixel_format"]
+    return "rgb"
 
 
 def why_not(scene: Scene) -> str | None:
@@ -196,6 +383,91 @@ def why_not(scene: Scene) -> str | None:
     except NotTranslatable as exc:
         return str(exc)
     return None
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Expected values for Mitsuba's own model definitions
+#
+# Where Mitsuba's model is not ours the row is judged against Mitsuba's definition (include/mitsuba/render/
+# microfacet.h and fresnel.h of Mitsuba 3.9, shipped in its wheel; https://mitsuba.readthedocs.io/en/stable/
+# src/generated/plugins_bsdfs.html):
+# - roughconductor: f = F(ω_i·m) D(m) G(ω_i, ω_o) / (4 cos θ_i cos θ_o) with Smith's *separable* masking-shadowing
+#   G = G₁(ω_i) G₁(ω_o) (MicrofacetDistribution::G), where ours is height-correlated, G₂ = 1/(1 + Λ_i + Λ_o);
+#   G₁ = 2/(1 + √(1 + α² tan²θ)) for GGX (the same as ours), and for Beckmann Mitsuba's rational approximation
+#   G₁ = (3.535 a + 2.181 a²)/(1 + 2.276 a + 2.577 a²) for a = 1/(α tan θ) < 1.6, else 1 (Walter et al. 2007 eq. 27;
+#   < 0.35 % from the exact Beckmann G₁ by Walter's bound). D is the same GGX or Beckmann as ours.
+# - conductor (our mirror): F is the exact unpolarised Fresnel reflectance of n + ik (fresnel_conductor, after
+#   Moeller 1988): the same function as brdfs.microfacet.fresnel_conductor, so our closed forms hold.
+# - dielectric: lossless, so a furnace stays at L_env whatever its Fresnel convention.
+
+def _g1_mitsuba(dist: int, alpha: float, w) -> np.ndarray:
+    from brdfs import microfacet as mf
+
+    w = np.asarray(w, np.float64)
+    if dist == mf.GGX:
+        return mf.G1(dist, alpha, w)
+    r = np.sqrt(w[..., 0] ** 2 + w[..., 1] ** 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.abs(w[..., 2]) / (alpha * r)
+        g = np.where(a >= 1.6, 1.0, (3.535 * a + 2.181 * a * a) / (1 + 2.276 * a + 2.577 * a * a))
+    return np.where(r == 0, 1.0, np.where(w[..., 2] > 0, g, 0.0))
+
+
+def roughconductor_albedo(dist: int, alpha: float, mu: float, n: float, k: float, n_t: int = 64,
+                          n_phi: int = 32) -> float:
+    """E(μ) = ∫ f cos θ_i dω_i of Mitsuba's roughconductor (separable Smith G, Mitsuba's G₁), by the quadrature
+    over microfacet normals of brdfs.microfacet.single_scatter_albedo (dω_i = 4 (ω_o·h) dω_h, pieces split at the
+    support's edge and at the Fresnel kink): E = ∫ F D G₁(ω_i) G₁(ω_o) (ω_o·h)/cos θ_o dω_h. The separable G
+    vanishes at the horizon like G₂, so the rule's error bound carries over; tests/test_mitsuba_translation.py
+    checks it against the rule at twice the nodes."""
+    from brdfs import microfacet as mf
+
+    mu = float(mu)
+    kink = float(np.sqrt(1 - n * n)) if k == 0 and 0 < n < 1 else None
+    wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
+    cuts = (lambda phi: mf.cos_cuts(mu, phi, kink)) if kink is not None else None
+    m, W = mf.normal_rule(alpha, mu, mf.reflect_top(mu), cuts, n_t, n_phi, mf.cos_events(mu, kink) if cuts else ())
+    om = m @ wo
+    wi = 2 * om[:, None] * m - wo
+    ok = (om > 0) & (wi[:, 2] > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        g = np.where(ok, mf.fresnel_conductor(np.clip(om, 0, 1), n, k) * mf.D(dist, alpha, m)
+                     * _g1_mitsuba(dist, alpha, np.where(ok[:, None], wi, wo)) * _g1_mitsuba(dist, alpha, wo)
+                     * om / mu, 0.0)
+    return float(np.sum(g * W))
+
+
+def model_definition(case: str, params: dict | None = None) -> str:
+    """Which definition a Mitsuba row is judged against."""
+    import analytic_cases
+
+    mod = analytic_cases.get(case)
+    p = mod.params(**(params or {})) if hasattr(mod, "params") else dict(params or {})
+    if case == "bsdf_furnace" and p.get("bsdf") == "conductor":
+        return ("Mitsuba roughconductor: separable Smith G = G1(wi) G1(wo)" +
+                (" with Mitsuba's rational Beckmann G1" if int(p["distribution"]) == 1 else " (GGX G1)") +
+                ", exact conductor Fresnel; E(mu) by float64 quadrature (fredholm.adapters.mitsuba)")
+    if case == "mirror_sphere" or (case == "bsdf_furnace" and p.get("bsdf") == "mirror"):
+        return "Mitsuba conductor: exact unpolarised Fresnel of n + ik (= ours); the case's closed form"
+    return "the case's closed form (Mitsuba's model is ours here)"
+
+
+def expected(case: str, params: dict | None = None) -> np.ndarray:
+    """The expected image for Mitsuba's definitions (`model_definition`): the case's own where they agree."""
+    import analytic_cases
+
+    mod = analytic_cases.get(case)
+    params = dict(params or {})
+    e = mod.expected(**params)
+    if case == "bsdf_furnace":
+        p = mod.params(**params)
+        if p["bsdf"] == "conductor" and p["geometry"] == "sphere":
+            r = np.sqrt(1 - mod.mus(p) ** 2)
+            mu = np.sqrt(np.maximum(0.0, 1 - r ** 2 - 0.013 ** 2))   # the probes sit at y = 0.013
+            a = np.array([roughconductor_albedo(int(p["distribution"]), p["alpha"], x, p["eta"], p["k"]) for x in mu])
+            v = np.concatenate([a * p["albedo"] * p["L_env"], [p["L_env"], p["L_env"]]])
+            e = np.repeat(v[None, :, None], 3, axis=2)
+    return e
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -210,6 +482,8 @@ def to_mitsuba(desc: dict, base_dir: str | os.PathLike | None = None):
         if isinstance(v, dict):
             if "matrix" in v and len(v) == 1:
                 return mi.ScalarTransform4f(v["matrix"])
+            if "matrix3" in v and len(v) == 1:
+                return mi.ScalarTransform3f(v["matrix3"])
             if v.get("type") == "rgb":
                 return {"type": "rgb", "value": v["value"]}
             return {k: conv(k, x) for k, x in v.items()}
@@ -220,10 +494,13 @@ def to_mitsuba(desc: dict, base_dir: str | os.PathLike | None = None):
     return {k: conv(k, v) for k, v in desc.items()}
 
 
-TAGS = {"perspective": "sensor", "orthographic": "sensor", "hdrfilm": "film", "independent": "sampler",
-        "box": "rfilter", "sphere": "shape", "disk": "shape", "rectangle": "shape", "ply": "shape",
-        "diffuse": "bsdf", "area": "emitter", "point": "emitter", "constant": "emitter", "path": "integrator",
-        "moment": "integrator"}
+TAGS = {"perspective": "sensor", "orthographic": "sensor", "radiancemeter": "sensor", "irradiancemeter": "sensor",
+        "hdrfilm": "film", "independent": "sampler", "box": "rfilter", "sphere": "shape", "disk": "shape",
+        "rectangle": "shape", "ply": "shape", "diffuse": "bsdf", "twosided": "bsdf", "conductor": "bsdf",
+        "roughconductor": "bsdf", "dielectric": "bsdf", "null": "bsdf", "area": "emitter", "point": "emitter",
+        "constant": "emitter", "path": "integrator", "moment": "integrator", "checkerboard": "texture"}
+# objects whose XML tag carries no name (a scene's children, a shape's one bsdf/emitter/sensor …)
+_UNNAMED = ("bsdf", "emitter", "film", "sampler", "rfilter", "sensor")
 
 
 def to_xml(desc: dict) -> str:
@@ -238,15 +515,23 @@ def to_xml(desc: dict) -> str:
         for k, v in d.items():
             if k == "type":
                 continue
-            if isinstance(v, dict) and "matrix" in v:
-                vals = " ".join(num(x) for row in v["matrix"] for x in row)
+            if isinstance(v, dict) and ("matrix" in v or "matrix3" in v):
+                vals = " ".join(num(x) for row in v.get("matrix", v.get("matrix3")) for x in row)
                 out.append(f'{indent}<transform name={q(k)}><matrix value="{vals}"/></transform>')
+            elif isinstance(v, dict) and v.get("type") == "uniform":
+                out.append(f'{indent}<spectrum name={q(k)} value="{num(v["value"])}"/>')
+            elif isinstance(v, dict) and v.get("type") == "irregular":
+                out.append(f'{indent}<spectrum name={q(k)} type="irregular">')
+                out.append(f'{indent}    <string name="wavelengths" value={q(v["wavelengths"])}/>')
+                out.append(f'{indent}    <string name="values" value={q(v["values"])}/>')
+                out.append(f"{indent}</spectrum>")
             elif isinstance(v, dict) and v.get("type") == "rgb":
                 out.append(f'{indent}<rgb name={q(k)} value="{", ".join(num(x) for x in v["value"])}"/>')
             elif isinstance(v, dict):
                 tag = TAGS[v["type"]]
-                name = "" if tag in ("bsdf", "emitter", "film", "sampler", "rfilter", "sensor") or k.startswith(
-                    ("shape_", "point_")) or k == "environment" else f" name={q(k)}"
+                unnamed = (tag in _UNNAMED and d.get("type") != "twosided") or k.startswith(
+                    ("shape_", "point_", "sensor_", "probe_")) or k == "environment"
+                name = "" if unnamed else f" name={q(k)}"
                 out.append(f"{indent}<{tag} type={q(v['type'])}{name}>")
                 out += body(v, indent + "    ")
                 out.append(f"{indent}</{tag}>")
@@ -345,7 +630,14 @@ class MitsubaAdapter(Adapter):
     def translate(self, case: str, params: dict) -> dict:
         import analytic_cases
 
-        return translate(analytic_cases.get(case).scene(**params))
+        return translate(analytic_cases.get(case).scene(**params), variant=self.variant)
+
+    def expected(self, case: str, params: dict) -> np.ndarray:
+        """The expected image for Mitsuba's model definitions (module function `expected`)."""
+        return expected(case, params)
+
+    def model_definition(self, case: str, params: dict) -> str:
+        return model_definition(case, params)
 
     def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32",
                warmup: bool = False) -> Rendered:
@@ -359,29 +651,52 @@ class MitsubaAdapter(Adapter):
         mi.set_variant(self.variant)
         scene = analytic_cases.get(case).scene(**params)
         t0 = time.perf_counter()
-        desc = translate(scene, spp)
-        ms = mi.load_dict(to_mitsuba(desc))
+        desc = translate(scene, spp, variant=self.variant)
+        # The radiance probes see a scene without the irradiance probes' disks (a radiance probe may aim at an
+        # irradiance probe's point, as form_factors' does); each irradiance probe sees a scene with its own disk
+        # only: Mitsuba 3.9's load_dict refuses a second shape whose irradiancemeter has the same properties
+        # ("An endpoint can be only be attached to a single shape").
+        probes = [k for k in desc if k.startswith("probe_")]
+        base = {k: v for k, v in desc.items() if not k.startswith("probe_")}
+        parts = [base] if not probes or any(k.startswith("sensor_") for k in desc) else []
+        parts += [dict({k: v for k, v in base.items() if not k.startswith("sensor_")}, **{k: desc[k]})
+                  for k in probes]
+        jobs = []   # (scene, sensor index) in the order of the probes: radiance, then irradiance, by id
+        for part in parts:
+            ms = mi.load_dict(to_mitsuba(part))
+            sensors = sorted(range(len(ms.sensors())), key=lambda i: ms.sensors()[i].id())
+            jobs += [(ms, i) for i in sensors]
         build = time.perf_counter() - t0
         if warmup:  # JIT-compile the kernels once (llvm): counted as build time, like PoCL's first launch
             t0 = time.perf_counter()
-            mi.render(ms, seed=(seed + 0x9E3779B9) % 2 ** 32, spp=spp)
+            mi.render(jobs[0][0], seed=(seed + 0x9E3779B9) % 2 ** 32, spp=spp, sensor=jobs[0][1])
             build += time.perf_counter() - t0
-        t0 = time.perf_counter()
-        img = mi.render(ms, seed=seed, spp=spp)
-        np.asarray(img)  # forces evaluation in the JIT variants
-        seconds = time.perf_counter() - t0
+        rgbs, m1s, m2s = [], [], []
+        seconds = 0.0
+        for j, (ms, si) in enumerate(jobs):
+            t0 = time.perf_counter()
+            # one seed per sensor: Mitsuba's independent sampler seeds from (seed, pixel), so probes rendered with
+            # one seed would share their random numbers
+            img = mi.render(ms, seed=(seed * 1000003 + j) % 2 ** 32, spp=spp, sensor=si)
+            np.asarray(img)  # forces evaluation in the JIT variants
+            seconds += time.perf_counter() - t0
+            bm = dict(ms.sensors()[si].film().bitmap().split())
+            rgbs.append(np.asarray(bm["<root>"], np.float64)[..., :3])
+            m1s.append(np.asarray(bm["nested"], np.float64)[..., :3])
+            m2s.append(np.asarray(bm["m2_nested"], np.float64)[..., :3])
         global _LAST_END
         _LAST_END = time.perf_counter()
-        bm = dict(ms.sensors()[0].film().bitmap().split())
-        rgb = np.asarray(bm["<root>"], np.float64)[..., :3]
-        m1 = np.asarray(bm["nested"], np.float64)[..., 1]
-        m2 = np.asarray(bm["m2_nested"], np.float64)[..., 1]
+        cat = (lambda xs: np.concatenate(xs, axis=1)) if len(jobs) > 1 else (lambda xs: xs[0])
+        rgb, m1, m2 = cat(rgbs), cat(m1s), cat(m2s)
         n = float(spp)
+        # the moments are of CIE XYZ: per channel for an XYZ film; an RGB film's grey scenes share Y's variance
         var = np.maximum(m2 - m1 * m1, 0.0) * n / max(n - 1, 1)
+        if desc_format(desc) != "xyz":
+            var = np.repeat(var[..., 1:2], 3, -1)
         shape = rgb.shape
         nan = np.isnan(rgb).astype(np.uint64)
         inf = np.isinf(rgb).astype(np.uint64)
-        M2 = np.repeat((var * (n - 1))[..., None], 3, -1)
+        M2 = var * (n - 1)
         mom = Moments(np.full(shape, spp, np.uint64), rgb, M2, nan, inf)
         npix = shape[0] * shape[1]
         return Rendered(mom, seconds, build, {"renderer": "mitsuba", "variant": self.variant,

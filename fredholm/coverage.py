@@ -1,0 +1,84 @@
+"""`fredholm coverage`: the case × renderer matrix — does each case translate to each renderer, and if not, why.
+
+The answer is derived by attempting the translation (an adapter's ``translate(case, params)``, which raises with
+the reason), never from a hand-kept list: a case that a change to the adapter starts (or stops) translating
+changes the matrix. Rows are each case at its defaults, and one row per value of the choice parameters that
+change the scene's model (``bsdf``, ``geometry``), since those translate separately. Renderers without a
+``translate`` (the reference tracer, exr:DIR) run every case and are listed as such.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+
+ROW_CHOICES = ("bsdf", "geometry")
+
+
+def rows() -> list[tuple[str, dict]]:
+    import analytic_cases
+
+    out = []
+    for name, mod in analytic_cases.CASES.items():
+        out.append((name, {}))
+        for key in ROW_CHOICES:
+            par = mod.PARAMETERS.get(key)
+            if par is not None and par.choices:
+                out += [(name, {key: v}) for v in par.choices if v != par.default]
+    return out
+
+
+def cell(adapter, case: str, params: dict) -> dict:
+    """{"translated": bool, "reason": str | None, "model_definition": str | None} for one case and renderer."""
+    import analytic_cases
+    from reference_renderer.errors import InputError
+
+    try:
+        analytic_cases.get(case).scene(**params)
+    except InputError as exc:   # a choice the case itself refuses with its other defaults (e.g. disk + conductor)
+        return {"translated": False, "reason": f"the case refuses these parameters: {exc}", "model_definition": None}
+    tr = getattr(adapter, "translate", None)
+    if tr is None:
+        return {"translated": True, "reason": None, "model_definition": None}
+    try:
+        tr(case, params)
+    except Exception as exc:   # NotTranslatable, or any failure of the translation: the reason is its message
+        return {"translated": False, "reason": str(exc) or type(exc).__name__, "model_definition": None}
+    md = getattr(adapter, "model_definition", None)
+    return {"translated": True, "reason": None, "model_definition": md(case, params) if md else None}
+
+
+def matrix(specs: list[str]) -> dict:
+    from . import adapters
+
+    ads = [adapters.get(s) for s in specs]
+    out = {"renderers": [a.name for a in ads], "rows": []}
+    with tempfile.TemporaryDirectory(prefix="fredholm-coverage-"):
+        for case, params in rows():
+            out["rows"].append({"case": case, "parameters": params,
+                                "cells": {a.name: cell(a, case, params) for a in ads}})
+    for a in ads:
+        cases = {r["case"] for r in out["rows"] if r["cells"][a.name]["translated"] and not r["parameters"]}
+        out.setdefault("translated_cases", {})[a.name] = sorted(cases)
+    return out
+
+
+def main(args) -> int:
+    specs = [s for s in (args.renderer or "mitsuba:scalar_rgb,mitsuba:llvm_ad_rgb,mitsuba:scalar_spectral").split(",")
+             if s]
+    m = matrix(specs)
+    if args.json:
+        print(json.dumps(m, indent=2))
+        return 0
+    import analytic_cases
+
+    n = len(analytic_cases.CASES)
+    for r in m["rows"]:
+        label = r["case"] + "".join(f" {k}={v}" for k, v in r["parameters"].items())
+        print(label)
+        for name, c in r["cells"].items():
+            print(f"    {name}: " + ("translated" + (f" ({c['model_definition']})" if c["model_definition"] else "")
+                                     if c["translated"] else f"not translatable: {c['reason']}"))
+    for name, cases in m["translated_cases"].items():
+        print(f"{name}: {len(cases)} of {n} cases translate at their defaults")
+    return 0

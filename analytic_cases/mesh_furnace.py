@@ -55,7 +55,7 @@ PARAMETERS = {
     "apex": Param(0.6, float, "apex height a (the equator's circumradius is 1)", 0.0, 2.0, open_lo=True),
     "tilt": Param(21.0, float, "tip of the axis away from the view direction, degrees", 0.0, 90.0),
     "spin": Param(7.3, float, "turn about the axis before the tilt, degrees", -180.0, 180.0),
-    "view": Param(2.5, float, "view width V", 0.0, 100.0, open_lo=True),
+    "view": Param(2.5, float, "view width V (the solid spans about 2; wider views leave it a few pixels)", 0.0, 10.0, open_lo=True),
     "nee": Param(False, bool, "next-event estimation with MIS"),
     "max_depth": Param(-1, int, "scattering events, -1 = unbounded (needs rr)", -1, 100000),
     "rr": Param("throughput", str, "Russian roulette", choices=("off", "throughput")),

@@ -18,11 +18,19 @@ is unbiased). A variance k times too large makes z_t² average 1/k, one k times 
 S = Σ_t z_t² over its K tiles, reported as the ratio S/K; the run sums S and K over its checks and tests S
 against the χ² law with K degrees of freedom, two-sided, at its own Šidák level.
 
-**Residual spread** (another renderer's own variances, where no second independent render exists). The tiles'
-residuals r_t against the closed form, centred on their mean r̄ (which removes a uniform bias, the bias tests'
-business), give S = Σ_t (r_t − r̄)² / v_t with v_t the renderer's variance of the tile sum, χ² with K − 1 degrees
-of freedom for K tiles of equal size. A renderer that writes M2/n for M2/(n − 1) shows as S/(K − 1) ≈ n/(n − 1),
-one whose variance is 2× off as ½ or 2.
+**Residual spread** (another renderer's own variances, where no second independent render exists). With r_i
+the residual of pixel i against the closed form, centred on its image mean r̄ (which removes a uniform bias, the
+bias tests' business), and v_i the renderer's variance of the pixel mean, E[Σ_i (r_i − r̄)²] = (1 − 1/N) Σ_i E[v_i]
+for N independent pixels, whatever the sample law. The ratio of sums
+
+    R = Σ_i (r_i − r̄)² / ((1 − 1/N) Σ_i v_i)
+
+is therefore 1 up to O(1/N) when the variances are right — pixels are not pooled into tiles here, since a ratio
+of sums needs no normal pixel means, and a renderer's images are often small and few — with the delta-method
+standard error of a ratio of sums of independent terms, se²(R) = Σ_i (q_i − R v'_i)² / (Σ_i v'_i)² (q_i the
+squared centred residual, v'_i = (1 − 1/N) v_i), z = (R − 1)/se. A render with fewer than MIN_PIXELS pixels
+gives no term (its se would rest on too few terms). The run pools the renders' z by Stouffer's Z = Σ z_k/√m. A
+renderer that writes M2/n for M2/(n − 1) shows as R = n/(n − 1), one whose variance is 2× off as ½ or 2.
 
 A tile whose variance and difference are both exactly 0 (a deterministic pixel) carries no information and is
 left out; a tile with zero variance but a non-zero difference is a variance that cannot be right, and makes the
@@ -71,31 +79,63 @@ def halves(ma, mb, channel: int) -> dict:
     return {"method": "halves", **chi2_term(d * d, v)}
 
 
-def residuals(mean, variance_of_mean, expected, channel: int, spp: int) -> dict:
+MIN_PIXELS = 64        # pixels a residual-spread term needs
+ROUNDING_MARGIN = 10   # a pixel's standard error must exceed this many rounding floors to enter it
+
+
+def residuals(mean, variance_of_mean, expected, channel: int, rounding: float = 0.0) -> dict:
     """The residual-spread term of one render that supplies its own variances of the pixel means (one
-    channel, as for the halves)."""
-    r = tiles(np.asarray(mean[..., channel], np.float64) - np.asarray(expected[..., channel], np.float64), spp)
-    if r.size < 2:
-        return {"method": "residuals", "S": 0.0, "dof": 0, "ratio": 1.0}
-    v = tiles(variance_of_mean[..., channel], spp) * (1 - 1 / r.size)
-    return {"method": "residuals", **chi2_term((r - r.mean()) ** 2, v, dof_loss=1)}
+    channel, as for the halves). Pixels whose standard error is below ROUNDING_MARGIN × the precision's rounding
+    floor ``rounding``·|E| are left out: there a fixed rounding error of the pixel (the same in every sample,
+    so not in its variance) outweighs the noise, and the residual would not measure the variance (an NEE
+    estimate in the interior sphere is such a pixel)."""
+    r = (np.asarray(mean[..., channel], np.float64) - np.asarray(expected[..., channel], np.float64)).ravel()
+    v = np.asarray(variance_of_mean[..., channel], np.float64).ravel()
+    e = np.abs(np.asarray(expected[..., channel], np.float64)).ravel()
+    keep = ~(v < (ROUNDING_MARGIN * rounding * e) ** 2)   # NaN and Inf stay, to be rejected below
+    r, v = r[keep], v[keep]
+    N = r.size
+    if N < MIN_PIXELS:
+        return {"method": "residuals", "ratio": 1.0, "stderr": 0.0, "z": 0.0, "dof": 0}
+    q = (r - r.mean()) ** 2
+    v = v * (1 - 1 / N)
+    if not (np.isfinite(q).all() and np.isfinite(v).all()) or v.sum() <= 0:
+        return {"method": "residuals", "ratio": math.inf, "stderr": 0.0, "z": math.inf, "dof": N}
+    V = float(v.sum())
+    R = float(q.sum()) / V
+    se = float(np.sqrt(np.sum((q - R * v) ** 2)) / V)
+    z = (R - 1) / se if se > 0 else (0.0 if R == 1 else math.inf)
+    return {"method": "residuals", "ratio": R, "stderr": se, "z": float(z), "dof": N}
 
 
 def pooled(per_check: list[dict | None], level: float) -> dict:
-    """The run's test: S = Σ S_k against χ² with K = Σ K_k degrees of freedom, two-sided at ``level``."""
+    """The run's test, two-sided at ``level``: for independent halves S = Σ S_k against χ² with K = Σ K_k
+    degrees of freedom; for residual spreads Stouffer's Z over the renders' z."""
     terms = [t for t in per_check if t and t["dof"] > 0]
-    S = float(sum(t["S"] for t in terms))
-    K = int(sum(t["dof"] for t in terms))
-    if K == 0:
-        return {"name": "variance_calibration", "checks": 0, "S": 0.0, "dof": 0, "ratio": 1.0, "z": 0.0,
+    if not terms:
+        return {"name": "variance_calibration", "method": None, "checks": 0, "dof": 0, "ratio": 1.0, "z": 0.0,
                 "p_value": 1.0, "level": level, "passed": True, "worst": None}
-    if math.isfinite(S):
-        p = float(2 * min(stats.chi2.cdf(S, K), stats.chi2.sf(S, K)))
-        z = float(stats.norm.isf(stats.chi2.sf(S, K))) if 0 < stats.chi2.sf(S, K) < 1 else math.copysign(math.inf, S - K)
+    method = terms[0]["method"]
+    if method == "halves":
+        S = float(sum(t["S"] for t in terms))
+        K = int(sum(t["dof"] for t in terms))
+        ratio = S / K
+        if math.isfinite(S):
+            sf = float(stats.chi2.sf(S, K))
+            p = float(2 * min(stats.chi2.cdf(S, K), sf))
+            z = float(stats.norm.isf(sf)) if 0 < sf < 1 else math.copysign(math.inf, S - K)
+        else:
+            p, z = 0.0, math.inf
+        dev = lambda t: (t["S"] - t["dof"]) / math.sqrt(2 * t["dof"])  # noqa: E731  each check's deviation
     else:
-        p, z = 0.0, math.inf
-    zk = lambda t: (t["S"] - t["dof"]) / math.sqrt(2 * t["dof"])  # noqa: E731  each check's own deviation
-    worst = max(terms, key=lambda t: abs(zk(t)) if math.isfinite(t["S"]) else math.inf)
-    return {"name": "variance_calibration", "method": terms[0]["method"], "checks": len(terms), "S": S, "dof": K,
-            "ratio": S / K, "z": z, "p_value": p, "level": level, "passed": bool(p >= level),
+        zs = [t["z"] for t in terms]
+        K = int(sum(t["dof"] for t in terms))
+        z = float(np.sum(zs) / math.sqrt(len(zs))) if all(math.isfinite(x) for x in zs) else math.inf
+        p = float(2 * stats.norm.sf(abs(z))) if math.isfinite(z) else 0.0
+        w = np.array([1 / t["stderr"] ** 2 if t["stderr"] > 0 else 0.0 for t in terms])
+        ratio = float(np.sum(w * [t["ratio"] for t in terms]) / w.sum()) if w.sum() > 0 else terms[0]["ratio"]
+        dev = lambda t: t["z"]  # noqa: E731
+    worst = max(terms, key=lambda t: abs(dev(t)) if math.isfinite(t["ratio"]) else math.inf)
+    return {"name": "variance_calibration", "method": method, "checks": len(terms), "dof": K, "ratio": ratio,
+            "z": z, "p_value": p, "level": level, "passed": bool(p >= level),
             "worst": {"check": worst.get("check"), "ratio": worst["ratio"], "tiles": worst["dof"]}}

@@ -295,7 +295,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     if halves is not None:
         cal = calibration.halves(*halves, cc)
     elif per_pixel:
-        cal = calibration.residuals(moments.mean, moments.variance_of_mean, exp, cc, int(moments.n.max()))
+        cal = calibration.residuals(moments.mean, moments.variance_of_mean, exp, cc, ROUNDING[check.precision])
     else:
         cal = None
     if cal is not None:
@@ -449,20 +449,41 @@ def rgb_vs_spectral(seed: int, device=None, mutant=None, spp: int = 256) -> list
     return rows
 
 
+def _tail_text(t: dict) -> str:
+    a = (t.get("tail") or {}).get("alpha")
+    return "–" if a is None else ("∞" if a == math.inf else f"{a:.2f} ± {t['tail']['alpha_se']:.2f}")
+
+
+def calibration_line(c: dict) -> str:
+    """One line on the variance calibration: the ratio S/K (1 when the variances are right, 1/k for variances k
+    times too large), the test and its verdict."""
+    if not c.get("dof"):
+        return "variance calibration: no informative tiles (no per-pixel variances to check)"
+    w = c.get("worst") or {}
+    verdict = "pass" if c["passed"] else "FAIL: the per-pixel variances are miscalibrated"
+    stat = "S/K" if c.get("method") == "halves" else "ratio R"
+    unit = "tiles" if c.get("method") == "halves" else "pixels"
+    return (f"variance calibration ({c.get('method')}): {stat} = {c['ratio']:.4f} over {c['dof']} {unit} of "
+            f"{c['checks']} checks (1 when calibrated, 1/k for variances k times too large), z {c['z']:+.2f}, "
+            f"p {c['p_value']:.3g} at level {c['level']:.2g}; furthest check {w.get('check')} "
+            f"({stat} {w.get('ratio', float('nan')):.3f}): {verdict}")
+
+
 def markdown(rep: dict) -> str:
     lines = ["# fredholm check", "",
              f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
-             f"{sum(2 * max(1, len(t.get('channels', []))) for t in rep['cases']) + ('convergence' in rep)} tests (Šidák level {rep['level_per_test']:.2g} "
+             f"{sum(2 * max(1, len(t.get('channels', []))) for t in rep['cases']) + ('convergence' in rep) + ('variance_calibration' in rep)} tests (Šidák level {rep['level_per_test']:.2g} "
              f"each). Device: {rep['device'].get('platform', '?')} / {rep['device'].get('device', '?')}.", "",
              "| check | prec | spp | expected | measured | z | p | min detectable bias (90 %) | pixel tests "
-             "(fail) | max pixel \\|z\\| | NaN | Inf | vertices/sample | s | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "(fail) | max pixel \\|z\\| | NaN | Inf | vertices/sample | s | tail index | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for t in rep["cases"]:
         lines.append(
             f"| {t['name']} | {t['precision']} | {t['spp']} | {t['expected_mean']:.6g} | {t['measured_mean']:.6g} | "
             f"{t['z']:+.2f} | {t['p_value']:.3g} | {100 * t['min_detectable_bias']:.3f} % | {t['pixel_tests']} "
             f"({t['pixel_failures']}) | {t['worst_pixel_z']:.2f} | {t['nan_count']} | {t['inf_count']} | "
-            f"{t['vertices_per_sample']:.2f} | {t['seconds']:.2f} | {'pass' if t['passed'] else '**FAIL**'} |")
+            f"{t['vertices_per_sample']:.2f} | {t['seconds']:.2f} | {_tail_text(t)} | "
+            f"{t['verdict'] if t['passed'] else '**' + t['verdict'] + '**'} |")
     de = [t for t in rep["cases"] if "delta_e" in t]
     if de:
         lines += ["", "ColorChecker in D65 against colour-science (ΔE2000 of the fully covered pixels; bound = "
@@ -478,6 +499,8 @@ def markdown(rep: dict) -> str:
         lines += [f"| {r['scene']} | {r['Y_exact']:.4f} | {r['Y_spectral']:.4f} ({100 * r['rel_Y_spectral']:+.2f} %) | "
                   f"{r['Y_rgb']:.4f} ({100 * r['rel_Y_rgb']:+.2f} %) | {f2(r['xy_exact'])} | {f2(r['xy_spectral'])} | "
                   f"{f2(r['xy_rgb'])} |" for r in rep["rgb_vs_spectral"]]
+    if "variance_calibration" in rep:
+        lines += ["", calibration_line(rep["variance_calibration"])]
     if "convergence" in rep:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
@@ -492,7 +515,7 @@ def console(rep: dict) -> str:
     head = ("check", "prec", "spp", "z", "p", "bias90", "px fail", "NaN/Inf", "s", "verdict")
     rows = [(t["name"], t["precision"], str(t["spp"]), f"{t['z']:+.2f}", f"{t['p_value']:.2g}",
              f"{100 * t['min_detectable_bias']:.2g}%", f"{t['pixel_failures']}/{t['pixel_tests']}",
-             f"{t['nan_count']}/{t['inf_count']}", f"{t['seconds']:.1f}", "pass" if t["passed"] else "FAIL")
+             f"{t['nan_count']}/{t['inf_count']}", f"{t['seconds']:.1f}", "pass" if t["passed"] else "FAIL " + t["verdict"])
             for t in rep["cases"]]
     w = [max(len(r[i]) for r in [head] + rows) for i in range(len(head))]
     fmt = lambda r: "  ".join(c.ljust(w[i]) if i == 0 else c.rjust(w[i]) for i, c in enumerate(r))  # noqa: E731
@@ -502,6 +525,8 @@ def console(rep: dict) -> str:
              f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}",
              "bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
              fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
+    if "variance_calibration" in rep:
+        lines.append(calibration_line(rep["variance_calibration"]))
     if "convergence" in rep:
         c = rep["convergence"]
         lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")
@@ -537,9 +562,14 @@ def junit(rep: dict) -> str:
         tc = ET.SubElement(suite, "testcase", classname=f"fredholm.{t['case']}", name=t["name"],
                            time=f"{t['seconds']:.3f}")
         if not t["passed"]:
-            f = ET.SubElement(tc, "failure", message=f"z = {t['z']:+.2f}, p = {t['p_value']:.3g}, "
+            f = ET.SubElement(tc, "failure", message=f"{t['verdict']}: z = {t['z']:+.2f}, p = {t['p_value']:.3g}, "
                               f"pixel failures {t['pixel_failures']}, NaN {t['nan_count']}, Inf {t['inf_count']}")
             f.text = json.dumps(t, indent=1)
+    if "variance_calibration" in rep:
+        c = rep["variance_calibration"]
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="variance_calibration")
+        if not c["passed"]:
+            ET.SubElement(tc, "failure", message=calibration_line(c))
     if "convergence" in rep:
         c = rep["convergence"]
         tc = ET.SubElement(suite, "testcase", classname="fredholm.interior_sphere", name="convergence_slope",

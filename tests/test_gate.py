@@ -6,14 +6,58 @@ from fredholm import gate
 from reference_renderer.mutants import BY_NAME, CATALOGUE
 
 
+# The check that catches each mutant first (the plan's order, stop_on_fail) and the verdict it gives. The
+# variance mutants move no mean, so no check fails: the run's variance calibration catches them; capped roulette
+# is unbiased, and its first catch is a heavy tail, not a bias.
+CAUGHT_BY = {
+    "albedo_1pct_high": ("sphere_rho0.5_rr", "biased"),
+    "rr_no_reweight": ("sphere_rho0.5_rr", "biased"),
+    "emission_skipped_at_depth1": ("sphere_rho0.5_rr", "biased"),
+    "mis_weight_one": ("sphere_rho0.8_nee", "biased"),
+    "emission_double_counted": ("sphere_rho0.8_nee", "biased"),
+    "nee_missing_cosine": ("sphere_rho0.8_nee", "biased"),
+    "light_pdf_off_by_constant": ("sphere_rho0.8_nee", "biased"),
+    "sphere_self_hit_epsilon": ("sphere_rho0.5_rr", "biased"),
+    "light_pdf_missing_cos": ("sphere_rho0.8_nee", "biased"),
+    "nan_weight": ("sphere_rho0.5_rr", "non-finite"),
+    "nan_pdf": ("sphere_rho0.5_rr", "non-finite"),
+    "variance_x2": ("variance_calibration", "miscalibrated"),
+    "variance_x0.5": ("variance_calibration", "miscalibrated"),
+    "roulette_capped": ("sphere_rho0.99_stiff", "heavy-tailed"),
+    "depth_off_by_one": ("sphere_rho0.7_depth3_nee", "biased"),
+    "colour_records_bgr": ("sphere_rgb_nee_rr", "biased"),
+    "lambda_pdf_weight": ("spectral_step", "biased"),
+    "cmf_off_by_one": ("spectral_step", "biased"),
+    "hero_not_rotated": ("spectral_step", "biased"),
+    "rho_averaged_over_lambda": ("spectral_step", "biased"),
+    "shutter_over_2t1": ("moving_box", "biased"),
+    "nee_time_frozen": ("time_emission", "biased"),
+    "rotation_wrong_sign": ("moving_box_ended_turn", "biased"),
+    "translation_not_interpolated": ("moving_box", "biased"),
+    "emission_phase_wrong": ("time_emission", "biased"),
+    "rough_dielectric_missing_eta2": ("bsdf_furnace_rough_dielectric_disk", "biased"),
+    "compensation_wrong_Eavg": ("bsdf_furnace_compensated_white", "biased"),
+    "tri_enlarged": ("mesh_furnace_depth1", "biased"),
+    "tri_shrunk": ("mesh_furnace_depth1", "biased"),
+    "tri_shifted": ("mesh_furnace_depth1", "biased"),
+    "tri_vertex_offset": ("mesh_furnace_depth1", "biased"),
+}
+
+
+def test_every_mutant_has_its_catcher():
+    assert set(CAUGHT_BY) == {m.name for m in CATALOGUE}
+
+
 @pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE])
 def test_gate_catches_mutant(dev, mutant):
     # a mutant of spectral- or time-only code can only show in the cases that compile it: the gate runs those
     cases = list(BY_NAME[mutant].cases) or None
     rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=True)
     assert not rep["passed"], mutant
-    caught_by = [t["name"] for t in rep["cases"] if not t["passed"]] or ["convergence_slope"]
-    print(f"{mutant}: caught by {caught_by[0]}")
+    failed = [(t["name"], t["verdict"]) for t in rep["cases"] if not t["passed"]]
+    if not failed and not rep["variance_calibration"]["passed"]:
+        failed = [("variance_calibration", "miscalibrated")]
+    assert failed[:1] == [CAUGHT_BY[mutant]], (mutant, failed[:3])
 
 
 def test_gate_passes_correct_code(dev):

@@ -62,7 +62,7 @@ def test_reference_variances_pass_calibration_over_seeds():
     ad = adapters.ReferenceAdapter()
     for seed in SEEDS:
         rep, c = _run(ad, seed=seed)
-        assert c["passed"] and c["checks"] == len(ROWS) and c["dof"] == 4 * 4096, (seed, c)
+        assert c["passed"] and c["checks"] == len(ROWS) and c["dof"] > 3 * 4096, (seed, c)
         assert abs(c["ratio"] - 1) < 0.05, (seed, c)  # 4 standard errors of the pooled R (0.025/√4)
         assert rep["miscalibrated_renderers"] == [] and rep["tests"] == 2 * len(ROWS) + 1
         assert all(r.verdict in WORDS and not r.flags for r in rep["runs"]), seed

@@ -241,6 +241,67 @@ def _brdf_items(config, root, names_opt: str, alpha: float, seed: int, mode: str
     return out
 
 
+def _plain(d: dict) -> dict:
+    """A JSON-safe copy (xdist sends user properties between processes)."""
+    return {k: (float(v) if isinstance(v, (float, int)) and not isinstance(v, bool) else v) for k, v in d.items()}
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "fredholm: a test added by fredholm's plugin (a check, the convergence "
+                            "slope, the variance calibration, a BRDF property)")
+    config.addinivalue_line("markers", "fredholm_case(name): the analytic case a fredholm check renders")
+    if _enabled(config):
+        config.pluginmanager.register(_Order(), "fredholm-order")
+        if config.pluginmanager.hasplugin("dsession") or getattr(config.option, "numprocesses", None):
+            config.pluginmanager.register(_XdistCalibration(config), "fredholm-xdist-calibration")
+
+
+class _Order:
+    """After every other plugin's reordering (pytest-randomly shuffles the items): the variance calibration
+    moves behind the checks whose terms it pools, and the checks keep their seeds (a check's seed depends on
+    its place in the plan, not in the run)."""
+
+    @pytest.hookimpl(trylast=True)
+    def pytest_collection_modifyitems(self, session, config, items):
+        cal = [it for it in items if isinstance(it, CalibrationItem)]
+        if cal:
+            items[:] = [it for it in items if not isinstance(it, CalibrationItem)] + cal
+
+
+class _XdistCalibration:
+    """On an xdist controller: the checks' calibration terms arrive with their reports; pooled once at the end
+    at the level the workers computed (the same on every worker: each collects every item), so one
+    family-wise α holds whatever the split."""
+
+    def __init__(self, config):
+        self.config, self.terms, self.level = config, [], None
+
+    def pytest_runtest_logreport(self, report):
+        if report.when != "call":
+            return
+        props = dict(report.user_properties)
+        if "calibration_term" in props and props.get("verdict") != "non-finite":
+            self.terms.append(props["calibration_term"])
+            self.level = props.get("level", self.level)
+
+    def pytest_sessionfinish(self, session, exitstatus):
+        if hasattr(self.config, "workerinput") or not self.terms or self.level is None:
+            return
+        from . import calibration
+        from .compare import calibration_text
+
+        c = calibration.pooled(self.terms, self.level)
+        tr = self.config.pluginmanager.get_plugin("terminalreporter")
+        line = ("fredholm::variance_calibration (pooled over the workers): "
+                + ("passed, " + f"ratio {c['ratio']:.4f} over {c['checks']} checks" if c["passed"]
+                   else "FAILED, " + calibration_text(c, [])))
+        if tr is not None:
+            tr.write_sep("-", "fredholm")
+            tr.write_line(line)
+        if not c["passed"]:
+            session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
 def pytest_collection_finish(session):
     """The per-test level over the fredholm tests left after deselection (Šidák)."""
     st = session.config.stash.get(STATE, None)
@@ -295,6 +356,17 @@ class FredholmFailure(Exception):
 
 
 class _Item(pytest.Item):
+    """A fredholm test as other plugins and conftests expect a pytest item to look: it carries the marker
+    ``fredholm`` (so ``-m "not fredholm"`` and keyword selection work), an empty fixture list (conftests read
+    ``item.fixturenames`` in pytest_collection_modifyitems), its location and report info, and its figures as
+    user properties (JUnit XML)."""
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.fixturenames: list[str] = []   # fredholm's tests take no fixtures
+        self.funcargs: dict = {}
+        self.add_marker("fredholm")
+
     def reportinfo(self):
         return self.path, None, self.nodeid
 
@@ -332,6 +404,7 @@ class CheckItem(_Item):
     def __init__(self, *, check, index, **kw):
         super().__init__(**kw)
         self.check, self.index = check, index
+        self.add_marker(pytest.mark.fredholm_case(check.case))
 
     def runtest(self):
         from . import gate
@@ -354,6 +427,8 @@ class CheckItem(_Item):
             self.user_properties.append((k, d[k]))
         if res.calibration:
             self.user_properties.append(("calibration_ratio", res.calibration["ratio"]))
+            # the term itself, for the pooled test wherever it runs (this process, or an xdist controller)
+            self.user_properties.append(("calibration_term", _plain(res.calibration)))
         if not res.passed:
             from . import tails
 
@@ -386,6 +461,10 @@ class CalibrationItem(_Item):
         from .compare import calibration_text
 
         st = self.config.stash[STATE]
+        if hasattr(self.config, "workerinput"):
+            # under pytest-xdist each worker sees only its own checks: the controller pools every worker's terms
+            # at the end of the session (pytest_sessionfinish) and fails the run if the pooled test rejects
+            pytest.skip("variance calibration: pooled over all workers by the xdist controller at session end")
         # non-finite checks (already failed) give no term: their NaN residuals say nothing about the variances
         used = [r for r in st.results.values() if r.calibration and r.verdict != "non-finite"]
         c = calibration.pooled([r.calibration for r in used], st.level)

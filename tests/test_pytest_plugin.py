@@ -125,3 +125,50 @@ def test_exr_directory_renderer(project, tmp_path, with_variance):
                                     + ["test_own.py::test_own_unit_test"] + ([CAL] if with_variance else []))
     # without variances there is nothing to calibrate: the item says so by skipping
     assert [r.nodeid for r in rec.listoutcomes()[1]] == ([] if with_variance else [CAL])
+
+
+def test_items_behave_like_pytest_items(project):
+    """The project's conftest reads item.fixturenames, markers, keywords, location and report info of every
+    item in pytest_collection_modifyitems (as real conftests do): fredholm's items answer like ordinary ones,
+    and the marker ``fredholm`` selects them or leaves them out."""
+    args = ("-p", "no:cacheprovider", "--fredholm-renderer", "reference", "--fredholm-cases", "convex_furnace")
+    passed, failed = _outcomes(project.inline_run(*args))
+    assert not failed and set(FURNACE) <= set(passed) and "test_own.py::test_own_unit_test" in passed
+    passed, failed = _outcomes(project.inline_run(*args, "-m", "not fredholm"))
+    assert passed == ["test_own.py::test_own_unit_test"] and not failed
+    passed, failed = _outcomes(project.inline_run(*args, "-m", "fredholm_case"))
+    assert not failed and set(passed) == set(FURNACE)
+
+
+def _junit_levels(path):
+    import xml.etree.ElementTree as ET
+
+    cases = ET.parse(path).getroot().iter("testcase")
+    return {c.get("classname") + "." + c.get("name"): {p.get("name"): p.get("value") for p in c.iter("property")}
+            for c in cases}
+
+
+@pytest.mark.parametrize("extra", [("-n", "2"), ("-n", "2", "-p", "randomly", "--timeout", "900")],
+                         ids=["xdist", "xdist-randomly-timeout"])
+def test_under_xdist_randomly_and_timeout(project, extra):
+    """Split over two xdist workers, shuffled by pytest-randomly, under pytest-timeout: the same checks pass at
+    the same per-test level as in one process (one family-wise α whatever the split: each worker collects every
+    item), and the variance calibration is pooled over both workers by the controller."""
+    base = ("-p", "no:cacheprovider", "--fredholm-renderer", "reference", "--fredholm-cases", "convex_furnace")
+    one = project.runpytest_subprocess(*base, "--junitxml", "one.xml")
+    many = project.runpytest_subprocess(*base, *extra, "--junitxml", "many.xml")
+    assert one.ret == 0 and many.ret == 0, many.stdout.str()[-3000:]
+    a, b = _junit_levels(project.path / "one.xml"), _junit_levels(project.path / "many.xml")
+    levels = {k: v["level"] for k, v in a.items() if "convex_furnace" in k}
+    assert len(levels) == len(FURNACE) and levels == {k: v["level"] for k, v in b.items() if "convex_furnace" in k}
+    assert all(v.get("seen_by_conftest") == "True" for k, v in b.items() if "convex_furnace" in k)
+    many.stdout.fnmatch_lines(["*variance_calibration (pooled over the workers): passed*"])
+
+
+def test_xdist_controller_fails_a_miscalibrated_renderer(project):
+    """Variances 2× too large, split over two workers: no worker alone may judge the calibration, and the
+    controller's pooled test fails the run with the ratio (≈ ½)."""
+    r = project.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2", "--fredholm-renderer", "variance_x2",
+                                     "--fredholm-cases", "interior_sphere")
+    assert r.ret == 1, r.stdout.str()[-3000:]
+    r.stdout.fnmatch_lines(["*variance_calibration (pooled over the workers): FAILED*ratio 0.*"])

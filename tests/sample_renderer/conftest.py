@@ -24,3 +24,19 @@ def pytest_fredholm_adapter(config, spec):
     if spec == "roulette_capped":
         return ReferenceAdapter(mutant="roulette_capped")
     return None
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "needs_tmp: a test that writes files")
+
+
+def pytest_collection_modifyitems(config, items):
+    # what real conftests and plugins do with every collected item, fredholm's included: read its fixtures,
+    # markers, keywords, location and report info
+    for item in items:
+        if "tmp_path" in item.fixturenames:
+            item.add_marker("needs_tmp")
+        item.get_closest_marker("slow")
+        assert isinstance(item.keywords, object) and item.location[2]
+        item.reportinfo()
+        item.user_properties.append(("seen_by_conftest", True))

@@ -15,16 +15,32 @@ import tempfile
 ROW_CHOICES = ("bsdf", "geometry")
 
 
+# what a choice needs of the case's other parameters to be a valid scene (the case says so when it refuses)
+COMPANIONS = {("bsdf_furnace", "bsdf", "dielectric"): {"albedo": 1.0},
+              ("bsdf_furnace", "bsdf", "rough_dielectric"): {"geometry": "disk", "albedo": 1.0},
+              ("bsdf_furnace", "geometry", "disk"): {"bsdf": "rough_dielectric", "albedo": 1.0}}
+
+
 def rows() -> list[tuple[str, dict]]:
     import analytic_cases
+    from reference_renderer.errors import InputError
 
     out = []
     for name, mod in analytic_cases.CASES.items():
         out.append((name, {}))
         for key in ROW_CHOICES:
             par = mod.PARAMETERS.get(key)
-            if par is not None and par.choices:
-                out += [(name, {key: v}) for v in par.choices if v != par.default]
+            if par is None or not par.choices:
+                continue
+            for v in par.choices:
+                p = {key: v, **COMPANIONS.get((name, key, v), {})}
+                if v == par.default or (name, p) in out:
+                    continue
+                try:
+                    mod.scene(**p)
+                except InputError:   # not a case the tracer runs either: no row
+                    continue
+                out.append((name, p))
     return out
 
 

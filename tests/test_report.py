@@ -203,27 +203,7 @@ def test_mitsuba_missing_is_skipped_cleanly(monkeypatch):
     assert rep["runs"][0].status == "skipped" and "not installed" in rep["runs"][0].reason
 
 
-def test_mitsuba_translation_reasons():
-    from fredholm.adapters import mitsuba as mt
-
-    for case in ("interior_cap", "closed_box", "bsdf_furnace", "form_factors"):
-        assert "probe" in mt.why_not(analytic_cases.get(case).scene())
-    assert mt.why_not(analytic_cases.get("interior_sphere").scene()) is None
-    assert mt.why_not(analytic_cases.get("convex_furnace").scene()) is None
-
-
-def test_mitsuba_integrator_mapping():
-    """Depth and roulette translate to Mitsuba's counts: max_depth k scattering events is Mitsuba's k + 1 (it counts
-    the camera segment); roulette after the BSDF sample of the rr_start-th scattering event is Mitsuba's rr_depth
-    rr_start (its loop applies roulette once the number of vertices it has sampled reaches rr_depth)."""
-    from fredholm.adapters import mitsuba as mt
-
-    for k, rr_start in ((-1, 1), (3, 1), (5, 4)):
-        d = mt.translate(analytic_cases.get("interior_sphere").scene(max_depth=k, rr_start=rr_start), 4)
-        nested = d["integrator"]["nested"]
-        assert nested["max_depth"] == (k + 1 if k >= 0 else -1) and nested["rr_depth"] == rr_start
-    d = mt.translate(analytic_cases.get("interior_sphere").scene(max_depth=3, rr="off"), 4)
-    assert d["integrator"]["nested"]["rr_depth"] >= 1 << 30
+# the translation's scene and reasons, and the depth/roulette mapping: tests/test_mitsuba_translation.py
 
 
 @pytest.mark.parametrize("case,params", [
@@ -297,12 +277,12 @@ def test_export_round_trip(tmp_path):
         for s0, s1 in zip(orig.shapes, scene.shapes):
             if hasattr(s0, "triangles"):
                 assert np.array_equal(s0.triangles(), s1.triangles())
-    assert man["cap"]["mitsuba_xml"] is None and "probe" in man["cap"]["mitsuba_reason"]
+    assert man["cap"]["mitsuba_xml"] == "cap.xml"   # probes are radiancemeters, the cap a checkerboard texture
     root = ET.parse(tmp_path / "a" / "gf.xml" if man["gf"]["mitsuba_xml"] else tmp_path / "a" / "sphere.xml").getroot()
     assert root.tag == "scene"
     sph = ET.parse(tmp_path / "a" / "sphere.xml").getroot()
     assert sph.find("integrator").get("type") == "moment"
-    assert sph.find("shape/bsdf/rgb").get("value").startswith("0.3")
+    assert sph.find("shape/bsdf/bsdf/rgb").get("value").startswith("0.3")   # diffuse inside twosided
 
 
 def test_export_xml_loads_in_mitsuba(tmp_path):

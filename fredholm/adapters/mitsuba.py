@@ -17,25 +17,28 @@ Translation of a case's scene (`translate`): a neutral description (plain dicts,
 | perspective camera (vertical fov) | `perspective`, `fov_axis` = y, `to_world` = look-at |
 | orthographic camera (view_width) | `orthographic`, `to_world` = look-at · scale(view_width/2) |
 | pixel = box-filtered mean | `hdrfilm` with a `box` reconstruction filter, `independent` sampler |
-| sphere (inward: flip_normals) | `sphere` |
+| sphere (inward: flip_normals) | `sphere`; with a cap (emission or port material): `to_world` turning z onto the cap axis |
+| sphere cap emission / cap material | a `checkerboard` texture over (u, v) = (φ/2π, θ/π) whose to_uv puts the cap in color0 |
 | disk, rectangle | `disk`, `rectangle` with `to_world` from the centre/normal or corner/edges |
+| two-sided emission (disk, rectangle) | two back-to-back copies EMITTER_GAP apart, each one-sided |
 | mesh | `ply` written through trimesh (vertices already transformed), `face_normals` |
-| lambert albedo | `diffuse` reflectance (rgb) |
-| uniform area emission | `area` emitter, radiance (rgb; in spectral variants an illuminant spectrum so that white stays white) |
+| radiance probe | a `radiancemeter` (1×1 film), one sensor of the scene each |
+| irradiance probe | an `irradiancemeter` on a null-BSDF disk of PROBE_RADIUS at the point, one scene per probe |
+| lambert, mirror, conductor (rough), dielectric | `twosided` `diffuse`, `conductor`, `roughconductor` (GGX/Beckmann, visible normals); `dielectric` |
+| uniform area emission | `area` emitter, radiance (rgb; `uniform`/`irregular` spectra in scalar_spectral, XYZ film) |
 | point light, constant environment | `point` (intensity), `constant` (radiance) |
 | max_depth k (scattering events), roulette from rr_start | `path` max_depth k + 1 (Mitsuba counts the camera segment), rr_depth rr_start (both roulette right after the BSDF sample of the rr_start-th scattering event), wrapped in `moment` |
 
-Not translated (the adapter reports them as skipped, with the reason): probe sensors (interior_cap,
-interior_point, integrating_sphere, closed_box, bsdf_furnace, form_factors, mirror_sphere — Mitsuba's
-`radiancemeter` is one ray per sensor and its `irradiancemeter` must be attached to a shape, so a probe set would
-be one render per probe); the sphere's cap material (the integrating sphere's port) and the cap emission
-profile (no per-region material or emission on one Mitsuba shape); two-sided emission; the BSDFs other than
-Lambert (their parameterisations differ from Mitsuba's and only the probe case bsdf_furnace uses them).
+Not translated (`why_not`, `fredholm coverage` gives the reason per case): motion blur and L_e(t) (Mitsuba 3 has
+neither), spectral scenes in the RGB variants, irradiance probes lit by a point light (no light connection at
+Mitsuba's sensor), Oren–Nayar, Phong and the compensated conductor (no Mitsuba 3 plugin), the rough dielectric
+(no expected value for Mitsuba's definition yet). Where Mitsuba's model is not ours (roughconductor's separable
+Smith G) `expected` gives the value for Mitsuba's definition and `model_definition` says which was judged.
 
 Variance: Mitsuba's `moment` integrator writes, beside the RGB image, the first and second moments of the nested
 integrator's samples in CIE XYZ (AOVs ``nested.X…`` and ``m2_nested.X…``). The per-sample variance of a pixel is
 s² = n/(n − 1)·(m₂ − m₁²) from the luminance Y; it is the variance of every channel of a grey scene (all the
-translated cases are grey) and is used for the three channels.
+RGB cases are grey) and is used for the three channels; an XYZ film (scalar_spectral) takes each channel's own.
 """
 
 from __future__ import annotations

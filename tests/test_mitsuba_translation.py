@@ -1,0 +1,164 @@
+"""The Mitsuba 3 translation (fredholm/adapters/mitsuba.py) without Mitsuba: the scene description each case
+becomes, the depth/roulette/emitter-sidedness mapping, Mitsuba's roughconductor definition, and `coverage`.
+Tests that render skip with one line where Mitsuba is absent."""
+
+import json
+
+import numpy as np
+import pytest
+
+import analytic_cases
+from fredholm import coverage
+from fredholm.adapters import mitsuba as mt
+
+
+def tr(case, variant="scalar_rgb", **p):
+    return mt.translate(analytic_cases.get(case).scene(**p), 4, variant=variant)
+
+
+def test_probes_become_sensors():
+    d = tr("interior_point")
+    sensors = [k for k in d if k.startswith("sensor_")]
+    sc = analytic_cases.get("interior_point").scene()
+    assert len(sensors) == len(sc.sensor.rays) and "sensor" not in d
+    s0 = d["sensor_000"]
+    assert s0["type"] == "radiancemeter" and s0["film"]["width"] == 1 and s0["origin"] == list(sc.sensor.rays[0].origin)
+    assert np.allclose(s0["direction"], np.asarray(sc.sensor.rays[0].direction) / np.linalg.norm(sc.sensor.rays[0].direction))
+    f = tr("form_factors")   # one radiance probe, one irradiance probe: a tiny null disk facing +z at the origin
+    probe = f["probe_001"]
+    m = np.asarray(probe["to_world"]["matrix"])
+    assert probe["sensor"]["type"] == "irradiancemeter" and probe["bsdf"]["type"] == "null"
+    assert np.allclose(m[:3, 2], [0, 0, 1]) and 0 < np.linalg.norm(m[:3, 0]) < 1e-4 and 0 < m[2, 3] < 1e-4
+
+
+def test_cap_texture_selects_the_cap():
+    """The checkerboard of a cap: Mitsuba's checkerboard is color0 where (u' mod 1 < ½) = (v' mod 1 < ½); with
+    u' = ¼ that is v' < ½. The sphere's v = θ/π: v < acos(c)/π must map below ½, the rest to [½, 1)."""
+    for c in (0.5, -0.9, 0.95, 0.0):
+        t = mt._cap_texture("in", "out", c)
+        M = np.asarray(t["to_uv"]["matrix3"])
+        for theta in np.linspace(0, np.pi, 2001):
+            u, v, _ = M @ [0.3, theta / np.pi, 1.0]
+            inside = (u % 1 < 0.5) == (v % 1 < 0.5)
+            if abs(np.cos(theta) - c) > 1e-9:
+                assert inside == (np.cos(theta) >= c), (c, theta)
+    d = tr("integrating_sphere")
+    sh = d["shape_000"]
+    # port (albedo 0) inside the cap about +z, the wall outside; the emission is the complement
+    assert sh["bsdf"]["bsdf"]["reflectance"]["color0"]["value"] == [0.0] * 3
+    assert sh["emitter"]["radiance"]["color0"]["value"] == 0.0 and sh["emitter"]["radiance"]["color1"]["value"] == 1.0
+    cap = tr("interior_cap")["shape_000"]["emitter"]["radiance"]
+    assert cap["color0"]["value"] == 2.0 and cap["color1"]["value"] == 0.0
+
+
+def test_emitter_sidedness():
+    """Mitsuba's area emitter is one-sided: a one-sided emitter keeps its normal, a two-sided one (the generalized
+    furnace's disk) becomes two back-to-back copies EMITTER_GAP apart, each with its own front."""
+    d = tr("generalized_furnace")
+    backs = [k for k in d if k.endswith("_back")]
+    assert len(backs) == 1
+    front, back = np.asarray(d[backs[0][:-5]]["to_world"]["matrix"]), np.asarray(d[backs[0]]["to_world"]["matrix"])
+    assert np.allclose(front[:3, 2], -back[:3, 2])
+    assert 0 < np.linalg.norm(front[:3, 3] - back[:3, 3]) < 1e-3 and "emitter" in d[backs[0]]
+    ff = tr("form_factors")
+    em = [k for k, v in ff.items() if isinstance(v, dict) and "emitter" in v]
+    assert em == ["shape_000"] and np.allclose(np.asarray(ff["shape_000"]["to_world"]["matrix"])[:3, 2], [0, 0, -1])
+
+
+def test_integrator_mapping():
+    """max_depth k scattering events is Mitsuba's k + 1 (it counts the camera segment); roulette after the BSDF
+    sample of the rr_start-th scattering event is Mitsuba's rr_depth rr_start; probes map the same way."""
+    for k, rr_start in ((-1, 1), (3, 1), (5, 4)):
+        nested = tr("interior_sphere", max_depth=k, rr_start=rr_start)["integrator"]["nested"]
+        assert nested["max_depth"] == (k + 1 if k >= 0 else -1) and nested["rr_depth"] == rr_start
+    assert tr("interior_sphere", max_depth=3, rr="off")["integrator"]["nested"]["rr_depth"] >= 1 << 30
+    assert tr("interior_point", max_depth=2)["integrator"]["nested"]["max_depth"] == 3
+
+
+def test_bsdfs():
+    b = tr("bsdf_furnace")["shape_000"]["bsdf"]
+    assert b["type"] == "twosided" and b["bsdf"]["type"] == "roughconductor" and b["bsdf"]["distribution"] == "ggx"
+    assert b["bsdf"]["alpha"] == 0.3 and b["bsdf"]["sample_visible"]
+    assert tr("mirror_sphere")["shape_000"]["bsdf"]["bsdf"]["type"] == "conductor"
+    assert tr("bsdf_furnace", bsdf="dielectric", albedo=1.0)["shape_000"]["bsdf"]["type"] == "dielectric"
+    for bad in ("oren_nayar", "phong", "compensated_conductor"):
+        with pytest.raises(mt.NotTranslatable, match="no Mitsuba 3 plugin"):
+            tr("bsdf_furnace", bsdf=bad)
+
+
+def test_reasons():
+    assert "motion" in mt.why_not(analytic_cases.get("moving_box").scene())
+    assert "motion" in mt.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0)) or \
+        "time-varying" in mt.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0))
+    assert "point light" in mt.why_not(analytic_cases.get("closed_box").scene())
+    with pytest.raises(mt.NotTranslatable, match="scalar_spectral"):
+        tr("spectral_sphere")
+    s = tr("spectral_sphere", variant="scalar_spectral")
+    assert s["sensor"]["film"]["pixel_format"] == "xyz"
+    assert s["shape_000"]["bsdf"]["bsdf"]["reflectance"]["type"] == "irregular"
+    assert tr("interior_sphere", variant="scalar_spectral")["shape_000"]["bsdf"]["bsdf"]["reflectance"] == \
+        {"type": "uniform", "value": 0.5}
+
+
+def test_roughconductor_definition():
+    """Mitsuba's roughconductor albedo (separable G): at α → 0 it tends to F(μ) (G → 1), and separable G ≤
+    height-correlated G₂ for GGX (G₁G₁ = 1/((1+Λi)(1+Λo)) ≤ 1/(1+Λi+Λo)) makes Mitsuba's albedo the smaller.
+    The rule's error against twice the nodes at grazing (the hardest μ)."""
+    from brdfs import conductor, microfacet as mf
+
+    for mu in (1.0, 0.5, 0.02):
+        a = mt.roughconductor_albedo(0, 1e-4, mu, 1.5, 0.0)
+        assert abs(a - float(mf.fresnel_conductor(mu, 1.5, 0.0))) < 1e-3
+        e_mi = mt.roughconductor_albedo(0, 0.5, mu, 1.5, 0.0)
+        e_ours = float(np.ravel(conductor.albedo(1.0, (0.5, 0, 1.5, 0.0), mu))[0])
+        assert e_mi <= e_ours + 1e-12
+    # GGX: smooth integrand, < 1e-9; Beckmann: Mitsuba's G1 switches to 1 at a = 1.6, a kink the rule does not split
+    # at (measured 1.07e-6 at mu = 0.02): a bound of 2e-6, far below any budget's detectable bias (~1e-3)
+    for dist, bound in ((0, 1e-9), (1, 2e-6)):
+        a, b = (mt.roughconductor_albedo(dist, 0.3, 0.02, 0.2, 3.0, n, m) for n, m in ((64, 32), (128, 64)))
+        assert abs(a - b) < bound
+    assert mt._g1_mitsuba(1, 0.3, np.array([0.0, 0.0, 1.0])) == 1.0
+    e = mt.expected("bsdf_furnace", {})
+    assert e.shape == analytic_cases.get("bsdf_furnace").expected().shape
+    assert not np.allclose(e, analytic_cases.get("bsdf_furnace").expected())   # the definitions differ
+
+
+def test_xml_of_new_plugins():
+    import xml.etree.ElementTree as ET
+
+    for case in ("integrating_sphere", "form_factors", "bsdf_furnace"):
+        root = ET.fromstring(mt.to_xml(tr(case)))
+        assert root.tag == "scene"
+    root = ET.fromstring(mt.to_xml(tr("integrating_sphere")))
+    assert root.find("shape/emitter/texture").get("type") == "checkerboard"
+
+
+def test_coverage_matrix(capsys):
+    """Derived by attempting translations: every case has a cell, each untranslated one a reason."""
+    from fredholm.cli import main
+
+    assert main(["coverage", "--renderer", "mitsuba:scalar_rgb,reference", "--json"]) == 0
+    m = json.loads(capsys.readouterr().out)
+    cases = {r["case"] for r in m["rows"]}
+    assert cases == set(analytic_cases.CASES)
+    for r in m["rows"]:
+        c = r["cells"]["mitsuba:scalar_rgb"]
+        assert c["translated"] or c["reason"]
+        assert r["cells"]["reference"]["translated"]
+    assert len(m["translated_cases"]["mitsuba:scalar_rgb"]) >= 10
+    assert "moving_box" not in m["translated_cases"]["mitsuba:scalar_rgb"]
+
+
+def test_mitsuba_renders_probes_and_caps():
+    pytest.importorskip("mitsuba", exc_type=ImportError)
+    from fredholm import adapters
+
+    ad = adapters.get("mitsuba:scalar_rgb")
+    ok, why = ad.available()
+    if not ok:
+        pytest.skip(why)
+    for case in ("interior_cap", "form_factors"):
+        r = ad.render(case, {}, 256, 3)
+        e = mt.expected(case, {})
+        m, se = r.moments.mean[..., 1], np.sqrt(r.moments.variance_of_mean[..., 1])
+        assert m.shape == e[..., 1].shape and np.all(np.abs(m - e[..., 1]) < 6 * se + 1e-6), (case, m, e[..., 1])

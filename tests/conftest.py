@@ -18,3 +18,15 @@ def dev():
     from reference_renderer.device import select_device
 
     return select_device()
+
+
+@pytest.fixture
+def project(pytester):
+    """tests/sample_renderer/ copied into a pytester directory: a renderer's project meeting fredholm's plugin."""
+    import shutil
+    from pathlib import Path
+
+    for f in (Path(__file__).parent / "sample_renderer").glob("*.py"):
+        shutil.copy(f, pytester.path / f.name)
+    pytester.syspathinsert()
+    return pytester

@@ -17,7 +17,6 @@ use the factor-2 errors.
 
 import importlib.util
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -156,14 +155,6 @@ def test_heavy_tails_told_from_bias_in_compare():
 # the pytest plugin
 
 CAL = "fredholm::variance_calibration"
-
-
-@pytest.fixture
-def project(pytester):
-    for f in SAMPLE.glob("*.py"):
-        shutil.copy(f, pytester.path / f.name)
-    pytester.syspathinsert()
-    return pytester
 
 
 def _outcomes(rec):

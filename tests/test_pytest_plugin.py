@@ -2,7 +2,6 @@
 user-defined adapter class, the project's own test) run through pytester. The plugin is off unless asked; it
 passes on the reference tracer and fails exactly the test id of a planted bias or a planted BSDF bug."""
 
-import shutil
 from pathlib import Path
 
 import pytest
@@ -20,14 +19,6 @@ SAMPLE = Path(__file__).parent / "sample_renderer"
 FURNACE = ["fredholm::convex_furnace::" + n for n in
            ("furnace", "furnace_f64", "furnace_bsdf_only", "furnace_white_invisible")]
 CAL = "fredholm::variance_calibration"
-
-
-@pytest.fixture
-def project(pytester):
-    for f in SAMPLE.glob("*.py"):
-        shutil.copy(f, pytester.path / f.name)
-    pytester.syspathinsert()
-    return pytester
 
 
 def _outcomes(rec):

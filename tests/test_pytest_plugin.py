@@ -15,7 +15,6 @@ import fredholm.brdf_cli  # noqa: F401,E402
 import fredholm.gate  # noqa: F401,E402
 import reference_renderer.render  # noqa: F401,E402
 
-SAMPLE = Path(__file__).parent / "sample_renderer"
 FURNACE = ["fredholm::convex_furnace::" + n for n in
            ("furnace", "furnace_f64", "furnace_bsdf_only", "furnace_white_invisible")]
 CAL = "fredholm::variance_calibration"

@@ -57,7 +57,7 @@ from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
 
-from . import Adapter, Rendered
+from . import Adapter, Rendered, Request
 
 VARIANTS = ("scalar_rgb", "scalar_spectral", "llvm_ad_rgb")
 LLVM_FIX = ("llvm_ad_rgb needs libLLVM >= 16 (Dr.Jit emits fminimum): on Debian 12 run `apt-get install libllvm19`, "
@@ -167,6 +167,8 @@ def _colour(c, spectral: bool, what: str) -> dict:
         if not spectral:
             raise NotTranslatable(f"{what} is a spectrum: the per-wavelength solution needs mitsuba:scalar_spectral")
         w, v = list(c.wavelengths), list(c.values)
+        if len(set(v)) == 1:
+            return {"type": "uniform", "value": float(v[0])}
         for i in range(1, len(w)):   # a jump (a repeated wavelength): Mitsuba's knots must increase
             if w[i] <= w[i - 1]:
                 w[i] = w[i - 1] + 1e-4
@@ -233,7 +235,9 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
               "rr_depth": max(it.rr_start, 1) if it.rr == "throughput" else 1 << 30}
     d["integrator"] = {"type": "moment", "nested": nested}
     sampler = {"type": "independent", "sample_count": int(spp)}
-    fmt = "xyz" if spectral and scene.spectral else "rgb"
+    # a spectral variant records CIE XYZ (its sRGB of a grey scene's constant spectrum is illuminant E's, not
+    # grey): the grey cases are judged on Y, which is the grey value; the spectral ones on X, Y and Z
+    fmt = "xyz" if spectral else "rgb"
     size = _size(scene)
     if isinstance(scene.sensor, Probe):
         one = {"type": "hdrfilm", "width": 1, "height": 1, "pixel_format": fmt, "rfilter": {"type": "box"}}
@@ -642,8 +646,26 @@ class MitsubaAdapter(Adapter):
     def model_definition(self, case: str, params: dict) -> str:
         return model_definition(case, params)
 
-    def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32",
+    def prepare(self, request: Request) -> None:
+        """The JIT variants compile their kernels on the first render of a scene: one untimed render first."""
+        if self.variant.startswith("llvm") and request.count:
+            self._render(request.case, dict(request.params), request.count, request.seed ^ 0x5BD1E995)
+
+    def settle(self) -> None:
+        settle()
+
+    def render_request(self, request: Request) -> Rendered:
+        if request.samples is not None and request.samples[0] != 0:
+            raise NotImplementedError(f"{self.name} renders [0, spp) only (Mitsuba's sampler has no sample offset), "
+                                      f"not the sample range {request.samples}")
+        return self._render(request.case, dict(request.params), request.count, request.seed)
+
+    def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32", label: str | None = None,
                warmup: bool = False) -> Rendered:
+        """The older call: `warmup` renders once untimed first (counted as build time)."""
+        return self._render(case, params, spp, seed, warmup)
+
+    def _render(self, case: str, params: dict, spp: int, seed: int, warmup: bool = False) -> Rendered:
         import analytic_cases
 
         ok, why = self.available()

@@ -6,8 +6,9 @@
     fredholm check [CASES] [--quick | --full] [--seed S] [--json FILE] [--junit FILE] [--out DIR]
     fredholm brdfs [NAMES] [--quick] [--json FILE] [--plots DIR]
     fredholm bench [--runs N] [--spp N] [--json FILE] [--against mitsuba:llvm_ad_rgb]
-    fredholm report [CASES] [--renderer SPECS] [--counts 16,64,256] [--out DIR]
-    fredholm compare --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR [CASES] [--out DIR]
+    fredholm report [CASES] [--renderer SPECS] [--counts 16,64,256] [--set CASE.key=v[,v...] ...]
+                    [--plan FILE.toml] [--detect 0.1%] [--max-seconds S] [--out DIR]
+    fredholm compare --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR [CASES] [same options as report]
     fredholm export [CASES] [--set key=value ...] --out DIR
     fredholm cases | devices
 
@@ -386,6 +387,12 @@ def _report_args(sp, renderer_default: str | None, out_default: str) -> None:
                     help="comma-separated adapter specs: reference[:f32|:f64][:nee|:nonee][:rroff], "
                          "mitsuba:scalar_rgb|scalar_spectral|llvm_ad_rgb, exr:DIR")
     sp.add_argument("--counts", metavar="N1,N2,...", help="the geometric series of sample counts")
+    sp.add_argument("--set", action="append", metavar="CASE.KEY=VALUE",
+                    help="a row of CASE with this parameter (repeatable; a sweep a,b,c gives one row per value)")
+    sp.add_argument("--plan", metavar="FILE.toml", help="the rows from a TOML file of [[row]] tables")
+    sp.add_argument("--detect", metavar="BIAS", help="choose each row's samples from a pilot so that the "
+                    "smallest detectable relative bias (power 0.9) is at most BIAS, e.g. 0.1%%")
+    sp.add_argument("--max-seconds", type=float, metavar="S", help="cap each renderer's render time per row")
     sp.add_argument("--stiff", action="store_true", help="add the stiff interior sphere (rho = 0.99)")
     sp.add_argument("--out", default=out_default, metavar="DIR")
     sp.add_argument("--seed", type=int, default=1)

@@ -27,18 +27,22 @@ For each row of the plan (a case at one setting) and each renderer (an adapter s
 
 from __future__ import annotations
 
+import inspect
+import json
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
+from scipy import stats as _stats
 
 import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import adapters, calibration, metrics, tails
-from .gate import Check, judge, tests_per_case
-from .stats import sidak_level
+from .gate import Z_POWER, Check, judge, tests_per_case
+from .stats import ROUNDING, sidak_level
 
 
 @dataclass(frozen=True)
@@ -48,38 +52,220 @@ class Row:
     params: dict
     counts: tuple[int, ...]
     precision: str = "f32"
+    settings: dict = field(default_factory=dict)   # renderer spec -> its settings for this row (--plan)
 
-
-def _r(label, case, counts, **params):
-    return Row(label, case, params, tuple(counts))
+    def settings_for(self, renderer: str) -> dict:
+        """This row's settings for a renderer: those under its exact spec, over those under its kind
+        (``mitsuba`` for ``mitsuba:scalar_rgb``)."""
+        kind = renderer.partition(":")[0]
+        return {**self.settings.get(kind, {}), **self.settings.get(renderer, {})}
 
 
 SERIES = (16, 64, 256)
-# the standard cases: camera images that every adapter (Mitsuba included) can render
-STANDARD = [
-    _r("interior_sphere_rho0.5", "interior_sphere", SERIES, rho=0.5, width=32, height=32),
-    _r("interior_sphere_rho0.9", "interior_sphere", SERIES, rho=0.9, width=32, height=32),
-    _r("convex_furnace", "convex_furnace", SERIES, width=32),
-    _r("generalized_furnace", "generalized_furnace", SERIES, width=32),
-]
-STIFF = _r("interior_sphere_rho0.99", "interior_sphere", (4, 16, 64), rho=0.99, width=32, height=32)
 PROBE_SERIES = (1024, 4096, 16384)
+# the parameters every row of a case starts from (compare's resolution: 32 pixels wide): left out of labels
+BASE = {"interior_sphere": {"width": 32, "height": 32}, "convex_furnace": {"width": 32},
+        "generalized_furnace": {"width": 32}}
 
 
-def plan(cases: list[str] | None = None, counts: tuple[int, ...] | None = None, stiff: bool = False) -> list[Row]:
-    """The rows for CASES (default: the standard cases); a case without a standard row runs at its defaults."""
+def _value_text(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "-".join(_value_text(x) for x in v)
+    return str(v)
+
+
+def label_of(case: str, params: dict) -> str:
+    """The row's label: the case, then each parameter that differs from the case's BASE, in name order, as
+    ``_<name><value>`` (lists joined by '-', booleans true/false); characters outside [A-Za-z0-9._-] become
+    '-', so that the label is a file stem (exr:DIR reads <label>.exr). interior_sphere at ρ = 0.5 is
+    ``interior_sphere_rho0.5``; the convex furnace at its BASE is ``convex_furnace``."""
+    base = BASE.get(case, {})
+    parts = [case] + [f"{k}{_value_text(v)}" for k, v in sorted(params.items()) if base.get(k, _MISSING) != v]
+    return "".join(c if c.isalnum() or c in "._-" else "-" for c in "_".join(parts))
+
+
+_MISSING = object()
+
+
+def _row(case: str, params: dict, counts=None, label: str | None = None, settings=None) -> Row:
+    full = {**BASE.get(case, {}), **params}
+    counts = tuple(counts) if counts else (SERIES if case in BASE else PROBE_SERIES)
+    return Row(label or label_of(case, full), case, full, counts, "f32", dict(settings or {}))
+
+
+# the standard cases: camera images that every adapter (Mitsuba included) can render
+STANDARD = [_row("interior_sphere", {"rho": 0.5}), _row("interior_sphere", {"rho": 0.9}),
+            _row("convex_furnace", {}), _row("generalized_furnace", {})]
+STIFF = _row("interior_sphere", {"rho": 0.99}, (4, 16, 64))
+
+
+def _check_case(case: str, field_name: str) -> None:
+    if case not in analytic_cases.CASES:
+        raise InputError(field_name, f"unknown case {case!r}", "use one of " + ", ".join(analytic_cases.CASES))
+
+
+def _validate(row: Row, field_name: str) -> None:
+    """The row's parameters, checked by the case (names, types, ranges) before anything is rendered."""
+    try:
+        analytic_cases.get(row.case).params(**row.params)
+    except InputError as exc:
+        raise InputError(f"{field_name}.{exc.field}", exc.problem, exc.fix) from None
+
+
+def _split_values(text: str) -> list:
+    """A --set value: one JSON value, or a sweep of comma-separated values (``0.5,0.9,0.99``; a list such as
+    ``[0.2,0.4,0.6]`` is one value, ``[0.2,0.4,0.6],[0.5,0.5,0.5]`` two)."""
+    from .cli import _parse_value
+
+    try:
+        v = json.loads("[" + text + "]")
+        return v
+    except json.JSONDecodeError:
+        return [_parse_value(x.strip()) for x in text.split(",")]
+
+
+def parse_sets(items: list[str] | None) -> dict[str, list[dict]]:
+    """--set CASE.key=value (repeatable) → per case, its rows' parameters: the product of its sweeps, in the
+    order given (one row per value of a sweep)."""
+    per: dict[str, list[tuple[str, list]]] = {}
+    for it in items or []:
+        fix = "write --set CASE.key=value, e.g. --set interior_sphere.rho=0.9 (a sweep: rho=0.5,0.9,0.99)"
+        if "=" not in it:
+            raise InputError("--set", f"{it!r} has no '='", fix)
+        lhs, text = it.split("=", 1)
+        case, dot, key = lhs.strip().partition(".")
+        if not dot or not case or not key:
+            raise InputError("--set", f"{it!r} does not name CASE.key", fix)
+        _check_case(case, f"--set {lhs.strip()}")
+        if not text.strip():
+            raise InputError(f"--set {lhs.strip()}", "empty value", fix)
+        values = _split_values(text)
+        per.setdefault(case, [])
+        if any(k == key for k, _ in per[case]):
+            raise InputError(f"--set {lhs.strip()}", "given twice", "give one --set per key (a sweep: a,b,c)")
+        per[case].append((key, values))
+    out = {}
+    for case, kv in per.items():
+        rows = [{}]
+        for key, values in kv:
+            rows = [{**r, key: v} for r in rows for v in values]
+        out[case] = rows
+    return out
+
+
+PLAN_ROW_KEYS = {"case", "parameters", "label", "counts", "renderer"}
+SETTING_KEYS = {"counts", "max_seconds", "pilot"}   # read by compare; any other key goes to the adapter
+
+
+def _counts_of(v, field_name: str) -> tuple[int, ...]:
+    if not (isinstance(v, list) and v and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
+            and min(v) >= 2 and v == sorted(set(v))):
+        raise InputError(field_name, f"{v!r} is not an increasing list of counts >= 2", "write counts = [16, 64, 256]")
+    return tuple(v)
+
+
+def load_plan(path: str) -> list[Row]:
+    """A TOML file of rows: ``[[row]]`` tables with ``case``, optional ``parameters`` (a table), ``label``,
+    ``counts`` and per-renderer settings ``[row.renderer."SPEC"]`` (``counts``, ``max_seconds``, ``pilot`` for
+    compare; any other key reaches the adapter in Request.settings). Errors name the row and the field."""
+    import tomllib
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("--plan", f"{path}: no such file", "give a TOML file of [[row]] tables")
+    try:
+        doc = tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError("--plan", f"{path}: not valid TOML ({exc})", "fix the TOML syntax")
+    extra = sorted(set(doc) - {"row"})
+    if extra:
+        raise InputError(f"--plan {extra[0]}", "unknown top-level key", "write the rows as [[row]] tables")
+    items = doc.get("row")
+    if not isinstance(items, list) or not items:
+        raise InputError("--plan", f"{path}: no [[row]] tables", "add [[row]] tables with case = \"NAME\"")
+    rows = []
+    for i, t in enumerate(items):
+        where = f"--plan row[{i}]"
+        bad = sorted(set(t) - PLAN_ROW_KEYS)
+        if bad:
+            raise InputError(f"{where}.{bad[0]}", "unknown key", "use " + ", ".join(sorted(PLAN_ROW_KEYS)))
+        case = t.get("case")
+        if not isinstance(case, str):
+            raise InputError(f"{where}.case", "missing, or not a string", "write case = \"interior_sphere\"")
+        _check_case(case, f"{where}.case")
+        params = t.get("parameters", {})
+        if not isinstance(params, dict):
+            raise InputError(f"{where}.parameters", "not a table", "write parameters = { rho = 0.9 }")
+        label = t.get("label")
+        if label is not None and (not isinstance(label, str) or not label or
+                                  any(not (c.isalnum() or c in "._-") for c in label)):
+            raise InputError(f"{where}.label", f"{label!r} is not a file stem", "use letters, digits, '.', '_', '-'")
+        counts = _counts_of(t["counts"], f"{where}.counts") if "counts" in t else None
+        settings = t.get("renderer", {})
+        if not isinstance(settings, dict) or not all(isinstance(v, dict) for v in settings.values()):
+            raise InputError(f"{where}.renderer", "not a table of tables", "write [row.renderer.\"mitsuba:scalar_rgb\"]")
+        for spec, st in settings.items():
+            if "counts" in st:
+                st["counts"] = _counts_of(st["counts"], f"{where}.renderer.{spec}.counts")
+            for key in ("max_seconds", "pilot"):
+                if key in st and (isinstance(st[key], bool) or not isinstance(st[key], (int, float)) or st[key] <= 0):
+                    raise InputError(f"{where}.renderer.{spec}.{key}", f"{st[key]!r} is not a positive number",
+                                     f"write {key} = 60")
+        row = _row(case, params, counts, label, settings)
+        _validate(row, f"{where}.parameters")
+        rows.append(row)
+    return rows
+
+
+def plan(cases: list[str] | None = None, counts: tuple[int, ...] | None = None, stiff: bool = False,
+         sets: list[str] | None = None, plan_file: str | None = None) -> list[Row]:
+    """The rows: those of --plan and of --set when given (plus the standard rows of CASES named without a
+    --set), else those of CASES (default: the standard cases); a case without a standard row runs at its
+    defaults. --counts replaces every row's series."""
+    for c in cases or []:
+        _check_case(c, "CASES")
+    per = parse_sets(sets)
+    if per or plan_file:
+        rows = load_plan(plan_file) if plan_file else []
+        for case, plist in per.items():
+            for params in plist:
+                row = _row(case, params)
+                _validate(row, f"--set {case}")
+                rows.append(row)
+        rows += _default_rows([c for c in cases or [] if c not in per], stiff) if cases else []
+    else:
+        rows = _default_rows(cases, stiff)
+    if counts:
+        rows = [replace(r, counts=tuple(counts)) for r in rows]
+    seen = {}
+    for r in rows:
+        if r.label in seen:
+            raise InputError("--plan" if plan_file else "--set", f"two rows are labelled {r.label!r}",
+                             "give each row other parameters, or its own label")
+        seen[r.label] = r
+    return rows
+
+
+def check_settings(rows: list[Row], renderers) -> None:
+    """Each --plan renderer table names a renderer kind of the registry or a renderer of this run."""
+    names = {a.name for a in renderers} | set(adapters.REGISTRY)
+    for i, r in enumerate(rows):
+        for spec in r.settings:
+            if spec not in names and spec.partition(":")[0] not in adapters.REGISTRY:
+                raise InputError(f"--plan row {r.label}: renderer.{spec}", "names no renderer",
+                                 "use a renderer spec such as reference or mitsuba:scalar_rgb")
+
+
+def _default_rows(cases, stiff) -> list[Row]:
     rows = list(STANDARD) + ([STIFF] if stiff else [])
     if cases:
-        unknown = [c for c in cases if c not in analytic_cases.CASES]
-        if unknown:
-            raise InputError("CASES", f"unknown case {unknown[0]!r}", "use one of " + ", ".join(analytic_cases.CASES))
         sel = [r for r in rows if r.case in cases]
         for c in cases:
             if not any(r.case == c for r in sel):
-                sel.append(Row(c, c, {}, PROBE_SERIES))
+                sel.append(_row(c, {}))
         rows = sel
-    if counts:
-        rows = [Row(r.label, r.case, r.params, tuple(counts), r.precision) for r in rows]
     return rows
 
 
@@ -95,11 +281,36 @@ def parse_counts(text: str | None) -> tuple[int, ...] | None:
     return c
 
 
+def parse_detect(text: str | None) -> float | None:
+    """--detect 0.1% (or 0.001): the target smallest detectable relative bias, in (0, 1)."""
+    if text is None:
+        return None
+    t = text.strip()
+    try:
+        v = float(t[:-1]) / 100 if t.endswith("%") else float(t)
+    except ValueError:
+        raise InputError("--detect", f"{text!r} is not a relative bias", "write --detect 0.1% (or 0.001)")
+    if not (0 < v < 1) or not math.isfinite(v):
+        raise InputError("--detect", f"{text!r} is outside (0, 100 %)", "write --detect 0.1%")
+    return v
+
+
+def parse_max_seconds(v: float | None) -> float | None:
+    if v is None:
+        return None
+    if not (v > 0) or not math.isfinite(v):
+        raise InputError("--max-seconds", f"{v!r} is not a positive number of seconds", "write --max-seconds 120")
+    return float(v)
+
+
 def parse_renderers(text: str) -> list[adapters.Adapter]:
     specs = [s.strip() for s in text.split(",") if s.strip()]
     if not specs:
         raise InputError("--renderer", "empty", "write --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR")
     return [adapters.get(s) for s in specs]
+
+
+DEFAULT_MODEL = "fredholm closed form"
 
 
 def _seed(seed: int, i: int, j: int) -> int:
@@ -112,7 +323,7 @@ class Run:
 
     renderer: str
     row: Row
-    status: str = "ok"          # ok | skipped
+    status: str = "ok"          # ok | not translatable | failed | skipped (the renderer is not available here)
     reason: str = ""
     points: list = field(default_factory=list)   # per count: spp, seed, seconds, build_seconds, metrics
     gate: dict | None = None
@@ -123,12 +334,28 @@ class Run:
     has_variance: bool = True
     flags: list = field(default_factory=list)    # run-level findings beside the verdict (variance miscalibrated)
     info: dict = field(default_factory=dict)
+    budget: dict | None = None  # --detect: target, pilot, chosen count, the cap and what it let the row reach
+    model: str = DEFAULT_MODEL  # the model definition the expected values are of (the adapter says)
     last: object = None         # the largest render's Rendered (images for the report; not serialised)
 
+    def summary(self) -> dict:
+        """The flat record of report.json: what was judged and what was measured."""
+        g = self.gate or {}
+        E, M = g.get("expected_mean"), g.get("measured_mean")
+        rel = rse = None
+        if g and E:
+            rel, rse = (M - E) / E, g["stderr"] / abs(E)
+        secs = self.points[-1]["render_seconds"] if self.points else None
+        return {"case": self.row.case, "parameters": self.row.params, "label": self.row.label,
+                "renderer": self.renderer, "verdict": self.verdict, "rel_bias": rel, "stderr": rse,
+                "z": g.get("z"), "p_value": g.get("p_value"), "min_detectable_bias": g.get("min_detectable_bias"),
+                "spp": g.get("spp"), "seconds": secs,
+                "total_seconds": sum(p["render_seconds"] or 0.0 for p in self.points) if self.points else None,
+                "model": self.model, "reason": self.reason or None}
+
     def as_dict(self) -> dict:
-        return {"renderer": self.renderer, "row": self.row.label, "case": self.row.case,
-                "parameters": self.row.params, "status": self.status, "reason": self.reason, "points": self.points,
-                "gate": self.gate, "verdict": self.verdict, "verdict_text": self.verdict_text,
+        return {**self.summary(), "row": self.row.label, "status": self.status, "points": self.points,
+                "gate": self.gate, "verdict_text": self.verdict_text, "budget": self.budget,
                 "convergence_slope_spp": self.slope_spp, "convergence_slope_time": self.slope_time,
                 "has_variance": self.has_variance, "flags": self.flags, "info": self.info}
 
@@ -201,30 +428,157 @@ def calibration_text(c: dict, spp: list[int] | tuple[int, ...] = ()) -> str:
     return f"{head}: FAIL, {miscalibration_flag(c)}: {what}{worst}"
 
 
+def power_at(bias: float, mdb: float, level: float) -> float:
+    """The probability that the two-sided test at `level` rejects a relative bias `bias`, for a test whose
+    smallest bias detected with probability 0.9 is mdb (so σ_rel = mdb/(z_{1−α/2} + z_{0.9}))."""
+    zc = float(_stats.norm.isf(level / 2))
+    if not (mdb > 0 and math.isfinite(mdb)):
+        return float("nan")
+    d = bias * (zc + Z_POWER) / mdb
+    return float(_stats.norm.sf(zc - d) + _stats.norm.cdf(-zc - d))
+
+
+STEP = 4          # geometric ratio of the error-against-time series below a --detect budget
+STEPS = 2         # counts below the budget (n/16, n/4), above the pilot
+MAX_SPP = 1 << 30
+# samples beyond the pilot's estimate: its σ has a relative error of about 1/√(2·pixels·n0) (1 % for 1024 pixels
+# at 16 spp) and more for skewed samples; 10 % more samples put the expected reach 5 % below the target
+MARGIN = 1.1
+
+
+def choose_budget(n0: int, mdb0: float, seconds0: float | None, target: float, floor: float,
+                  max_seconds: float | None) -> dict:
+    """The sample count at which a row reaches the detectable relative bias `target`, from a pilot of n0
+    samples per pixel whose detectable bias is mdb0. The judge's σ is the Monte Carlo standard error, ∝ 1/√n,
+    in quadrature with the rounding floor (floor = (z_{1−α/2} + z_{0.9})·ROUNDING, relative), so
+
+        mdb(n)² = (mdb0² − floor²)·n0/n + floor²   and   n = n0·(mdb0² − floor²)/(target² − floor²),
+
+    times MARGIN for the pilot's own error.
+
+    `max_seconds` caps the row's renders (the series n/16, n/4, n after the pilot: 1.3125 n samples) at the
+    pilot's speed seconds0/n0. Returns the count, the series, what it is expected to reach and why it stops."""
+    out = {"target": target, "pilot_spp": n0, "pilot_min_detectable_bias": mdb0, "pilot_seconds": seconds0,
+           "max_seconds": max_seconds, "capped": False, "reason": ""}
+    if not (math.isfinite(mdb0) and mdb0 > 0):
+        out.update(spp=n0, counts=[n0], projected=mdb0, reason="the pilot gave no finite standard error")
+        return out
+    var0 = max(mdb0 * mdb0 - floor * floor, 0.0)
+    if target <= floor * 1.0000001:
+        n = MAX_SPP
+        out["reason"] = f"the target is below the rounding floor {100 * floor:.3g} % of the precision"
+    elif var0 == 0.0:
+        n = n0
+    else:
+        n = max(n0, math.ceil(MARGIN * n0 * var0 / (target * target - floor * floor) - 1e-6))  # not 1 ulp up
+    n = min(n, MAX_SPP)
+    per = sum(STEP ** -k for k in range(STEPS + 1))
+    if max_seconds is not None and seconds0 and seconds0 > 0:
+        spp_per_s = n0 / seconds0
+        left = max_seconds - seconds0
+        n_cap = int(left * spp_per_s / per) if left > 0 else n0
+        if n_cap < n:
+            out["capped"] = True
+            n = max(n0, n_cap)
+    elif max_seconds is not None:
+        out["reason"] = "the pilot gave no timing: the time cap could not be applied"
+    counts = sorted({n // STEP ** k for k in range(STEPS, -1, -1) if n // STEP ** k > n0} | {n0})
+    projected = math.sqrt(var0 * n0 / n + floor * floor)
+    out.update(spp=n, counts=counts, projected=projected)
+    return out
+
+
+# whether the gate's judge takes the expected image (for adapters judged against their own model definition)
+JUDGE_TAKES_EXPECTED = "expected" in inspect.signature(judge).parameters
+
+
+def model_of(ad, row: Row, r) -> tuple[str, np.ndarray, bool]:
+    """(the model definition judged, the expected image, whether it is the case's own closed form). An adapter
+    whose renderer defines a model differently (Mitsuba's separable Smith G) says which definition it is judged
+    against (`model_definition(case, params)`, or Rendered.info["model"]) and gives its expected image
+    (`expected(case, params)`); otherwise the case's closed form is judged."""
+    own = analytic_cases.get(row.case).expected(**row.params)
+    f = getattr(ad, "model_definition", None)
+    model = (f(row.case, dict(row.params)) if callable(f) else None) or r.info.get("model") or DEFAULT_MODEL
+    g = getattr(ad, "expected", None)
+    e = np.asarray(g(row.case, dict(row.params)), np.float64) if callable(g) else own
+    same = e.shape == own.shape and bool(np.array_equal(e, own))
+    return str(model), (own if same else e), same
+
+
+def _recap(run: Run, counts: tuple, j: int, cap: float) -> tuple:
+    """The counts after the j-th, shrunk by one factor so that they fit the time the cap leaves at the speed
+    of the j-th render (the pilot's speed, from a small render, is only a first guess: launch overheads)."""
+    used = sum(p["render_seconds"] or 0.0 for p in run.points)
+    speed = run.points[-1]["spp"] / run.points[-1]["render_seconds"]
+    rest = counts[j + 1:]
+    need = sum(rest) / speed
+    left = cap - used
+    if need <= left:
+        return counts
+    f = max(left, 0.0) / need
+    new = [int(c * f) for c in rest]
+    new = [c for c in new if c > counts[j]]
+    b = run.budget
+    b["capped"] = True
+    b["spp"] = new[-1] if new else counts[j]
+    b["counts"] = list(counts[:j + 1]) + new
+    return tuple(b["counts"])
+
+
+def _failure_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return f"{type(exc).__name__}: {text}"[:300]
+
+
 def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: int, progress=None,
-            image_metrics: bool = True, others=()) -> Run:
+            image_metrics: bool = True, others=(), detect: float | None = None,
+            max_seconds: float | None = None) -> Run:
+    """One renderer on one row: the series (row.counts, or with `detect` a pilot and the budget it gives),
+    the gate's judge on the largest count, the verdict."""
     run = Run(ad.name, row)
     ok, why = ad.available()
     if not ok:
         run.status, run.reason = "skipped", why
+        run.verdict, run.verdict_text = "failed", f"failed: not available here: {why}"
         return run
-    case = analytic_cases.get(row.case)
-    e = case.expected(**row.params)
+    st = row.settings_for(ad.name)
+    cap = st.get("max_seconds", max_seconds)
     fixed = adapters.is_fixed_output(ad)
-    counts = (None,) if fixed else row.counts
-    for j, n in enumerate(counts):
+    counts = (None,) if fixed else tuple(st.get("counts") or row.counts)
+    if detect is not None and not fixed:
+        counts = (int(st.get("pilot") or counts[0]),)
+    settings = {k: v for k, v in st.items() if k not in SETTING_KEYS}
+    e = None
+    chk = None
+    j = 0
+    while j < len(counts):
+        n = counts[j]
         s = _seed(seed, row_index, j)
-        req = adapters.Request(row.case, dict(row.params), row.label, n, None, s, row.precision)
+        req = adapters.Request(row.case, dict(row.params), row.label, n, None, s, row.precision, settings)
         try:
             if j == 0:
                 adapters.prepare(ad, req)
             adapters.settle([ad, *others])  # no timed render while another renderer's threads still spin
             r = adapters.render(ad, req)
+        except InputError:
+            raise
         except Exception as exc:
             if adapters.not_translatable(exc):
-                run.status, run.reason = "skipped", str(exc)
+                run.status, run.reason = "not translatable", " ".join(str(exc).split())
+                run.verdict, run.verdict_text = "not translatable", f"not translatable: {run.reason}"
+            else:
+                run.status, run.reason = "failed", _failure_line(exc)
+                run.verdict, run.verdict_text = "failed", f"failed: {run.reason}"
+            return run
+        if e is None:
+            run.model, e, own = model_of(ad, row, r)
+            if not own and not JUDGE_TAKES_EXPECTED:
+                run.status = run.verdict = "not translatable"
+                run.reason = (f"judged against {run.model}, which differs from the case's closed form: "
+                              "fredholm.gate.judge takes no expected image yet")
+                run.verdict_text = f"not translatable: {run.reason}"
                 return run
-            raise
         spp = int(np.max(r.moments.n + r.moments.nan + r.moments.inf)) if n is None else n
         sec = r.render_seconds if math.isfinite(r.render_seconds) else None
         if image_metrics:
@@ -236,21 +590,40 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
                            "samples_per_second": (e.shape[0] * e.shape[1] * spp / sec) if sec else None,
                            "nan_count": r.moments.nan_count, "inf_count": r.moments.inf_count, "metrics": m})
         run.last, run.info = r, {k: v for k, v in r.info.items() if k != "integrator"}
+        prec = r.info.get("precision")
+        chk = Check(row.label, row.case, row.params, prec if prec in ("f32", "f64") else (
+            row.precision if row.precision in ("f32", "f64") else "f32"), spp)
         if progress:
             progress(run, j)
+        if detect is not None and not fixed and j == 0:
+            pilot = judge(chk, r.moments, level, sec or 0.0, per_pixel=None if r.has_variance else False,
+                          **({} if own else {"expected": e}))
+            floor = (float(_stats.norm.isf(level / 2)) + Z_POWER) * ROUNDING[chk.precision]
+            run.budget = choose_budget(spp, pilot.min_detectable_bias, sec, detect, floor, cap)
+            if pilot.verdict == "non-finite":
+                run.budget.update(spp=spp, counts=[spp], reason="the pilot is non-finite")
+            counts = tuple(run.budget["counts"])
+        elif run.budget is not None and cap is not None and sec and j + 1 < len(counts):
+            counts = _recap(run, counts, j, cap)
+        j += 1
     r = run.last
     run.has_variance = r.has_variance
-    spp = run.points[-1]["spp"]
-    chk = Check(row.label, row.case, row.params, row.precision if row.precision in ("f32", "f64") else "f32", spp)
-    prec = r.info.get("precision")
-    if prec in ("f32", "f64"):
-        chk = Check(row.label, row.case, row.params, prec, spp)
     # the tail histogram where the renderer counts one (the reference tracer); the variance-calibration term
     # (residual spread) where it gives its own per-pixel variances
     res = judge(chk, r.moments, level, run.points[-1]["render_seconds"] or 0.0, r.info.get("build_options", ()),
-                per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None))
+                per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None),
+                **({} if own else {"expected": e}))
     run.gate = res.as_dict()
     run.verdict, run.verdict_text = verdict_of(run.gate, r.has_variance)
+    if run.budget is not None:
+        b = run.budget
+        b["reached"] = run.gate["min_detectable_bias"]
+        b["power_at_target"] = power_at(b["target"], b["reached"], level)
+        if b["capped"]:
+            run.verdict_text += (f"; capped at {cap:g} s: {b['spp']} spp reached a detectable bias of "
+                                 f"{100 * b['reached']:.3g} %, not the target {100 * b['target']:.3g} %")
+        elif b["reason"]:
+            run.verdict_text += f"; budget: {b['reason']}"
     sp = [p["spp"] for p in run.points]
     err = [p["metrics"]["rmse"] for p in run.points]
     ts = [p["render_seconds"] or float("nan") for p in run.points]
@@ -260,16 +633,18 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
 
 
 def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha: float = 1e-3,
-        progress=None, image_metrics: bool = True) -> dict:
+        progress=None, image_metrics: bool = True, detect: float | None = None,
+        max_seconds: float | None = None) -> dict:
     """Every renderer on every row; the family-wise budget α is split over the gate's tests of each (row,
-    renderer), 2 per judged channel (gate.tests_per_case), and each renderer's variance calibration."""
+    renderer), 2 per judged channel (gate.tests_per_case), and each renderer's variance calibration.
+    `detect` (a relative bias) chooses each row's count from a pilot (choose_budget), `max_seconds` caps it."""
     t0 = time.perf_counter()
     m = (sum(tests_per_case(r.case, r.params) for r in rows) + 1) * len(renderers)
     level = sidak_level(alpha, m)
     runs = []
     for i, row in enumerate(rows):
         for ad in renderers:
-            runs.append(run_one(ad, row, seed, level, i, progress, image_metrics, renderers))
+            runs.append(run_one(ad, row, seed, level, i, progress, image_metrics, renderers, detect, max_seconds))
     ref = next((a.name for a in renderers if a.name.startswith("reference")), None)
     for r in runs:
         if r.status != "ok" or ref is None:
@@ -298,11 +673,15 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
                 r.verdict_text += f"; {miscalibration_flag(c)}: judged with variances the calibration rejects"
     biased = sorted({r.renderer for r in runs if r.verdict in ("biased", "non-finite")})
     heavy = sorted({r.renderer for r in runs if r.verdict == "heavy-tailed"})
+    failed = sorted({r.renderer for r in runs if r.status == "failed"})
     miscal = sorted(k for k, c in cal.items() if not c["passed"])
+    capped = [(r.row.label, r.renderer) for r in runs if r.budget and r.budget["capped"]]
     return {"alpha": alpha, "tests": m, "level_per_test": level, "seed": seed, "reference": ref,
             "renderers": [a.name for a in renderers], "rows": [r.label for r in rows],
+            "detect": detect, "max_seconds": max_seconds, "capped": capped,
             "runs": runs, "biased_renderers": biased, "heavy_tailed_renderers": heavy,
-            "miscalibrated_renderers": miscal, "variance_calibration": cal, "seconds": time.perf_counter() - t0}
+            "failed_renderers": failed, "miscalibrated_renderers": miscal, "variance_calibration": cal,
+            "seconds": time.perf_counter() - t0}
 
 
 def _progress_line(run: Run, j: int) -> None:
@@ -323,19 +702,25 @@ def main(args, mode: str) -> int:
     from .gate import check_run_args
 
     out = check_run_args(args)
+    detect = parse_detect(getattr(args, "detect", None))
+    max_seconds = parse_max_seconds(getattr(args, "max_seconds", None))
     renderers = parse_renderers(args.renderer)
-    rows = plan(args.cases or None, parse_counts(args.counts), stiff=getattr(args, "stiff", False))
+    rows = plan(args.cases or None, parse_counts(args.counts), stiff=getattr(args, "stiff", False),
+                sets=getattr(args, "set", None), plan_file=getattr(args, "plan", None))
+    check_settings(rows, renderers)
     for ad in renderers:
         ok, why = ad.available()
         if not ok:
             print(f"fredholm: skipping {ad.name}: {why}", file=sys.stderr)
-    rep = run(renderers, rows, args.seed, args.alpha, progress=None if args.quiet else _progress_line)
+    rep = run(renderers, rows, args.seed, args.alpha, progress=None if args.quiet else _progress_line,
+              detect=detect, max_seconds=max_seconds)
     title = "fredholm report" if mode == "report" else "fredholm compare"
     cmd = "fredholm " + " ".join(shlex.quote(a) for a in (args.argv or []))
     paths = report.write(rep, out, title, cmd)
     for r in rep["runs"]:
-        print(f"{r.row.label:28s} {r.renderer:28s} " + (r.verdict_text if r.status == "ok" else f"skipped: {r.reason}"))
+        print(f"{r.row.label:28s} {r.renderer:28s} {r.verdict_text}")
     for name, c in rep["variance_calibration"].items():
         print(f"{name}: {c['text']}")
     print(f"report: {paths['html']}, {paths['md']}, {paths['json']}")
-    return 1 if rep["biased_renderers"] or rep["heavy_tailed_renderers"] or rep["miscalibrated_renderers"] else 0
+    return 1 if (rep["biased_renderers"] or rep["heavy_tailed_renderers"] or rep["miscalibrated_renderers"]
+                 or rep["failed_renderers"]) else 0

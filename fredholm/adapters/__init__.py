@@ -157,8 +157,12 @@ def prepare(ad: Any, req: Request) -> None:
 
 
 def settle(ads) -> None:
-    """Each adapter's settle() hook (adapters without one are skipped)."""
+    """Each adapter's settle() hook, once per adapter (adapters without one are skipped)."""
+    seen = set()
     for ad in ads:
+        if id(ad) in seen:
+            continue
+        seen.add(id(ad))
         f = getattr(ad, "settle", None)
         if callable(f):
             f()

@@ -1,9 +1,12 @@
 """Renderer comparison: every renderer faces the same cases, the same closed forms and the same statistics.
 
-For each row of the plan (a case at one setting) and each renderer (an adapter spec, fredholm/adapters):
+The rows: the standard rows, or those of --set CASE.key=value (a sweep a,b,c: one row per value) and --plan
+FILE.toml (`load_plan`), each labelled by `label_of` (the case and its parameters). For each row and each
+renderer (an adapter spec, fredholm/adapters, asked through adapters.Request and its prepare/settle hooks):
 
-1. render at a geometric series of sample counts, with independent seeds (an EXR directory gives one image);
-   the render and build seconds are recorded apart;
+1. render at a geometric series of sample counts, with independent seeds (an EXR directory gives one image),
+   or with --detect B a pilot whose detectable bias chooses the count that reaches B (`choose_budget`, capped by
+   --max-seconds), the series then ending at it; the render and build seconds are recorded apart;
 2. compute the image metrics of fredholm/metrics.py at every count (RMSE, relMSE, SMAPE, PSNR, SSIM, FLIP,
    ΔE2000, efficiency 1/(MSE·t)) and the convergence slope of log RMSE against log N and against log t;
 3. run the gate's tests (fredholm.gate.judge) on the largest count: the whole-image z-test of the mean against
@@ -17,6 +20,7 @@ For each row of the plan (a case at one setting) and each renderer (an adapter s
    so σ and z cannot be trusted, whatever they say), **biased** when the whole-image test rejects (the relative
    bias (M − E)/E with its standard error, z and p are given) or only per-pixel tests do ("biased locally"),
    otherwise **no bias detected**, with the smallest relative bias the test detects with probability 0.9;
+   a renderer that cannot express the case is **not translatable** (the reason), one that raises **failed**;
 5. the variance calibration of each renderer that gives its own per-pixel variances: the rows' residual-spread
    terms (fredholm.calibration.residuals: R = Σ(r − r̄)²/Σv, 1 when the variances are right) pooled into one
    test (calibration.pooled). A renderer that fails it keeps its verdicts as measured, each flagged

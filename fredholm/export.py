@@ -95,8 +95,9 @@ def main(args) -> int:
         if std and not sets:  # the rows `fredholm compare` runs, under their labels
             rows += [(r.label, r.case, r.params) for r in std]
         else:
-            analytic_cases.get(c).params(**sets)  # validates names, types and ranges
-            rows.append((c, c, sets))
+            params = {**compare.BASE.get(c, {}), **sets}
+            analytic_cases.get(c).params(**params)  # validates names, types and ranges
+            rows.append((compare.label_of(c, params), c, params))   # the label compare's row gets
     man = export(rows, out)
     for label, e in man.items():
         print(f"{out / e['json']}" + (f", {out / e['mitsuba_xml']}" if e["mitsuba_xml"] else

@@ -270,7 +270,7 @@ def tests_per_case(case: str, params: dict | None = None) -> int:
 
 
 def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,
-          per_pixel: bool | None = None, tail=None, halves=None) -> Result:
+          per_pixel: bool | None = None, tail=None, halves=None, expected=None) -> Result:
     """Judge a render against the case's closed form: channel G for the grey cases (their channels carry the
     same samples), X, Y and Z for the spectral ones, R, G and B for a colour check (`judged_channels`); the
     reported figures are the worst channel's.
@@ -279,11 +279,12 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     ``tail`` is the renderer's sample-magnitude histogram (RenderResult.tail), judged by fredholm.tails;
     ``halves`` = (moments of [0, n/2), moments of [n/2, n)) gives the check's variance-calibration term by
     independent halves, else, where the renderer gives its own variances, the term is the residual spread
-    (fredholm.calibration); the run pools the terms into one test."""
+    (fredholm.calibration); the run pools the terms into one test. ``expected`` replaces the case's closed form
+    by another model's (an outside renderer's own definition, e.g. Mitsuba's rough conductor), same shape."""
     case = analytic_cases.get(check.case)
     if per_pixel is None:
         per_pixel = getattr(case, "PER_PIXEL", True)
-    exp = case.expected(**check.params)
+    exp = case.expected(**check.params) if expected is None else np.asarray(expected, np.float64)
     chans = judged_channels(check.case, check.params)
     names = ("X", "Y", "Z") if getattr(case, "CHANNELS", None) == (0, 1, 2) else ("R", "G", "B")
     per = [_judge_channel(check, exp[..., c], moments, c, level, per_pixel) for c in chans]

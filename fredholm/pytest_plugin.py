@@ -376,18 +376,25 @@ class _Item(pytest.Item):
         return super().repr_failure(excinfo, style)
 
     def _render(self, case: str, params: dict, spp: int, seed: int, precision: str, label: str | None = None):
-        import inspect
-
+        from . import adapters
         from .adapters import Rendered
 
         import analytic_cases
 
         st = self.config.stash[STATE]
+        # one Request through the adapter interface (fredholm.adapters): untimed preparation, then the adapter's
+        # background work settled before the timed render; exr:DIR reads DIR/<label>.exr
+        req = adapters.Request(case, dict(params), label or "", None if getattr(st.adapter, "fixed_output", False)
+                               else spp, None, seed, precision)
+        adapters.prepare(st.adapter, req)
+        adapters.settle([st.adapter])
         t = time.perf_counter()
-        # adapters that read images per check (exr:DIR reads DIR/<label>.exr) take the check's label
-        takes_label = "label" in inspect.signature(st.adapter.render).parameters
-        r = (st.adapter.render(case, dict(params), spp, seed, precision, label=label) if takes_label and label
-             else st.adapter.render(case, dict(params), spp, seed, precision))
+        try:
+            r = adapters.render(st.adapter, req)
+        except Exception as exc:
+            if adapters.not_translatable(exc):   # the renderer cannot express the case: say why, judge nothing
+                pytest.skip(f"not translatable: {' '.join(str(exc).split())}")
+            raise
         secs = time.perf_counter() - t
         if not isinstance(r, Rendered):
             raise FredholmFailure(f"the adapter returned {type(r).__name__}, not fredholm.adapters.Rendered")
@@ -417,9 +424,15 @@ class CheckItem(_Item):
         # without per-pixel variances (images with no var.* channels) the whole-image test takes its standard
         # error from the between-pixel spread and no per-pixel tests run (fredholm.gate.judge, per_pixel=False)
         # the tail histogram where the adapter's Rendered carries one (the verdict heavy-tailed)
+        # an adapter whose renderer defines the case's model differently gives its own expected image
+        # (Mitsuba's rough conductor: separable Smith G); the check is judged against that definition
+        own = getattr(st.adapter, "expected", None)
+        exp = own(c.case, dict(c.params)) if callable(own) else None
+        if callable(getattr(st.adapter, "model_definition", None)):
+            self.user_properties.append(("model", st.adapter.model_definition(c.case, dict(c.params))))
         res = gate.judge(c, r.moments, st.level, secs, info.get("build_options", ()),
                          info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0),
-                         per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None))
+                         per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None), expected=exp)
         st.results[c.label] = res
         d = res.as_dict()
         for k in ("verdict", "expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",

@@ -9,10 +9,16 @@ case's float64 closed form with tests that can fail:
 - per-pixel tests with a Holm–Šidák step-down correction (catch a local bias). When a pixel has fewer than
   MIN_TILE_SAMPLES (65536) samples, consecutive pixels are pooled into tiles of at least that many samples, so
   that the normal approximation holds at the far tail the correction asks for;
-- failure on any NaN or Inf sample.
+- failure on any NaN or Inf sample;
+- a tail index of the check's samples from the tracer's magnitude histogram (fredholm/tails.py): below 2.5 the
+  check is judged heavy-tailed, not biased, and fails.
+
+Each check is rendered as the two independent halves of its sample range, merged for the tests above; the
+halves give the run's variance calibration (fredholm/calibration.py), one more test: the per-pixel variances
+every z divides by must be the variances of the pixel means.
 
 One family-wise false-alarm budget α (1e-3 by default) is split by Šidák over all the tests of a run (two per
-check plus the convergence check). Each check reports the smallest relative bias its whole-image test detects
+judged channel of each check, the variance calibration and the convergence check). Each check reports the smallest relative bias its whole-image test detects
 with probability 0.9 at its sample count. The convergence check renders the interior sphere at a geometric
 series of sample counts over independent seeds and fits the slope of log RMSE against log N: −½ for an
 unbiased Monte Carlo estimator; a plateau (slope above −0.4) means bias.

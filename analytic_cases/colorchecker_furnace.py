@@ -78,6 +78,17 @@ def expected(**o) -> np.ndarray:
     return (1 - c)[..., None] * white + c[..., None] * patch
 
 
+def expected_reduced(reduce, **o) -> np.ndarray:
+    """The closed form for a renderer that reduces the spectra to three channels first (``reduce(spectrum,
+    "reflectance" | "emission")`` → 3-vector): per channel the pixel is L_c[(1 − c) + c ρ_c] (one bounce off the
+    convex sphere, the same argument per channel); (width, width, 3)."""
+    p = params(**o)
+    c = coverage(p["width"], p["view"], 1.0)[..., None]
+    rho = np.asarray(reduce(spectra.colorchecker(p["patch"]), "reflectance"), np.float64)
+    le = np.asarray(reduce(spectra.illuminant("D65"), "emission"), np.float64)
+    return le * ((1 - c) + c * rho)
+
+
 def _colour():
     return spectra._colour()
 

@@ -56,3 +56,12 @@ def expected(**o) -> np.ndarray:
     le = spectra.line(p["center"], p["width_nm"], p["L0"])
     v = spectra.xyz_of(lambda l: le(l) / (1.0 - p["rho"]), le.breakpoints())
     return np.broadcast_to(v, (p["height"], p["width"], 3)).astype(np.float64)
+
+
+def expected_reduced(reduce, **o) -> np.ndarray:
+    """The closed form for a renderer that reduces the spectra to three channels first (``reduce(spectrum,
+    "reflectance" | "emission")`` → 3-vector): per channel L_c = L_e,c/(1 − ρ_c); (height, width, 3)."""
+    p = params(**o)
+    rho = np.asarray(reduce(spectra.constant(p["rho"]), "reflectance"), np.float64)
+    le = np.asarray(reduce(spectra.line(p["center"], p["width_nm"], p["L0"]), "emission"), np.float64)
+    return np.broadcast_to(le / (1.0 - rho), (p["height"], p["width"], 3)).astype(np.float64)

@@ -113,3 +113,15 @@ def expected(**o) -> np.ndarray:
     if p["film"] == "rgb":
         v = spectra.xyz_to_linear_srgb(v)
     return np.broadcast_to(v, (p["height"], p["width"], 3)).astype(np.float64)
+
+
+def expected_reduced(reduce, **o) -> np.ndarray:
+    """The closed form of a renderer that reduces the spectra to three channels before transport (an RGB
+    renderer's rule, ``reduce(spectrum, "reflectance" | "emission")`` → 3-vector): channels do not mix either, so
+    per channel c, L_c = L_e,c Σ_{j≤k} ρ_c^j = L_e,c (1 − ρ_c^{k+1})/(1 − ρ_c). ``solution`` and ``film`` do not
+    enter (they choose our tracer's expectation); (height, width, 3) in the renderer's channels."""
+    p = params(**o)
+    rho = np.asarray(reduce(albedo(p), "reflectance"), np.float64)
+    le = np.asarray(reduce(emission(p), "emission"), np.float64)
+    v = le * series(rho, p["max_depth"])
+    return np.broadcast_to(v, (p["height"], p["width"], 3)).astype(np.float64)

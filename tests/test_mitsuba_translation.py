@@ -91,8 +91,6 @@ def test_reasons():
     assert "motion" in mt.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0)) or \
         "time-varying" in mt.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0))
     assert "point light" in mt.why_not(analytic_cases.get("closed_box").scene())
-    with pytest.raises(mt.NotTranslatable, match="scalar_spectral"):
-        tr("spectral_sphere")
     s = tr("spectral_sphere", variant="scalar_spectral")
     assert s["sensor"]["film"]["pixel_format"] == "xyz"
     assert s["shape_000"]["bsdf"]["bsdf"]["reflectance"]["type"] == "irregular"
@@ -162,3 +160,126 @@ def test_mitsuba_renders_probes_and_caps():
         e = mt.expected(case, {})
         m, se = r.moments.mean[..., 1], np.sqrt(r.moments.variance_of_mean[..., 1])
         assert m.shape == e[..., 1].shape and np.all(np.abs(m - e[..., 1]) < 6 * se + 1e-6), (case, m, e[..., 1])
+
+
+# Mitsuba 3.9.1's mi.spectrum_list_to_srgb of the knots below (measured once, scalar_rgb): the RGB-mode values of
+# the spectral sphere's default spectra. They pin the reduction rule: our integral (spectra.reflectance_to_rgb,
+# white → exactly 1) or a rule without D65 would miss them by 1e-3 and more.
+MI_E_EMISSION = (1.2048826, 0.9482289, 0.90926677)          # constant 1, emission: unweighted, unbounded
+MI_STEP_REFLECTANCE = (0.0, 0.6085815, 0.95714206)          # 0.9 below 550 nm, 0.1 above: D65-weighted, R clamped
+MI_GREY_D65 = (0.99898344, 0.9988723, 0.9988022)            # constant 1 through the reflectance rule
+
+
+def test_rgb_mode_reduction_rule():
+    """Mitsuba's RGB-mode reduction (rgb_mode_reduction) against the values Mitsuba 3.9.1 gave, to 5e-5 relative
+    (its float32 sum against our float64; measured 2e-5 at worst over the 24 ColorChecker patches, D65, A and the
+    lines, tests below with Mitsuba); a constant reflectance stays its grey value (Mitsuba's `uniform`)."""
+    from reference_renderer import spectra
+
+    e = mt.rgb_mode_reduction(spectra.constant(1.0), "emission")
+    assert np.allclose(e, MI_E_EMISSION, rtol=5e-5, atol=0)
+    r = mt.rgb_mode_reduction(spectra.steps([550.0], [0.9, 0.1]), "reflectance")
+    assert r[0] == 0.0 and np.allclose(r[1:], MI_STEP_REFLECTANCE[1:], rtol=5e-5, atol=0)
+    w, v = mt._knots(spectra.constant(1.0))
+    assert np.allclose(mt._srgb_of(np.array(w), np.array(v), True), MI_GREY_D65, rtol=5e-5, atol=0)
+    assert np.all(mt.rgb_mode_reduction(spectra.constant(0.3), "reflectance") == 0.3)
+    # the rule is not the exact integral: a planted "integral" reduction misses Mitsuba's values by > 1e-3
+    assert np.max(np.abs(spectra.reflectance_to_rgb(spectra.constant(1.0)) - MI_GREY_D65)) > 1e-3
+    # knots: jumps open by 1e-4 nm and the ends continue to 360 and 830 nm (Mitsuba's spectra are 0 outside)
+    w, v = mt._knots(spectra.colorchecker(0))
+    assert w[0] == 360.0 and w[-1] == 830.0 and np.all(np.diff(w) > 0) and v[0] == v[1] and v[-1] == v[-2]
+    w, v = mt._knots(spectra.line(550.0, 3.0, 1.0))
+    assert np.all(np.diff(w) > 0) and max(v) == 1.0
+
+
+def test_spectral_cases_in_rgb_variants():
+    """A spectral scene in an RGB variant: its spectra reach Mitsuba as knots to reduce (`srgb_of`, with the role
+    that picks the rule), the film records XYZ (per-channel moments), the XML carries <spectrum λ:v …> for
+    Mitsuba's parser, and the expected image is the per-channel closed form of the reduced spectra in XYZ."""
+    import xml.etree.ElementTree as ET
+    import analytic_cases.spectral_sphere as ss
+
+    d = tr("spectral_sphere")
+    sh = d["shape_000"]
+    assert d["sensor"]["film"]["pixel_format"] == "xyz"
+    assert sh["bsdf"]["bsdf"]["reflectance"]["type"] == "srgb_of" and sh["bsdf"]["bsdf"]["reflectance"]["role"] == \
+        "reflectance"
+    assert sh["emitter"]["radiance"] == {"type": "srgb_of", "wavelengths": [360.0, 830.0], "values": [1.0, 1.0],
+                                         "role": "emission"}
+    root = ET.fromstring(mt.to_xml(d))
+    spec = root.find("shape/bsdf/bsdf/spectrum")
+    assert spec.get("name") == "reflectance" and spec.get("value").startswith("360.0:0.9, 550.0:0.9, 550.0001:0.1")
+    assert tr("interior_sphere")["sensor"]["film"]["pixel_format"] == "rgb"   # grey scenes keep RGB
+    c = tr("colorchecker_furnace")
+    assert c["environment"]["radiance"]["role"] == "emission" and c["sensor"]["film"]["pixel_format"] == "xyz"
+    nb = tr("narrowband_sphere")["shape_000"]
+    assert nb["bsdf"]["bsdf"]["reflectance"] == {"type": "uniform", "value": 0.5}
+    # expected: depth 0 is the reduced emission; depth k the geometric series per sRGB channel; then XYZ
+    le, rho = np.array(MI_E_EMISSION), np.array((0.0,) + MI_STEP_REFLECTANCE[1:])
+    for k in (0, 1, 5):
+        e = mt.expected("spectral_sphere", {"max_depth": k, "width": 2, "height": 2})
+        want = mt.MI_SRGB_TO_XYZ @ (le * sum(rho ** j for j in range(k + 1)))
+        assert e.shape == (2, 2, 3) and np.allclose(e, want, rtol=1e-4, atol=0)
+    inf = mt.expected("spectral_sphere", {"width": 1, "height": 1})[0, 0]
+    assert np.allclose(inf, mt.MI_SRGB_TO_XYZ @ (le / (1 - rho)), rtol=1e-4)
+    assert not np.allclose(inf, ss.expected(width=1, height=1)[0, 0], rtol=1e-2)   # not our spectral answer
+    # the narrow line: L_c = L_e,c/(1 − ρ); the ColorChecker furnace: L_c[(1 − c) + c ρ_c], c = 1 inside
+    from reference_renderer import spectra
+    lb = mt.rgb_mode_reduction(spectra.line(550.0, 3.0, 1.0), "emission")
+    assert np.allclose(mt.expected("narrowband_sphere", {"width": 1, "height": 1})[0, 0],
+                       mt.MI_SRGB_TO_XYZ @ (lb / 0.5), rtol=1e-12)
+    d65 = mt.rgb_mode_reduction(spectra.illuminant("D65"), "emission")
+    p0 = mt.rgb_mode_reduction(spectra.colorchecker(0), "reflectance")
+    cc = mt.expected("colorchecker_furnace", {})
+    assert np.allclose(cc[4, 4], mt.MI_SRGB_TO_XYZ @ (d65 * p0), rtol=1e-12)
+    assert mt.model_definition("spectral_sphere", {}).startswith("Mitsuba RGB-mode reduction of the spectra")
+    assert mt.model_definition("spectral_sphere", {}, "scalar_spectral").startswith("the case's closed form")
+    assert np.array_equal(mt.expected("spectral_sphere", {}, "scalar_spectral"), ss.expected())
+
+
+def _mitsuba(variant="scalar_rgb"):
+    pytest.importorskip("mitsuba", exc_type=ImportError)
+    from fredholm import adapters
+
+    ad = adapters.get(f"mitsuba:{variant}")
+    ok, why = ad.available()
+    if not ok:
+        pytest.skip(why)
+    import mitsuba as mi
+
+    mi.set_variant(variant)
+    return ad, mi
+
+
+def test_rgb_mode_reduction_is_mitsubas():
+    """Our float64 rule against Mitsuba's own spectrum_list_to_srgb (reflectance: D65, bounded; emission: neither)
+    over the spectra the cases use, and against what Mitsuba's XML parser makes of a <spectrum> in RGB mode."""
+    _, mi = _mitsuba()
+    from reference_renderer import spectra
+
+    sp = [spectra.constant(1.0), spectra.steps([550.0], [0.9, 0.1]), spectra.line(550.0, 3.0, 1.0),
+          spectra.line(360.5, 1.0, 1.0), spectra.illuminant("D65"), spectra.illuminant("A")]
+    sp += [spectra.colorchecker(i) for i in range(24)]
+    for s in sp:
+        for role in ("reflectance", "emission"):
+            w, v = mt._knots(s)
+            refl = role == "reflectance"
+            m = np.array(mi.spectrum_list_to_srgb(w, v, refl, refl), np.float64)
+            ours = mt._srgb_of(np.array(w), np.array(v), refl)
+            assert np.all(np.abs(m - ours) <= 5e-5 * np.maximum(np.abs(m), 1e-2)), (s.source, role, m, ours)
+    xml = mt.to_xml(tr("spectral_sphere"))
+    sc = mi.load_string(xml)
+    params = mi.traverse(sc.shapes()[0].bsdf())
+    refl = np.array(params[next(k for k in params.keys() if k.endswith("reflectance.value"))], np.float64)
+    assert np.allclose(refl, MI_STEP_REFLECTANCE, rtol=1e-6, atol=1e-7)
+
+
+def test_mitsuba_renders_the_reduced_spectra():
+    """At depth 0 the spectral sphere's pixel is Mitsuba's reduced emission: the render meets it per X, Y, Z
+    (the emission reduction, and the XYZ film of an RGB variant)."""
+    ad, _ = _mitsuba()
+    p = {"max_depth": 0, "width": 4, "height": 4}
+    r = ad.render("spectral_sphere", p, 64, 3)
+    e = ad.expected("spectral_sphere", p)
+    assert r.moments.mean.shape == e.shape
+    assert np.allclose(r.moments.mean, e, rtol=2e-4, atol=0), (r.moments.mean[0, 0], e[0, 0])

@@ -1,10 +1,10 @@
 """`mitsuba:VARIANT` — Mitsuba 3 (optional: `pip install 'fredholm[mitsuba]'`) on its CPU variants.
 
 Variants: ``scalar_rgb``, ``scalar_spectral`` and ``llvm_ad_rgb`` (the default). ``llvm_ad_rgb`` JIT-compiles
-through a system libLLVM: Dr.Jit 1.5 (Mitsuba 3.9) emits LLVM's ``fminimum`` intrinsic, which LLVM 14 and 15
-cannot select on x86-64 (the process aborts with "LLVM ERROR: Cannot select … fminimum"), so it needs
-libLLVM ≥ 16. On Debian 12: ``apt-get install libllvm19`` (package libllvm19, /usr/lib/x86_64-linux-gnu/
-libLLVM.so.19.1, found without settings); elsewhere point ``DRJIT_LIBLLVM_PATH`` at a libLLVM.so. Because a
+through a system libLLVM: Dr.Jit 1.5 (Mitsuba 3.9) emits LLVM's scalar ``fminimum`` intrinsic, which LLVM 14, 15
+and 16 (measured: 16.0.6) cannot select on x86-64 (the process aborts with "LLVM ERROR: Cannot select …
+fminimum"); LLVM 19 can. On Debian 12: ``apt-get install libllvm19`` (package libllvm19, /usr/lib/x86_64-linux-gnu/
+libLLVM.so.19.1, found without settings); elsewhere point ``DRJIT_LIBLLVM_PATH`` at a libLLVM.so ≥ 19. Because a
 wrong libLLVM aborts the process, `available()` probes the variant in a child process first and, when it
 fails, the variant is skipped with one line saying why.
 
@@ -26,19 +26,23 @@ Translation of a case's scene (`translate`): a neutral description (plain dicts,
 | irradiance probe | an `irradiancemeter` on a null-BSDF disk of PROBE_RADIUS at the point, one scene per probe |
 | lambert, mirror, conductor (rough), dielectric | `twosided` `diffuse`, `conductor`, `roughconductor` (GGX/Beckmann, visible normals); `dielectric` |
 | uniform area emission | `area` emitter, radiance (rgb; `uniform`/`irregular` spectra in scalar_spectral, XYZ film) |
+| a spectrum in an RGB variant | Mitsuba's own RGB-mode reduction (`rgb_mode_reduction`: the sRGB its XML parser gives a `<spectrum>`), XYZ film |
 | point light, constant environment | `point` (intensity), `constant` (radiance) |
 | max_depth k (scattering events), roulette from rr_start | `path` max_depth k + 1 (Mitsuba counts the camera segment), rr_depth rr_start (both roulette right after the BSDF sample of the rr_start-th scattering event), wrapped in `moment` |
 
 Not translated (`why_not`, `fredholm coverage` gives the reason per case): motion blur and L_e(t) (Mitsuba 3 has
-neither), spectral scenes in the RGB variants, irradiance probes lit by a point light (no light connection at
+neither), irradiance probes lit by a point light (no light connection at
 Mitsuba's sensor), Oren–Nayar, Phong and the compensated conductor (no Mitsuba 3 plugin), the rough dielectric
 (no expected value for Mitsuba's definition yet). Where Mitsuba's model is not ours (roughconductor's separable
-Smith G) `expected` gives the value for Mitsuba's definition and `model_definition` says which was judged.
+Smith G) `expected` gives the value for Mitsuba's definition and `model_definition` says which was judged. A
+spectral scene in an RGB variant is judged against Mitsuba's RGB-mode reduction of its spectra (the case's
+``expected_reduced``: its closed form per sRGB channel), not our per-wavelength answer.
 
 Variance: Mitsuba's `moment` integrator writes, beside the RGB image, the first and second moments of the nested
 integrator's samples in CIE XYZ (AOVs ``nested.X…`` and ``m2_nested.X…``). The per-sample variance of a pixel is
 s² = n/(n − 1)·(m₂ − m₁²) from the luminance Y; it is the variance of every channel of a grey scene (all the
-RGB cases are grey) and is used for the three channels; an XYZ film (scalar_spectral) takes each channel's own.
+RGB cases are grey) and is used for the three channels; an XYZ film (scalar_spectral, and the RGB variants for
+scenes with spectra) takes each channel's own.
 """
 
 from __future__ import annotations
@@ -60,8 +64,8 @@ from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene
 from . import Adapter, Rendered, Request
 
 VARIANTS = ("scalar_rgb", "scalar_spectral", "llvm_ad_rgb")
-LLVM_FIX = ("llvm_ad_rgb needs libLLVM >= 16 (Dr.Jit emits fminimum): on Debian 12 run `apt-get install libllvm19`, "
-            "elsewhere set DRJIT_LIBLLVM_PATH to a libLLVM.so")
+LLVM_FIX = ("llvm_ad_rgb needs a libLLVM that selects fminimum (19 does; 14 to 16 abort): on Debian 12 run "
+            "`apt-get install libllvm19`, elsewhere set DRJIT_LIBLLVM_PATH to a libLLVM.so >= 19")
 
 
 class NotTranslatable(Exception):
@@ -158,28 +162,109 @@ def _z_to(axis) -> np.ndarray:
     return m
 
 
-def _colour(c, spectral: bool, what: str) -> dict:
-    """A grey, RGB or spectral value. RGB variants refuse spectra (the per-wavelength solution is what the
-    spectral cases test); spectral variants take grey values as `uniform` spectra and spectra as `irregular`."""
+def _knots(c) -> tuple[list[float], list[float]]:
+    """A spectrum's nodes as Mitsuba's knots: increasing (a jump, i.e. a repeated wavelength, opens over 1e-4 nm)
+    and covering [360, 830] nm (ours continue their end values outside their nodes, Mitsuba's are 0 there)."""
+    from reference_renderer.spectra import LAMBDA_MAX, LAMBDA_MIN
+
+    w, v = [float(x) for x in c.wavelengths], [float(x) for x in c.values]
+    if len(w) == 1:
+        return [LAMBDA_MIN, LAMBDA_MAX], [v[0], v[0]]
+    for i in range(1, len(w)):   # a jump (a repeated wavelength): Mitsuba's knots must increase
+        if w[i] <= w[i - 1]:
+            w[i] = w[i - 1] + 1e-4
+    if w[0] > LAMBDA_MIN:
+        w, v = [LAMBDA_MIN] + w, [v[0]] + v
+    if w[-1] < LAMBDA_MAX:
+        w, v = w + [LAMBDA_MAX], v + [v[-1]]
+    return w, v
+
+
+def _colour(c, spectral: bool, what: str, role: str = "reflectance") -> dict:
+    """A grey, RGB or spectral value. Spectral variants take grey values as `uniform` spectra and spectra as
+    `irregular`. RGB variants reduce a spectrum to sRGB by Mitsuba's own rule for a ``<spectrum>`` of an XML scene
+    in RGB mode (`rgb_mode_reduction`; role "reflectance" or "emission"); in the neutral description it is kept
+    as its knots (type ``srgb_of``) so that `to_mitsuba` reduces it with Mitsuba's own function and `to_xml`
+    writes the ``<spectrum>`` Mitsuba's parser reduces."""
     from reference_renderer.spectra import Spectrum
 
     if isinstance(c, Spectrum):
-        if not spectral:
-            raise NotTranslatable(f"{what} is a spectrum: the per-wavelength solution needs mitsuba:scalar_spectral")
-        w, v = list(c.wavelengths), list(c.values)
-        if len(set(v)) == 1:
-            return {"type": "uniform", "value": float(v[0])}
-        for i in range(1, len(w)):   # a jump (a repeated wavelength): Mitsuba's knots must increase
-            if w[i] <= w[i - 1]:
-                w[i] = w[i - 1] + 1e-4
-        return {"type": "irregular", "wavelengths": ", ".join(repr(float(x)) for x in w),
-                "values": ", ".join(repr(float(x)) for x in v)}
+        if spectral:
+            if len(set(c.values)) == 1:
+                return {"type": "uniform", "value": float(c.values[0])}
+            w, v = _knots(c)
+            return {"type": "irregular", "wavelengths": ", ".join(repr(x) for x in w),
+                    "values": ", ".join(repr(x) for x in v)}
+        if role == "reflectance" and len(set(c.values)) == 1:   # Mitsuba's table: a constant reflectance is uniform
+            return {"type": "uniform", "value": float(c.values[0])}
+        w, v = _knots(c)
+        return {"type": "srgb_of", "wavelengths": w, "values": v, "role": role}
     c = [float(x) for x in c]
     if spectral:
         if len(set(c)) > 1:
             raise NotTranslatable(f"{what} is a colour: its RGB upsampling in a spectral variant is not our spectrum")
         return {"type": "uniform", "value": c[0]}
     return _rgb(c)
+
+
+# Mitsuba's RGB-mode reduction of a spectrum (its documentation, "Spectra", the tables of the plugins a
+# <spectrum> becomes: in RGB mode an `srgb` spectrum for reflectance and emission alike, except a constant
+# reflectance, which stays `uniform`; the value is spectrum_list_to_srgb of include/mitsuba/core/spectrum.h, with
+# D65 included for reflectances and the result clamped to [0, 1] ("bounded"), and without D65 for emission,
+# negative channels clamped to 0). The rule, as measured against mi.spectrum_list_to_srgb of Mitsuba 3.9.1
+# (tests/test_mitsuba_translation.py): a 1000-point sum over λ_i = 360 + 470 i/999 nm of the spectrum's linear
+# interpolant (0 outside its knots) times the CIE 1931 x̄ȳz̄ table at 5 nm, linearly interpolated (times D65 at 5 nm,
+# linearly interpolated, / 98.9974 for a reflectance), times 470/1000/106.7503, then Mitsuba's XYZ → sRGB matrix.
+# It is a Riemann sum, not the integral: a grey reflectance 1 reduces to (0.99898, 0.99887, 0.99880), not white.
+MI_XYZ_TO_SRGB = np.array([[3.240479, -1.537150, -0.498535], [-0.969256, 1.875991, 0.041556],
+                           [0.055648, -0.204043, 1.057311]])
+MI_SRGB_TO_XYZ = np.array([[0.412453, 0.357580, 0.180423], [0.212671, 0.715160, 0.072169],
+                           [0.019334, 0.119193, 0.950227]])
+MI_CIE_Y_NORMALIZATION = 1.0 / 106.7502593994140625
+MI_CIE_D65_NORMALIZATION = 1.0 / 98.99741751876255
+
+
+def _mi_tables() -> tuple[np.ndarray, np.ndarray]:
+    """(x̄ȳz̄ (95, 3), D65 (95,)) at Mitsuba's 5-nm nodes over [360, 830]: the CIE 1931 table (every fifth node of
+    colour-science's 1-nm table, the values of Mitsuba's cie1931_tbl) and CIE D65 (colour-science's CIE D series
+    at the D65 chromaticity, Mitsuba's d65_table: relative power, 100 at 560 nm)."""
+    from reference_renderer import spectra
+
+    _, vals = spectra.cmf_table()
+    c = spectra._colour()
+    d = c.SDS_ILLUMINANTS["D65"]
+    # colour's tabulated D65 stops at 780 nm; CIE's table goes on to 830 nm with the D series at 6504 K (6500 K
+    # in the old radiation constant c2 = 1.4380e-2 m K, rescaled to 1.4388e-2), which gives it to its 4 decimals
+    ds = c.sd_CIE_illuminant_D_series(c.temperature.CCT_to_xy_CIE_D(6500 * 1.4388 / 1.4380))
+    lam = np.arange(360.0, 831.0, 5.0)
+    d65 = np.array([float(d[x]) if x <= 780 else float(ds[x]) for x in lam])
+    return np.asarray(vals[::5], np.float64), d65
+
+
+def rgb_mode_reduction(c, role: str) -> np.ndarray:
+    """The linear sRGB Mitsuba's RGB variants give the spectrum `c` as a reflectance or an emission (float64; the
+    rule above). A constant reflectance is its value (Mitsuba's `uniform`)."""
+    if role == "reflectance" and len(set(c.values)) == 1:
+        return np.full(3, float(c.values[0]))
+    w, v = (np.asarray(a, np.float64) for a in _knots(c))
+    return _srgb_of(w, v, role == "reflectance")
+
+
+def _srgb_of(w, v, reflectance: bool) -> np.ndarray:
+    cmf5, d65 = _mi_tables()
+    x = 360.0 + np.arange(1000) / 999.0 * 470.0
+    inside = (x >= w[0]) & (x <= w[-1])
+    i = np.clip(np.searchsorted(w, x, side="right") - 1, 0, len(w) - 2)
+    x0, x1, y0, y1 = w[i], w[i + 1], v[i], v[i + 1]
+    y = np.where(inside, (x * y0 - x1 * y0 - x * y1 + x0 * y1) / (x0 - x1), 0.0)
+    t = (x - 360.0) * (94 / 470.0)
+    j = np.clip(t.astype(int), 0, 93)
+    f = t - j
+    if reflectance:
+        y = y * ((1 - f) * d65[j] + f * d65[j + 1]) * MI_CIE_D65_NORMALIZATION
+    xyz = (((1 - f)[:, None] * cmf5[j] + f[:, None] * cmf5[j + 1]) * y[:, None]).sum(0)
+    rgb = MI_XYZ_TO_SRGB @ (xyz * (470.0 / 1000.0) * MI_CIE_Y_NORMALIZATION)
+    return np.clip(rgb, 0.0, 1.0) if reflectance else np.maximum(rgb, 0.0)
 
 
 def _bsdf(m, name: str, spectral: bool) -> dict:
@@ -211,13 +296,22 @@ def _bsdf(m, name: str, spectral: bool) -> dict:
                           f"{'Oren-Nayar' if m.type == 'oren_nayar' else m.type} model)")
 
 
+def has_spectra(scene: Scene) -> bool:
+    """Does any material, emitter or light of the scene carry a spectrum?"""
+    from reference_renderer.spectra import Spectrum
+
+    vals = [m.albedo for m in scene.materials.values()]
+    vals += [sh.emission.radiance for sh in scene.shapes if sh.emission is not None]
+    vals += [p.intensity for p in scene.point_lights]
+    vals += [scene.environment.radiance] if scene.environment is not None else []
+    return any(isinstance(v, Spectrum) for v in vals)
+
+
 def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = None,
               mesh_prefix: str = "mesh", variant: str = "scalar_rgb") -> dict:
     """The neutral description of `scene` for `variant` (raises NotTranslatable). Meshes are written as PLY into
     mesh_dir (a temporary directory when None) and referenced by path relative to it (absolute when temporary)."""
     spectral = "spectral" in variant
-    if scene.spectral and not spectral:
-        raise NotTranslatable("spectral scene: the per-wavelength solution needs mitsuba:scalar_spectral")
     if scene.film.mode == "rgb" and spectral:
         raise NotTranslatable("an RGB film: the spectral variant would not reduce the spectra to RGB first")
     if isinstance(scene.sensor, Camera) and scene.sensor.shutter[1] > scene.sensor.shutter[0]:
@@ -237,7 +331,10 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
     sampler = {"type": "independent", "sample_count": int(spp)}
     # a spectral variant records CIE XYZ (its sRGB of a grey scene's constant spectrum is illuminant E's, not
     # grey): the grey cases are judged on Y, which is the grey value; the spectral ones on X, Y and Z
-    fmt = "xyz" if spectral else "rgb"
+    # fmt = "xyz" if spectral else "rgb"; an RGB variant records XYZ too where the scene has spectra (reduced to
+    # sRGB, `rgb_mode_reduction`): their sRGB channels differ, and the moments Mitsuba gives are per XYZ channel,
+    # so each channel's variance is its own; they are judged on X, Y, Z as the spectral cases are
+    fmt = "xyz" if spectral or has_spectra(scene) else "rgb"
     size = _size(scene)
     if isinstance(scene.sensor, Probe):
         one = {"type": "hdrfilm", "width": 1, "height": 1, "pixel_format": fmt, "rfilter": {"type": "box"}}
@@ -339,11 +436,14 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
         e["bsdf"] = bsdf
         if sh.emission is not None:
             em = sh.emission
-            le = _colour(em.radiance, spectral, f"shapes[{i}].emission.radiance")
+            le = _colour(em.radiance, spectral, f"shapes[{i}].emission.radiance", "emission")
             if em.profile == "cap":
                 # a checkerboard's colours are reflectances ([0, 1]) when given as RGB: a grey radiance goes in as
                 # a uniform spectrum, which takes any value
                 off = {"type": "uniform", "value": 0.0}
+                if le.get("type") == "srgb_of":
+                    raise NotTranslatable(f"shapes[{i}]: a spectral cap emission in an RGB variant (Mitsuba's "
+                                          "checkerboard clamps RGB to [0, 1])")
                 if le.get("type") == "rgb":
                     if len(set(le["value"])) > 1:
                         raise NotTranslatable(f"shapes[{i}]: a coloured cap emission (Mitsuba's checkerboard clamps "
@@ -366,10 +466,12 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
         d[key] = e
     for i, p in enumerate(scene.point_lights):
         d[f"point_{i:03d}"] = {"type": "point", "position": list(p.position),
-                               "intensity": _colour(p.intensity, spectral, f"point_lights[{i}].intensity")}
+                               "intensity": _colour(p.intensity, spectral, f"point_lights[{i}].intensity",
+                                                    "emission")}
     if scene.environment is not None:
         d["environment"] = {"type": "constant",
-                            "radiance": _colour(scene.environment.radiance, spectral, "environment.radiance")}
+                            "radiance": _colour(scene.environment.radiance, spectral, "environment.radiance",
+                                               "emission")}
     return d
 
 
@@ -444,12 +546,29 @@ def roughconductor_albedo(dist: int, alpha: float, mu: float, n: float, k: float
     return float(np.sum(g * W))
 
 
-def model_definition(case: str, params: dict | None = None) -> str:
+REDUCED = ("Mitsuba RGB-mode reduction of the spectra (its <spectrum> rule in RGB variants, spectrum_list_to_srgb: "
+           "reflectance D65-weighted and clamped to [0, 1], emission unweighted), then the case's closed form per sRGB "
+           "channel, recorded and judged as XYZ through Mitsuba's sRGB-to-XYZ matrix")
+
+
+def _reduces(case: str, params: dict | None, variant: str) -> bool:
+    """Is this an RGB-variant row of a scene with spectra (judged against Mitsuba's RGB-mode reduction)?"""
+    import analytic_cases
+
+    if "spectral" in variant:
+        return False
+    mod = analytic_cases.get(case)
+    return hasattr(mod, "expected_reduced") and has_spectra(mod.scene(**(params or {})))
+
+
+def model_definition(case: str, params: dict | None = None, variant: str = "scalar_rgb") -> str:
     """Which definition a Mitsuba row is judged against."""
     import analytic_cases
 
     mod = analytic_cases.get(case)
     p = mod.params(**(params or {})) if hasattr(mod, "params") else dict(params or {})
+    if _reduces(case, params, variant):
+        return REDUCED
     if case == "bsdf_furnace" and p.get("bsdf") == "conductor":
         return ("Mitsuba roughconductor: separable Smith G = G1(wi) G1(wo)" +
                 (" with Mitsuba's rational Beckmann G1" if int(p["distribution"]) == 1 else " (GGX G1)") +
@@ -459,12 +578,14 @@ def model_definition(case: str, params: dict | None = None) -> str:
     return "the case's closed form (Mitsuba's model is ours here)"
 
 
-def expected(case: str, params: dict | None = None) -> np.ndarray:
+def expected(case: str, params: dict | None = None, variant: str = "scalar_rgb") -> np.ndarray:
     """The expected image for Mitsuba's definitions (`model_definition`): the case's own where they agree."""
     import analytic_cases
 
     mod = analytic_cases.get(case)
     params = dict(params or {})
+    if _reduces(case, params, variant):
+        return mod.expected_reduced(rgb_mode_reduction, **params) @ MI_SRGB_TO_XYZ.T
     e = mod.expected(**params)
     if case == "bsdf_furnace":
         p = mod.params(**params)
@@ -493,6 +614,11 @@ def to_mitsuba(desc: dict, base_dir: str | os.PathLike | None = None):
                 return mi.ScalarTransform3f(v["matrix3"])
             if v.get("type") == "rgb":
                 return {"type": "rgb", "value": v["value"]}
+            if v.get("type") == "srgb_of":   # Mitsuba's own reduction, as its XML parser applies it in RGB mode
+                refl = v["role"] == "reflectance"
+                rgb = mi.spectrum_list_to_srgb([float(x) for x in v["wavelengths"]],
+                                               [float(x) for x in v["values"]], refl, refl)
+                return {"type": "rgb", "value": [float(x) for x in rgb]}
             return {k: conv(k, x) for k, x in v.items()}
         if key == "filename" and base_dir is not None and not os.path.isabs(v):
             return str(Path(base_dir) / v)
@@ -532,6 +658,9 @@ def to_xml(desc: dict) -> str:
                 out.append(f'{indent}    <string name="wavelengths" value={q(v["wavelengths"])}/>')
                 out.append(f'{indent}    <string name="values" value={q(v["values"])}/>')
                 out.append(f"{indent}</spectrum>")
+            elif isinstance(v, dict) and v.get("type") == "srgb_of":   # Mitsuba's parser reduces it in RGB mode
+                pairs = ", ".join(f"{num(w)}:{num(x)}" for w, x in zip(v["wavelengths"], v["values"]))
+                out.append(f'{indent}<spectrum name={q(k)} value="{pairs}"/>')
             elif isinstance(v, dict) and v.get("type") == "rgb":
                 out.append(f'{indent}<rgb name={q(k)} value="{", ".join(num(x) for x in v["value"])}"/>')
             elif isinstance(v, dict):
@@ -641,10 +770,10 @@ class MitsubaAdapter(Adapter):
 
     def expected(self, case: str, params: dict) -> np.ndarray:
         """The expected image for Mitsuba's model definitions (module function `expected`)."""
-        return expected(case, params)
+        return expected(case, params, self.variant)
 
     def model_definition(self, case: str, params: dict) -> str:
-        return model_definition(case, params)
+        return model_definition(case, params, self.variant)
 
     def prepare(self, request: Request) -> None:
         """The JIT variants compile their kernels on the first render of a scene: one untimed render first."""

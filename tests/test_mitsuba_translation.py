@@ -143,7 +143,8 @@ def test_coverage_matrix(capsys):
         c = r["cells"]["mitsuba:scalar_rgb"]
         assert c["translated"] or c["reason"]
         assert r["cells"]["reference"]["translated"]
-    assert len(m["translated_cases"]["mitsuba:scalar_rgb"]) >= 10
+    assert len(m["translated_cases"]["mitsuba:scalar_rgb"]) >= 13
+    assert {"spectral_sphere", "narrowband_sphere", "colorchecker_furnace"} <= set(m["translated_cases"]["mitsuba:scalar_rgb"])
     assert "moving_box" not in m["translated_cases"]["mitsuba:scalar_rgb"]
 
 

@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fredholm-installed
 
-.PHONY: check test test-all bench clean
+.PHONY: check test test-all bench notebooks clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -26,6 +26,13 @@ test-all: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/fredholm bench
+
+# The notebooks paired as .ipynb (notebooks/, not in git) and executed through a Jupyter kernel into
+# reports/notebooks/ (HTML with figures inline, index.html). NOTEBOOK_SCALE scales their sample counts.
+NOTEBOOK_SCALE ?= 1
+notebooks: $(STAMP)
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[notebooks]'
+	$(PY) notebooks/build.py --pair --scale $(NOTEBOOK_SCALE) --out reports/notebooks
 
 clean:
 	rm -rf $(VENV) reports/latest .pytest_cache

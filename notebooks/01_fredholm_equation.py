@@ -1,7 +1,7 @@
 # ---
 # jupyter:
 #   jupytext:
-#     formats: py:percent
+#     formats: ipynb,py:percent
 #     text_representation:
 #       extension: .py
 #       format_name: percent
@@ -48,6 +48,20 @@ SCALE = float(os.environ.get("FREDHOLM_NOTEBOOK_SCALE", "1"))
 OUT = os.environ.get("FREDHOLM_NOTEBOOK_OUT")  # a directory: figures are also saved there
 
 
+def widgets():
+    """ipywidgets in a live Jupyter kernel, else None (a script, or a batch run with FREDHOLM_NOTEBOOK_STATIC=1:
+    no widget front end there, so the sliders' figure is drawn once, static)."""
+    if os.environ.get("FREDHOLM_NOTEBOOK_STATIC") == "1":
+        return None
+    try:
+        import ipywidgets
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    ip = get_ipython()
+    return ipywidgets if ip is not None and "IPKernelApp" in ip.config else None
+
+
 def spp(n):
     """A sample count scaled by the notebook's size knob (at least 4)."""
     return max(4, int(n * SCALE))
@@ -86,6 +100,57 @@ ax.set_ylabel("radiance L_k / L_e")
 ax.set_title("Partial sums of the Neumann series (dots: renders ± 2 s.e.)")
 ax.legend(fontsize=8)
 show(fig, "neumann_partial_sums")
+
+# %% [markdown]
+# ### Try it: one render against its partial sum
+#
+# Pick ρ, `max_depth` and the samples per pixel: each change re-renders the 16 × 16 interior sphere and moves
+# its point, with its ±2 s.e. bar, on the curve of partial sums. Fewer samples widen the bar, not the distance
+# from the curve; a deeper truncation climbs the curve towards $L_\infty$, slowly as ρ → 1. With Russian
+# roulette off every path of the plots above carries exactly $\rho^j L_e$ at its $j$-th vertex (cosine sampling
+# of a Lambertian wall gives the weight ρ, and every ray lands on the emitting wall): each sample *is* the
+# answer and the bars have zero length. Roulette (on by default here; it still estimates $L_k$ without bias)
+# kills paths at random and reweights the survivors by $1/\rho$: now the samples scatter. Without a widget front
+# end (a script, the HTML pages, the tests) the figure is drawn once, at ρ = 0.8, k = 4.
+
+# %%
+def explore(rho=0.8, max_depth=4, samples=256, roulette=True):
+    sc = interior_sphere.scene(rho=rho, max_depth=max_depth, rr="throughput" if roulette else "off",
+                               width=16, height=16)
+    r = render(sc, samples, seed=11)
+    m, se = r.moments.image_mean()
+    exact = (1 - rho ** (max_depth + 1)) / (1 - rho)   # L_k / L_e
+    zk = (m[1] - exact) / se[1] if se[1] > 0 else float("nan")   # no roulette: no noise to measure z by
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [1, 2]})
+    im = axs[0].imshow(r.moments.mean[..., 1], cmap="gray", vmin=0, vmax=1 / (1 - rho))
+    axs[0].set_title(f"the render: ρ = {rho:g}, k = {max_depth}, {samples} spp", fontsize=9)
+    axs[0].axis("off")
+    fig.colorbar(im, ax=axs[0], fraction=0.046)
+    ks = np.linspace(0, 20, 300)
+    axs[1].plot(ks, (1 - rho ** (ks + 1)) / (1 - rho), "C0-", lw=1, label="L_e(1 − ρ^{k+1})/(1 − ρ)")
+    axs[1].axhline(1 / (1 - rho), color="C0", ls=":", lw=1, label="L_∞ = L_e/(1 − ρ)")
+    axs[1].errorbar([max_depth], [m[1]], yerr=[2 * se[1]], fmt="o", color="C3", ms=5, capsize=3,
+                    label=f"image mean ± 2 s.e. (z = {zk:+.2f})")
+    axs[1].set_xlabel("max_depth k")
+    axs[1].set_ylabel("radiance L_k / L_e")
+    axs[1].legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    show(fig, "explore_neumann")
+    print(f"ρ = {rho:g}, max_depth = {max_depth}, {samples} spp: L = {m[1]:.4f} ± {se[1]:.4f} "
+          f"against L_{max_depth} = {exact:.4f} (z = {zk:+.2f})")
+
+
+w = widgets()
+if w is None:
+    explore(0.8, 4, spp(256))
+else:
+    w.interact(explore,
+               rho=w.FloatSlider(value=0.8, min=0.05, max=0.99, step=0.01, description="ρ", continuous_update=False),
+               max_depth=w.IntSlider(value=4, min=0, max=20, description="max_depth", continuous_update=False),
+               samples=w.SelectionSlider(options=[4, 16, 64, 256, 1024, 4096], value=256, description="spp",
+                                         continuous_update=False),
+               roulette=w.Checkbox(value=True, description="Russian roulette"))
+
 
 # %% [markdown]
 # ## As ρ → 1

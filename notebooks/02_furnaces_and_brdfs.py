@@ -1,7 +1,7 @@
 # ---
 # jupyter:
 #   jupytext:
-#     formats: py:percent
+#     formats: ipynb,py:percent
 #     text_representation:
 #       extension: .py
 #       format_name: percent
@@ -30,7 +30,7 @@ if not os.environ.get("DISPLAY") and "MPLBACKEND" not in os.environ:
 import matplotlib.pyplot as plt
 import numpy as np
 
-from analytic_cases import convex_furnace
+from analytic_cases import bsdf_furnace, convex_furnace
 from brdfs import mutants, properties as P, suite
 from brdfs.probe import Probe
 from fredholm.stats import ROUNDING
@@ -38,6 +38,20 @@ from reference_renderer.render import render
 
 SCALE = float(os.environ.get("FREDHOLM_NOTEBOOK_SCALE", "1"))
 OUT = os.environ.get("FREDHOLM_NOTEBOOK_OUT")  # a directory: figures are also saved there
+
+
+def widgets():
+    """ipywidgets in a live Jupyter kernel, else None (a script, or a batch run with FREDHOLM_NOTEBOOK_STATIC=1:
+    no widget front end there, so the slider's figure is drawn once, static)."""
+    if os.environ.get("FREDHOLM_NOTEBOOK_STATIC") == "1":
+        return None
+    try:
+        import ipywidgets
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    ip = get_ipython()
+    return ipywidgets if ip is not None and "IPKernelApp" in ip.config else None
 
 
 def count(n, least=1000):
@@ -132,6 +146,57 @@ ax.set_ylabel("directional albedo a(μ)")
 ax.set_title("dots: probe estimates ± 2 s.e.; lines: closed form or twin quadrature", fontsize=9)
 ax.legend(fontsize=8)
 show(fig, "albedo_vs_mu")
+
+# %% [markdown]
+# ### Try it: the furnace profile of a microfacet conductor against α
+#
+# `bsdf_furnace` puts a sphere of one BSDF in the furnace and reads radiance probes at $\mu_j$ from grazing to
+# normal incidence; the closed form is $a(\mu_j)L_\text{env}$, $a$ by float64 quadrature of the model's twin
+# (error below 1e-6). Here a near-ideal metal (n = 0.01, k = 10: $F = 0.9996$ at normal incidence, dipping
+# only towards grazing), so what the profile loses is mostly what the single-scattering microfacet model
+# drops: light that would reach a second microfacet is masked away instead (the lost mass of
+# `brdfs/conductor.py`). Move α: near α = 0.01 the profile sits at $F$; as α grows the loss grows, to about
+# 70 % at normal incidence for α = 1. The dots must follow the curve at every α (lower panel: z per probe,
+# within ±3 for a correct renderer). Without a widget front end the figure is drawn once, at α = 0.3.
+
+# %%
+def furnace_profile(alpha=0.3, distribution=0):
+    p = {"bsdf": "conductor", "alpha": alpha, "distribution": distribution, "eta": 0.01, "k": 10.0,
+         "albedo": 1.0, "probes": 16}
+    r = render(bsdf_furnace.scene(**p), count(1 << 16, 1 << 12), seed=3)
+    mu = bsdf_furnace.mus(bsdf_furnace.params(**p))
+    j = slice(0, len(mu))                         # the probes on the sphere (two more see the environment)
+    est, se = r.moments.mean[0, j, 1], np.sqrt(r.moments.variance_of_mean[0, j, 1])
+    e = bsdf_furnace.expected(**p)[0, j, 1]
+    z = (est - e) / np.hypot(se, ROUNDING["f32"] * e)
+    name = ("GGX", "Beckmann")[distribution]
+    fig, axs = plt.subplots(2, 1, figsize=(6.5, 4.6), sharex=True, gridspec_kw={"height_ratios": [3, 1.2]})
+    axs[0].plot(mu, e, "C0-", lw=1, label="a(μ) L_env, twin quadrature")
+    axs[0].errorbar(mu, est, yerr=2 * se, fmt="o", color="C3", ms=3, label="probes ± 2 s.e.")
+    axs[0].set_ylim(0, 1.05)
+    axs[0].set_ylabel("radiance / L_env")
+    axs[0].set_title(f"{name} conductor, α = {alpha:g}, n = 0.01, k = 10", fontsize=9)
+    axs[0].legend(fontsize=8, loc="lower right")
+    axs[1].plot(mu, z, "C3o", ms=3)
+    axs[1].axhspan(-3, 3, color="0.9")
+    axs[1].set_ylim(-5, 5)
+    axs[1].set_xlabel("μ = cos θ_o")
+    axs[1].set_ylabel("z")
+    fig.tight_layout()
+    show(fig, "furnace_profile")
+    print(f"{name} conductor, α = {alpha:g}: {len(mu)} probes, max |z| = {np.abs(z).max():.2f}; "
+          f"energy lost at μ = 1: {100 * (1 - e[-1]):.2f} %, at μ = {mu[0]:g}: {100 * (1 - e[0]):.2f} %")
+
+
+w = widgets()
+if w is None:
+    furnace_profile(0.3, 0)
+else:
+    w.interact(furnace_profile,
+               alpha=w.FloatLogSlider(value=0.3, base=10, min=-2, max=0, step=0.05, description="α",
+                                      continuous_update=False),
+               distribution=w.Dropdown(options=[("GGX", 0), ("Beckmann", 1)], value=0, description="D"))
+
 
 # %% [markdown]
 # ## χ²: does `sample()` draw from `pdf()`?

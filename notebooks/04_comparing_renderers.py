@@ -1,7 +1,7 @@
 # ---
 # jupyter:
 #   jupytext:
-#     formats: py:percent
+#     formats: ipynb,py:percent
 #     text_representation:
 #       extension: .py
 #       format_name: percent
@@ -158,7 +158,9 @@ for run in rep["runs"]:
 
 # %%
 report_dir = Path(OUT) / "report" if OUT else Path(tempfile.mkdtemp(prefix="fredholm-report-"))
+backend = matplotlib.get_backend()
 paths = report.write(rep, report_dir, "fredholm compare (notebook 4)")
+matplotlib.use(backend)  # report.write draws its images with Agg: back to the notebook's inline figures
 print("report:", ", ".join(str(p) for p in paths.values()))
 
 # %% [markdown]
@@ -181,8 +183,8 @@ class TooBright(adapters.ReferenceAdapter):
         self.factor = factor
         self.name = f"too_bright_{100 * (factor - 1):g}pct"
 
-    def render(self, case, params, spp, seed, precision="f32"):
-        r = super().render(case, params, spp, seed, precision)
+    def render_request(self, request):   # the call compare makes (fredholm.adapters.Request)
+        r = super().render_request(request)
         m, f = r.moments, self.factor
         r.moments = Moments(m.n, m.mean * f, m.m2 * f * f, m.nan, m.inf)
         return r
@@ -197,7 +199,7 @@ curves = {}
 for i, ad in enumerate((adapters.get("reference"), TooBright())):
     rmse, rel, rel_se = [], [], []
     for j, n in enumerate(floor_counts):
-        r = ad.render("interior_sphere", params, n, seed=500 + j)
+        r = adapters.render(ad, adapters.Request("interior_sphere", params, spp=n, seed=500 + j))
         rmse.append(metrics.rmse(r.moments.mean, e))
         m, se = r.moments.image_mean()
         rel.append(m[1] / E - 1)

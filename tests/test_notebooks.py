@@ -1,20 +1,38 @@
-"""The notebooks run, small, as a reader would run them: each notebooks/*.py (jupytext percent format) as a
-script in a fresh process, headless, at FREDHOLM_NOTEBOOK_SCALE = 0.05, saving its figures."""
+"""The notebooks run, small, as a reader runs them: each notebooks/NN_*.py (jupytext percent format) read by
+jupytext and executed cell by cell through a real Jupyter kernel (nbclient; the kernel is this interpreter's
+ipykernel, chosen explicitly by notebooks/build.py, no network), at FREDHOLM_NOTEBOOK_SCALE = 0.05. A cell
+error fails the test with its traceback; the figures each displays are counted and the verdicts it prints are
+checked line by line."""
 
-import os
+import importlib.util
 import re
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("[0-9][0-9]_*.py"))
-FIGURES = {"01_fredholm_equation": 3, "02_furnaces_and_brdfs": 4, "03_spectral_and_time": 7,
-           "04_comparing_renderers": 3}
+pytest.importorskip("nbclient", reason="the notebook tests need the test extra: pip install -e '.[test]'")
+pytest.importorskip("ipykernel", reason="the notebook tests need the test extra: pip install -e '.[test]'")
+pytest.importorskip("jupytext", reason="the notebook tests need the test extra: pip install -e '.[test]'")
+
+HERE = Path(__file__).parents[1] / "notebooks"
+_spec = importlib.util.spec_from_file_location("notebooks_build", HERE / "build.py")
+build = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(build)
+
+NOTEBOOKS = build.sources()
+FIGURES = {"01_fredholm_equation": 4, "02_furnaces_and_brdfs": 5, "03_spectral_and_time": 7,
+           "04_comparing_renderers": 3, "05_is_my_renderer_right": 3}
+try:
+    import mitsuba  # noqa: F401
+
+    HAVE_MITSUBA = True
+except ImportError:
+    HAVE_MITSUBA = False
 # what a notebook must print (regular expressions, one line each): its verdicts, read as a reader reads them
 PRINTS = {
+    "01_fredholm_equation": [r"^ρ = 0\.8, max_depth = 4, \d+ spp: L = .* against L_4 = 3\.3616 \(z = [-+]\d"],
+    "02_furnaces_and_brdfs": [r"^GGX conductor, α = 0\.3: \d+ probes, max \|z\| = \d", r"energy lost at μ = 1: "],
     "03_spectral_and_time": [r"^against the spectral closed form: .* -> pass$",
                              r"^against the averaged closed form: .* -> rejected$",
                              r"and their ΔE bound: 24 of 24$", r"^motion blur, shutter \[0, 1\]: .* -> pass$",
@@ -25,24 +43,47 @@ PRINTS = {
                                r"^named biased: \['too_bright_1pct'\]$", r"^honest +no bias detected: ",
                                r"^one_percent_bright +biased: \+", r"^no_variance +no bias detected: .*between-pixel",
                                r"^named biased: \['one_percent_bright'\]$"],
+    "05_is_my_renderer_right": [r"^wrote .*interior_sphere_rho0\.5\.json",
+                                r"^reference +no bias detected: [-+]\d.* % ± .* % \(z = [-+]\d.*, p = .*\); a bias of "
+                                r".* would be detected",
+                                r"^a bias of 0\.05 % needs about \d+ spp per pixel \(\d+(\.\d)?× the \d+ judged\)"]
+    + ([] if HAVE_MITSUBA else [r"^my renderer +biased: \+0\.[3-7]\d\d % ± .* % \(z = \+\d", r"^power against 0\.5 %: "]),
 }
+SECONDS = 60   # per notebook at the test scale, kernel start included (2–20 s each on 2 shared cores)
 
 
 def test_notebooks_are_found():
     assert [n.stem for n in NOTEBOOKS] == sorted(FIGURES)
 
 
+def test_notebooks_pair_with_ipynb():
+    """Each script declares the pairing jupytext needs so that Jupyter opens it (or its .ipynb) as a notebook."""
+    assert 'formats = "ipynb,py:percent"' in (HERE / "jupytext.toml").read_text()
+    for nb in NOTEBOOKS:
+        assert "#     formats: ipynb,py:percent" in nb.read_text(), nb.name
+
+
 @pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_runs_small(nb, tmp_path):
+def test_notebook_runs_in_a_kernel(nb, tmp_path):
     text = nb.read_text()
     assert "format_name: percent" in text and text.count("\n# %%") >= 4  # cells, and no stored outputs
-    env = {**os.environ, "MPLBACKEND": "Agg", "FREDHOLM_NOTEBOOK_SCALE": "0.05", "FREDHOLM_NOTEBOOK_OUT": str(tmp_path),
-           "OPENBLAS_NUM_THREADS": "1"}
     t = time.perf_counter()
-    p = subprocess.run([sys.executable, str(nb)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    executed, _ = build.execute(nb, 0.05, tmp_path, timeout=120,
+                                extra_env={"FREDHOLM_NOTEBOOK_OUT": str(tmp_path), "OPENBLAS_NUM_THREADS": "1"})
     seconds = time.perf_counter() - t
-    assert p.returncode == 0, p.stderr[-3000:]
-    assert len(list(tmp_path.glob("*.png"))) == FIGURES[nb.stem]
+    assert build.figures_of(executed) == FIGURES[nb.stem]          # displayed inline, through the kernel
+    assert len(list(tmp_path.glob("*.png"))) == FIGURES[nb.stem]   # and saved under FREDHOLM_NOTEBOOK_OUT
+    out = build.stdout_of(executed)
     for pattern in PRINTS.get(nb.stem, []):
-        assert re.search(pattern, p.stdout, re.M), (pattern, p.stdout[-3000:])
-    assert seconds < 60, seconds
+        assert re.search(pattern, out, re.M), (pattern, out[-3000:])
+    assert seconds < SECONDS, seconds
+
+
+def test_a_cell_error_fails(tmp_path):
+    """A notebook whose cell raises fails the run, naming the error (the check above can fail)."""
+    from nbclient.exceptions import CellExecutionError
+
+    bad = tmp_path / "99_bad.py"
+    bad.write_text("# %%\nx = 1\n\n# %%\nraise ValueError('planted cell error')\n")
+    with pytest.raises(CellExecutionError, match="planted cell error"):
+        build.execute(bad, 0.05, tmp_path, timeout=60)

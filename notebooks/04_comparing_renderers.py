@@ -161,7 +161,7 @@ report_dir = Path(OUT) / "report" if OUT else Path(tempfile.mkdtemp(prefix="fred
 backend = matplotlib.get_backend()
 paths = report.write(rep, report_dir, "fredholm compare (notebook 4)")
 matplotlib.use(backend)  # report.write draws its images with Agg: back to the notebook's inline figures
-print("report:", ", ".join(str(p) for p in paths.values()))
+print("report:", ", ".join(p.name for p in paths.values()), "in the report directory")
 
 # %% [markdown]
 # ## The −½ slope, and the bias a slope hides

@@ -74,9 +74,9 @@ label = compare.label_of(case, params)
 scenes = WORK / "scenes"
 manifest = export.export([(label, case, params)], scenes)
 entry = manifest[label]
-print(f"wrote {scenes / entry['json']}" + (f" and {entry['mitsuba_xml']}" if entry["mitsuba_xml"] else
+print(f"wrote scenes/{entry['json']}" + (f" and {entry['mitsuba_xml']}" if entry["mitsuba_xml"] else
                                            f" (no Mitsuba XML: {entry['mitsuba_reason']})"))
-print("the renderer must write:", scenes / entry["expected_exr"])
+print(f"the renderer must write: scenes/{entry['expected_exr']}")
 print(json.dumps({k: entry[k] for k in ("case", "width", "height")}))
 
 # %% [markdown]

@@ -144,6 +144,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "reports" / "notebooks")
     ap.add_argument("--pair", action="store_true", help="also write notebooks/NN_*.ipynb (no outputs)")
     a = ap.parse_args(argv)
+    a.out = a.out.resolve()   # the kernel runs in OUT/figures: FREDHOLM_NOTEBOOK_OUT must be absolute
     if not a.scale > 0:
         print(f"--scale: {a.scale} is not positive; give e.g. --scale 0.25", file=sys.stderr)
         return 2

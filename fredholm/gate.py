@@ -574,7 +574,8 @@ def junit(rep: dict) -> str:
             f.text = json.dumps(t, indent=1)
     if "variance_calibration" in rep:
         c = rep["variance_calibration"]
-        tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="variance_calibration")
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="variance_calibration",
+                           time="0.000")   # computed from the checks' renders: no time of its own
         if not c["passed"]:
             ET.SubElement(tc, "failure", message=calibration_line(c))
     if "convergence" in rep:

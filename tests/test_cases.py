@@ -106,7 +106,7 @@ def test_check_subset_writes_json_and_junit(tmp_path):
             assert k in c
     suite = ET.parse(tmp_path / "j.xml").getroot()
     assert suite.tag == "testsuite" and int(suite.get("failures")) == 0
-    assert len(suite.findall("testcase")) == len(rep["cases"])
+    assert len(suite.findall("testcase")) == len(rep["cases"]) + 1   # and the variance calibration
     assert (tmp_path / "r" / "check.md").exists()
 
 

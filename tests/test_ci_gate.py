@@ -31,7 +31,9 @@ def test_check_passes_exit_0_with_junit_json_and_a_readable_log(tmp_path):
     assert names == [c.label for c in gate.plan("quick", ["convex_furnace"])]
     suite = ET.parse(out / "junit.xml").getroot()
     cases = suite.findall("testcase")
-    assert [c.get("name") for c in cases] == names and int(suite.get("tests")) == len(names)
+    # one test case per check, then the run's variance calibration (no convergence check without interior_sphere)
+    assert [c.get("name") for c in cases] == names + ["variance_calibration"]
+    assert int(suite.get("tests")) == len(names) + 1
     assert int(suite.get("failures")) == 0 and not suite.findall("testcase/failure")
     assert all(float(c.get("time")) >= 0 for c in cases)
     assert {p.get("name") for p in suite.findall("properties/property")} >= {"seed", "alpha", "device"}
@@ -50,7 +52,9 @@ def test_check_fails_exit_1_naming_the_check(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     assert rc == 1 and "verdict: FAIL (4 checks, 4 failed)" in out
     names = [c.label for c in gate.plan("quick", ["convex_furnace"])]
-    assert all(any(line.startswith(n + " ") and line.endswith("FAIL") for line in out.splitlines()) for n in names)
+    # each row ends with its verdict: FAIL and what was measured (non-finite: NaN samples)
+    assert all(any(line.startswith(n + " ") and line.endswith("FAIL non-finite") for line in out.splitlines())
+               for n in names)
     suite = ET.parse(tmp_path / "j.xml").getroot()
     failed = [c.get("name") for c in suite.findall("testcase") if c.find("failure") is not None]
     assert failed == names and int(suite.get("failures")) == 4
@@ -66,7 +70,7 @@ def test_junit_one_testcase_per_check_and_brdf_property(dev):
     rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results")}
     suite = ET.fromstring(gate.junit(rep))
     cases = suite.findall("testcase")
-    assert len(cases) == len(rep["cases"]) + len(brep["results"]) == int(suite.get("tests"))
+    assert len(cases) == len(rep["cases"]) + 1 + len(brep["results"]) == int(suite.get("tests"))  # + calibration
     keys = [(c.get("classname"), c.get("name")) for c in cases]
     assert len(set(keys)) == len(keys)  # CI services merge test cases of equal names: each must be unique
     assert ("fredholm.brdfs.lambert", "lambert[albedo=1]::chi2_sampling[mu_o=0.05]") in keys

@@ -461,6 +461,15 @@ def _tail_text(t: dict) -> str:
     return "–" if a is None else ("∞" if a == math.inf else f"{a:.2f} ± {t['tail']['alpha_se']:.2f}")
 
 
+def calibration_short(c: dict) -> str:
+    """The console's line (fits a CI log's 120 columns): ratio, tiles, z, p, verdict."""
+    if not c.get("dof"):
+        return "variance calibration: no informative tiles"
+    stat = "S/K" if c.get("method") == "halves" else "ratio R"
+    return (f"variance calibration: {stat} {c['ratio']:.4f} over {c['dof']} tiles (1 when calibrated), "
+            f"z {c['z']:+.2f}, p {c['p_value']:.2g}: {'pass' if c['passed'] else 'FAIL (variances miscalibrated)'}")
+
+
 def calibration_line(c: dict) -> str:
     """One line on the variance calibration: the ratio S/K (1 when the variances are right, 1/k for variances k
     times too large), the test and its verdict."""
@@ -533,7 +542,7 @@ def console(rep: dict) -> str:
              "bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
              fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
     if "variance_calibration" in rep:
-        lines.append(calibration_line(rep["variance_calibration"]))
+        lines.append(calibration_short(rep["variance_calibration"]))
     if "convergence" in rep:
         c = rep["convergence"]
         lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")

@@ -50,8 +50,12 @@ def test_every_mutant_has_its_catcher():
 
 @pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE])
 def test_gate_catches_mutant(dev, mutant):
-    # a mutant of spectral- or time-only code can only show in the cases that compile it: the gate runs those
-    cases = list(BY_NAME[mutant].cases) or None
+    # a mutant of spectral- or time-only code can only show in the cases that compile it: the gate runs those.
+    # A variance mutant moves no mean, so no check fails and the whole plan would run to its end: the
+    # calibration pools whatever checks run, and the interior sphere's ten (5504 tiles) read S/K ≈ 0.5 or 2 as
+    # clearly as the plan's 8456 (docs/statistics.md)
+    cases = list(BY_NAME[mutant].cases) or (["interior_sphere"] if CAUGHT_BY[mutant][0] == "variance_calibration"
+                                            else None)
     rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=True)
     assert not rep["passed"], mutant
     failed = [(t["name"], t["verdict"]) for t in rep["cases"] if not t["passed"]]

@@ -123,18 +123,19 @@ def test_tail_histogram_counts_every_finite_sample(dev):
 
 def test_heavy_tailed_is_told_from_biased(dev):
     """Capped roulette (unbiased, infinite variance at ρ = 0.99) is judged heavy-tailed, not biased, and fails;
-    a 1 % albedo bias is judged biased, with a light tail; the same render code is judged with no bias
-    detected without a mutant."""
+    a 1 % albedo bias is judged biased, with a light tail (on the ρ = 0.5 sphere: at ρ = 0.99 the mutant's albedo
+    0.9999 makes paths 10⁴ bounces long); the same checks read no bias detected without a mutant."""
     from analytic_cases import interior_sphere
     from reference_renderer.render import render
 
-    c = next(x for x in gate.QUICK if x.label == "sphere_rho0.99_stiff")
+    stiff = next(x for x in gate.QUICK if x.label == "sphere_rho0.99_stiff")
+    half = next(x for x in gate.QUICK if x.label == "sphere_rho0.5_rr")
     for seed in (21, 22):
-        for mutant, verdict in (("roulette_capped", "heavy-tailed"), ("albedo_1pct_high", "biased"),
-                                (None, "no bias detected")):
+        for c, mutant, verdict in ((stiff, "roulette_capped", "heavy-tailed"), (stiff, None, "no bias detected"),
+                                   (half, "albedo_1pct_high", "biased"), (half, None, "no bias detected")):
             r = render(interior_sphere.scene(**c.params), c.spp, seed=seed, device=dev, mutant=mutant)
             row = gate.judge(c, r.moments, 1e-5, 0.0, tail=r.tail)
-            assert row.verdict == verdict, (mutant, row.verdict, row.tail, row.z)
+            assert row.verdict == verdict, (c.label, mutant, row.verdict, row.tail, row.z)
             assert (row.tail["alpha"] < 2) == (mutant == "roulette_capped"), (mutant, row.tail)
 
 

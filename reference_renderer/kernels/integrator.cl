@@ -14,7 +14,9 @@
  * A non-finite quantity met on a path (a ray, a shading direction, a light point or pdf, a BSDF sample's pdf or
  * direction) ends the path with L = NaN: the sample is counted as NaN by the film (render.cl) and the gate fails
  * on it. Such a quantity must never end a path as if it had merely found nothing, which would hide it as a
- * darker image. */
+ * darker image. Each test is one comparison on a sum of squares (a NaN or Inf anywhere in a vector makes it
+ * NaN or Inf; reference_renderer/limits.py keeps finite coordinates' squares representable), since a test per
+ * component cost a quarter of the tracer's speed. */
 
 /* The state of a path between vertices: everything path_step reads and writes. */
 typedef struct {
@@ -44,7 +46,7 @@ INLINE void path_start(PathState* ps, Ray ray, bool start_virtual, Hit hit) {
 INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_depth, int rr_start,
                       uint* vertices) {
     if (!ps->have_hit) {
-        if (!(real3_finite(ps->ray.o) && real3_finite(ps->ray.d))) { path_fail(ps); return; }
+        if (!real_finite(dot(ps->ray.o, ps->ray.o) + dot(ps->ray.d, ps->ray.d))) { path_fail(ps); return; }
         if (!scene_intersect(sc, &ps->ray, &ps->hit)) {
 #ifdef HAS_ENV
             real w = 1;
@@ -79,7 +81,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
     else b = bsdf_load(sc, ps->hit.material);
     Frame fr = frame_from_normal(ps->hit.n);
     real3 wo = ps->depth < 0 ? v3(0, 0, 1) : to_local(&fr, -ps->ray.d);
-    if (!real3_finite(wo)) { path_fail(ps); return; }   /* a singular shading frame or normal */
+    if (!real_finite(dot(wo, wo))) { path_fail(ps); return; }   /* a singular shading frame or normal */
 
 #ifdef NEE
     {   /* next-event estimation: one emitter, uniformly chosen */
@@ -95,7 +97,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
             Le = load_spec(sc, emitter_rec(sc, e));
         } else {
             AreaSample a = emitter_sample_area(sc, e, u, u3);
-            if (isnan(a.pdf_area) || !real3_finite(a.p)) { path_fail(ps); return; }
+            if (!real_finite(a.pdf_area + dot(a.p, a.p))) { path_fail(ps); return; }
             if (a.pdf_area > 0 && connect_to(sc, &ps->hit, a.p, &sr, &dist)) {
                 wi = sr.d;
                 real cos_l = dot(a.n, -wi);
@@ -106,7 +108,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
                 }
             }
         }
-        if (isnan(pdf_l) || isinf(pdf_l)) { path_fail(ps); return; }
+        if (!real_finite(pdf_l)) { path_fail(ps); return; }
         if (pdf_l > 0 && !is_black(Le)) {
             real3 wil = to_local(&fr, wi);
             spec f = bsdf_eval(&b, wil, wo);
@@ -130,7 +132,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
 #endif
     U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */
     BsdfSample bs = bsdf_sample(&b, wo, v3(ub.a, ub.b, ub.c));
-    if (isnan(bs.pdf) || isinf(bs.pdf) || (bs.pdf > 0 && !real3_finite(bs.wi))) { path_fail(ps); return; }
+    if (!real_finite(bs.pdf > 0 ? bs.pdf + dot(bs.wi, bs.wi) : bs.pdf)) { path_fail(ps); return; }
     if (!(bs.pdf > 0) || is_black(bs.weight)) { ps->done = true; return; }
     ps->beta *= bs.weight;
     ps->depth++;

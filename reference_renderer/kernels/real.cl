@@ -97,9 +97,7 @@ INLINE real3 v3(real x, real y, real z) { return (real3)(x, y, z); }
 INLINE real3 load3(__global const real* p) { return (real3)(p[0], p[1], p[2]); }
 INLINE real max3(real3 a) { return fmax(a.x, fmax(a.y, a.z)); }
 INLINE real maxabs3(real3 a) { return fmax(fabs(a.x), fmax(fabs(a.y), fabs(a.z))); }
-INLINE bool real3_finite(real3 a) {
-    return !(isnan(a.x) || isnan(a.y) || isnan(a.z) || isinf(a.x) || isinf(a.y) || isinf(a.z));
-}
+INLINE bool real_finite(real x) { return x - x == 0; }   /* false for NaN and ±Inf alone */
 #if !defined(SPECTRAL) && !defined(GREY)
 INLINE real spec_max(spec a) { return max3(a); }
 INLINE bool is_black(spec s) { return s.x == 0 && s.y == 0 && s.z == 0; }

@@ -139,3 +139,39 @@ def pooled(per_check: list[dict | None], level: float) -> dict:
     return {"name": "variance_calibration", "method": method, "checks": len(terms), "dof": K, "ratio": ratio,
             "z": z, "p_value": p, "level": level, "passed": bool(p >= level),
             "worst": {"check": worst.get("check"), "ratio": worst["ratio"], "tiles": worst["dof"]}}
+
+
+def miscalibration_flag(c: dict) -> str:
+    """The flag a renderer's rows carry when its pooled variance calibration rejects."""
+    return f"variance miscalibrated (ratio {c['ratio']:.3g})"
+
+
+def describe(c: dict, spp: list[int] | tuple[int, ...] = (), of: str = "row") -> str:
+    """One line on a pooled variance calibration (`pooled`): the ratio (S/K of the halves, R of the residuals'
+    spread), which is 1 when the variances are right, 1/k for variances k times too large and n/(n − 1) for M2/n
+    written for M2/(n − 1); the test, and what a rejection means. ``of`` names what the terms came from (a
+    compare row, a gate check); ``spp`` the sample counts judged, for the M2/n hint."""
+    if not c.get("checks"):
+        return f"variance calibration: not checked (no {of} gave per-pixel variances)"
+    R = c["ratio"]
+    unit = "tiles" if c.get("method") == "halves" else "pixels"
+    head = (f"variance calibration: ratio {R:.4g} over {c['dof']} {unit} of {c['checks']} "
+            f"{of}{'s' if c['checks'] != 1 else ''} (1 when calibrated), z = {c['z']:+.2f}, p = {c['p_value']:.3g} "
+            f"at level {c['level']:.3g}")
+    if c["passed"]:
+        return head + ": pass, no miscalibration detected"
+    if not math.isfinite(R):
+        what = "a zero or non-finite variance where the residuals spread: the variances cannot be right"
+    elif R < 1:
+        what = (f"the variances are about {1 / R:.3g}× too large: every test's σ is {math.sqrt(1 / R):.3g}× too "
+                f"wide and its power lower than stated")
+    else:
+        what = f"the variances are about {R:.3g}× too small: every z is {math.sqrt(R):.3g}× too large"
+        ns = sorted({int(n) for n in spp if n and n > 1})
+        # the hint where R lies far nearer n/(n − 1) than 1 (on a log scale)
+        if len(ns) == 1 and abs(math.log(R) - math.log(ns[0] / (ns[0] - 1))) < math.log(R) / 2:
+            n = ns[0]
+            what += f" (M2/n written for M2/(n − 1) gives n/(n − 1) = {n / (n - 1):.4g} at n = {n})"
+    w = c.get("worst") or {}
+    worst = f"; furthest {of} {w['check']} (ratio {w['ratio']:.4g})" if w.get("check") else ""
+    return f"{head}: FAIL, {miscalibration_flag(c)}: {what}{worst}"

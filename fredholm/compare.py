@@ -397,41 +397,6 @@ def verdict_of(g: dict, has_variance: bool) -> tuple[str, str]:
                f"probability 0.9{how}")
 
 
-def miscalibration_flag(c: dict) -> str:
-    """The flag a renderer's rows carry when its pooled variance calibration rejects."""
-    return f"variance miscalibrated (ratio {c['ratio']:.3g})"
-
-
-def calibration_text(c: dict, spp: list[int] | tuple[int, ...] = ()) -> str:
-    """One line on a renderer's pooled variance calibration (calibration.pooled): the ratio R of the residuals'
-    spread to the renderer's variances, which is 1 when they are right, 1/k for variances k times too large and
-    n/(n − 1) for M2/n written for M2/(n − 1); the test, and what a rejection means."""
-    if not c.get("checks"):
-        return "variance calibration: not checked (no row gave per-pixel variances)"
-    R = c["ratio"]
-    unit = "tiles" if c.get("method") == "halves" else "pixels"
-    head = (f"variance calibration: ratio {R:.4g} over {c['dof']} {unit} of {c['checks']} "
-            f"row{'s' if c['checks'] != 1 else ''} (1 when calibrated), z = {c['z']:+.2f}, p = {c['p_value']:.3g} "
-            f"at level {c['level']:.3g}")
-    if c["passed"]:
-        return head + ": pass, no miscalibration detected"
-    if not math.isfinite(R):
-        what = "a zero or non-finite variance where the residuals spread: the variances cannot be right"
-    elif R < 1:
-        what = (f"the variances are about {1 / R:.3g}× too large: every test's σ is {math.sqrt(1 / R):.3g}× too "
-                f"wide and its power lower than stated")
-    else:
-        what = f"the variances are about {R:.3g}× too small: every z is {math.sqrt(R):.3g}× too large"
-        ns = sorted({int(n) for n in spp if n and n > 1})
-        # the hint where R lies far nearer n/(n − 1) than 1 (on a log scale)
-        if len(ns) == 1 and abs(math.log(R) - math.log(ns[0] / (ns[0] - 1))) < math.log(R) / 2:
-            n = ns[0]
-            what += f" (M2/n written for M2/(n − 1) gives n/(n − 1) = {n / (n - 1):.4g} at n = {n})"
-    w = c.get("worst") or {}
-    worst = f"; furthest row {w['check']} (ratio {w['ratio']:.4g})" if w.get("check") else ""
-    return f"{head}: FAIL, {miscalibration_flag(c)}: {what}{worst}"
-
-
 def power_at(bias: float, mdb: float, level: float) -> float:
     """The probability that the two-sided test at `level` rejects a relative bias `bias`, for a test whose
     smallest bias detected with probability 0.9 is mdb (so σ_rel = mdb/(z_{1−α/2} + z_{0.9}))."""
@@ -669,12 +634,12 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
         mine = [r for r in runs if r.renderer == ad.name and r.status == "ok"]
         used = [r for r in mine if r.gate.get("calibration") and r.verdict != "non-finite"]
         c = calibration.pooled([r.gate["calibration"] for r in used], level)
-        c["text"] = calibration_text(c, [r.points[-1]["spp"] for r in used])
+        c["text"] = calibration.describe(c, [r.points[-1]["spp"] for r in used])
         cal[ad.name] = c
         if not c["passed"]:
             for r in mine:
-                r.flags.append(miscalibration_flag(c))
-                r.verdict_text += f"; {miscalibration_flag(c)}: judged with variances the calibration rejects"
+                r.flags.append(calibration.miscalibration_flag(c))
+                r.verdict_text += f"; {calibration.miscalibration_flag(c)}: judged with variances the calibration rejects"
     biased = sorted({r.renderer for r in runs if r.verdict in ("biased", "non-finite")})
     heavy = sorted({r.renderer for r in runs if r.verdict == "heavy-tailed"})
     failed = sorted({r.renderer for r in runs if r.status == "failed"})

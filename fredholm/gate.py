@@ -470,21 +470,6 @@ def calibration_short(c: dict) -> str:
             f"z {c['z']:+.2f}, p {c['p_value']:.2g}: {'pass' if c['passed'] else 'FAIL (variances miscalibrated)'}")
 
 
-def calibration_line(c: dict) -> str:
-    """One line on the variance calibration: the ratio S/K (1 when the variances are right, 1/k for variances k
-    times too large), the test and its verdict."""
-    if not c.get("dof"):
-        return "variance calibration: no informative tiles (no per-pixel variances to check)"
-    w = c.get("worst") or {}
-    verdict = "pass" if c["passed"] else "FAIL: the per-pixel variances are miscalibrated"
-    stat = "S/K" if c.get("method") == "halves" else "ratio R"
-    unit = "tiles" if c.get("method") == "halves" else "pixels"
-    return (f"variance calibration ({c.get('method')}): {stat} = {c['ratio']:.4f} over {c['dof']} {unit} of "
-            f"{c['checks']} checks (1 when calibrated, 1/k for variances k times too large), z {c['z']:+.2f}, "
-            f"p {c['p_value']:.3g} at level {c['level']:.2g}; furthest check {w.get('check')} "
-            f"({stat} {w.get('ratio', float('nan')):.3f}): {verdict}")
-
-
 def markdown(rep: dict) -> str:
     lines = ["# fredholm check", "",
              f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
@@ -516,7 +501,7 @@ def markdown(rep: dict) -> str:
                   f"{r['Y_rgb']:.4f} ({100 * r['rel_Y_rgb']:+.2f} %) | {f2(r['xy_exact'])} | {f2(r['xy_spectral'])} | "
                   f"{f2(r['xy_rgb'])} |" for r in rep["rgb_vs_spectral"]]
     if "variance_calibration" in rep:
-        lines += ["", calibration_line(rep["variance_calibration"])]
+        lines += ["", calibration.describe(rep["variance_calibration"], of="check")]
     if "convergence" in rep:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
@@ -586,7 +571,7 @@ def junit(rep: dict) -> str:
         tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="variance_calibration",
                            time="0.000")   # computed from the checks' renders: no time of its own
         if not c["passed"]:
-            ET.SubElement(tc, "failure", message=calibration_line(c))
+            ET.SubElement(tc, "failure", message=calibration.describe(c, of="check"))
     if "convergence" in rep:
         c = rep["convergence"]
         tc = ET.SubElement(suite, "testcase", classname="fredholm.interior_sphere", name="convergence_slope",

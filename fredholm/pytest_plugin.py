@@ -288,13 +288,12 @@ class _XdistCalibration:
         if hasattr(self.config, "workerinput") or not self.terms or self.level is None:
             return
         from . import calibration
-        from .compare import calibration_text
 
         c = calibration.pooled(self.terms, self.level)
         tr = self.config.pluginmanager.get_plugin("terminalreporter")
         line = ("fredholm::variance_calibration (pooled over the workers): "
                 + ("passed, " + f"ratio {c['ratio']:.4f} over {c['checks']} checks" if c["passed"]
-                   else "FAILED, " + calibration_text(c, [])))
+                   else "FAILED, " + calibration.describe(c, [], of="check")))
         if tr is not None:
             tr.write_sep("-", "fredholm")
             tr.write_line(line)
@@ -320,7 +319,7 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     st = config.stash.get(STATE, None)
     if st is None or not st.calibration or st.calibration["passed"]:
         return
-    from .compare import miscalibration_flag
+    from .calibration import miscalibration_flag
 
     terminalreporter.write_sep("-", "fredholm")
     terminalreporter.write_line(
@@ -471,7 +470,6 @@ class CalibrationItem(_Item):
 
     def runtest(self):
         from . import calibration
-        from .compare import calibration_text
 
         st = self.config.stash[STATE]
         if hasattr(self.config, "workerinput"):
@@ -488,7 +486,7 @@ class CalibrationItem(_Item):
             self.user_properties.append((k, c[k]))
         if not c["passed"]:
             spp = [r.check.spp for r in used]
-            raise FredholmFailure(calibration_text(c, spp))
+            raise FredholmFailure(calibration.describe(c, spp, of="check"))
 
 
 class ConvergenceItem(_Item):

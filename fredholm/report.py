@@ -11,7 +11,7 @@ Writes into DIR (each file to a temporary name, then renamed):
   version), package versions, Python, the precision and the build flags of every render;
 - ``error_vs_time.png`` — RMSE against render seconds on log–log axes, one curve per renderer, one panel per
   row, shared axes within a panel, with a line of slope −½ through the reference's first point;
-- per renderer, one line on its variance calibration (compare.calibration_text: the pooled residual-spread
+- per renderer, one line on its variance calibration (calibration.describe: the pooled residual-spread
   ratio, 1 when its per-pixel variances are right, the test and what a rejection means), in the Markdown and
   HTML reports and, with every figure of the test, under ``variance_calibration`` in report.json;
 - ``images_<row>.png`` — per renderer: the rendered image, the expected image (both tone-mapped with one

@@ -62,6 +62,7 @@ from reference_renderer.moments import Moments
 from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
 
 from . import Adapter, Rendered, Request
+from .scene_export import NotExportable, look_at, scene_size, tangent_frame, unit
 
 VARIANTS = ("scalar_rgb", "scalar_spectral", "llvm_ad_rgb")
 LLVM_FIX = ("llvm_ad_rgb needs a libLLVM that selects fminimum (19 does; 14 to 16 abort): on Debian 12 run "
@@ -74,36 +75,6 @@ class NotTranslatable(Exception):
 
 # ---------------------------------------------------------------------------------------------------------------
 # Translation to a neutral description
-
-
-def _unit(v):
-    v = np.asarray(v, np.float64)
-    return v / np.linalg.norm(v)
-
-
-def look_at(origin, target, up) -> np.ndarray:
-    """Mitsuba's look-at frame as a 4×4 matrix: columns left, up', forward, origin."""
-    o = np.asarray(origin, np.float64)
-    d = _unit(np.asarray(target, np.float64) - o)
-    left = np.cross(_unit(up), d)
-    if np.linalg.norm(left) < 1e-12:
-        raise NotTranslatable("the camera's up vector is parallel to its view direction")
-    left = _unit(left)
-    up2 = np.cross(d, left)
-    m = np.eye(4)
-    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = left, up2, d, o
-    return m
-
-
-def _frame(n) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit tangents t1, t2 with t1 × t2 = n (Duff et al. 2017, "Building an orthonormal basis, revisited")."""
-    n = _unit(n)
-    s = math.copysign(1.0, n[2])
-    a = -1.0 / (s + n[2])
-    b = n[0] * n[1] * a
-    t1 = np.array([1.0 + s * n[0] * n[0] * a, s * b, -s * n[0]])
-    t2 = np.array([b, s + n[1] * n[1] * a, -n[1]])
-    return t1, t2
 
 
 def _rgb(c) -> dict:
@@ -130,22 +101,6 @@ EMITTER_GAP = 1e-5
 # [0, 0.5) (color0) and v ≥ v_c in [0.5, 1) (color1); the sphere's to_world turns local z onto the cap axis.
 
 
-def _size(scene: Scene) -> float:
-    pts = [np.zeros(3)]
-    for sh in scene.shapes:
-        if isinstance(sh, Sphere):
-            pts += [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
-        elif isinstance(sh, Disk):
-            pts += [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
-        elif isinstance(sh, Rectangle):
-            c = np.asarray(sh.corner)
-            pts += [c, c + sh.edge_u, c + sh.edge_v, c + np.asarray(sh.edge_u) + sh.edge_v]
-        elif isinstance(sh, Mesh):
-            pts += list(sh.triangles().reshape(-1, 3))
-    pts = np.asarray(pts)
-    return float(np.max(pts.max(0) - pts.min(0)))
-
-
 def _cap_texture(inside, outside, axis_cos: float) -> dict:
     """The checkerboard that is `inside` where cos θ ≥ axis_cos (θ from the sphere's local z), else `outside`."""
     vc = math.acos(max(-1.0, min(1.0, axis_cos))) / math.pi
@@ -156,9 +111,9 @@ def _cap_texture(inside, outside, axis_cos: float) -> dict:
 
 def _z_to(axis) -> np.ndarray:
     """A rotation (4×4) taking local z onto `axis`."""
-    t1, t2 = _frame(axis)
+    t1, t2 = tangent_frame(axis)
     m = np.eye(4)
-    m[:3, 0], m[:3, 1], m[:3, 2] = t1, t2, _unit(axis)
+    m[:3, 0], m[:3, 1], m[:3, 2] = t1, t2, unit(axis)
     return m
 
 
@@ -335,22 +290,22 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
     # sRGB, `rgb_mode_reduction`): their sRGB channels differ, and the moments Mitsuba gives are per XYZ channel,
     # so each channel's variance is its own; they are judged on X, Y, Z as the spectral cases are
     fmt = "xyz" if spectral or has_spectra(scene) else "rgb"
-    size = _size(scene)
+    size = scene_size(scene)
     if isinstance(scene.sensor, Probe):
         one = {"type": "hdrfilm", "width": 1, "height": 1, "pixel_format": fmt, "rfilter": {"type": "box"}}
         for j, r in enumerate(scene.sensor.rays):
             d[f"sensor_{j:03d}"] = {"type": "radiancemeter", "id": f"sensor_{j:03d}", "origin": list(r.origin),
-                                    "direction": list(_unit(r.direction)), "film": dict(one), "sampler": dict(sampler)}
+                                    "direction": list(unit(r.direction)), "film": dict(one), "sampler": dict(sampler)}
         if scene.sensor.irradiance and scene.point_lights:
             raise NotTranslatable("irradiance probes lit by a point light: Mitsuba's irradiancemeter starts paths at "
                                   "the probe and the path integrator makes no light connection at the sensor, so a "
                                   "delta light's direct term is never collected (measured: closed_box -51 %)")
         for j, q in enumerate(scene.sensor.irradiance, len(scene.sensor.rays)):
-            t1, t2 = _frame(q.normal)
+            t1, t2 = tangent_frame(q.normal)
             r = PROBE_RADIUS * size
             m = np.eye(4)
-            m[:3, 0], m[:3, 1], m[:3, 2] = t1 * r, t2 * r, _unit(q.normal)
-            m[:3, 3] = np.asarray(q.point, float) + r * _unit(q.normal)
+            m[:3, 0], m[:3, 1], m[:3, 2] = t1 * r, t2 * r, unit(q.normal)
+            m[:3, 3] = np.asarray(q.point, float) + r * unit(q.normal)
             d[f"probe_{j:03d}"] = {"type": "disk", "to_world": _matrix(m), "bsdf": {"type": "null"},
                                    "sensor": {"type": "irradiancemeter", "id": f"irradiance_{j:03d}", "film": dict(one),
                                               "sampler": dict(sampler)}}
@@ -381,8 +336,8 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
             e = {"type": "sphere", "flip_normals": sh.orientation == "inward"}
             caps = sh.cap_material is not None or (sh.emission is not None and sh.emission.profile == "cap")
             if caps:
-                axes = [tuple(_unit(sh.cap_axis)) for _ in [0] if sh.cap_material is not None]
-                axes += [tuple(_unit(sh.emission.axis)) for _ in [0] if sh.emission is not None
+                axes = [tuple(unit(sh.cap_axis)) for _ in [0] if sh.cap_material is not None]
+                axes += [tuple(unit(sh.emission.axis)) for _ in [0] if sh.emission is not None
                          and sh.emission.profile == "cap"]
                 # one local frame for both caps: their axes must be parallel (the integrating sphere's port is the
                 # complement of its emitting wall)
@@ -404,17 +359,17 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
             else:
                 e.update({"center": list(sh.center), "radius": float(sh.radius)})
         elif isinstance(sh, Disk):
-            t1, t2 = _frame(sh.normal)
+            t1, t2 = tangent_frame(sh.normal)
             m = np.eye(4)
-            m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = t1 * sh.radius, t2 * sh.radius, _unit(sh.normal), sh.center
+            m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = t1 * sh.radius, t2 * sh.radius, unit(sh.normal), sh.center
             e = {"type": "disk", "to_world": _matrix(m)}
             flip = m.copy()
             flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
-            flip[:3, 3] -= EMITTER_GAP * size * _unit(sh.normal)
+            flip[:3, 3] -= EMITTER_GAP * size * unit(sh.normal)
         elif isinstance(sh, Rectangle):
             u, v = np.asarray(sh.edge_u, float), np.asarray(sh.edge_v, float)
             m = np.eye(4)
-            m[:3, 0], m[:3, 1], m[:3, 2] = u / 2, v / 2, _unit(np.cross(u, v))
+            m[:3, 0], m[:3, 1], m[:3, 2] = u / 2, v / 2, unit(np.cross(u, v))
             m[:3, 3] = np.asarray(sh.corner, float) + (u + v) / 2
             e = {"type": "rectangle", "to_world": _matrix(m)}
             flip = m.copy()
@@ -450,7 +405,7 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
                                               "RGB to [0, 1])")
                     le = {"type": "uniform", "value": le["value"][0]}
                 # the cap about the emission axis: in the local frame set above its axis is ±z
-                axis = _unit(em.axis)
+                axis = unit(em.axis)
                 local_z = np.asarray(e["to_world"]["matrix"])[:3, 2]
                 c = em.cos_theta if float(np.dot(axis, local_z)) > 0 else -em.cos_theta
                 le = _cap_texture(le, off, c) if float(np.dot(axis, local_z)) > 0 else _cap_texture(off, le, c)
@@ -489,7 +444,7 @@ def why_not(scene: Scene) -> str | None:
     """None when the scene translates, else the reason."""
     try:
         translate(scene, mesh_dir=tempfile.mkdtemp(prefix="fredholm-why-"))
-    except NotTranslatable as exc:
+    except (NotTranslatable, NotExportable) as exc:
         return str(exc)
     return None
 

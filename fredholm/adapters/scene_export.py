@@ -1,0 +1,362 @@
+r"""A renderer-neutral description of a case's scene, for adapters whose renderer has no analytic primitives.
+
+`export(scene)` turns a tracer Scene (reference_renderer.scene) into an `Export`: the sensor (a `View` camera:
+origin, frame, vertical field of view or view width, film size and shutter; or the probes), every shape as a
+triangle mesh (`Shape`: vertices and faces wound counter-clockwise seen from its front, the side its normal and
+its one-sided emission face, with the analytic description beside it), the materials as (model, parameters)
+(`MaterialSpec`), the emitters (area emission per shape, one- or two-sided; point lights; a constant
+environment) and the integrator's depth and roulette. Nothing here imports a renderer; an adapter maps the
+Export onto its own scene format and says what it cannot express (`why_not`, plus its own reasons).
+
+Frames. `look_at` is the frame of a camera at `origin` looking at `target`: columns left = up × forward,
+up' = forward × left, forward, origin (Mitsuba's convention, which fredholm/adapters/mitsuba.py uses as is).
+The tracer's image x axis is right = forward × up = −left and its rows run from the top (+up') down
+(reference_renderer/pack.py). `tangent_frame(n)` gives two unit tangents t1, t2 with t1 × t2 = n.
+
+Meshing, and what it does to the closed forms. A sphere becomes an icosphere (trimesh's: an icosahedron
+subdivided `subdivisions` times, every vertex on the sphere, flat triangles in between, so the mesh is the
+convex polyhedron inscribed in the sphere), a disk an inscribed regular `segments`-gon fan, a rectangle two
+triangles (exact), a mesh itself (exact). Whether the case's closed form survives is the case's own argument:
+
+- interior furnaces (interior_sphere and its spectral variants, generalized_furnace): L = L_e/(1 − ρ) (or L₀)
+  holds for *any* closed enclosure of uniform L_e and ρ (every point sees only the enclosure: E = πL whatever
+  its shape), so the inscribed mesh changes nothing; the camera must still lie inside it (checked);
+- a convex object in a furnace seen orthographically (convex_furnace): the pixel is L_env [1 − (1 − a) c]
+  with c the covered fraction of the pixel. The argument (a convex solid cannot see itself) holds for the
+  convex polyhedron too, but c is now the coverage of the polyhedron's projection, the convex hull of its
+  projected vertices, which is *inside* the disk: `expected` computes c exactly for the mesh actually sent
+  (mesh_furnace.polygon_coverage, as mesh_furnace does), never the sphere's;
+- anything whose closed form depends on the sphere's curvature (a cap emitter or port, a mirror sphere, a point
+  light inside a sphere, a probe's hit point on the sphere) has no closed form for the tessellation: `why_not`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+
+from . import NotTranslatable
+
+# icosphere subdivisions for a sphere: 4 gives 5120 triangles (20·4⁴), whose inscribed polyhedron's projected
+# area is 0.3 % below the disk's (the coverage change `expected` accounts for)
+SPHERE_SUBDIVISIONS = 4
+# an inscribed regular polygon for a disk: 256 sides, 0.01 % less area than the disk
+DISK_SEGMENTS = 256
+
+
+class NotExportable(NotTranslatable):
+    """The scene uses something the neutral description (or a tessellation's closed form) cannot carry: a
+    NotTranslatable, so that a row is reported `not translatable` with the reason."""
+
+
+def unit(v) -> np.ndarray:
+    v = np.asarray(v, np.float64)
+    return v / np.linalg.norm(v)
+
+
+def look_at(origin, target, up) -> np.ndarray:
+    """The look-at frame as a 4×4 matrix: columns left = up × forward, up' = forward × left, forward, origin."""
+    o = np.asarray(origin, np.float64)
+    d = unit(np.asarray(target, np.float64) - o)
+    left = np.cross(unit(up), d)
+    if np.linalg.norm(left) < 1e-12:
+        raise NotExportable("the camera's up vector is parallel to its view direction")
+    left = unit(left)
+    up2 = np.cross(d, left)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = left, up2, d, o
+    return m
+
+
+def tangent_frame(n) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit tangents t1, t2 with t1 × t2 = n (Duff et al. 2017, "Building an orthonormal basis, revisited")."""
+    n = unit(n)
+    s = math.copysign(1.0, n[2])
+    a = -1.0 / (s + n[2])
+    b = n[0] * n[1] * a
+    t1 = np.array([1.0 + s * n[0] * n[0] * a, s * b, -s * n[0]])
+    t2 = np.array([b, s + n[1] * n[1] * a, -n[1]])
+    return t1, t2
+
+
+def scene_size(scene: Scene) -> float:
+    """The largest extent of the box holding the origin and every shape (a length scale for offsets)."""
+    pts = [np.zeros(3)]
+    for sh in scene.shapes:
+        if isinstance(sh, (Sphere, Disk)):
+            pts += [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
+        elif isinstance(sh, Rectangle):
+            c = np.asarray(sh.corner)
+            pts += [c, c + sh.edge_u, c + sh.edge_v, c + np.asarray(sh.edge_u) + sh.edge_v]
+        elif isinstance(sh, Mesh):
+            pts += list(sh.triangles().reshape(-1, 3))
+    pts = np.asarray(pts)
+    return float(np.max(pts.max(0) - pts.min(0)))
+
+
+def to_rgb(value, role: str = "reflectance") -> tuple[float, float, float]:
+    """A grey, RGB or spectral value as linear sRGB: a spectrum by the tracer's own RGB-mode reduction
+    (spectra.reflectance_to_rgb: M·XYZ(ρ·D65)/Y(D65); radiance_to_rgb: M·XYZ(L)), role "reflectance" or
+    "emission"."""
+    from reference_renderer import spectra
+
+    if isinstance(value, spectra.Spectrum):
+        f = spectra.reflectance_to_rgb if role == "reflectance" else spectra.radiance_to_rgb
+        return tuple(float(x) for x in f(value))
+    if isinstance(value, (int, float)):
+        return (float(value),) * 3
+    return tuple(float(x) for x in value)
+
+
+@dataclass
+class View:
+    """A camera. `frame` is look_at's (columns left, up', forward, origin); `right` = −left is the image's +x.
+    Perspective: `fov_y` (degrees, over the film's height); orthographic: `view_width` (scene units over the
+    film's width; the height is view_width · height/width). Each pixel is the box-filtered mean over its square."""
+
+    kind: str
+    frame: np.ndarray
+    width: int
+    height: int
+    fov_y: float | None = None
+    view_width: float | None = None
+    shutter: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def origin(self) -> np.ndarray:
+        return self.frame[:3, 3]
+
+    @property
+    def forward(self) -> np.ndarray:
+        return self.frame[:3, 2]
+
+    @property
+    def up(self) -> np.ndarray:
+        return self.frame[:3, 1]
+
+    @property
+    def right(self) -> np.ndarray:
+        return -self.frame[:3, 0]
+
+
+@dataclass
+class Probes:
+    """Radiance probes (origin, direction: L(origin, −direction)) and irradiance probes (point, normal)."""
+
+    rays: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    irradiance: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+
+
+@dataclass
+class Emitter:
+    """Uniform area emission of `radiance` on the front of a shape (both sides when two_sided)."""
+
+    radiance: object
+    two_sided: bool = False
+
+
+@dataclass
+class Shape:
+    """A shape as a triangle mesh: `vertices` (V, 3) float64, `faces` (F, 3) counter-clockwise seen from the
+    front (the face normal (v1 − v0) × (v2 − v0) points to the front). `kind` and `analytic` are the original
+    shape (sphere: center, radius, orientation; disk: center, normal, radius; rectangle: corner, edge_u,
+    edge_v); `exact` is False where the mesh only approximates it (a sphere's icosphere, a disk's polygon)."""
+
+    kind: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    material: str
+    emission: Emitter | None
+    analytic: dict
+    exact: bool
+
+    @property
+    def triangles(self) -> np.ndarray:
+        return self.vertices[self.faces]
+
+    @property
+    def face_normals(self) -> np.ndarray:
+        t = self.triangles
+        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+@dataclass
+class MaterialSpec:
+    """The tracer's material: `model` (brdfs' name: lambert, oren_nayar, mirror, conductor, dielectric, …),
+    `albedo` (grey, RGB or a spectrum) and its other `params` (eta, k, alpha, distribution, sigma …)."""
+
+    model: str
+    albedo: object
+    params: dict
+
+
+@dataclass
+class Export:
+    sensor: View | Probes
+    shapes: list[Shape]
+    materials: dict[str, MaterialSpec]
+    point_lights: list[tuple[np.ndarray, object]]   # (position, intensity)
+    environment: object | None                      # constant environment radiance, or None
+    max_depth: int                                  # scattering events, −1 unbounded
+    rr: str                                         # "off" | "throughput"
+    rr_start: int
+    nee: bool
+    film_mode: str
+    size: float                                     # scene_size: a length scale
+
+
+def icosphere(center, radius: float, inward: bool, subdivisions: int = SPHERE_SUBDIVISIONS):
+    """trimesh's icosphere (outward, counter-clockwise from outside), reversed for an inward sphere."""
+    import trimesh
+
+    ico = trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0)
+    v = np.asarray(ico.vertices, np.float64)
+    v = v / np.linalg.norm(v, axis=1, keepdims=True) * radius + np.asarray(center, np.float64)
+    f = np.asarray(ico.faces, np.int64)
+    return v, (f[:, ::-1].copy() if inward else f)
+
+
+def disk_polygon(center, normal, radius: float, segments: int = DISK_SEGMENTS):
+    """The inscribed regular polygon as a fan about the centre, counter-clockwise seen from the normal's side."""
+    t1, t2 = tangent_frame(normal)
+    phi = 2 * np.pi * np.arange(segments) / segments
+    ring = np.asarray(center, np.float64) + radius * (np.cos(phi)[:, None] * t1 + np.sin(phi)[:, None] * t2)
+    v = np.vstack([np.asarray(center, np.float64)[None], ring])
+    k = np.arange(segments)
+    f = np.column_stack([np.zeros(segments, np.int64), 1 + k, 1 + (k + 1) % segments])
+    return v, f
+
+
+def _shape(sh, subdivisions: int, segments: int) -> Shape:
+    em = None if sh.emission is None else Emitter(sh.emission.radiance, bool(sh.emission.two_sided))
+    if isinstance(sh, Sphere):
+        v, f = icosphere(sh.center, sh.radius, sh.orientation == "inward", subdivisions)
+        return Shape("sphere", v, f, sh.material, em, {"center": np.asarray(sh.center, float), "radius": sh.radius,
+                                                      "orientation": sh.orientation}, False)
+    if isinstance(sh, Disk):
+        v, f = disk_polygon(sh.center, sh.normal, sh.radius, segments)
+        return Shape("disk", v, f, sh.material, em, {"center": np.asarray(sh.center, float),
+                                                    "normal": unit(sh.normal), "radius": sh.radius}, False)
+    if isinstance(sh, Rectangle):
+        c, u, w = (np.asarray(x, np.float64) for x in (sh.corner, sh.edge_u, sh.edge_v))
+        v = np.array([c, c + u, c + u + w, c + w])
+        return Shape("rectangle", v, np.array([[0, 1, 2], [0, 2, 3]]), sh.material, em,
+                     {"corner": c, "edge_u": u, "edge_v": w}, True)
+    if isinstance(sh, Mesh):
+        tri = sh.triangles().reshape(-1, 3)
+        return Shape("mesh", tri, np.arange(len(tri)).reshape(-1, 3), sh.material, em, {}, True)
+    raise NotExportable(f"unknown shape {type(sh).__name__}")   # pragma: no cover - the model has no other
+
+
+def why_not(scene: Scene) -> str | None:
+    """Why the neutral description cannot carry `scene` (None when it can): what the tracer's model has beyond
+    static triangle meshes with uniform emission."""
+    if isinstance(scene.sensor, Camera) and scene.sensor.shutter[1] > scene.sensor.shutter[0]:
+        return "motion blur (a shutter interval): the neutral description has static shapes only"
+    for i, sh in enumerate(scene.shapes):
+        if getattr(sh, "motion", None) is not None:
+            return f"shapes[{i}]: keyframed motion (the neutral description has static shapes only)"
+        if sh.emission is not None and sh.emission.modulation is not None:
+            return f"shapes[{i}]: time-varying emission L_e(t)"
+        if sh.emission is not None and sh.emission.profile != "uniform":
+            return (f"shapes[{i}]: a {sh.emission.profile} emission profile on a sphere: its closed form is of the "
+                    "spherical cap, which a tessellation does not have")
+        if isinstance(sh, Sphere) and sh.cap_material is not None:
+            return f"shapes[{i}]: a cap material (a port) on a sphere: its closed form is of the spherical cap"
+    return None
+
+
+def export(scene: Scene, subdivisions: int = SPHERE_SUBDIVISIONS, segments: int = DISK_SEGMENTS) -> Export:
+    """The neutral description of `scene` (raises NotExportable with `why_not`'s reason)."""
+    why = why_not(scene)
+    if why:
+        raise NotExportable(why)
+    s = scene.sensor
+    if isinstance(s, Camera):
+        sensor = View(s.type, look_at(s.position, s.look_at, s.up), int(s.width), int(s.height),
+                      fov_y=float(s.fov) if s.type == "perspective" else None,
+                      view_width=float(s.view_width) if s.type == "orthographic" else None,
+                      shutter=tuple(float(x) for x in s.shutter))
+    else:
+        assert isinstance(s, Probe)
+        sensor = Probes([(np.asarray(r.origin, float), unit(r.direction)) for r in s.rays],
+                        [(np.asarray(q.point, float), unit(q.normal)) for q in s.irradiance])
+    it = scene.integrator
+    out = Export(sensor, [_shape(sh, subdivisions, segments) for sh in scene.shapes],
+                 {k: MaterialSpec(m.type, m.albedo, dict(m.params)) for k, m in scene.materials.items()},
+                 [(np.asarray(p.position, float), p.intensity) for p in scene.point_lights],
+                 None if scene.environment is None else scene.environment.radiance,
+                 int(it.max_depth), it.rr, int(it.rr_start), bool(it.nee), scene.film.mode, scene_size(scene))
+    if isinstance(sensor, View):
+        for i, sh in enumerate(out.shapes):
+            if sh.kind == "sphere" and sh.analytic["orientation"] == "inward" and \
+                    np.linalg.norm(sensor.origin - sh.analytic["center"]) < sh.analytic["radius"] and \
+                    not inside_convex(sh, sensor.origin):
+                raise NotExportable(f"shapes[{i}]: the camera inside the sphere lies outside its icosphere")
+    return out
+
+
+def inside_convex(sh: Shape, x) -> bool:
+    """Is x strictly inside the convex mesh `sh` (every face plane has x on its inner side)?"""
+    t = sh.triangles
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    inward = sh.analytic.get("orientation") == "inward"
+    d = np.einsum("ij,ij->i", n, np.asarray(x, float) - t[:, 0])
+    return bool(np.all(d > 0) if inward else np.all(d < 0))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Expected values for the mesh sent
+
+SHAPE_INDEPENDENT = {
+    "interior_sphere": "interior furnace: L = L_e/(1 - rho) holds for any closed enclosure (the icosphere sent)",
+    "generalized_furnace": "generalized furnace: L = L0 holds for any closed scene (icosphere and polygon sent)",
+    "narrowband_sphere": "interior furnace: shape-independent closed form (the icosphere sent)",
+    "spectral_sphere": "interior furnace: shape-independent closed form (the icosphere sent)",
+}
+CONVEX_ORTHO = {
+    "convex_furnace": "convex furnace: L_env [1 - (1 - rho) c] with c the exact coverage of the icosphere's "
+                      "projection (the convex hull of its projected vertices), not the disk's",
+}
+
+
+def mesh_note(case: str) -> str | None:
+    """How the case's closed form carries over to the meshes sent (None: it does not, or no mesh changes it)."""
+    return SHAPE_INDEPENDENT.get(case) or CONVEX_ORTHO.get(case)
+
+
+def projected_coverage(sh: Shape, view: View) -> np.ndarray:
+    """The exact covered fraction of each pixel by the orthographic projection of a convex mesh: the convex
+    hull of its vertices projected on (right, up), clipped per pixel row (mesh_furnace.polygon_coverage)."""
+    from analytic_cases import mesh_furnace
+
+    if view.kind != "orthographic" or view.width != view.height:
+        raise NotExportable("projected coverage needs a square orthographic view")
+    rel = sh.vertices - view.origin
+    pts = np.column_stack([rel @ view.right, rel @ view.up])
+    return mesh_furnace.polygon_coverage(mesh_furnace.convex_hull(pts), view.width, view.view_width)
+
+
+def expected(case: str, params: dict, ex: Export) -> np.ndarray:
+    """The expected image for the meshes of `ex`: the case's closed form where meshing leaves it unchanged
+    (SHAPE_INDEPENDENT, or every shape exact), the convex furnace with the mesh's own coverage; else
+    NotExportable."""
+    import analytic_cases
+
+    mod = analytic_cases.get(case)
+    if case in SHAPE_INDEPENDENT or all(sh.exact for sh in ex.shapes):
+        return mod.expected(**params)
+    if case == "convex_furnace":
+        p = mod.params(**params)
+        (sh,) = ex.shapes
+        c = projected_coverage(sh, ex.sensor)
+        a = 0.0 if p["max_depth"] == 0 else p["rho"]
+        return np.repeat((p["L_env"] * (1 - (1 - a) * c))[:, :, None], 3, axis=2)
+    kinds = sorted({sh.kind for sh in ex.shapes if not sh.exact})
+    raise NotExportable(f"{case}: its closed form is of the analytic {' and '.join(kinds)}; none is derived for "
+                        "the tessellation a mesh-only renderer needs")

@@ -1,0 +1,132 @@
+"""The renderer-neutral scene export (fredholm/adapters/scene_export.py): frames, meshing, and the expected values
+for the meshes actually sent. No renderer needed."""
+
+import numpy as np
+import pytest
+
+import analytic_cases
+from analytic_cases import convex_furnace, mesh_furnace
+from fredholm.adapters import NotTranslatable, not_translatable
+from fredholm.adapters import scene_export as se
+from reference_renderer.scene import Camera, Emission, Material, Scene, Sphere
+
+
+def test_look_at_matches_the_tracers_camera_axes():
+    """right = forward × up and up' = right × forward, as reference_renderer/pack.py builds the camera."""
+    o, t, up = np.array([1.9, 1.5, 1.1]), np.array([0.6, 0.5, 0.3]), np.array([0.0, 0.0, 1.0])
+    m = se.look_at(o, t, up)
+    fwd = (t - o) / np.linalg.norm(t - o)
+    right = np.cross(fwd, up)
+    right /= np.linalg.norm(right)
+    assert np.allclose(m[:3, :3].T @ m[:3, :3], np.eye(3), atol=1e-14)
+    assert np.allclose(m[:3, 2], fwd) and np.allclose(-m[:3, 0], right)
+    assert np.allclose(m[:3, 1], np.cross(right, fwd)) and np.allclose(m[:3, 3], o)
+    with pytest.raises(se.NotExportable, match="parallel"):
+        se.look_at(o, o + up, up)
+
+
+@pytest.mark.parametrize("n", [(0, 0, 1), (0, 0, -1), (0.3, -0.2, -1.0), (1, 0, 0)])
+def test_tangent_frame_is_right_handed(n):
+    t1, t2 = se.tangent_frame(n)
+    assert np.allclose(np.cross(t1, t2), se.unit(n), atol=1e-14)
+    assert abs(t1 @ t2) < 1e-14 and abs(np.linalg.norm(t1) - 1) < 1e-14
+
+
+@pytest.mark.parametrize("inward", [False, True])
+def test_icosphere_is_inscribed_and_faces_its_front(inward):
+    c = np.array([0.3, -0.1, 0.2])
+    v, f = se.icosphere(c, 2.0, inward, 3)
+    assert len(f) == 20 * 4 ** 3
+    assert np.allclose(np.linalg.norm(v - c, axis=1), 2.0, atol=1e-13)
+    sh = se.Shape("sphere", v, f, "m", None, {"center": c, "radius": 2.0,
+                                               "orientation": "inward" if inward else "outward"}, False)
+    out = np.einsum("ij,ij->i", sh.face_normals, sh.triangles.mean(1) - c)
+    assert np.all(out < 0) if inward else np.all(out > 0)
+    assert se.inside_convex(sh, c) and not se.inside_convex(sh, c + 2.01 * np.array([1, 0, 0]))
+
+
+def test_disk_polygon_area_and_normal():
+    n = np.array([0.3, -0.2, -1.0])
+    v, f = se.disk_polygon((1, 2, 3), n, 0.5, 64)
+    sh = se.Shape("disk", v, f, "m", None, {}, False)
+    assert np.allclose(sh.face_normals, se.unit(n), atol=1e-12)
+    area = 0.5 * np.linalg.norm(np.cross(sh.triangles[:, 1] - sh.triangles[:, 0],
+                                         sh.triangles[:, 2] - sh.triangles[:, 0]), axis=1).sum()
+    assert area == pytest.approx(32 * 0.25 * np.sin(2 * np.pi / 64), rel=1e-12)
+
+
+def test_rectangles_and_meshes_are_exact_with_their_winding():
+    ex = se.export(analytic_cases.get("generalized_furnace").scene())
+    rects = [s for s in ex.shapes if s.kind == "rectangle"]
+    assert len(rects) == 6 and all(s.exact for s in rects)
+    for s in rects:   # u × v points into the room
+        u, w = s.analytic["edge_u"], s.analytic["edge_v"]
+        assert np.allclose(s.face_normals, se.unit(np.cross(u, w)))
+    disk = next(s for s in ex.shapes if s.kind == "disk")
+    assert disk.emission.two_sided and not disk.exact
+    assert isinstance(ex.sensor, se.View) and ex.sensor.fov_y == 70 and ex.max_depth == -1
+
+
+def test_interior_furnace_keeps_its_closed_form_and_the_camera_inside():
+    p = {"rho": 0.9, "width": 8, "height": 8}
+    ex = se.export(analytic_cases.get("interior_sphere").scene(**p))
+    (sh,) = ex.shapes
+    assert sh.kind == "sphere" and not sh.exact and sh.emission is not None and not sh.emission.two_sided
+    assert np.array_equal(se.expected("interior_sphere", p, ex), analytic_cases.get("interior_sphere").expected(**p))
+    assert "any closed enclosure" in se.mesh_note("interior_sphere")
+    # a camera inside the sphere but outside its inscribed polyhedron cannot see the enclosure from inside
+    d = se.unit(sh.triangles[0].mean(0))   # towards a face's centre, just inside the sphere, beyond the face
+    s = Scene(sensor=Camera(position=tuple(0.9999 * d), look_at=(0, 0, 0)), materials={"w": Material()},
+              shapes=[Sphere(orientation="inward", material="w", emission=Emission())])
+    with pytest.raises(se.NotExportable, match="outside its icosphere"):
+        se.export(s)
+
+
+def test_convex_furnace_expected_is_the_icospheres_coverage():
+    """The mesh's coverage, not the disk's: its total is the projected hull's area (a polygon inside the disk)."""
+    p = {"width": 32}
+    ex = se.export(convex_furnace.scene(**p), subdivisions=2)
+    e = se.expected("convex_furnace", p, ex)
+    q = convex_furnace.params(**p)
+    c = (q["L_env"] - e[..., 1]) / (q["L_env"] * (1 - q["rho"]))
+    h = q["view"] / q["width"]
+    hull = mesh_furnace.convex_hull(ex.shapes[0].vertices[:, :2])
+    assert c.sum() * h * h == pytest.approx(mesh_furnace.shoelace(hull), rel=1e-12)
+    assert mesh_furnace.shoelace(hull) < np.pi   # inscribed: less than the disk
+    disk = convex_furnace.coverage(q["width"], q["view"], q["radius"])
+    assert np.all(c <= disk + 1e-12) and (disk - c).max() > 1e-3   # the rim pixels lose coverage
+    # finer meshes move towards the disk
+    ex4 = se.export(convex_furnace.scene(**p), subdivisions=4)
+    c4 = (q["L_env"] - se.expected("convex_furnace", p, ex4)[..., 1]) / (q["L_env"] * (1 - q["rho"]))
+    assert np.abs(c4 - disk).sum() < np.abs(c - disk).sum() / 10
+
+
+def test_exact_meshes_keep_the_cases_closed_form():
+    ex = se.export(mesh_furnace.scene())
+    assert np.array_equal(se.expected("mesh_furnace", {}, ex), mesh_furnace.expected())
+
+
+@pytest.mark.parametrize("case,why", [("moving_box", "motion"), ("time_emission", "motion blur"),
+                                      ("interior_cap", "cap"), ("integrating_sphere", "cap")])
+def test_why_not_gives_the_reason(case, why):
+    sc = analytic_cases.get(case).scene()
+    assert why in se.why_not(sc)
+    with pytest.raises(se.NotExportable) as exc:
+        se.export(sc)
+    assert not_translatable(exc.value) and isinstance(exc.value, NotTranslatable)
+
+
+def test_no_closed_form_for_a_tessellated_probe_scene():
+    ex = se.export(analytic_cases.get("mirror_sphere").scene())
+    with pytest.raises(se.NotExportable, match="analytic sphere"):
+        se.expected("mirror_sphere", {}, ex)
+
+
+def test_spectra_reduce_by_the_tracers_rule():
+    from reference_renderer import spectra
+
+    assert se.to_rgb(0.5) == (0.5, 0.5, 0.5) and se.to_rgb((0.1, 0.2, 0.3)) == (0.1, 0.2, 0.3)
+    d65 = spectra.illuminant("D65")
+    assert se.to_rgb(d65, "emission") == tuple(spectra.radiance_to_rgb(d65))
+    # the tracer's white: 1 to the 4 decimals of the sRGB matrix
+    assert np.allclose(se.to_rgb(spectra.constant(1.0), "reflectance"), 1.0, atol=3e-4)

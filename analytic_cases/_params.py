@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from reference_renderer import fields
 from reference_renderer.errors import InputError
 
 
@@ -31,47 +32,24 @@ class Param:
 
     def _number(self, name: str, v: Any) -> Any:
         if self.kind is bool:
-            if not isinstance(v, bool):
-                raise InputError(name, f"expected true or false, got {v!r}", f"write {name}=true or {name}=false")
-            return v
+            return fields.boolean(v, name, fix=f"write {name}=true or {name}=false")
         if self.kind is tuple:   # positive numbers, each in [lo, hi] (or the open ends) where those are given
             if not isinstance(v, (list, tuple)) or len(v) != len(self.default) or not all(
                     isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
                     for x in v):
                 raise InputError(name, f"expected {len(self.default)} positive numbers, got {v!r}",
                                  f"write {name}=[{', '.join(str(x) for x in self.default)}]")
-            for i, x in enumerate(v):
-                if not self._in_range(float(x)):
-                    raise InputError(f"{name}[{i}]", f"{x} is outside {self._range()}",
-                                     f"give each of {name} in {self._range()}")
-            return tuple(float(x) for x in v)
+            rng = fields.interval(self.lo, self.hi, self.open_lo, self.open_hi)
+            return tuple(self._range(f"{name}[{i}]", float(x), f"give each of {name} in {rng}")
+                         for i, x in enumerate(v))
         if self.kind is str:
-            if self.choices and v not in self.choices:
-                raise InputError(name, f"unknown value {v!r}", "use one of " + ", ".join(self.choices))
-            return v
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise InputError(name, f"expected a number, got {v!r}", f"write {name}=<number>")
+            return fields.choice(v, name, self.choices) if self.choices else v
         if self.kind is int:
-            if isinstance(v, float) and not v.is_integer():
-                raise InputError(name, f"expected an integer, got {v}", "give a whole number")
-            v = int(v)
-        else:
-            v = float(v)
-            if not math.isfinite(v):
-                raise InputError(name, f"{v} is not finite", "give a finite number")
-        if not self._in_range(v):
-            raise InputError(name, f"{v} is outside {self._range()}", f"give a value in {self._range()}")
-        return v
+            return self._range(name, fields.integer(v, name))
+        return self._range(name, fields.number(v, name))
 
-    def _in_range(self, v: float) -> bool:
-        if self.lo is not None and (v < self.lo or (self.open_lo and v <= self.lo)):
-            return False
-        return self.hi is None or (v < self.hi if self.open_hi else v <= self.hi)
-
-    def _range(self) -> str:
-        lo = "(" if self.open_lo or self.lo is None else "["
-        hi = ")" if self.open_hi or self.hi is None else "]"
-        return f"{lo}{self.lo if self.lo is not None else '−∞'}, {self.hi if self.hi is not None else '∞'}{hi}"
+    def _range(self, name: str, v, fix: str | None = None):
+        return fields.within(v, name, self.lo, self.hi, open_lo=self.open_lo, open_hi=self.open_hi, fix=fix)
 
 
 def resolve(case: str, spec: dict[str, Param], overrides: dict) -> dict:

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from . import fields
 from .errors import InputError
 
 MOTION_KEY_STRIDE = 8  # t, translate xyz, quaternion xyzw (vector part first)
@@ -156,46 +157,20 @@ def slerp(a, b, s: float) -> np.ndarray:
 # JSON readers and validation (one-line errors naming the field).
 
 
-def _num(x: Any, path: str) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(float(x)):
-        raise InputError(path, f"expected a finite number, got {x!r}", "give a finite number")
-    return float(x)
-
-
-def _vec(x: Any, path: str) -> tuple[float, float, float]:
-    if isinstance(x, np.ndarray):
-        x = x.tolist()
-    if not isinstance(x, (list, tuple)) or len(x) != 3:
-        raise InputError(path, "expected a list of 3 numbers", "write it as [x, y, z]")
-    return tuple(_num(v, f"{path}[{i}]") for i, v in enumerate(x))  # type: ignore[return-value]
-
-
-def _keys_only(d: Any, path: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict:
-    if not isinstance(d, dict):
-        raise InputError(path, "expected a JSON object", "write it as {\"key\": value, ...}")
-    for k in d:
-        if k not in allowed:
-            raise InputError(f"{path}.{k}", "unknown key", "remove it; allowed keys are " + ", ".join(allowed))
-    for k in required:
-        if k not in d:
-            raise InputError(f"{path}.{k}", "missing", "add it")
-    return d
-
-
 def motion_from(d: Any, path: str) -> Motion | None:
     if d is None:
         return None
-    d = _keys_only(d, path, ("pivot", "keys"), ("keys",))
+    d = fields.obj(d, path, ("pivot", "keys"), ("keys",))
     keys = d["keys"]
     if not isinstance(keys, list):
         raise InputError(f"{path}.keys", "expected a list of keyframes", "write [{\"t\": 0, ...}, ...]")
     out = []
     for i, k in enumerate(keys):
         kp = f"{path}.keys[{i}]"
-        k = _keys_only(k, kp, ("t", "translate", "rotate"), ("t",))
+        k = fields.obj(k, kp, ("t", "translate", "rotate"), ("t",))
         axis, angle = (0.0, 0.0, 1.0), 0.0
         if "rotate" in k:
-            r = _keys_only(k["rotate"], f"{kp}.rotate", ("axis", "angle"), ("axis", "angle"))
+            r = fields.obj(k["rotate"], f"{kp}.rotate", ("axis", "angle"), ("axis", "angle"))
             axis, angle = r["axis"], r["angle"]
         out.append(Keyframe(t=k["t"], translate=k.get("translate", (0, 0, 0)), axis=axis, angle=angle))
     return Motion(keys=out, pivot=d.get("pivot", (0, 0, 0)))
@@ -204,27 +179,27 @@ def motion_from(d: Any, path: str) -> Motion | None:
 def modulation_from(d: Any, path: str) -> Modulation | None:
     if d is None:
         return None
-    d = _keys_only(d, path, ("amplitude", "period", "phase"), ("period",))
+    d = fields.obj(d, path, ("amplitude", "period", "phase"), ("period",))
     return Modulation(amplitude=d.get("amplitude", 1.0), period=d["period"], phase=d.get("phase", 0.0))
 
 
 def validate_motion(m: Motion, path: str) -> None:
     if not isinstance(m, Motion):
         raise InputError(path, "expected a motion object", "write {\"keys\": [{\"t\": 0, ...}]}")
-    m.pivot = _vec(m.pivot, f"{path}.pivot")
+    m.pivot = fields.vec3(m.pivot, f"{path}.pivot")
     if not m.keys:
         raise InputError(f"{path}.keys", "no keyframe", "give at least one keyframe {\"t\": 0}")
     for i, k in enumerate(m.keys):
         kp = f"{path}.keys[{i}]"
-        k.t = _num(k.t, f"{kp}.t")
+        k.t = fields.number(k.t, f"{kp}.t")
         if i > 0 and not k.t > m.keys[i - 1].t:
             raise InputError(f"{kp}.t", f"{k.t} is not after the previous key's time {m.keys[i - 1].t}",
                              "give keyframes in strictly increasing time")
-        k.translate = _vec(k.translate, f"{kp}.translate")
-        k.axis = _vec(k.axis, f"{kp}.rotate.axis")
+        k.translate = fields.vec3(k.translate, f"{kp}.translate")
+        k.axis = fields.vec3(k.axis, f"{kp}.rotate.axis")
         if math.sqrt(sum(c * c for c in k.axis)) == 0:
             raise InputError(f"{kp}.rotate.axis", "zero-length vector", "give a non-zero rotation axis")
-        k.angle = _num(k.angle, f"{kp}.rotate.angle")
+        k.angle = fields.number(k.angle, f"{kp}.rotate.angle")
     q = m.quaternions()
     for i in range(1, len(q)):
         if abs(q[i] @ q[i - 1]) < 1e-6:
@@ -235,14 +210,14 @@ def validate_motion(m: Motion, path: str) -> None:
 def validate_modulation(m: Modulation, path: str) -> None:
     if not isinstance(m, Modulation):
         raise InputError(path, "expected a modulation object", "write {\"amplitude\": 1, \"period\": 1}")
-    m.amplitude = _num(m.amplitude, f"{path}.amplitude")
+    m.amplitude = fields.number(m.amplitude, f"{path}.amplitude")
     if abs(m.amplitude) > 1:
         raise InputError(f"{path}.amplitude", f"{m.amplitude} makes the radiance negative",
                          "give an amplitude in [-1, 1]")
-    m.period = _num(m.period, f"{path}.period")
+    m.period = fields.number(m.period, f"{path}.period")
     if m.period <= 0:
         raise InputError(f"{path}.period", f"{m.period} is not positive", "give a period > 0")
-    m.phase = _num(m.phase, f"{path}.phase")
+    m.phase = fields.number(m.phase, f"{path}.phase")
 
 
 def validate_shutter(s: Any, path: str = "sensor.shutter") -> tuple[float, float]:
@@ -250,7 +225,7 @@ def validate_shutter(s: Any, path: str = "sensor.shutter") -> tuple[float, float
         s = s.tolist()
     if not isinstance(s, (list, tuple)) or len(s) != 2:
         raise InputError(path, "expected [t0, t1]", "write the shutter interval as [open, close]")
-    t0, t1 = _num(s[0], f"{path}[0]"), _num(s[1], f"{path}[1]")
+    t0, t1 = fields.number(s[0], f"{path}[0]"), fields.number(s[1], f"{path}[1]")
     if t1 < t0:
         raise InputError(path, f"closes at {t1} before it opens at {t0}", "give [t0, t1] with t0 <= t1")
     return (t0, t1)

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from . import fields, spectra
 from .errors import InputError
 from .motion import Modulation, Motion, modulation_from, motion_from, validate_modulation, validate_motion, \
     validate_shutter
@@ -30,111 +30,6 @@ Vec3 = tuple[float, float, float]
 # Materials known to the tracer. Each name has brdfs/<name>.cl and brdfs/<name>.py.
 BSDF_TYPES = ("lambert", "oren_nayar", "phong", "conductor", "dielectric", "mirror", "rough_dielectric",
               "compensated_conductor")
-
-
-# --------------------------------------------------------------------------------------------------------------
-# Field readers: every value is checked where it is read, and errors carry the JSON path.
-
-
-def _finite(x: Any, path: str) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise InputError(path, f"expected a number, got {json.dumps(x) if _jsonable(x) else type(x).__name__}",
-                         "give a finite number")
-    v = float(x)
-    if not math.isfinite(v):
-        raise InputError(path, f"{v} is not finite", "give a finite number")
-    return v
-
-
-def _jsonable(x: Any) -> bool:
-    try:
-        json.dumps(x)
-        return True
-    except (TypeError, ValueError):
-        return False
-
-
-def _vec3(x: Any, path: str) -> Vec3:
-    if isinstance(x, np.ndarray):
-        x = x.tolist()
-    if not isinstance(x, (list, tuple)) or len(x) != 3:
-        raise InputError(path, "expected a list of 3 numbers", "write it as [x, y, z]")
-    return tuple(_finite(v, f"{path}[{i}]") for i, v in enumerate(x))  # type: ignore[return-value]
-
-
-def _color(x: Any, path: str, *, lo: float = 0.0, hi: float | None = None, what: str = "radiance"):
-    """A scalar (grey), an RGB triple, each component in [lo, hi], or a spectrum ({"spectrum": ...}: see
-    reference_renderer/spectra.py) with every value in [lo, hi]."""
-    from . import spectra
-
-    if isinstance(x, dict):
-        x = spectra.parse(x, path)
-    if isinstance(x, spectra.Spectrum):
-        return spectra.check_range(x, path, lo, hi, what)
-    if isinstance(x, (int, float)) and not isinstance(x, bool):
-        x = [x, x, x]
-    c = _vec3(x, path)
-    for i, v in enumerate(c):
-        if v < lo:
-            raise InputError(f"{path}[{i}]" if len(set(c)) > 1 else path, f"{what} {v} is negative",
-                             f"give a {what} >= {lo}")
-        if hi is not None and v > hi:
-            raise InputError(f"{path}[{i}]" if len(set(c)) > 1 else path, f"{what} {v} is above {hi}",
-                             f"give a {what} in [{lo}, {hi}], or set \"non_physical\": true in the scene")
-    return c
-
-
-def _positive(x: Any, path: str) -> float:
-    v = _finite(x, path)
-    if v <= 0:
-        raise InputError(path, f"{v} is not positive", "give a value > 0")
-    return v
-
-
-def _int(x: Any, path: str, lo: int | None = None, hi: int | None = None) -> int:
-    if isinstance(x, bool) or not (isinstance(x, int) or (isinstance(x, float) and x.is_integer())):
-        raise InputError(path, f"expected an integer, got {json.dumps(x) if _jsonable(x) else x!r}",
-                         "give a whole number")
-    v = int(x)
-    if lo is not None and v < lo:
-        raise InputError(path, f"{v} is below {lo}", f"give an integer >= {lo}")
-    if hi is not None and v > hi:
-        raise InputError(path, f"{v} is above {hi}", f"give an integer <= {hi}")
-    return v
-
-
-def _bool(x: Any, path: str) -> bool:
-    if not isinstance(x, bool):
-        raise InputError(path, f"expected true or false, got {json.dumps(x) if _jsonable(x) else x!r}",
-                         "write true or false")
-    return x
-
-
-def _choice(x: Any, path: str, options: tuple[str, ...]) -> str:
-    if x not in options:
-        raise InputError(path, f"unknown value {json.dumps(x) if _jsonable(x) else x!r}",
-                         "use one of " + ", ".join(options))
-    return x
-
-
-def _obj(x: Any, path: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict:
-    if not isinstance(x, dict):
-        raise InputError(path or "scene", "expected a JSON object", "write it as {\"key\": value, ...}")
-    for k in x:
-        if k not in allowed:
-            raise InputError(f"{path}.{k}" if path else k, "unknown key",
-                             "remove it; allowed keys are " + ", ".join(allowed))
-    for k in required:
-        if k not in x:
-            raise InputError(f"{path}.{k}" if path else k, "missing", "add it")
-    return x
-
-
-def _normalize(v: Vec3, path: str) -> Vec3:
-    n = math.sqrt(sum(c * c for c in v))
-    if n == 0.0:
-        raise InputError(path, "zero-length vector", "give a non-zero direction")
-    return (v[0] / n, v[1] / n, v[2] / n)
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -333,15 +228,13 @@ class Scene:
     @property
     def spectral(self) -> bool:
         """Does this scene render spectrally (Film.mode)?"""
-        from .spectra import Spectrum
-
         if self.film.mode != "auto":
             return self.film.mode == "spectral"
         vals = [m.albedo for m in self.materials.values()]
         vals += [sh.emission.radiance for sh in self.shapes if sh.emission is not None]
         if self.environment is not None:
             vals.append(self.environment.radiance)
-        return any(isinstance(v, Spectrum) for v in vals)
+        return any(isinstance(v, spectra.Spectrum) for v in vals)
 
     # ---------------------------------------------------------------------------------------------------------
     @property
@@ -399,11 +292,11 @@ class Scene:
             raise InputError("materials", "no material defined", "define at least one material")
         for name, m in self.materials.items():
             p = f"materials.{name}"
-            _choice(m.type, f"{p}.type", BSDF_TYPES)
-            m.albedo = _color(m.albedo, f"{p}.albedo", lo=0.0, hi=None if self.non_physical else 1.0,
+            fields.choice(m.type, f"{p}.type", BSDF_TYPES)
+            m.albedo = spectra.colour(m.albedo, f"{p}.albedo", lo=0.0, hi=None if self.non_physical else 1.0,
                               what="albedo")
             for k, v in m.params.items():
-                _finite(v, f"{p}.{k}")
+                fields.number(v, f"{p}.{k}")
             from brdfs import get as _get_bsdf
 
             _get_bsdf(m.type).check_params(m, p)
@@ -415,26 +308,26 @@ class Scene:
                 raise InputError(f"{p}.material", f"unknown material {sh.material!r}",
                                  "use one of " + ", ".join(self.materials))
             if isinstance(sh, Sphere):
-                sh.center = _vec3(sh.center, f"{p}.center")
-                sh.radius = _positive(sh.radius, f"{p}.radius")
-                _choice(sh.orientation, f"{p}.orientation", ("outward", "inward"))
+                sh.center = fields.vec3(sh.center, f"{p}.center")
+                sh.radius = fields.positive(sh.radius, f"{p}.radius")
+                fields.choice(sh.orientation, f"{p}.orientation", ("outward", "inward"))
                 if sh.cap_material is not None:
                     if sh.cap_material not in self.materials:
                         raise InputError(f"{p}.cap_material", f"unknown material {sh.cap_material!r}",
                                          "use one of " + ", ".join(self.materials))
-                    sh.cap_axis = _normalize(_vec3(sh.cap_axis, f"{p}.cap_axis"), f"{p}.cap_axis")
-                    sh.cap_cos = _finite(sh.cap_cos, f"{p}.cap_cos")
+                    sh.cap_axis = fields.direction(sh.cap_axis, f"{p}.cap_axis")
+                    sh.cap_cos = fields.number(sh.cap_cos, f"{p}.cap_cos")
                     if not -1.0 <= sh.cap_cos <= 1.0:
                         raise InputError(f"{p}.cap_cos", f"{sh.cap_cos} is outside [-1, 1]",
                                          "give the cosine of the cap's half-angle")
             elif isinstance(sh, Disk):
-                sh.center = _vec3(sh.center, f"{p}.center")
-                sh.normal = _normalize(_vec3(sh.normal, f"{p}.normal"), f"{p}.normal")
-                sh.radius = _positive(sh.radius, f"{p}.radius")
+                sh.center = fields.vec3(sh.center, f"{p}.center")
+                sh.normal = fields.direction(sh.normal, f"{p}.normal")
+                sh.radius = fields.positive(sh.radius, f"{p}.radius")
             elif isinstance(sh, Rectangle):
-                sh.corner = _vec3(sh.corner, f"{p}.corner")
-                sh.edge_u = _vec3(sh.edge_u, f"{p}.edge_u")
-                sh.edge_v = _vec3(sh.edge_v, f"{p}.edge_v")
+                sh.corner = fields.vec3(sh.corner, f"{p}.corner")
+                sh.edge_u = fields.vec3(sh.edge_u, f"{p}.edge_u")
+                sh.edge_v = fields.vec3(sh.edge_v, f"{p}.edge_v")
                 if np.linalg.norm(np.cross(sh.edge_u, sh.edge_v)) == 0:
                     raise InputError(f"{p}.edge_v", "edges are parallel or zero", "give two independent edges")
             elif isinstance(sh, Mesh):
@@ -450,10 +343,10 @@ class Scene:
                 e, ep = sh.emission, f"{p}.emission"
                 if e.modulation is not None:
                     validate_modulation(e.modulation, f"{ep}.modulation")
-                e.radiance = _color(e.radiance, f"{ep}.radiance")
-                _choice(e.profile, f"{ep}.profile", ("uniform", "cap"))
-                e.axis = _normalize(_vec3(e.axis, f"{ep}.axis"), f"{ep}.axis")
-                e.cos_theta = _finite(e.cos_theta, f"{ep}.cos_theta")
+                e.radiance = spectra.colour(e.radiance, f"{ep}.radiance")
+                fields.choice(e.profile, f"{ep}.profile", ("uniform", "cap"))
+                e.axis = fields.direction(e.axis, f"{ep}.axis")
+                e.cos_theta = fields.number(e.cos_theta, f"{ep}.cos_theta")
                 if e.profile == "cap":
                     if not isinstance(sh, Sphere):
                         raise InputError(f"{ep}.profile", "a cap profile is defined on spheres only",
@@ -462,21 +355,19 @@ class Scene:
                         raise InputError(f"{ep}.cos_theta", f"{e.cos_theta} is outside [-1, 1)",
                                          "give the cosine of the cap's half-angle, in [-1, 1)")
         for i, pl in enumerate(self.point_lights):
-            pl.position = _vec3(pl.position, f"lights[{i}].position")
+            pl.position = fields.vec3(pl.position, f"lights[{i}].position")
             if isinstance(pl.intensity, dict):
                 raise InputError(f"lights[{i}].intensity", "point lights take a grey or RGB intensity",
                                  "give a number (a spectral scene treats it as a constant spectrum)")
-            pl.intensity = _color(pl.intensity, f"lights[{i}].intensity", what="intensity")
+            pl.intensity = spectra.colour(pl.intensity, f"lights[{i}].intensity", what="intensity")
         if self.environment is not None:
-            self.environment.radiance = _color(self.environment.radiance, "environment.radiance")
-        _choice(self.film.mode, "film.mode", ("auto", "rgb", "spectral"))
-        self.film.bins = _int(self.film.bins, "film.bins", lo=0, hi=470)
+            self.environment.radiance = spectra.colour(self.environment.radiance, "environment.radiance")
+        fields.choice(self.film.mode, "film.mode", ("auto", "rgb", "spectral"))
+        self.film.bins = fields.integer(self.film.bins, "film.bins", lo=0, hi=470)
         if self.film.bins and not self.spectral:
             raise InputError("film.bins", "spectral bins need a spectral film",
                              "set \"film\": {\"mode\": \"spectral\"} or give a spectrum")
         if self.spectral:
-            from .spectra import Spectrum
-
             checks = [(m.albedo, f"materials.{k}.albedo") for k, m in self.materials.items()]
             checks += [(sh.emission.radiance, f"shapes[{i}].emission.radiance")
                        for i, sh in enumerate(self.shapes) if sh.emission is not None]
@@ -484,47 +375,45 @@ class Scene:
             if self.environment is not None:
                 checks.append((self.environment.radiance, "environment.radiance"))
             for v, path in checks:
-                if not isinstance(v, Spectrum) and len(set(v)) > 1:
+                if not isinstance(v, spectra.Spectrum) and len(set(v)) > 1:
                     raise InputError(path, "an RGB triple in a spectral scene has no defined spectrum",
                                      "give a grey value or a spectrum such as {\"spectrum\": \"constant\", ...}")
         it = self.integrator
-        it.max_depth = _int(it.max_depth, "integrator.max_depth", lo=-1, hi=100000)
-        _bool(it.nee, "integrator.nee")
-        _choice(it.rr, "integrator.rr", ("off", "throughput"))
-        it.rr_start = _int(it.rr_start, "integrator.rr_start", lo=0)
+        it.max_depth = fields.integer(it.max_depth, "integrator.max_depth", lo=-1, hi=100000)
+        fields.boolean(it.nee, "integrator.nee")
+        fields.choice(it.rr, "integrator.rr", ("off", "throughput"))
+        it.rr_start = fields.integer(it.rr_start, "integrator.rr_start", lo=0)
         if it.max_depth < 0 and it.rr == "off":
             raise InputError("integrator.max_depth", "unbounded paths without Russian roulette never end",
                              "set max_depth >= 0 or rr to \"throughput\"")
         s = self.sensor
         if isinstance(s, Camera):
-            _choice(s.type, "sensor.type", ("perspective", "orthographic", "probe"))
-            s.position = _vec3(s.position, "sensor.position")
-            s.look_at = _vec3(s.look_at, "sensor.look_at")
-            s.up = _normalize(_vec3(s.up, "sensor.up"), "sensor.up")
+            fields.choice(s.type, "sensor.type", ("perspective", "orthographic", "probe"))
+            s.position = fields.vec3(s.position, "sensor.position")
+            s.look_at = fields.vec3(s.look_at, "sensor.look_at")
+            s.up = fields.direction(s.up, "sensor.up")
             fwd = np.subtract(s.look_at, s.position)
             if np.linalg.norm(fwd) == 0:
                 raise InputError("sensor.look_at", "equals the position", "look at a different point")
             if np.linalg.norm(np.cross(fwd / np.linalg.norm(fwd), s.up)) < 1e-9:
                 raise InputError("sensor.up", "is parallel to the view direction", "give an up vector across it")
-            s.fov = _finite(s.fov, "sensor.fov")
+            s.fov = fields.number(s.fov, "sensor.fov")
             if not 0.0 < s.fov < 180.0:
                 raise InputError("sensor.fov", f"{s.fov} is outside (0, 180)", "give a field of view in degrees")
-            s.view_width = _positive(s.view_width, "sensor.view_width")
-            s.width = _int(s.width, "sensor.width", lo=1)
-            s.height = _int(s.height, "sensor.height", lo=1)
+            s.view_width = fields.positive(s.view_width, "sensor.view_width")
+            s.width = fields.integer(s.width, "sensor.width", lo=1)
+            s.height = fields.integer(s.height, "sensor.height", lo=1)
             s.shutter = validate_shutter(s.shutter)
         else:
             if s.count == 0:
                 raise InputError("sensor.rays", "a probe sensor needs at least one probe",
                                  "add \"rays\" or \"irradiance\" entries")
             for i, r in enumerate(s.rays):
-                r.origin = _vec3(r.origin, f"sensor.rays[{i}].origin")
-                r.direction = _normalize(_vec3(r.direction, f"sensor.rays[{i}].direction"),
-                                         f"sensor.rays[{i}].direction")
+                r.origin = fields.vec3(r.origin, f"sensor.rays[{i}].origin")
+                r.direction = fields.direction(r.direction, f"sensor.rays[{i}].direction")
             for i, q in enumerate(s.irradiance):
-                q.point = _vec3(q.point, f"sensor.irradiance[{i}].point")
-                q.normal = _normalize(_vec3(q.normal, f"sensor.irradiance[{i}].normal"),
-                                      f"sensor.irradiance[{i}].normal")
+                q.point = fields.vec3(q.point, f"sensor.irradiance[{i}].point")
+                q.normal = fields.direction(q.normal, f"sensor.irradiance[{i}].normal")
         return self
 
     # ---------------------------------------------------------------------------------------------------------
@@ -533,7 +422,7 @@ class Scene:
         def emission(e: Emission | None):
             if e is None:
                 return None
-            d = {"radiance": _color_json(e.radiance)}
+            d = {"radiance": spectra.to_json(e.radiance)}
             if e.profile != "uniform":
                 d.update(profile=e.profile, axis=list(e.axis), cos_theta=e.cos_theta)
             if e.two_sided:
@@ -584,12 +473,12 @@ class Scene:
         lights: list[dict] = [{"type": "point", "position": list(p.position), "intensity": list(p.intensity)}
                               for p in self.point_lights]
         if self.environment is not None:
-            lights.append({"type": "environment", "radiance": _color_json(self.environment.radiance)})
+            lights.append({"type": "environment", "radiance": spectra.to_json(self.environment.radiance)})
         it = self.integrator
         return {
             "name": self.name,
             "sensor": sensor,
-            "materials": {k: {"type": m.type, "albedo": _color_json(m.albedo), **m.params}
+            "materials": {k: {"type": m.type, "albedo": spectra.to_json(m.albedo), **m.params}
                           for k, m in self.materials.items()},
             "shapes": shapes,
             "lights": lights,
@@ -598,13 +487,6 @@ class Scene:
             **({"film": {"mode": self.film.mode, "bins": self.film.bins}}
                if (self.film.mode, self.film.bins) != ("auto", 0) else {}),
         }
-
-
-def _color_json(c):
-    """JSON form of a colour value: an RGB list or a spectrum's source."""
-    from .spectra import Spectrum
-
-    return c.to_json() if isinstance(c, Spectrum) else list(c)
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -636,9 +518,9 @@ def _load_mesh(m: Mesh, path: str, base_dir: Path | None = None) -> None:
     if f.ndim != 2 or f.shape[1] != 3 or len(f) == 0 or f.min() < 0 or f.max() >= len(v):
         raise InputError(f"{path}.faces", "expected (m, 3) vertex indices in range", "check the mesh")
     m.vertices, m.faces = v, f.astype(np.int64)
-    m.scale = _positive(m.scale, f"{path}.scale")
-    m.translate = _vec3(m.translate, f"{path}.translate")
-    _bool(m.flip_normals, f"{path}.flip_normals")
+    m.scale = fields.positive(m.scale, f"{path}.scale")
+    m.translate = fields.vec3(m.translate, f"{path}.translate")
+    fields.boolean(m.flip_normals, f"{path}.flip_normals")
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -648,18 +530,18 @@ def _load_mesh(m: Mesh, path: str, base_dir: Path | None = None) -> None:
 def _emission_from(d: Any, path: str) -> Emission | None:
     if d is None:
         return None
-    d = _obj(d, path, ("radiance", "profile", "axis", "cos_theta", "two_sided", "modulation"), ("radiance",))
+    d = fields.obj(d, path, ("radiance", "profile", "axis", "cos_theta", "two_sided", "modulation"), ("radiance",))
     return Emission(radiance=d["radiance"], profile=d.get("profile", "uniform"), axis=d.get("axis", (0, 0, 1)),
-                    cos_theta=d.get("cos_theta", 0.0), two_sided=_bool(d.get("two_sided", False),
+                    cos_theta=d.get("cos_theta", 0.0), two_sided=fields.boolean(d.get("two_sided", False),
                                                                        f"{path}.two_sided"),
                     modulation=modulation_from(d.get("modulation"), f"{path}.modulation"))
 
 
 def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -> Scene:
     """Build and validate a Scene from its JSON form. ``base_dir`` resolves relative mesh paths."""
-    d = _obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator", "non_physical",
+    d = fields.obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator", "non_physical",
                      "film"))
-    non_physical = _bool(d.get("non_physical", False), "non_physical")
+    non_physical = fields.boolean(d.get("non_physical", False), "non_physical")
     mats: dict[str, Material] = {}
     md = d.get("materials", {"default": {"type": "lambert", "albedo": 0.5}})
     if not isinstance(md, dict):
@@ -668,11 +550,11 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         p = f"materials.{k}"
         if not isinstance(m, dict):
             raise InputError(p, "expected a JSON object", "write {\"type\": \"lambert\", \"albedo\": 0.5}")
-        typ = _choice(m.get("type", "lambert"), f"{p}.type", BSDF_TYPES)
+        typ = fields.choice(m.get("type", "lambert"), f"{p}.type", BSDF_TYPES)
         from brdfs import get as _get_bsdf
 
         allowed = ("type", "albedo") + tuple(_get_bsdf(typ).params)
-        _obj(m, p, allowed)
+        fields.obj(m, p, allowed)
         mats[k] = Material(type=typ, albedo=m.get("albedo", 0.5),
                            params={q: m[q] for q in m if q not in ("type", "albedo")})
     shapes: list = []
@@ -683,26 +565,26 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         p = f"shapes[{i}]"
         if not isinstance(s, dict) or "type" not in s:
             raise InputError(f"{p}.type", "missing", "give sphere, disk, rectangle or mesh")
-        typ = _choice(s["type"], f"{p}.type", ("sphere", "disk", "rectangle", "mesh"))
+        typ = fields.choice(s["type"], f"{p}.type", ("sphere", "disk", "rectangle", "mesh"))
         common = ("type", "material", "emission", "motion")
         mat = s.get("material", next(iter(mats)) if mats else "default")
         em = _emission_from(s.get("emission"), f"{p}.emission")
         if typ == "sphere":
-            _obj(s, p, common + ("center", "radius", "orientation", "cap_material", "cap_axis", "cap_cos"))
+            fields.obj(s, p, common + ("center", "radius", "orientation", "cap_material", "cap_axis", "cap_cos"))
             shapes.append(Sphere(center=s.get("center", (0, 0, 0)), radius=s.get("radius", 1.0),
                                  orientation=s.get("orientation", "outward"), material=mat, emission=em,
                                  cap_material=s.get("cap_material"), cap_axis=s.get("cap_axis", (0, 0, 1)),
                                  cap_cos=s.get("cap_cos", 1.0)))
         elif typ == "disk":
-            _obj(s, p, common + ("center", "normal", "radius"))
+            fields.obj(s, p, common + ("center", "normal", "radius"))
             shapes.append(Disk(center=s.get("center", (0, 0, 0)), normal=s.get("normal", (0, 0, 1)),
                                radius=s.get("radius", 1.0), material=mat, emission=em))
         elif typ == "rectangle":
-            _obj(s, p, common + ("corner", "edge_u", "edge_v"))
+            fields.obj(s, p, common + ("corner", "edge_u", "edge_v"))
             shapes.append(Rectangle(corner=s.get("corner", (0, 0, 0)), edge_u=s.get("edge_u", (1, 0, 0)),
                                     edge_v=s.get("edge_v", (0, 1, 0)), material=mat, emission=em))
         else:
-            _obj(s, p, common + ("file", "vertices", "faces", "scale", "translate", "flip_normals"))
+            fields.obj(s, p, common + ("file", "vertices", "faces", "scale", "translate", "flip_normals"))
             mesh = Mesh(file=s.get("file"), vertices=None, faces=None, scale=s.get("scale", 1.0),
                         translate=s.get("translate", (0, 0, 0)), flip_normals=s.get("flip_normals", False),
                         material=mat, emission=em)
@@ -724,30 +606,30 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         p = f"lights[{i}]"
         if not isinstance(l, dict) or "type" not in l:
             raise InputError(f"{p}.type", "missing", "give point or environment")
-        typ = _choice(l["type"], f"{p}.type", ("point", "environment"))
+        typ = fields.choice(l["type"], f"{p}.type", ("point", "environment"))
         if typ == "point":
-            _obj(l, p, ("type", "position", "intensity"), ("position", "intensity"))
+            fields.obj(l, p, ("type", "position", "intensity"), ("position", "intensity"))
             points.append(PointLight(position=l["position"], intensity=l["intensity"]))
         else:
-            _obj(l, p, ("type", "radiance"), ("radiance",))
+            fields.obj(l, p, ("type", "radiance"), ("radiance",))
             if env is not None:
                 raise InputError(p, "a second environment", "keep one environment light")
             env = Environment(radiance=l["radiance"])
-    it = _obj(d.get("integrator", {}), "integrator", ("max_depth", "nee", "rr", "rr_start"))
+    it = fields.obj(d.get("integrator", {}), "integrator", ("max_depth", "nee", "rr", "rr_start"))
     integ = Integrator(max_depth=it.get("max_depth", -1), nee=it.get("nee", False), rr=it.get("rr", "throughput"),
                        rr_start=it.get("rr_start", 1))
     sd = d.get("sensor", d.get("camera", {}))
-    sd = _obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height", "rays",
+    sd = fields.obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height", "rays",
                              "irradiance", "shutter"))
     if sd.get("type", "perspective") == "probe":
-        _obj(sd, "sensor", ("type", "rays", "irradiance"))
+        fields.obj(sd, "sensor", ("type", "rays", "irradiance"))
         rays = []
         for i, r in enumerate(sd.get("rays", [])):
-            _obj(r, f"sensor.rays[{i}]", ("origin", "direction"), ("origin", "direction"))
+            fields.obj(r, f"sensor.rays[{i}]", ("origin", "direction"), ("origin", "direction"))
             rays.append(RadianceProbe(r["origin"], r["direction"]))
         irr = []
         for i, q in enumerate(sd.get("irradiance", [])):
-            _obj(q, f"sensor.irradiance[{i}]", ("point", "normal"), ("point", "normal"))
+            fields.obj(q, f"sensor.irradiance[{i}]", ("point", "normal"), ("point", "normal"))
             irr.append(IrradianceProbe(q["point"], q["normal"]))
         sensor: Camera | Probe = Probe(rays=rays, irradiance=irr)
     else:
@@ -762,7 +644,7 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
     nm = d.get("name", name)
     if not isinstance(nm, str):
         raise InputError("name", "expected a string", "give the scene a name")
-    fd = _obj(d.get("film", {}), "film", ("mode", "bins"))
+    fd = fields.obj(d.get("film", {}), "film", ("mode", "bins"))
     film = Film(mode=fd.get("mode", "auto"), bins=fd.get("bins", 0))
     return Scene(sensor=sensor, shapes=shapes, materials=mats, point_lights=points, environment=env,
                  integrator=integ, non_physical=non_physical, name=nm, film=film).validate()

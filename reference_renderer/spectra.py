@@ -38,14 +38,13 @@ integrands of the interior sphere (L_e/(1 − ρ) with linearly varying ρ) the 
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
+from . import fields
 from .errors import InputError
 
 LAMBDA_MIN, LAMBDA_MAX = 360.0, 830.0
@@ -251,27 +250,6 @@ def tabulated(wavelengths, values) -> Spectrum:
                     {"spectrum": "tabulated", "wavelengths": list(wavelengths), "values": list(values)})
 
 
-def _num(x, path):
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(float(x)):
-        raise InputError(path, f"expected a finite number, got {json.dumps(x) if _ok(x) else x!r}",
-                         "give a finite number")
-    return float(x)
-
-
-def _ok(x) -> bool:
-    try:
-        json.dumps(x)
-        return True
-    except (TypeError, ValueError):
-        return False
-
-
-def _numlist(x, path, n_min=1):
-    if not isinstance(x, (list, tuple)) or len(x) < n_min:
-        raise InputError(path, f"expected a list of at least {n_min} numbers", "write it as [a, b, ...]")
-    return [_num(v, f"{path}[{i}]") for i, v in enumerate(x)]
-
-
 _KEYS = {"constant": ("value",), "tabulated": ("wavelengths", "values"), "colorchecker": ("patch",),
          "illuminant": ("name", "scale"), "blackbody": ("temperature", "scale"), "steps": ("edges", "values"),
          "line": ("center", "width", "value", "base")}
@@ -284,7 +262,7 @@ def parse(d: dict, path: str) -> Spectrum:
     """A spectrum from its JSON form {"spectrum": KIND, ...}; InputError names the field and the fix."""
     kind = d.get("spectrum")
     if kind not in KINDS:
-        raise InputError(f"{path}.spectrum", f"unknown spectrum kind {json.dumps(kind) if _ok(kind) else kind!r}",
+        raise InputError(f"{path}.spectrum", f"unknown spectrum kind {fields.shown(kind)}",
                          "use one of " + ", ".join(KINDS))
     for k in d:
         if k != "spectrum" and k not in _KEYS[kind]:
@@ -294,10 +272,10 @@ def parse(d: dict, path: str) -> Spectrum:
         if k not in d:
             raise InputError(f"{path}.{k}", f"missing for a {kind} spectrum", "add it")
     if kind == "constant":
-        return constant(_num(d["value"], f"{path}.value"))
+        return constant(fields.number(d["value"], f"{path}.value"))
     if kind == "tabulated":
-        lam = _numlist(d["wavelengths"], f"{path}.wavelengths")
-        val = _numlist(d["values"], f"{path}.values")
+        lam = fields.numbers(d["wavelengths"], f"{path}.wavelengths")
+        val = fields.numbers(d["values"], f"{path}.values")
         if len(lam) != len(val):
             raise InputError(f"{path}.values", f"{len(val)} values for {len(lam)} wavelengths",
                              "give one value per wavelength")
@@ -308,41 +286,41 @@ def parse(d: dict, path: str) -> Spectrum:
         p = d["patch"]
         names = checker_names()
         if isinstance(p, bool) or not ((isinstance(p, int) and 0 <= p < 24) or p in names):
-            raise InputError(f"{path}.patch", f"unknown patch {json.dumps(p) if _ok(p) else p!r}",
+            raise InputError(f"{path}.patch", f"unknown patch {fields.shown(p)}",
                              "give an index 0..23 or a name such as \"dark skin\"")
         return colorchecker(p)
     if kind == "illuminant":
         if d["name"] not in ILLUMINANTS:
-            raise InputError(f"{path}.name", f"unknown illuminant {json.dumps(d['name']) if _ok(d['name']) else ''}",
+            raise InputError(f"{path}.name", f"unknown illuminant {fields.shown(d['name'])}",
                              "use one of " + ", ".join(ILLUMINANTS))
-        s = _num(d.get("scale", 1.0), f"{path}.scale")
+        s = fields.number(d.get("scale", 1.0), f"{path}.scale")
         if s < 0:
             raise InputError(f"{path}.scale", f"{s} is negative", "give a scale >= 0")
         return illuminant(d["name"], s)
     if kind == "blackbody":
-        t = _num(d["temperature"], f"{path}.temperature")
+        t = fields.number(d["temperature"], f"{path}.temperature")
         if not 1000.0 <= t <= 1e6:
             raise InputError(f"{path}.temperature", f"{t} K is outside [1000, 1e6]", "give a temperature in kelvin")
-        s = _num(d.get("scale", 1.0), f"{path}.scale")
+        s = fields.number(d.get("scale", 1.0), f"{path}.scale")
         if s < 0:
             raise InputError(f"{path}.scale", f"{s} is negative", "give a scale >= 0")
         return blackbody(t, s)
     if kind == "steps":
-        edges = _numlist(d["edges"], f"{path}.edges")
-        vals = _numlist(d["values"], f"{path}.values")
+        edges = fields.numbers(d["edges"], f"{path}.edges")
+        vals = fields.numbers(d["values"], f"{path}.values")
         if len(vals) != len(edges) + 1:
             raise InputError(f"{path}.values", f"{len(vals)} values for {len(edges)} edges",
                              "give one value more than edges")
         if any(b <= a for a, b in zip(edges[:-1], edges[1:])):
             raise InputError(f"{path}.edges", "not strictly increasing", "sort the edges")
         return steps(edges, vals)
-    c, w = _num(d["center"], f"{path}.center"), _num(d["width"], f"{path}.width")
+    c, w = fields.number(d["center"], f"{path}.center"), fields.number(d["width"], f"{path}.width")
     if w <= 0:
         raise InputError(f"{path}.width", f"{w} nm is not positive", "give a line width > 0 nm (e.g. 1)")
     if c + w / 2 <= LAMBDA_MIN or c - w / 2 >= LAMBDA_MAX:
         raise InputError(f"{path}.center", f"the line at {c} nm lies outside [360, 830] nm",
                          "give a center within the film's range")
-    return line(c, w, _num(d["value"], f"{path}.value"), _num(d.get("base", 0.0), f"{path}.base"))
+    return line(c, w, fields.number(d["value"], f"{path}.value"), fields.number(d.get("base", 0.0), f"{path}.base"))
 
 
 def check_range(s: Spectrum, path: str, lo: float, hi: float | None, what: str) -> Spectrum:
@@ -352,6 +330,31 @@ def check_range(s: Spectrum, path: str, lo: float, hi: float | None, what: str) 
         raise InputError(path, f"{what} spectrum reaches {s.max:g} > {hi:g}",
                          f"give a {what} in [{lo:g}, {hi:g}], or set \"non_physical\": true in the scene")
     return s
+
+
+def colour(x: Any, path: str, *, lo: float = 0.0, hi: float | None = None, what: str = "radiance"):
+    """A colour value: a scalar (grey), an RGB triple, each component in [lo, hi], or a spectrum
+    ({"spectrum": ...}, `parse`) with every value in [lo, hi]."""
+    if isinstance(x, dict):
+        x = parse(x, path)
+    if isinstance(x, Spectrum):
+        return check_range(x, path, lo, hi, what)
+    if isinstance(x, (int, float)) and not isinstance(x, bool):
+        x = [x, x, x]
+    c = fields.vec3(x, path)
+    for i, v in enumerate(c):
+        if v < lo:
+            raise InputError(f"{path}[{i}]" if len(set(c)) > 1 else path, f"{what} {v} is negative",
+                             f"give a {what} >= {lo}")
+        if hi is not None and v > hi:
+            raise InputError(f"{path}[{i}]" if len(set(c)) > 1 else path, f"{what} {v} is above {hi}",
+                             f"give a {what} in [{lo}, {hi}], or set \"non_physical\": true in the scene")
+    return c
+
+
+def to_json(c):
+    """The JSON form of a colour value: an RGB list or a spectrum's source."""
+    return c.to_json() if isinstance(c, Spectrum) else list(c)
 
 
 def reflectance_to_rgb(s: Spectrum) -> np.ndarray:

@@ -5,7 +5,7 @@ optional constant environment and the integrator settings. Everything is validat
 the tracer never sees a NaN radiance, a negative albedo or a missing mesh: bad input raises `InputError` naming
 the JSON field (for example ``shapes[0].emission.radiance``) and the fix.
 
-Conventions (see DESIGN.md): radiance in linear sRGB primaries; lengths in any unit (the tracer is scale
+Conventions (see docs/architecture.md): radiance in linear sRGB primaries; lengths in any unit (the tracer is scale
 invariant); a sphere's ``orientation`` says which side its normal, and hence its emission, faces.
 """
 

@@ -1,4 +1,4 @@
-/* bsdf.cl — the BSDF interface (DESIGN.md) and the dispatch to the models this scene uses (BSDF_* flags).
+/* bsdf.cl — the BSDF interface (docs/architecture.md) and the dispatch to the models this scene uses (BSDF_* flags).
  * All directions are local (z = normal) and point away from the surface.
  *   bsdf_eval(b, wi, wo)   f(ω_i, ω_o)
  *   bsdf_pdf(b, wi, wo)    solid-angle density of sampling ω_i given ω_o

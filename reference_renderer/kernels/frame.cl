@@ -1,4 +1,4 @@
-/* frame.cl — the local shading frame: z is the normal (DESIGN.md).
+/* frame.cl — the local shading frame: z is the normal (docs/architecture.md).
  * Orthonormal basis from a unit normal without a branch on the axis, Duff et al., "Building an Orthonormal
  * Basis, Revisited", JCGT 6(1), 2017, Listing 3. */
 typedef struct { real3 t, b, n; } Frame;

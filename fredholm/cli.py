@@ -9,7 +9,7 @@
     fredholm report [CASES] [--renderer SPECS] [--counts 16,64,256] [--set CASE.key=v[,v...] ...]
                     [--plan FILE.toml] [--detect 0.1%] [--max-seconds S] [--out DIR]
     fredholm compare --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR [CASES] [same options as report]
-    fredholm export [CASES] [--set key=value ...] --out DIR
+    fredholm export [CASES] [--set key=value ...] [--format pbrt [--spp N] [--seed S]] --out DIR
     fredholm cases | devices
 
 Exit codes: 0 success, 1 a check failed, 2 bad input (one line naming the field and the fix), 3 no usable
@@ -459,6 +459,10 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("cases", nargs="*", metavar="CASE", help="cases (default: the standard cases)")
     ex.add_argument("--set", action="append", metavar="KEY=VALUE", help="case parameter")
     ex.add_argument("--out", required=True, metavar="DIR")
+    ex.add_argument("--format", metavar="FORMAT", help="fredholm (default: JSON, OBJ, Mitsuba XML) or pbrt "
+                    "(pbrt-v4 scene files, docs/pbrt.md)")
+    ex.add_argument("--spp", type=int, metavar="N", help="--format pbrt: samples per pixel written (default 256)")
+    ex.add_argument("--seed", type=int, metavar="S", help="--format pbrt: the sampler's seed (default 0)")
     ex.set_defaults(func=cmd_export)
     cv = sub.add_parser("coverage", help="which cases translate to which renderers, and why not")
     cv.add_argument("--renderer", metavar="SPECS", help="comma-separated adapter specs (default: the Mitsuba variants)")

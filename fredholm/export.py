@@ -12,6 +12,11 @@ Per case (at its default parameters, or with --set), into DIR:
   ``<label>.exr`` that `fredholm compare --renderer exr:DIR` reads back (channels: see fredholm/adapters/exr_dir.py).
 
 The JSON round trip holds: loading ``<label>.json`` and exporting the scene again gives the same JSON.
+
+``--format pbrt`` writes instead, per label, ``<label>.pbrt``: a pbrt-v4 scene file (fredholm/adapters/pbrt.py)
+that renders ``<label>.exr`` into the directory pbrt runs in, at ``--spp`` samples (default PBRT_SPP) and
+``--seed``; the manifest gives per label the file or, where the scene does not translate, the reason, and the
+pbrt settings written (maxdepth, film, sampler). docs/pbrt.md is the round trip step by step.
 """
 
 from __future__ import annotations
@@ -49,6 +54,42 @@ def scene_json(scene: Scene, out: Path, label: str) -> dict:
     return d
 
 
+FORMATS = ("fredholm", "pbrt")
+PBRT_SPP = 256
+
+
+def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_SPP, seed: int = 0) -> dict:
+    """cases: (label, case name, parameters). Writes <label>.pbrt for each case that translates and the manifest;
+    every file is made in memory first, so that a failure leaves none. Returns the manifest."""
+    import analytic_cases
+
+    from .adapters import NotTranslatable
+    from .adapters import pbrt as pb
+    from .report import _write
+
+    files, manifest = {}, {}
+    for label, case, params in cases:
+        mod = analytic_cases.get(case)
+        scene = mod.scene(**params)
+        entry = {"format": "pbrt", "case": case, "parameters": mod.params(**params), "width": scene.width,
+                 "height": scene.height, "expected_exr": f"{label}.exr"}
+        try:
+            header = (f"written by `fredholm export --format pbrt`: {label} (case {case})\n"
+                      f"render: cd into this directory, then `pbrt {label}.pbrt` writes {label}.exr\n"
+                      f"judge: fredholm compare --renderer exr:<this directory> ({label} is the row label)")
+            files[f"{label}.pbrt"] = pb.translate(scene, f"{label}.exr", spp, seed, header)
+            entry.update({"pbrt": f"{label}.pbrt", "settings": pb.settings(scene, spp, seed),
+                          "model_definition": pb.MODEL_DEFINITION})
+        except NotTranslatable as exc:
+            entry.update({"pbrt": None, "reason": str(exc)})
+        manifest[label] = entry
+    out.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        _write(out / name, text)
+    _write(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
+    return manifest
+
+
 def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
     """cases: (label, case name, parameters). Returns the manifest."""
     import analytic_cases
@@ -83,6 +124,17 @@ def main(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", f"{out} is a file", "give a directory")
+    fmt = getattr(args, "format", None) or "fredholm"
+    if fmt not in FORMATS:
+        raise InputError("--format", f"unknown format {fmt!r}", "use --format fredholm (the default) or --format pbrt")
+    spp = getattr(args, "spp", None)
+    if spp is not None and (fmt != "pbrt" or spp < 1):
+        raise InputError("--spp", f"{spp} is not a sample count for --format {fmt}",
+                         "give --spp N >= 1 with --format pbrt (the fredholm format has no sample count)")
+    seed = getattr(args, "seed", None)
+    if seed is not None and (fmt != "pbrt" or not 0 <= seed < 2 ** 31):
+        raise InputError("--seed", f"{seed} is not a pbrt seed for --format {fmt}",
+                         "give --seed S with 0 <= S < 2^31 and --format pbrt")
     import analytic_cases
 
     sets = dict(_parse_sets(args.set))
@@ -98,6 +150,13 @@ def main(args) -> int:
             params = {**compare.BASE.get(c, {}), **sets}
             analytic_cases.get(c).params(**params)  # validates names, types and ranges
             rows.append((compare.label_of(c, params), c, params))   # the label compare's row gets
+    if fmt == "pbrt":
+        man = export_pbrt(rows, out, spp or PBRT_SPP, seed or 0)
+        for label, e in man.items():
+            print(f"{out / e['pbrt']}" if e["pbrt"] else f"{label}: not translatable to pbrt-v4: {e['reason']}")
+        print(f"render: cd {out} && pbrt LABEL.pbrt (each writes LABEL.exr there), then: "
+              f"fredholm compare --renderer exr:{out}")
+        return 0
     man = export(rows, out)
     for label, e in man.items():
         print(f"{out / e['json']}" + (f", {out / e['mitsuba_xml']}" if e["mitsuba_xml"] else

@@ -10,6 +10,9 @@ Channels accepted (float32 or float16; half is read as float64 too):
   it needs the sample count: ``n.R n.G n.B`` channels, or an ``spp`` header attribute (an integer, or a string
   holding one).
 - optional header attribute ``render_seconds`` (float or string): the render time, for the efficiency figures.
+- pbrt-v4's own attributes are read too (src/pbrt/util/image.cpp, Image::WriteEXR): ``samplesPerPixel`` (int)
+  as ``spp`` and ``renderTimeSeconds`` (float) as ``render_seconds``. Its `rgb` film writes R G B (half floats
+  unless the film says ``"bool savefp16" false``, as `fredholm export --format pbrt` does) and no variance.
 - the tracer's own layout (reference_renderer/exr.py: the ``fredholm.*`` hi + lo channels and the ``fredholm``
   header attribute) is read exactly through reference_renderer.exr.read.
 
@@ -64,6 +67,8 @@ def read_image(path: Path) -> tuple[Moments, dict]:
         raise InputError(str(path), "no R G B (or Y) channels", FIX)
     mean = np.stack([px(c) for c in names], -1)
     spp = _attr(h, "spp")
+    if spp is None:
+        spp = _attr(h, "samplesPerPixel")   # pbrt-v4
     try:
         spp = int(spp) if spp is not None else None
     except (TypeError, ValueError):
@@ -91,6 +96,8 @@ def read_image(path: Path) -> tuple[Moments, dict]:
     nan = bad_nan.astype(np.uint64)
     inf = bad_inf.astype(np.uint64)
     rs = _attr(h, "render_seconds")
+    if rs is None:
+        rs = _attr(h, "renderTimeSeconds")   # pbrt-v4
     try:
         rs = float(rs) if rs is not None else None
     except (TypeError, ValueError):

@@ -1,0 +1,284 @@
+"""pbrt-v4 scene files (`fredholm export --format pbrt`): a case's scene for a user's own pbrt binary.
+
+pbrt-v4 has no Python package: its users render scene files (https://pbrt.org/fileformat-v4). `translate`
+writes one, `why_not` says why a scene has none, and the images pbrt writes are judged by `exr:DIR`
+(fredholm/adapters/exr_dir.py), one ``<label>.exr`` per exported row. The facts below are pbrt-v4's source
+(github.com/mmp/pbrt-v4, the files named), read for this mapping:
+
+| fredholm | pbrt-v4 |
+|---|---|
+| perspective camera, vertical fov | `Scale -1 1 1` · `LookAt`, `Camera "perspective"` with `fov` and `screenwindow` [−w/h, w/h, −1, 1] |
+| orthographic camera, view_width | `Camera "orthographic"`, `screenwindow` [±view_width/2, ±view_width·h/(2w)] |
+| pixel = box-filtered mean | `PixelFilter "box"` radius 0.5 (a uniform position in the pixel, weight 1) |
+| film: linear sRGB radiance | `Film "rgb"`, float EXR (`savefp16` false), sensor `cie1931`, `iso` 100, `whitebalance` 0 |
+| independent samples, seed | `Sampler "independent"` with `pixelsamples` and `seed` |
+| sphere (inward: normals in) | `Shape "sphere"` after `Translate`; inward: `ReverseOrientation` |
+| disk | `Shape "disk"` after `Translate` · `Rotate` (object +z onto the normal) |
+| rectangle corner, edge_u, edge_v | `Shape "bilinearmesh"` P = [c, c+u, c+v, c+u+v]: normal ∂p/∂u × ∂p/∂v = u × v |
+| mesh (counter-clockwise front) | `Shape "trianglemesh"` P, indices: normal (p1 − p0) × (p2 − p0), as ours |
+| lambert ρ | `diffuse` `reflectance` ρ (two-sided, f = ρ/π) |
+| mirror (n + ik) | `conductor`, `roughness` 0, constant `eta`, `k` (exact unpolarised Fresnel, FrComplex) |
+| conductor GGX α (n + ik) | `conductor`, `uroughness` = `vroughness` = α, `remaproughness` false (TrowbridgeReitz, Smith G₂ height-correlated, as ours) |
+| dielectric η | `dielectric` `eta` η, roughness 0 |
+| uniform area emission L (one- or two-sided) | `AreaLightSource "diffuse"` `L`, `twosided` |
+| point light I | `LightSource "point"` `I`, `from` |
+| constant environment L | `LightSource "infinite"` `L` |
+| max_depth k (scattering events, 0 = emission only) | `Integrator "path"` `maxdepth` k, `regularize` false |
+
+Depth. pbrt-v4's PathIntegrator::Li (src/pbrt/cpu/integrators.cpp) adds the emission a ray finds, then ends
+the path at `if (depth++ == maxDepth)` before sampling light or BSDF at that vertex: maxdepth 0 is emission only
+and maxdepth k counts k scattering events, our max_depth exactly (Mitsuba's max_depth is ours + 1). pbrt has no
+unbounded depth: −1 becomes UNBOUNDED_DEPTH, whose truncated tail ρ^(UNBOUNDED_DEPTH + 1) (≤ 0.999^100001 ≈
+4e-44 of the answer for every albedo the cases allow) is far below float precision. Roulette is pbrt's own and
+not settable: from the second scattering event a path survives with probability min(1, max of β·η²) —
+unbiased like ours, so the expected image is the same; only the variance differs. pbrt always samples the
+lights (MIS with the BSDF); our `nee` changes the variance only.
+
+Radiance units. pbrt-v4 scales every light to luminance: DiffuseAreaLight, PointLight and the infinite light
+divide their `scale` by SpectrumToPhotometric(L) (src/pbrt/lights.cpp), which for an `rgb` value is the
+luminance of the colour space's illuminant alone (src/pbrt/util/spectrum.cpp), so "rgb L" [v v v] emits
+v · D65(λ)/Y(D65): luminance v, and linear sRGB (v, v, v) on an sRGB film. A grey `rgb` reflectance ρ is the
+constant spectrum ρ (RGBToSpectrumTable: r = g = b gives the sigmoid polynomial (0, 0, (ρ − ½)/√(ρ(1 − ρ))),
+whose value is ρ at every λ). The film's imaging ratio is exposure time · ISO/100 (PixelSensor::Create,
+src/pbrt/film.cpp) with exposure time = shutterclose − shutteropen (src/pbrt/scene.cpp): shutter [0, 1] and
+ISO 100 give 1; the `cie1931` sensor with `whitebalance` 0 applies no white balance; `maxcomponentvalue` is
+left at its default, infinity (no clamp). So a pixel is the radiance unscaled, in linear sRGB; a grey scene's
+three channels each estimate the grey value (every channel is a combination of X, Y, Z of a spectrum
+proportional to D65). pbrt samples wavelengths; a grey scene's spectra are D65 times constants, so the
+expected image is the case's closed form.
+
+Not translated (`why_not`): probe sensors (pbrt-v4 has cameras only; a probe would be a 1×1 camera per probe,
+one file each, not done), spectra (pbrt renders spectrally but its films write RGB of a colour space, where our
+spectral film records CIE XYZ, and it rescales an emission spectrum to luminance 1; not mapped yet), motion and
+L_e(t), spherical cap emission or a cap material (a partial sphere, `zmin`, would carry it, but pbrt-v4's
+Sphere::Sample(u) (src/pbrt/shapes.cpp) samples the whole sphere with the pdf 1/Area() of the partial one, so
+a partial sphere as an area light is sampled wrongly), Oren–Nayar and Phong (pbrt-v4 has neither), the
+compensated conductor, Beckmann microfacets (pbrt-v4 has Trowbridge–Reitz only), a tinted conductor or
+dielectric (pbrt's have no albedo factor), the rough dielectric (no expected value for pbrt's definition is
+derived here).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+
+from . import NotTranslatable
+
+# pbrt-v4 has no unbounded depth (its "maxdepth" is an int, default 5): the depth that stands for our −1
+UNBOUNDED_DEPTH = 100000
+# the renders of the round trip: a float EXR, unscaled radiance, no white balance
+FILM_SETTINGS = {"sensor": "cie1931", "iso": 100.0, "whitebalance": 0.0, "savefp16": False}
+SHUTTER = (0.0, 1.0)   # exposure time 1: the imaging ratio exposure · ISO/100 is 1
+
+MODEL_DEFINITION = ("pbrt-v4's diffuse (f = rho/pi), area, point and infinite lights scaled to luminance "
+                    "(lights.cpp), imaging ratio 1: the case's closed form")
+
+
+def maxdepth(max_depth: int) -> int:
+    """pbrt-v4's `maxdepth` for our max_depth (both count scattering events; −1 is UNBOUNDED_DEPTH)."""
+    return UNBOUNDED_DEPTH if max_depth < 0 else int(max_depth)
+
+
+def _num(x) -> str:
+    x = float(x)
+    if not math.isfinite(x):
+        raise NotTranslatable(f"a non-finite number {x!r}")
+    return repr(x)
+
+
+def _vec(xs) -> str:
+    return " ".join(_num(x) for x in np.asarray(xs, np.float64).ravel())
+
+
+def _nums(xs) -> str:
+    return f"[ {_vec(xs)} ]"
+
+
+def _grey(value, what: str) -> tuple[float, float, float]:
+    """A grey RGB triple of the scene. A spectrum is not translated (see the module's notes), nor a colour:
+    pbrt-v4 upsamples an RGB value to a smooth spectrum (RGBAlbedoSpectrum, RGBIlluminantSpectrum) and multiplies
+    spectra along a path, where our RGB mode multiplies the three channels; the two agree for grey values only."""
+    from reference_renderer.spectra import Spectrum
+
+    if isinstance(value, Spectrum):
+        raise NotTranslatable(f"{what} is a spectrum: pbrt-v4's films write RGB of a colour space, not the CIE XYZ "
+                              "of our spectral film, and it rescales emission spectra to luminance 1")
+    v = tuple(float(x) for x in value)
+    if len(set(v)) > 1:
+        raise NotTranslatable(f"{what} is a colour {list(v)}: pbrt-v4 multiplies its spectral upsampling along a "
+                              "path, not the RGB channels (grey values only)")
+    return v
+
+
+def _rgb(value, what: str) -> str:
+    return _nums(_grey(value, what))
+
+
+def _material(name: str, m) -> str:
+    """MakeNamedMaterial for our material, or NotTranslatable."""
+    P = m.params
+    q = f'"{name}"'
+    if m.type == "lambert":
+        return f'MakeNamedMaterial {q} "string type" [ "diffuse" ] "rgb reflectance" {_rgb(m.albedo, name)}'
+    if m.type in ("mirror", "conductor", "dielectric"):
+        if any(x != 1.0 for x in _grey(m.albedo, name)):
+            raise NotTranslatable(f"material {name!r}: a tinted {m.type} (albedo {list(m.albedo)}): pbrt-v4's "
+                                  f"{'dielectric' if m.type == 'dielectric' else 'conductor'} has no albedo factor")
+    if m.type in ("mirror", "conductor"):
+        eta, k = float(P.get("eta", 1.5)), float(P.get("k", 0.0))
+        # a constant spectrum: "spectrum" [λ v ...] over pbrt's visible range, [360, 830] nm (spectrum.h)
+        s = (f'MakeNamedMaterial {q} "string type" [ "conductor" ] "spectrum eta" [ 360 {_num(eta)} 830 {_num(eta)} ] '
+             f'"spectrum k" [ 360 {_num(k)} 830 {_num(k)} ] "bool remaproughness" false')
+        if m.type == "mirror":
+            return s + ' "float roughness" [ 0 ]'
+        if int(P.get("distribution", 0)) != 0:
+            raise NotTranslatable(f"material {name!r}: Beckmann microfacets (pbrt-v4 has Trowbridge-Reitz only)")
+        a = _num(P.get("alpha", 0.3))
+        return s + f' "float uroughness" [ {a} ] "float vroughness" [ {a} ]'
+    if m.type == "dielectric":
+        return (f'MakeNamedMaterial {q} "string type" [ "dielectric" ] "float eta" [ {_num(P.get("eta", 1.5))} ] '
+                '"float roughness" [ 0 ] "bool remaproughness" false')
+    if m.type == "rough_dielectric":
+        raise NotTranslatable(f"material {name!r}: rough_dielectric: no expected value for pbrt-v4's rough "
+                              "dielectric is derived here")
+    names = {"oren_nayar": "Oren-Nayar", "phong": "Phong"}
+    raise NotTranslatable(f"material {name!r}: BSDF {m.type}: pbrt-v4 has no {names.get(m.type, m.type)} model")
+
+
+def why_not(scene: Scene) -> str | None:
+    """None when `scene` translates, else the reason."""
+    try:
+        translate(scene)
+    except NotTranslatable as exc:
+        return str(exc)
+    return None
+
+
+def _rotate_z_to(n) -> str:
+    """A `Rotate` taking object +z onto the unit vector n (about z × n by the angle between them)."""
+    n = np.asarray(n, np.float64) / np.linalg.norm(n)
+    axis = np.cross([0.0, 0.0, 1.0], n)
+    s = float(np.linalg.norm(axis))
+    angle = math.degrees(math.atan2(s, float(n[2])))
+    if s < 1e-12:   # n = ±z: no turn, or a half turn about x
+        return "" if n[2] > 0 else "Rotate 180 1 0 0"
+    return f"Rotate {_num(angle)} {_vec(axis / s)}"
+
+
+def _camera(c: Camera) -> list[str]:
+    if c.shutter[1] > c.shutter[0]:
+        raise NotTranslatable("motion blur (a shutter interval): not exported to pbrt-v4")
+    fwd = np.asarray(c.look_at, np.float64) - np.asarray(c.position, np.float64)
+    if np.linalg.norm(np.cross(fwd, c.up)) < 1e-12 * np.linalg.norm(fwd) * np.linalg.norm(c.up):
+        raise NotTranslatable("the camera's up vector is parallel to its view direction")
+    aspect = c.width / c.height
+    # pbrt's LookAt puts camera +x along up × forward, the image's left in our frame (right = forward × up,
+    # reference_renderer/pack.py); Scale -1 1 1 first turns it to our right, so the image is not mirrored
+    lines = ["Scale -1 1 1", f"LookAt {_vec(c.position)}  {_vec(c.look_at)}  {_vec(c.up)}"]
+    if c.type == "perspective":
+        # the screen window fixes the vertical extent at ±1, so `fov` is the vertical field of view whatever the
+        # aspect (pbrt's default applies fov to the shorter side)
+        lines.append(f'Camera "perspective" "float fov" [ {_num(c.fov)} ] "float screenwindow" '
+                     f'{_nums([-aspect, aspect, -1, 1])} "float lensradius" [ 0 ] '
+                     f'"float shutteropen" [ {_num(SHUTTER[0])} ] "float shutterclose" [ {_num(SHUTTER[1])} ]')
+    else:
+        hx = c.view_width / 2
+        lines.append(f'Camera "orthographic" "float screenwindow" {_nums([-hx, hx, -hx / aspect, hx / aspect])} '
+                     f'"float lensradius" [ 0 ] "float shutteropen" [ {_num(SHUTTER[0])} ] '
+                     f'"float shutterclose" [ {_num(SHUTTER[1])} ]')
+    return lines
+
+
+def _shape(i: int, sh) -> list[str]:
+    em = sh.emission
+    if em is not None:
+        if em.modulation is not None:
+            raise NotTranslatable(f"shapes[{i}]: time-varying emission L_e(t) (pbrt-v4's area lights are constant)")
+        if em.profile != "uniform":
+            raise NotTranslatable(f"shapes[{i}]: {em.profile} emission: a partial sphere would carry it, but "
+                                  "pbrt-v4 samples a partial sphere's light as the whole sphere "
+                                  "(Sphere::Sample(u), shapes.cpp)")
+    if getattr(sh, "motion", None) is not None:
+        raise NotTranslatable(f"shapes[{i}]: keyframed motion: not exported to pbrt-v4")
+    out = ["AttributeBegin", f'  NamedMaterial "{sh.material}"']
+    if em is not None and any(x != 0 for x in _grey(em.radiance, f"shapes[{i}].emission.radiance")):
+        out.append(f'  AreaLightSource "diffuse" "rgb L" {_rgb(em.radiance, f"shapes[{i}].emission.radiance")} '
+                   f'"bool twosided" {"true" if em.two_sided else "false"}')
+    if isinstance(sh, Sphere):
+        if sh.cap_material is not None:
+            raise NotTranslatable(f"shapes[{i}]: a cap material (a port): not exported to pbrt-v4")
+        out.append(f"  Translate {_vec(sh.center)}")
+        if sh.orientation == "inward":
+            out.append("  ReverseOrientation")
+        out.append(f'  Shape "sphere" "float radius" [ {_num(sh.radius)} ]')
+    elif isinstance(sh, Disk):
+        out.append(f"  Translate {_vec(sh.center)}")
+        r = _rotate_z_to(sh.normal)
+        if r:
+            out.append("  " + r)
+        out.append(f'  Shape "disk" "float radius" [ {_num(sh.radius)} ]')
+    elif isinstance(sh, Rectangle):
+        c, u, v = (np.asarray(x, np.float64) for x in (sh.corner, sh.edge_u, sh.edge_v))
+        out.append(f'  Shape "bilinearmesh" "point3 P" {_nums([c, c + u, c + v, c + u + v])} '
+                   '"integer indices" [ 0 1 2 3 ]')
+    elif isinstance(sh, Mesh):
+        v = np.asarray(sh.vertices, np.float64) * sh.scale + np.asarray(sh.translate, np.float64)
+        f = np.asarray(sh.faces, np.int64)
+        if sh.flip_normals:
+            f = f[:, ::-1]
+        out.append(f'  Shape "trianglemesh" "point3 P" {_nums(v)} "integer indices" '
+                   "[ " + " ".join(str(int(x)) for x in f.ravel()) + " ]")
+    else:  # pragma: no cover - the scene model has no other shapes
+        raise NotTranslatable(f"shapes[{i}]: unknown shape")
+    out.append("AttributeEnd")
+    return out
+
+
+def settings(scene: Scene, spp: int, seed: int) -> dict:
+    """The pbrt-v4 settings a translation of `scene` writes (for the manifest and the report)."""
+    return {"integrator": "path", "maxdepth": maxdepth(scene.integrator.max_depth), "regularize": False,
+            "lightsampler": "bvh (pbrt's default)", "roulette": "pbrt's own (not settable)", "sampler": "independent",
+            "pixelsamples": int(spp), "seed": int(seed), "film": "rgb", "pixelfilter": "box 0.5",
+            "shutter": list(SHUTTER), **FILM_SETTINGS}
+
+
+def translate(scene: Scene, filename: str = "image.exr", spp: int = 64, seed: int = 0, header: str = "") -> str:
+    """The pbrt-v4 scene file of `scene` rendering to `filename` (raises NotTranslatable)."""
+    if isinstance(scene.sensor, Probe):
+        raise NotTranslatable("probe sensor: pbrt-v4 has cameras only (a probe would be a 1x1 camera per probe, "
+                              "one file each; not exported)")
+    if scene.film.mode == "spectral" or scene.spectral:
+        raise NotTranslatable("a spectral film: pbrt-v4's films write RGB of a colour space, not the CIE XYZ our "
+                              "spectral film records")
+    c: Camera = scene.sensor
+    shapes = [_shape(i, sh) for i, sh in enumerate(scene.shapes)]   # their reasons first (L_e(t) has a shutter)
+    lines = [f"# {line}" for line in header.splitlines()]
+    lines += _camera(c)
+    lines.append(f'Film "rgb" "string filename" [ "{filename}" ] "integer xresolution" [ {int(c.width)} ] '
+                 f'"integer yresolution" [ {int(c.height)} ] "string sensor" [ "{FILM_SETTINGS["sensor"]}" ] '
+                 f'"float iso" [ {_num(FILM_SETTINGS["iso"])} ] "float whitebalance" '
+                 f'[ {_num(FILM_SETTINGS["whitebalance"])} ] "bool savefp16" false')
+    lines.append('PixelFilter "box" "float xradius" [ 0.5 ] "float yradius" [ 0.5 ]')
+    lines.append(f'Sampler "independent" "integer pixelsamples" [ {int(spp)} ] "integer seed" [ {int(seed)} ]')
+    lines.append(f'Integrator "path" "integer maxdepth" [ {maxdepth(scene.integrator.max_depth)} ] '
+                 '"bool regularize" false')
+    lines.append("WorldBegin")
+    used = {sh.material for sh in scene.shapes} | {sh.cap_material for sh in scene.shapes if
+                                                    isinstance(sh, Sphere) and sh.cap_material}
+    for name, m in scene.materials.items():
+        if name in used:
+            if '"' in name:
+                raise NotTranslatable(f"material {name!r}: a name with a double quote")
+            lines.append(_material(name, m))
+    for sh in shapes:
+        lines += sh
+    for i, p in enumerate(scene.point_lights):
+        lines.append(f'LightSource "point" "rgb I" {_rgb(p.intensity, f"point_lights[{i}].intensity")} '
+                     f'"point3 from" {_nums(p.position)}')
+    if scene.environment is not None:
+        lines.append(f'LightSource "infinite" "rgb L" {_rgb(scene.environment.radiance, "environment.radiance")}')
+    return "\n".join(lines) + "\n"

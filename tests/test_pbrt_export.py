@@ -1,0 +1,323 @@
+"""`fredholm export --format pbrt`: pbrt-v4 scene files, parsed back by a tokenizer of the syntax written
+(https://pbrt.org/fileformat-v4: directives, then "type name" parameters with a value or a [ list ]), and the
+mapping of camera, depth, materials and lights checked on the parsed structure. pbrt itself is not needed."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+import analytic_cases
+from fredholm import cli
+from fredholm.adapters import NotTranslatable
+from fredholm.adapters import pbrt as pb
+from reference_renderer.scene import Emission, Material, PointLight, Sphere
+
+TOKEN = re.compile(r'\s*(?:(#[^\n]*)|("[^"]*")|(\[)|(\])|([^\s\[\]"#]+))')
+DIRECTIVES = {"Scale", "LookAt", "Camera", "Film", "PixelFilter", "Sampler", "Integrator", "WorldBegin",
+              "MakeNamedMaterial", "NamedMaterial", "AttributeBegin", "AttributeEnd", "AreaLightSource", "Translate",
+              "Rotate", "ReverseOrientation", "Shape", "LightSource"}
+TYPES = {"integer", "float", "point3", "rgb", "spectrum", "string", "bool"}
+
+
+def tokens(text):
+    pos, out = 0, []
+    while text[pos:].strip():
+        m = TOKEN.match(text, pos)
+        assert m and m.end() > pos, f"cannot tokenize at {text[pos:pos + 40]!r}"
+        pos = m.end()
+        if m.group(1) or not m.group(0).strip():
+            continue
+        out.append(next(g for g in m.groups()[1:] if g is not None))
+    return out
+
+
+def value(tok, kind):
+    if kind in ("string", "spectrum") and tok.startswith('"'):
+        return tok[1:-1]
+    if kind == "bool":
+        assert tok in ("true", "false"), tok
+        return tok == "true"
+    if kind == "integer":
+        assert re.fullmatch(r"-?\d+", tok), tok
+        return int(tok)
+    return float(tok)
+
+
+def parse(text):
+    """[(directive, [positional numbers/strings], {name: (type, [values])})] of a pbrt-v4 file."""
+    toks, i, out = tokens(text), 0, []
+    while i < len(toks):
+        d = toks[i]
+        assert d in DIRECTIVES, f"unknown directive {d!r}"
+        i += 1
+        args, params = [], {}
+        while i < len(toks) and toks[i] not in DIRECTIVES:
+            t = toks[i]
+            if t.startswith('"') and " " in t:   # a parameter: "type name" then a value or a list
+                kind, name = t[1:-1].split()
+                assert kind in TYPES, kind
+                assert name not in params, f"{d}: {name} twice"
+                i += 1
+                if toks[i] == "[":
+                    j = toks.index("]", i)
+                    vals = [value(x, kind) for x in toks[i + 1:j]]
+                    i = j + 1
+                else:
+                    vals = [value(toks[i], kind)]
+                    i += 1
+                params[name] = (kind, vals)
+            else:
+                args.append(t[1:-1] if t.startswith('"') else float(t))
+                i += 1
+        out.append((d, args, params))
+    return out
+
+
+def one(parsed, name):
+    found = [x for x in parsed if x[0] == name]
+    assert len(found) == 1, f"{name}: {len(found)}"
+    return found[0]
+
+
+def export(tmp_path, *argv):
+    assert cli.main(["export", "--format", "pbrt", "--out", str(tmp_path), *argv]) == 0
+    return json.loads((tmp_path / "manifest.json").read_text())
+
+
+def test_every_translatable_case_parses(tmp_path):
+    man = export(tmp_path, *analytic_cases.CASES)
+    written = {k: e for k, e in man.items() if e["pbrt"]}
+    assert {e["case"] for e in written.values()} == {"interior_sphere", "convex_furnace", "generalized_furnace",
+                                                    "mesh_furnace"}
+    for label, e in man.items():
+        case = analytic_cases.get(e["case"])
+        if not e["pbrt"]:
+            assert e["reason"] and not (tmp_path / f"{label}.pbrt").exists()
+            continue
+        scene = case.scene(**e["parameters"])
+        p = parse((tmp_path / e["pbrt"]).read_text())
+        film = one(p, "Film")[2]
+        assert film["filename"] == ("string", [f"{label}.exr"]) and e["expected_exr"] == f"{label}.exr"
+        assert film["xresolution"][1] == [scene.width] and film["yresolution"][1] == [scene.height]
+        assert film["savefp16"][1] == [False] and film["iso"][1] == [100.0] and film["whitebalance"][1] == [0.0]
+        assert film["sensor"][1] == ["cie1931"] and one(p, "Film")[1] == ["rgb"]
+        assert one(p, "PixelFilter")[1] == ["box"]
+        integ = one(p, "Integrator")
+        assert integ[1] == ["path"] and integ[2]["regularize"][1] == [False]
+        assert integ[2]["maxdepth"][1] == [pb.maxdepth(scene.integrator.max_depth)] == [e["settings"]["maxdepth"]]
+        names = [d for d, _, _ in p]
+        assert names.index("WorldBegin") > names.index("Camera") and names.count("AttributeBegin") == \
+            names.count("AttributeEnd") == len(scene.shapes)
+        kinds = [a[0] for d, a, _ in p if d == "Shape"]
+        assert len(kinds) == len(scene.shapes)
+        for sh, k in zip(scene.shapes, kinds):
+            assert k == {"Sphere": "sphere", "Disk": "disk", "Rectangle": "bilinearmesh",
+                         "Mesh": "trianglemesh"}[type(sh).__name__]
+        lights = [a for d, a, _ in p if d == "AreaLightSource"]
+        assert len(lights) == sum(sh.emission is not None for sh in scene.shapes)
+        assert ("LightSource" in names) == (scene.environment is not None)
+
+
+def test_reasons_of_what_is_not_translated(tmp_path):
+    man = export(tmp_path, "closed_box", "moving_box", "time_emission", "spectral_sphere", "interior_cap")
+    why = {e["case"]: e["reason"] for e in man.values()}
+    assert "probe sensor" in why["closed_box"] and "probe sensor" in why["interior_cap"]
+    assert "motion" in why["moving_box"] and "L_e(t)" in why["time_emission"]
+    assert "spectral" in why["spectral_sphere"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["manifest.json"]
+
+
+def test_depth_mapping(tmp_path):
+    """pbrt-v4 ends a path at `depth++ == maxDepth` after adding the emission found: maxdepth counts scattering
+    events as our max_depth does (0 = emission only); unbounded becomes UNBOUNDED_DEPTH."""
+    assert [pb.maxdepth(k) for k in (0, 1, 5, -1)] == [0, 1, 5, pb.UNBOUNDED_DEPTH]
+    assert 0.999 ** (pb.UNBOUNDED_DEPTH + 1) < 1e-40
+    for k in (0, 3, -1):
+        d = tmp_path / str(k)
+        man = export(d, "interior_sphere", "--set", f"max_depth={k}", *(["--set", "rr=off"] if k >= 0 else []))
+        (e,) = man.values()
+        integ = one(parse((d / e["pbrt"]).read_text()), "Integrator")
+        assert integ[2]["maxdepth"][1] == [pb.maxdepth(k)]
+
+
+def test_camera_frame_and_fov(tmp_path):
+    man = export(tmp_path, "interior_sphere", "--set", "width=48", "--set", "height=16", "--spp", "9",
+                 "--seed", "7")
+    (e,) = man.values()
+    scene = analytic_cases.get("interior_sphere").scene(**e["parameters"])
+    p = parse((tmp_path / e["pbrt"]).read_text())
+    assert [d for d, _, _ in p][:3] == ["Scale", "LookAt", "Camera"] and p[0][1] == [-1.0, 1.0, 1.0]
+    assert p[1][1] == [*scene.sensor.position, *scene.sensor.look_at, *scene.sensor.up]
+    cam = one(p, "Camera")
+    assert cam[1] == ["perspective"] and cam[2]["fov"][1] == [scene.sensor.fov]
+    assert cam[2]["screenwindow"][1] == [-3.0, 3.0, -1.0, 1.0]   # fov stays vertical at aspect 3
+    assert cam[2]["shutterclose"][1][0] - cam[2]["shutteropen"][1][0] == 1.0   # imaging ratio 1
+    s = one(p, "Sampler")
+    assert s[1] == ["independent"] and s[2]["pixelsamples"][1] == [9] and s[2]["seed"][1] == [7]
+    man = export(tmp_path / "o", "convex_furnace")
+    (e,) = man.values()
+    cam = one(parse((tmp_path / "o" / e["pbrt"]).read_text()), "Camera")
+    vw = analytic_cases.get("convex_furnace").scene(**e["parameters"]).sensor.view_width
+    assert cam[1] == ["orthographic"] and cam[2]["screenwindow"][1] == [-vw / 2, vw / 2, -vw / 2, vw / 2]
+
+
+def _look_at(pos, look, up):
+    """pbrt-v4's LookAt (src/pbrt/util/transform.cpp): camera-from-world with rows right = up × dir, newUp =
+    dir × right, dir (the rotation part; camera x is right)."""
+    d = np.subtract(look, pos)
+    d = d / np.linalg.norm(d)
+    r = np.cross(np.asarray(up) / np.linalg.norm(up), d)
+    r /= np.linalg.norm(r)
+    return np.array([r, np.cross(d, r), d])
+
+
+def _blocks(parsed):
+    """The directives between each AttributeBegin and AttributeEnd."""
+    blocks, cur = [], None
+    for x in parsed:
+        if x[0] == "AttributeBegin":
+            cur = []
+        elif x[0] == "AttributeEnd":
+            blocks.append(cur)
+            cur = None
+        elif cur is not None:
+            cur.append(x)
+    return blocks
+
+
+def test_image_orientation_and_surface_normals(tmp_path):
+    """The composed Scale · LookAt of the file maps our image's +x (right = forward × up, reference_renderer/
+    pack.py) to pbrt's camera +x and up to +y, so the image is not mirrored; the rectangles' bilinear patches
+    (P = p00 p10 p01 p11, normal ∂p/∂u × ∂p/∂v), the mesh's triangles ((p1 − p0) × (p2 − p0)) and the disk's
+    Rotate (object +z) carry our normals."""
+    man = export(tmp_path, "generalized_furnace")
+    (e,) = man.values()
+    scene = analytic_cases.get("generalized_furnace").scene(**e["parameters"])
+    p = parse((tmp_path / e["pbrt"]).read_text())
+    c = scene.sensor
+    m = np.diag(one(p, "Scale")[1]) @ _look_at(*np.reshape(one(p, "LookAt")[1], (3, 3)))
+    f = np.subtract(c.look_at, c.position)
+    right = np.cross(f, c.up)
+    up = np.cross(right, f)
+    np.testing.assert_allclose(m @ (right / np.linalg.norm(right)), [1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(m @ (up / np.linalg.norm(up)), [0, 1, 0], atol=1e-12)
+    unit = lambda v: np.asarray(v) / np.linalg.norm(v, axis=-1, keepdims=True)  # noqa: E731
+    seen = set()
+    for sh, block in zip(scene.shapes, _blocks(p)):
+        (shape,) = [x for x in block if x[0] == "Shape"]
+        kind = type(sh).__name__
+        seen.add(kind)
+        if kind == "Rectangle":
+            P = np.reshape(shape[2]["P"][1], (4, 3))
+            np.testing.assert_allclose(unit(np.cross(P[1] - P[0], P[2] - P[0])),
+                                       unit(np.cross(sh.edge_u, sh.edge_v)), atol=1e-12)
+        elif kind == "Mesh":
+            P = np.reshape(shape[2]["P"][1], (-1, 3))[np.reshape(shape[2]["indices"][1], (-1, 3))]
+            t = sh.triangles()
+            np.testing.assert_allclose(unit(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])),
+                                       unit(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])), atol=1e-12)
+        elif kind == "Disk":
+            (rot,) = [x for x in block if x[0] == "Rotate"]
+            a, k = np.radians(rot[1][0]), np.asarray(rot[1][1:])
+            z = np.array([0.0, 0, 1])
+            turned = z * np.cos(a) + np.cross(k, z) * np.sin(a) + k * np.dot(k, z) * (1 - np.cos(a))   # Rodrigues
+            np.testing.assert_allclose(turned, unit(sh.normal), atol=1e-12)
+        assert any(x[0] == "ReverseOrientation" for x in block) == (getattr(sh, "orientation", "") == "inward")
+    assert seen == {"Rectangle", "Mesh", "Disk", "Sphere"}
+
+
+def _scene_with(material: Material, **kw):
+    scene = analytic_cases.get("interior_sphere").scene(width=4, height=4)
+    scene.materials["wall"] = material
+    for k, v in kw.items():
+        setattr(scene, k, v)
+    return scene
+
+
+def test_material_mapping():
+    def mat(m):
+        p = parse(pb.translate(_scene_with(m)))
+        (d,) = [x for x in p if x[0] == "MakeNamedMaterial"]
+        return d[2]
+
+    d = mat(Material("lambert", (0.3, 0.3, 0.3)))
+    assert d["type"][1] == ["diffuse"] and d["reflectance"] == ("rgb", [0.3, 0.3, 0.3])
+    d = mat(Material("mirror", (1.0, 1.0, 1.0), {"eta": 0.2, "k": 3.0}))
+    assert d["type"][1] == ["conductor"] and d["roughness"][1] == [0.0]
+    assert d["eta"] == ("spectrum", [360.0, 0.2, 830.0, 0.2]) and d["k"] == ("spectrum", [360.0, 3.0, 830.0, 3.0])
+    d = mat(Material("conductor", (1.0, 1.0, 1.0), {"alpha": 0.25, "distribution": 0, "eta": 1.5, "k": 0.5}))
+    assert d["uroughness"][1] == d["vroughness"][1] == [0.25] and d["remaproughness"][1] == [False]
+    d = mat(Material("dielectric", (1.0, 1.0, 1.0), {"eta": 1.33}))
+    assert d["type"][1] == ["dielectric"] and d["eta"][1] == [1.33] and d["roughness"][1] == [0.0]
+    for m, why in ((Material("conductor", (1, 1, 1), {"distribution": 1}), "Beckmann"),
+                   (Material("conductor", (0.8, 0.8, 0.8), {}), "tinted"),
+                   (Material("dielectric", (0.9, 0.9, 0.9), {}), "tinted"),
+                   (Material("oren_nayar", (0.5, 0.5, 0.5), {}), "Oren-Nayar"),
+                   (Material("rough_dielectric", (1, 1, 1), {}), "rough"),
+                   (Material("lambert", (0.5, 0.4, 0.5)), "colour")):
+        with pytest.raises(NotTranslatable, match=why):
+            pb.translate(_scene_with(m))
+
+
+def test_light_mapping():
+    scene = _scene_with(Material("lambert", (0.5, 0.5, 0.5)))
+    scene.point_lights = [PointLight((0.1, 0.2, 0.3), (2.0, 2.0, 2.0))]
+    scene.shapes.append(Sphere((0.0, 0.0, 0.2), 0.1, "outward", "wall", Emission((3.0, 3.0, 3.0), two_sided=True)))
+    p = parse(pb.translate(scene))
+    areas = [x for x in p if x[0] == "AreaLightSource"]
+    assert [a[1] for a in areas] == [["diffuse"]] * 2
+    assert [a[2]["L"][1] for a in areas] == [[1.0] * 3, [3.0] * 3]
+    assert [a[2]["twosided"][1] for a in areas] == [[False], [True]]
+    (pt,) = [x for x in p if x[0] == "LightSource"]
+    assert pt[1] == ["point"] and pt[2]["I"] == ("rgb", [2.0] * 3) and pt[2]["from"][1] == [0.1, 0.2, 0.3]
+    # the inward sphere reverses its orientation (emission faces the centre), the outward one does not
+    assert [any(x[0] == "ReverseOrientation" for x in b) for b in _blocks(p)] == [True, False]
+    scene.shapes[1].emission = Emission((1.0, 1.0, 1.0), profile="cap", cos_theta=0.5)
+    with pytest.raises(NotTranslatable, match="partial sphere"):
+        pb.translate(scene)
+
+
+def test_disk_facing_down_turns_half_way(tmp_path):
+    scene = analytic_cases.get("generalized_furnace").scene()
+    (disk,) = [sh for sh in scene.shapes if type(sh).__name__ == "Disk"]
+    for n, rot in (((0.0, 0.0, 1.0), []), ((0.0, 0.0, -1.0), [[180.0, 1.0, 0.0, 0.0]])):
+        disk.normal = n
+        block = _blocks(parse(pb.translate(scene)))[scene.shapes.index(disk)]
+        assert [x[1] for x in block if x[0] == "Rotate"] == rot
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["--format", "povray"], "--format"),
+    (["--format", "pbrt", "--spp", "0"], "--spp"),
+    (["--spp", "16"], "--spp"),
+    (["--format", "pbrt", "--seed", "-1"], "--seed"),
+    (["--format", "pbrt", "no_such_case"], "CASE"),
+    (["--format", "pbrt", "interior_sphere", "--set", "rho=2"], "rho"),
+])
+def test_bad_input_exits_2_with_one_line_and_no_file(tmp_path, capsys, argv, field):
+    out = tmp_path / "x"
+    assert cli.main(["export", "--out", str(out), *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0], err
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_exr_dir_reads_pbrt_output(tmp_path):
+    """pbrt-v4's rgb film writes R G B and the header attributes samplesPerPixel (int) and renderTimeSeconds
+    (float) (src/pbrt/util/image.cpp): exr:DIR reads them as the count and the time, under the manifest's label."""
+    import OpenEXR
+
+    from fredholm.adapters import Request, get, render
+
+    man = export(tmp_path, "interior_sphere", "--set", "width=8", "--set", "height=8")
+    (label, e), = man.items()
+    img = np.full((8, 8), 2.0, np.float32)
+    img[0, 0] = np.nan
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage,
+              "samplesPerPixel": 256, "renderTimeSeconds": 1.25}
+    OpenEXR.File(header, {c: img.copy() for c in "RGB"}).write(str(tmp_path / e["expected_exr"]))
+    r = render(get(f"exr:{tmp_path}"), Request(e["case"], e["parameters"], label))
+    assert r.info["spp"] == 256 and r.render_seconds == 1.25 and not r.has_variance
+    assert r.moments.nan[0, 0].tolist() == [1, 1, 1] and np.all(r.moments.mean[1:] == 2.0)

@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fredholm-installed
 
-.PHONY: check test test-all bench notebooks clean
+.PHONY: check test test-all bench notebooks cycles clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,16 @@ NOTEBOOK_SCALE ?= 1
 notebooks: $(STAMP)
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[notebooks]'
 	$(PY) notebooks/build.py --pair --scale $(NOTEBOOK_SCALE) --out reports/notebooks
+
+# Blender's Cycles for the `cycles` adapter: bpy 5.0.1 (the newest for Python 3.11) pins numpy < 2, so it gets an
+# environment of its own (about 1 GB); fredholm finds it here, or where FREDHOLM_CYCLES_PYTHON points.
+CYCLES_PYTHON ?= python3.11
+CYCLES_VENV   := .venv-cycles
+cycles: $(CYCLES_VENV)/.bpy-installed
+$(CYCLES_VENV)/.bpy-installed:
+	@test -x $(CYCLES_VENV)/bin/python || $(CYCLES_PYTHON) -m venv $(CYCLES_VENV)
+	$(CYCLES_VENV)/bin/python -m pip install -q --disable-pip-version-check bpy==5.0.1
+	@touch $@
 
 clean:
 	rm -rf $(VENV) reports/latest .pytest_cache

@@ -251,6 +251,12 @@ def _bridge_mitsuba(ad, mitsuba) -> None:
     ad.settle = mitsuba.settle
 
 
+def _cycles(arg: str | None) -> Adapter:
+    from .cycles import CyclesAdapter  # lazy: its Blender environment is optional
+
+    return CyclesAdapter(arg)
+
+
 def _exr(arg: str | None) -> Adapter:
     from .exr_dir import ExrDirAdapter
 
@@ -261,6 +267,7 @@ REGISTRY: dict[str, Callable[[str | None], Adapter]] = {
     "reference": _reference,
     "mitsuba": _mitsuba,
     "exr": _exr,
+    "cycles": _cycles,
 }
 
 

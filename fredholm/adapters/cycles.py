@@ -1,0 +1,409 @@
+r"""`cycles[:SETTINGS]` — Blender's Cycles (bpy 5.0.1) on the CPU, in an environment of its own.
+
+bpy 5.0.1 is the newest Blender module for Python 3.11 and pins numpy < 2, so it cannot share fredholm's
+environment. `make cycles` creates ``.venv-cycles`` in the project's root (a venv of python3.11 with
+``bpy==5.0.1``); ``FREDHOLM_CYCLES_PYTHON`` (or the setting ``python=PATH``) points at another environment's
+python. The adapter translates the case here (fredholm/adapters/scene_export.py: the renderer-neutral scene,
+every shape a triangle mesh) into a JSON job plus .npy meshes, runs fredholm/adapters/cycles_job.py with that
+python as a subprocess (it builds the scene in an empty factory scene, renders on the CPU and writes a 32-bit EXR)
+and reads the EXR back.
+
+Translation:
+
+| tracer | Cycles |
+|---|---|
+| perspective camera (vertical fov) | camera PERSP, sensor_fit VERTICAL, angle_y = fov |
+| orthographic camera (view_width) | camera ORTHO, sensor_fit HORIZONTAL, ortho_scale = view_width |
+| pixel = box-filtered mean | pixel filter BOX, filter_width 1 px |
+| shapes | flat-shaded triangle meshes (scene_export: icosphere, disk polygon, exact rectangles and meshes) |
+| lambert ρ | Diffuse BSDF, colour ρ, roughness 0 (Lambert ρ/π: Blender manual, "Diffuse BSDF") |
+| uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
+| constant environment | world Background, colour L_env, strength 1 |
+| max_depth k (scattering events) | max bounces and every per-type limit k − 1 (Cycles still makes the light connection at its last vertex: k − 1 bounces are k scattering events, see below); unbounded: 1024, Cycles' hard maximum |
+| roulette | Cycles' own (survival min(√max throughput, 1) past min_light_bounces, always on): min_light_bounces 0 for rr = throughput, = the bounce limit for rr = off |
+| NEE on or off | Cycles' NEE with MIS either way (direct light sampling MULTIPLE_IMPORTANCE_SAMPLING): the expectation is the same |
+
+Depth. In Cycles a path at bounce b (b = 0 at the first surface hit from the camera) still samples a light at
+its vertex and, past the bounce limit B, traces no BSDF ray: the last light connection, at bounce B, is the
+(B + 1)-th scattering event. A default scene (max bounces 12, diffuse 4) is therefore truncated at our depth 5:
+in the interior sphere at ρ = 0.9 it lands on L_e (1 − ρ⁶)/(1 − ρ) (the issue's measurement; checked by the
+rendering tests at other depths). Unbounded depth is sent as 1024 bounces, i.e. 1025 scattering events, and
+judged against the case's closed form truncated there (where the case has max_depth): ρ^1026 of the sum,
+nothing at any budget. Depth 0 (no scattering) has no Cycles equivalent unless every material is black.
+
+Settings. Every setting that changes the estimator is set explicitly (none is left at a default that a later
+Blender might change), read back inside Blender and recorded in Rendered.info["settings"] and the report. The
+default row runs Cycles as its users run it (a new scene's values in bpy 5.0.1) except for what would change the
+expected value or hide it: bounce limits raised to what the case needs, no clamping (direct and indirect 0;
+Cycles' default clamps indirect samples at 10), no Filter Glossy (blur_glossy 0; default 1), no denoiser, no
+adaptive sampling (its per-pixel sample counts are not reported), Box 1-px filter, view transform Standard (the
+EXR is scene-linear whatever the view transform; set so that nothing depends on it). Kept as users have them,
+and recorded: light tree on, light_sampling_threshold 0.01 (an unbiased roulette on shadow rays), sampling
+pattern TABULATED_SOBOL, scrambling distance 1, min_light_bounces 0, caustics on, path guiding off, seed (the
+request's). Variants are spec options, e.g. ``cycles:pattern=blue_noise``, ``cycles:light_tree=off``,
+``cycles:clamp_indirect=10`` (SETTINGS below; a plan row's ``[renderer.cycles]`` table takes the same keys).
+
+Variance. Cycles writes no per-pixel variance: the moments carry m2 = NaN (Rendered.has_variance False) and the
+comparison judges the whole image on the between-pixel spread of its residuals.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from reference_renderer.errors import InputError
+from reference_renderer.moments import Moments
+
+from . import Adapter, NotTranslatable, Rendered, Request
+from . import scene_export
+
+BPY_VERSION = "5.0.1"
+ENV_VAR = "FREDHOLM_CYCLES_PYTHON"
+# `make cycles` puts the environment here (the project's root, beside .venv)
+DEFAULT_ENV = Path(__file__).resolve().parents[2] / ".venv-cycles"
+JOB_SCRIPT = Path(__file__).with_name("cycles_job.py")
+FIX = f"run `make cycles` (a python3.11 venv .venv-cycles with bpy=={BPY_VERSION}), or set {ENV_VAR} to its python"
+# Cycles' hard maximum of every bounce limit (the RNA range of scene.cycles.max_bounces)
+MAX_BOUNCES = 1024
+
+
+def _on_off(v: str) -> bool:
+    if v in ("on", "true", "1", "yes"):
+        return True
+    if v in ("off", "false", "0", "no"):
+        return False
+    raise ValueError("on or off")
+
+
+def _nonneg(v: str) -> float:
+    x = float(v)
+    if not x >= 0:
+        raise ValueError("a number >= 0")
+    return x
+
+
+def _unit_interval(v: str) -> float:
+    x = float(v)
+    if not 0 <= x <= 1:
+        raise ValueError("a number in [0, 1]")
+    return x
+
+
+def _count(v: str) -> int:
+    x = int(v)
+    if x < 0:
+        raise ValueError("an integer >= 0")
+    return x
+
+
+def _choice(table: dict):
+    def f(v: str) -> str:
+        if v not in table:
+            raise ValueError("one of " + ", ".join(table))
+        return table[v]
+    return f
+
+
+# spec option -> (Cycles property of scene.cycles, or a key of the adapter; parser of the option's text)
+SETTINGS = {
+    "pattern": ("sampling_pattern", _choice({"tabulated_sobol": "TABULATED_SOBOL", "blue_noise": "BLUE_NOISE",
+                                             "automatic": "AUTOMATIC"})),
+    "light_tree": ("use_light_tree", _on_off),
+    "light_threshold": ("light_sampling_threshold", _nonneg),
+    "scrambling": ("scrambling_distance", _unit_interval),
+    "clamp_direct": ("sample_clamp_direct", _nonneg),
+    "clamp_indirect": ("sample_clamp_indirect", _nonneg),
+    "blur_glossy": ("blur_glossy", _nonneg),
+    "min_light_bounces": ("min_light_bounces", _count),
+    "light_sampling": ("direct_light_sampling_type", _choice({"mis": "MULTIPLE_IMPORTANCE_SAMPLING",
+                                                             "forward": "FORWARD", "nee": "NEE"})),
+    "caustics": ("caustics", _on_off),
+    "guiding": ("use_guiding", _on_off),
+    "threads": ("threads", _count),
+    "python": ("python", str),
+}
+
+# the estimator-changing settings of the default row (see the module docstring); bounce limits come from the case
+DEFAULTS = {
+    "use_adaptive_sampling": False, "use_denoising": False, "use_preview_denoising": False,
+    "sample_clamp_direct": 0.0, "sample_clamp_indirect": 0.0, "blur_glossy": 0.0,
+    "use_light_tree": True, "light_sampling_threshold": 0.01, "sampling_pattern": "TABULATED_SOBOL",
+    "scrambling_distance": 1.0, "auto_scrambling_distance": False, "min_transparent_bounces": 0,
+    "caustics_reflective": True, "caustics_refractive": True, "use_guiding": False, "use_fast_gi": False,
+    "direct_light_sampling_type": "MULTIPLE_IMPORTANCE_SAMPLING", "use_animated_seed": False,
+    "use_sample_subset": False, "sample_offset": 0, "use_layer_samples": "IGNORE", "film_exposure": 1.0,
+    "pixel_filter_type": "BOX", "filter_width": 1.0, "film_transparent_glass": False, "device": "CPU",
+}
+VIEW = {"view_transform": "Standard", "look": "None", "exposure": 0.0, "gamma": 1.0}
+
+
+def parse_settings(arg: str | None) -> dict:
+    """`pattern=blue_noise:light_tree=off` -> {option: parsed value} (InputError naming the option)."""
+    out = {}
+    for part in [x for x in (arg or "").split(":") if x]:
+        key, eq, text = part.partition("=")
+        if not eq or key not in SETTINGS:
+            raise InputError("--renderer", f"unknown Cycles setting {part!r}",
+                             "use cycles[:KEY=VALUE...] with KEY one of " + ", ".join(SETTINGS))
+        try:
+            out[key] = SETTINGS[key][1](text)
+        except ValueError as exc:
+            raise InputError("--renderer", f"cycles setting {key}={text!r} is not valid", f"give {exc}") from None
+    return out
+
+
+def bounces(max_depth: int) -> int:
+    """Cycles' bounce limit B for our max_depth k scattering events: B = k − 1 (unbounded: MAX_BOUNCES)."""
+    if max_depth < 0:
+        return MAX_BOUNCES
+    if max_depth == 0:
+        raise NotTranslatable("max_depth 0 (no scattering): Cycles makes a light connection at the first hit "
+                              "even with 0 bounces")
+    if max_depth - 1 > MAX_BOUNCES:
+        raise NotTranslatable(f"max_depth {max_depth}: Cycles' bounce limits stop at {MAX_BOUNCES}")
+    return max_depth - 1
+
+
+def effective_depth(max_depth: int) -> int:
+    """The scattering events a Cycles render of a case with max_depth actually has (B + 1)."""
+    return max_depth if max_depth > 0 else MAX_BOUNCES + 1
+
+
+def cycles_settings(ex: scene_export.Export, options: dict) -> dict:
+    """scene.cycles properties for an exported scene and the spec's options (everything set explicitly)."""
+    black = all(max(reduce_rgb(m.albedo, "reflectance")) == 0 for m in ex.materials.values())
+    b = 0 if ex.max_depth == 0 and black else bounces(ex.max_depth)
+    s = dict(DEFAULTS)
+    s.update({"max_bounces": b, "diffuse_bounces": b, "glossy_bounces": b, "transmission_bounces": b,
+              "transparent_max_bounces": b, "volume_bounces": b,
+              # rr = off: no roulette within the depth (Cycles' roulette starts past min_light_bounces)
+              "min_light_bounces": b if ex.rr == "off" else 0})
+    for key, value in options.items():
+        prop = SETTINGS[key][0]
+        if prop == "caustics":
+            s["caustics_reflective"] = s["caustics_refractive"] = value
+        elif prop not in ("threads", "python"):
+            s[prop] = value
+    return s
+
+
+def material(name: str, m: scene_export.MaterialSpec) -> dict:
+    """The Cycles shader node of one of our materials, and its model definition."""
+    if m.model == "lambert":
+        return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
+                "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
+    raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
+
+
+def reduce_rgb(value, role: str) -> np.ndarray:
+    """The linear sRGB (Rec.709) that a spectrum, grey or RGB value is sent to Cycles as: the tracer's own
+    RGB-mode reduction (scene_export.to_rgb) with negative channels set to 0, the `reduce` of the cases'
+    expected_reduced. A spectrum outside the sRGB gamut reduces to a negative channel (spectral_sphere's albedo:
+    R = -0.228), which no RGB renderer's reflectance can be; Cycles itself treats a negative colour as 0
+    (measured: the interior sphere with that albedo sent as is rendered L_e,R, the ρ_R = 0 answer)."""
+    return np.maximum(np.asarray(scene_export.to_rgb(value, role), np.float64), 0.0)
+
+
+REDUCED = ("the spectra sent as linear Rec.709 by the tracer's RGB-mode reduction (spectra.reflectance_to_rgb: "
+           "M XYZ(rho D65)/Y(D65); radiance_to_rgb: M XYZ(L)), negative channels set to 0, then the case's closed "
+           "form per channel (expected_reduced)")
+
+
+def _same_coverage(case: str, params: dict, ex: scene_export.Export) -> None:
+    """A spectral convex furnace (colorchecker_furnace) is judged with the case's own coverage c of each pixel:
+    only where the icosphere's projection covers every pixel exactly as the disk does (a view inside both
+    silhouettes: c = 1 everywhere, to the clipping's rounding)."""
+    from analytic_cases import convex_furnace
+
+    if case != "colorchecker_furnace":
+        raise NotTranslatable(f"{case}: a spectral scene whose closed form is of the analytic shapes")
+    (sh,) = ex.shapes
+    mesh = scene_export.projected_coverage(sh, ex.sensor)
+    disk = convex_furnace.coverage(ex.sensor.width, ex.sensor.view_width, 1.0)
+    if np.max(np.abs(mesh - disk)) > 1e-12:   # the clipping's rounding (1e-15) is no difference
+        raise NotTranslatable(f"{case}: the view reaches the silhouette, where the icosphere's coverage is not "
+                              "the sphere's (the reduced closed form takes the sphere's)")
+
+
+def translate_export(ex: scene_export.Export, options: dict | None = None) -> dict:
+    """The job for cycles_job.py (without file names: `write_job` adds them) for an exported scene."""
+    options = options or {}
+    if not isinstance(ex.sensor, scene_export.View):
+        raise NotTranslatable("probes (radiance or irradiance): the Cycles adapter renders camera images only")
+    if ex.point_lights:
+        raise NotTranslatable("point lights: not translated to Cycles lights yet")
+    v = ex.sensor
+    if v.shutter[1] > v.shutter[0]:
+        raise NotTranslatable("motion blur: not translated to Cycles yet")
+    cam = {"kind": v.kind, "right": v.right.tolist(), "up": v.up.tolist(), "forward": v.forward.tolist(),
+           "origin": v.origin.tolist(), "fov_y": v.fov_y, "view_width": v.view_width,
+           "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
+    mats = {k: material(k, m) for k, m in ex.materials.items()}
+    shapes = []
+    for sh in ex.shapes:
+        em = None
+        if sh.emission is not None:
+            em = {"radiance": reduce_rgb(sh.emission.radiance, "emission").tolist(),
+                  "two_sided": bool(sh.emission.two_sided)}
+        shapes.append({"material": sh.material, "emission": em,
+                       "emission_sampling": "NONE" if em is None else ("FRONT_BACK" if em["two_sided"] else "FRONT"),
+                       "triangles": int(len(sh.faces))})
+    env = None if ex.environment is None else reduce_rgb(ex.environment, "emission").tolist()
+    return {"width": v.width, "height": v.height, "camera": cam, "materials": mats, "shapes": shapes,
+            "environment": env, "world_sampling": "AUTOMATIC" if env else "NONE",
+            "cycles": cycles_settings(ex, options), "view_settings": dict(VIEW),
+            "render": {"threads_mode": "FIXED", "threads": int(options.get("threads") or os.cpu_count() or 1),
+                       "use_motion_blur": False, "resolution_percentage": 100, "pixel_aspect_x": 1.0,
+                       "pixel_aspect_y": 1.0, "use_border": False}}
+
+
+def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seed: int) -> Path:
+    """The job file and the meshes (.npy) in `folder`; returns the job's path."""
+    job = json.loads(json.dumps(job))
+    job["cycles"]["samples"] = int(spp)
+    job["cycles"]["seed"] = int(seed) % 2 ** 31
+    for i, (sj, sh) in enumerate(zip(job["shapes"], ex.shapes)):
+        sj["vertices"], sj["faces"] = f"v{i:03d}.npy", f"f{i:03d}.npy"
+        np.save(folder / sj["vertices"], np.asarray(sh.vertices, np.float64))
+        np.save(folder / sj["faces"], np.asarray(sh.faces, np.int64))
+    job["output"] = str(folder / "render.exr")
+    path = folder / "job.json"
+    path.write_text(json.dumps(job, indent=1))
+    return path
+
+
+def read_rgb(path: Path) -> np.ndarray:
+    """The R G B channels of Cycles' EXR as float64 (H, W, 3), row 0 at the top."""
+    import OpenEXR
+
+    with OpenEXR.File(str(path), separate_channels=True) as f:
+        ch = f.channels()
+        return np.stack([np.asarray(ch[c].pixels, np.float64) for c in "RGB"], axis=-1)
+
+
+class CyclesAdapter(Adapter):
+    def __init__(self, arg: str | None = None):
+        self.options = parse_settings(arg)
+        self.name = "cycles" + "".join(f":{x}" for x in (arg or "").split(":") if x and not x.startswith("python="))
+        self._available: tuple[bool, str] | None = None
+
+    # -- where the Cycles environment is
+    def python(self) -> str | None:
+        p = self.options.get("python") or os.environ.get(ENV_VAR)
+        if p:
+            return p
+        cand = DEFAULT_ENV / "bin" / "python"
+        return str(cand) if cand.exists() else None
+
+    def available(self) -> tuple[bool, str]:
+        if self._available is None:
+            py = self.python()
+            if py is None:
+                self._available = (False, f"no Cycles environment: {FIX}")
+            else:
+                try:
+                    p = subprocess.run([py, "-c", "import bpy; print(bpy.app.version_string)"], capture_output=True,
+                                       text=True, timeout=120)
+                    ok = p.returncode == 0
+                    last = (p.stderr.strip().splitlines() or ["no output"])[-1]
+                    self._available = (True, "") if ok else (False, f"{py} cannot import bpy ({last}): {FIX}")
+                    self.version = p.stdout.strip().splitlines()[-1] if ok else None
+                except (OSError, subprocess.TimeoutExpired) as exc:
+                    self._available = (False, f"{py} does not run ({exc}): {FIX}")
+        return self._available
+
+    # -- translation (no Blender needed)
+    def export(self, case: str, params: dict) -> scene_export.Export:
+        import analytic_cases
+
+        return scene_export.export(analytic_cases.get(case).scene(**params))
+
+    def translate(self, case: str, params: dict) -> dict:
+        ex = self.export(case, params)
+        job = translate_export(ex, self.options)
+        self.expected(case, params, ex)   # a case whose closed form does not survive the meshing is not translatable
+        return job
+
+    def expected(self, case: str, params: dict, ex: scene_export.Export | None = None) -> np.ndarray:
+        """The expected image for the meshes sent and the depth Cycles renders (effective_depth); for a scene
+        with spectra, the case's closed form for an RGB renderer (`expected_reduced`) with the reduction sent."""
+        import analytic_cases
+
+        mod = analytic_cases.get(case)
+        ex = ex or self.export(case, params)
+        p = dict(params)
+        if "max_depth" in mod.PARAMETERS and ex.max_depth != 0:
+            p["max_depth"] = effective_depth(ex.max_depth)
+        if not mod.scene(**params).spectral:
+            return scene_export.expected(case, p, ex)
+        if not hasattr(mod, "expected_reduced"):
+            raise NotTranslatable(f"{case}: a spectral scene without a closed form for an RGB renderer "
+                                  "(expected_reduced)")
+        if case not in scene_export.SHAPE_INDEPENDENT:
+            _same_coverage(case, p, ex)
+        return mod.expected_reduced(reduce_rgb, **p)
+
+    def model_definition(self, case: str, params: dict) -> str:
+        ex = self.export(case, params)
+        mats = "; ".join(material(k, m)["model"] for k, m in ex.materials.items())
+        import analytic_cases
+
+        note = scene_export.mesh_note(case) or (
+            "convex furnace: the view lies inside the icosphere's silhouette (coverage 1 in every pixel, as the "
+            "sphere's)" if case == "colorchecker_furnace" else "every shape sent exactly")
+        if analytic_cases.get(case).scene(**params).spectral:
+            note = f"{REDUCED}; {note}"
+        depth = ("" if ex.max_depth > 0 else f"; depth {MAX_BOUNCES} bounces = {MAX_BOUNCES + 1} scattering "
+                 "events, the closed form truncated there")
+        return f"{mats}; {note}{depth}"
+
+    # -- rendering
+    def render_request(self, request: Request) -> Rendered:
+        ok, why = self.available()
+        if not ok:
+            raise NotTranslatable(why)
+        if request.samples is not None and request.samples[0] != 0:
+            raise NotImplementedError(f"{self.name} renders [0, spp) only, not the sample range {request.samples}")
+        spp = request.count
+        if not spp:
+            raise InputError("--spp", f"{self.name} needs a sample count", "give the request spp or samples")
+        opts = dict(self.options)
+        for k, v in (request.settings or {}).items():   # a plan row's [renderer.cycles] table
+            opts.update(parse_settings(f"{k}={v}" if not isinstance(v, bool) else f"{k}={'on' if v else 'off'}"))
+        t_wall = time.perf_counter()
+        ex = self.export(request.case, request.params)
+        job = translate_export(ex, opts)
+        folder = Path(tempfile.mkdtemp(prefix="fredholm-cycles-"))
+        try:
+            path = write_job(job, ex, folder, spp, request.seed)
+            t_build = time.perf_counter() - t_wall
+            p = subprocess.run([self.python(), str(JOB_SCRIPT), str(path)], capture_output=True, text=True)
+            line = next((x for x in p.stdout.splitlines() if x.startswith('{"fredholm_cycles"')), None)
+            if p.returncode != 0 or line is None:
+                tail = " | ".join((p.stderr.strip() or p.stdout.strip()).splitlines()[-3:])
+                raise RuntimeError(f"the Cycles job failed (exit {p.returncode}): {tail}")
+            res = json.loads(line)["fredholm_cycles"]
+            rgb = read_rgb(folder / "render.exr")
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+        wall = time.perf_counter() - t_wall
+        shape = rgb.shape
+        nan = np.isnan(rgb).astype(np.uint64)
+        inf = np.isinf(rgb).astype(np.uint64)
+        mom = Moments(np.full(shape, spp, np.uint64) - nan - inf, rgb, np.full(shape, np.nan), nan, inf)
+        sec = float(res["render_seconds"])
+        npix = shape[0] * shape[1]
+        info = {"renderer": "cycles", "blender_version": res["blender_version"], "precision": "f32",
+                "device": "CPU", "settings": res["settings"], "triangles": res["triangles"],
+                "samples_per_second": npix * spp / sec if sec > 0 else None, "wall_seconds": wall,
+                "variance": "none (Cycles writes no per-pixel variance): between-pixel spread"}
+        return Rendered(mom, sec, t_build + float(res["build_seconds"]), info)

@@ -1,0 +1,178 @@
+"""The Cycles adapter (fredholm/adapters/cycles.py): the settings mapping, the depth mapping and the scene
+translation without Blender (always run), and renders where the Cycles environment of `make cycles` exists
+(skipped with one line elsewhere)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from fredholm import adapters
+from fredholm.adapters import cycles as cy
+from fredholm.adapters import NotTranslatable
+from fredholm.gate import Check, judge
+from reference_renderer.errors import InputError
+
+
+def test_spec_options_parse_and_bad_ones_name_the_fix():
+    ad = adapters.get("cycles:pattern=blue_noise:light_tree=off:clamp_indirect=10")
+    assert ad.options == {"pattern": "BLUE_NOISE", "light_tree": False, "clamp_indirect": 10.0}
+    assert ad.name == "cycles:pattern=blue_noise:light_tree=off:clamp_indirect=10"
+    with pytest.raises(InputError, match="unknown Cycles setting"):
+        adapters.get("cycles:denoise=on")
+    with pytest.raises(InputError, match="scrambling=.*give a number in"):
+        adapters.get("cycles:scrambling=2")
+
+
+def test_cli_rejects_a_bad_setting_in_one_line(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "fredholm", "compare", "--renderer", "cycles:pattern=sobol",
+                        "interior_sphere", "--out", str(tmp_path / "o")], capture_output=True, text=True)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert "pattern" in p.stderr and "tabulated_sobol" in p.stderr
+
+
+def test_depth_mapping():
+    """k scattering events = k − 1 Cycles bounces (the light connection at the last vertex is the k-th);
+    unbounded = Cycles' maximum, 1024 bounces, whose 1025 events the expected value is truncated at."""
+    assert [cy.bounces(k) for k in (1, 2, 5)] == [0, 1, 4]
+    assert cy.bounces(-1) == cy.MAX_BOUNCES == 1024 and cy.effective_depth(-1) == 1025
+    assert cy.effective_depth(3) == 3
+    with pytest.raises(NotTranslatable, match="max_depth 0"):
+        cy.bounces(0)
+
+
+def job(case, spec="cycles", **params):
+    return adapters.get(spec).translate(case, params)
+
+
+def test_every_estimator_setting_is_explicit():
+    j = job("interior_sphere", rho=0.9, max_depth=3)
+    c = j["cycles"]
+    for key in ("max_bounces", "diffuse_bounces", "glossy_bounces", "transmission_bounces",
+                "transparent_max_bounces", "volume_bounces"):
+        assert c[key] == 2, key
+    assert c["sample_clamp_direct"] == 0 and c["sample_clamp_indirect"] == 0 and c["blur_glossy"] == 0
+    assert c["use_denoising"] is False and c["use_adaptive_sampling"] is False
+    assert c["use_light_tree"] is True and c["light_sampling_threshold"] == 0.01
+    assert c["sampling_pattern"] == "TABULATED_SOBOL" and c["scrambling_distance"] == 1.0
+    assert c["min_light_bounces"] == 0 and c["use_guiding"] is False
+    assert c["pixel_filter_type"] == "BOX" and c["filter_width"] == 1.0
+    assert j["view_settings"]["view_transform"] == "Standard"
+    assert job("interior_sphere")["cycles"]["max_bounces"] == 1024
+    # roulette off: none within the depth (Cycles' roulette starts past min_light_bounces)
+    assert job("interior_sphere", rho=0.5, max_depth=7, rr="off")["cycles"]["min_light_bounces"] == 6
+    v = job("interior_sphere", spec="cycles:pattern=blue_noise:light_tree=off:caustics=off")["cycles"]
+    assert v["sampling_pattern"] == "BLUE_NOISE" and v["use_light_tree"] is False
+    assert v["caustics_reflective"] is False and v["caustics_refractive"] is False
+
+
+def test_scene_translation():
+    j = job("interior_sphere", rho=0.5, width=8, height=8)
+    cam = j["camera"]
+    assert cam["kind"] == "perspective" and cam["fov_y"] == 90.0 and np.allclose(cam["forward"], [0, 0, -1])
+    assert np.allclose(cam["up"], [0, 1, 0]) and np.allclose(cam["right"], [1, 0, 0])
+    (sh,) = j["shapes"]
+    assert sh["emission"] == {"radiance": [1.0, 1.0, 1.0], "two_sided": False}
+    assert sh["emission_sampling"] == "FRONT" and sh["triangles"] == 5120
+    assert j["materials"]["wall"]["node"] == "diffuse" and j["materials"]["wall"]["roughness"] == 0.0
+    assert j["environment"] is None and j["world_sampling"] == "NONE"
+    f = job("convex_furnace")
+    assert f["camera"]["kind"] == "orthographic" and f["environment"] == [1.5, 1.5, 1.5]
+    assert f["shapes"][0]["emission"] is None
+    g = job("generalized_furnace")   # the disk emits on both sides
+    assert [s["emission_sampling"] for s in g["shapes"]][-1] == "FRONT_BACK"
+
+
+def test_spectra_are_sent_reduced_without_negative_channels():
+    """spectral_sphere's albedo reduces to R < 0 (outside sRGB): sent as 0, and the expected value is the
+    case's RGB-renderer closed form with that reduction."""
+    import analytic_cases
+
+    mod = analytic_cases.get("spectral_sphere")
+    raw = np.asarray(cy.scene_export.to_rgb(mod.albedo(mod.params()), "reflectance"))
+    assert raw[0] < 0
+    j = job("spectral_sphere")
+    assert j["materials"]["wall"]["color"][0] == 0.0 and np.allclose(j["materials"]["wall"]["color"][1:], raw[1:])
+    e = adapters.get("cycles").expected("spectral_sphere", {})
+    p = {"max_depth": 1025}
+    assert np.array_equal(e, mod.expected_reduced(cy.reduce_rgb, **p))
+
+
+def test_not_translatable_reasons():
+    ad = adapters.get("cycles")
+    for case, words in (("closed_box", "probes"), ("moving_box", "motion"), ("interior_cap", "cap"),
+                        ("mirror_sphere", "probes")):
+        with pytest.raises(NotTranslatable, match=words):
+            ad.translate(case, {})
+
+
+def test_unavailable_says_how_to_get_it(monkeypatch, tmp_path):
+    monkeypatch.setenv(cy.ENV_VAR, str(tmp_path / "no-python"))
+    ok, why = adapters.get("cycles").available()
+    assert not ok and "make cycles" in why
+
+
+def test_coverage_lists_the_translated_cases():
+    p = subprocess.run([sys.executable, "-m", "fredholm", "coverage", "--renderer", "cycles", "--json"],
+                       capture_output=True, text=True, check=True)
+    cases = json.loads(p.stdout)["translated_cases"]["cycles"]
+    assert {"interior_sphere", "convex_furnace", "generalized_furnace", "mesh_furnace", "spectral_sphere",
+            "narrowband_sphere", "colorchecker_furnace"} <= set(cases)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Renders (the Cycles environment)
+
+def _cycles():
+    ad = adapters.get("cycles")
+    ok, why = ad.available()
+    if not ok:
+        pytest.skip(f"Cycles not available: {why}")
+    return ad
+
+
+def _verdict(ad, case, params, spp, seed, expected=None):
+    r = adapters.render(ad, adapters.Request(case, params, spp=spp, seed=seed))
+    e = ad.expected(case, params) if expected is None else expected
+    res = judge(Check("t", case, params, "f32", spp), r.moments, 1e-3, r.render_seconds, per_pixel=False,
+                expected=e)
+    return res, r
+
+
+def test_emission_one_seen_directly_is_exactly_one():
+    ad = _cycles()
+    r = adapters.render(ad, adapters.Request("interior_sphere", {"rho": 0.0, "width": 8, "height": 8}, spp=4,
+                                             seed=3))
+    assert np.array_equal(r.moments.mean, np.ones((8, 8, 3)))
+    assert r.info["settings"]["cycles.sample_clamp_indirect"] == 0.0
+
+
+def test_truncated_depth_lands_on_its_closed_form_and_an_off_by_one_is_found():
+    """ρ = 0.9, max_depth 3: Cycles at 2 bounces lands on L_e(1 − ρ⁴)/(1 − ρ) = 3.439; the same render judged
+    against depth 4 (4.0951, an off-by-one in the depth mapping) is rejected."""
+    import analytic_cases
+
+    ad = _cycles()
+    p = {"rho": 0.9, "max_depth": 3, "width": 16, "height": 16}
+    res, r = _verdict(ad, "interior_sphere", p, 64, 11)
+    assert res.verdict == "no bias detected", res.as_dict()
+    wrong = analytic_cases.get("interior_sphere").expected(**dict(p, max_depth=4))
+    bad = judge(Check("t", "interior_sphere", p, "f32", 64), r.moments, 1e-3, 1.0, per_pixel=False, expected=wrong)
+    assert bad.verdict == "biased"
+
+
+def test_orthographic_image_orientation():
+    """mesh_furnace's image is not symmetric. Without per-pixel variances the whole-image test sees only the
+    mean, which a flip keeps, so the orientation is checked on the residuals: their RMS against the expected
+    image is the noise (measured 0.0015 at 64 spp), against its flips and transpose the image's own structure
+    (0.09)."""
+    ad = _cycles()
+    res, r = _verdict(ad, "mesh_furnace", {}, 64, 5)
+    assert res.verdict == "no bias detected", res.as_dict()
+    e = ad.expected("mesh_furnace", {})
+    m = r.moments.mean
+    rms = lambda x: float(np.sqrt(np.mean((m - x) ** 2)))  # noqa: E731
+    for wrong in (e[::-1], e[:, ::-1], e.transpose(1, 0, 2)):
+        assert rms(e) < 0.2 * rms(wrong)

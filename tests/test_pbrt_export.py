@@ -149,7 +149,11 @@ def test_camera_frame_and_fov(tmp_path):
     scene = analytic_cases.get("interior_sphere").scene(**e["parameters"])
     p = parse((tmp_path / e["pbrt"]).read_text())
     assert [d for d, _, _ in p][:3] == ["Scale", "LookAt", "Camera"] and p[0][1] == [-1.0, 1.0, 1.0]
-    assert p[1][1] == [*scene.sensor.position, *scene.sensor.look_at, *scene.sensor.up]
+    eye, look, up = np.reshape(p[1][1], (3, 3))
+    c = scene.sensor
+    d = np.subtract(c.look_at, c.position)
+    assert np.array_equal(eye, c.position) and np.allclose(np.cross(look - eye, d), 0, atol=1e-12)
+    assert np.dot(look - eye, d) > 0 and np.allclose(np.cross(np.cross(d, c.up), np.cross(d, up)), 0, atol=1e-12)
     cam = one(p, "Camera")
     assert cam[1] == ["perspective"] and cam[2]["fov"][1] == [scene.sensor.fov]
     assert cam[2]["screenwindow"][1] == [-3.0, 3.0, -1.0, 1.0]   # fov stays vertical at aspect 3

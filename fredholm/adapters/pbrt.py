@@ -64,9 +64,10 @@ import math
 
 import numpy as np
 
-from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+from reference_renderer.scene import Probe, Scene, Sphere
 
 from . import NotTranslatable
+from . import scene_export as se
 
 # pbrt-v4 has no unbounded depth (its "maxdepth" is an int, default 5): the depth that stands for our −1
 UNBOUNDED_DEPTH = 100000
@@ -119,34 +120,34 @@ def _rgb(value, what: str) -> str:
 
 
 def _material(name: str, m) -> str:
-    """MakeNamedMaterial for our material, or NotTranslatable."""
+    """MakeNamedMaterial for our material (scene_export.MaterialSpec), or NotTranslatable."""
     P = m.params
     q = f'"{name}"'
-    if m.type == "lambert":
+    if m.model == "lambert":
         return f'MakeNamedMaterial {q} "string type" [ "diffuse" ] "rgb reflectance" {_rgb(m.albedo, name)}'
-    if m.type in ("mirror", "conductor", "dielectric"):
+    if m.model in ("mirror", "conductor", "dielectric"):
         if any(x != 1.0 for x in _grey(m.albedo, name)):
-            raise NotTranslatable(f"material {name!r}: a tinted {m.type} (albedo {list(m.albedo)}): pbrt-v4's "
-                                  f"{'dielectric' if m.type == 'dielectric' else 'conductor'} has no albedo factor")
-    if m.type in ("mirror", "conductor"):
+            raise NotTranslatable(f"material {name!r}: a tinted {m.model} (albedo {list(m.albedo)}): pbrt-v4's "
+                                  f"{'dielectric' if m.model == 'dielectric' else 'conductor'} has no albedo factor")
+    if m.model in ("mirror", "conductor"):
         eta, k = float(P.get("eta", 1.5)), float(P.get("k", 0.0))
         # a constant spectrum: "spectrum" [λ v ...] over pbrt's visible range, [360, 830] nm (spectrum.h)
         s = (f'MakeNamedMaterial {q} "string type" [ "conductor" ] "spectrum eta" [ 360 {_num(eta)} 830 {_num(eta)} ] '
              f'"spectrum k" [ 360 {_num(k)} 830 {_num(k)} ] "bool remaproughness" false')
-        if m.type == "mirror":
+        if m.model == "mirror":
             return s + ' "float roughness" [ 0 ]'
         if int(P.get("distribution", 0)) != 0:
             raise NotTranslatable(f"material {name!r}: Beckmann microfacets (pbrt-v4 has Trowbridge-Reitz only)")
         a = _num(P.get("alpha", 0.3))
         return s + f' "float uroughness" [ {a} ] "float vroughness" [ {a} ]'
-    if m.type == "dielectric":
+    if m.model == "dielectric":
         return (f'MakeNamedMaterial {q} "string type" [ "dielectric" ] "float eta" [ {_num(P.get("eta", 1.5))} ] '
                 '"float roughness" [ 0 ] "bool remaproughness" false')
-    if m.type == "rough_dielectric":
+    if m.model == "rough_dielectric":
         raise NotTranslatable(f"material {name!r}: rough_dielectric: no expected value for pbrt-v4's rough "
                               "dielectric is derived here")
     names = {"oren_nayar": "Oren-Nayar", "phong": "Phong"}
-    raise NotTranslatable(f"material {name!r}: BSDF {m.type}: pbrt-v4 has no {names.get(m.type, m.type)} model")
+    raise NotTranslatable(f"material {name!r}: BSDF {m.model}: pbrt-v4 has no {names.get(m.model, m.model)} model")
 
 
 def why_not(scene: Scene) -> str | None:
@@ -169,71 +170,76 @@ def _rotate_z_to(n) -> str:
     return f"Rotate {_num(angle)} {_vec(axis / s)}"
 
 
-def _camera(c: Camera) -> list[str]:
-    if c.shutter[1] > c.shutter[0]:
-        raise NotTranslatable("motion blur (a shutter interval): not exported to pbrt-v4")
-    fwd = np.asarray(c.look_at, np.float64) - np.asarray(c.position, np.float64)
-    if np.linalg.norm(np.cross(fwd, c.up)) < 1e-12 * np.linalg.norm(fwd) * np.linalg.norm(c.up):
-        raise NotTranslatable("the camera's up vector is parallel to its view direction")
-    aspect = c.width / c.height
-    # pbrt's LookAt puts camera +x along up × forward, the image's left in our frame (right = forward × up,
-    # reference_renderer/pack.py); Scale -1 1 1 first turns it to our right, so the image is not mirrored
-    lines = ["Scale -1 1 1", f"LookAt {_vec(c.position)}  {_vec(c.look_at)}  {_vec(c.up)}"]
-    if c.type == "perspective":
-        # the screen window fixes the vertical extent at ±1, so `fov` is the vertical field of view whatever the
-        # aspect (pbrt's default applies fov to the shorter side)
-        lines.append(f'Camera "perspective" "float fov" [ {_num(c.fov)} ] "float screenwindow" '
-                     f'{_nums([-aspect, aspect, -1, 1])} "float lensradius" [ 0 ] '
-                     f'"float shutteropen" [ {_num(SHUTTER[0])} ] "float shutterclose" [ {_num(SHUTTER[1])} ]')
-    else:
-        hx = c.view_width / 2
-        lines.append(f'Camera "orthographic" "float screenwindow" {_nums([-hx, hx, -hx / aspect, hx / aspect])} '
-                     f'"float lensradius" [ 0 ] "float shutteropen" [ {_num(SHUTTER[0])} ] '
-                     f'"float shutterclose" [ {_num(SHUTTER[1])} ]')
-    return lines
-
-
-def _shape(i: int, sh) -> list[str]:
-    em = sh.emission
-    if em is not None:
-        if em.modulation is not None:
+def _pbrt_reasons(scene: Scene) -> None:
+    """What pbrt-v4 cannot take, in its own words, before the neutral description's checks (whose reasons are
+    about tessellation, which pbrt's analytic spheres and disks do not need)."""
+    if isinstance(scene.sensor, Probe):
+        raise NotTranslatable("probe sensor: pbrt-v4 has cameras only (a probe would be a 1x1 camera per probe, "
+                              "one file each; not exported)")
+    if scene.film.mode == "spectral" or scene.spectral:
+        raise NotTranslatable("a spectral film: pbrt-v4's films write RGB of a colour space, not the CIE XYZ our "
+                              "spectral film records")
+    for i, sh in enumerate(scene.shapes):
+        em = sh.emission
+        if em is not None and em.modulation is not None:
             raise NotTranslatable(f"shapes[{i}]: time-varying emission L_e(t) (pbrt-v4's area lights are constant)")
-        if em.profile != "uniform":
+        if em is not None and em.profile != "uniform":
             raise NotTranslatable(f"shapes[{i}]: {em.profile} emission: a partial sphere would carry it, but "
                                   "pbrt-v4 samples a partial sphere's light as the whole sphere "
                                   "(Sphere::Sample(u), shapes.cpp)")
-    if getattr(sh, "motion", None) is not None:
-        raise NotTranslatable(f"shapes[{i}]: keyframed motion: not exported to pbrt-v4")
-    out = ["AttributeBegin", f'  NamedMaterial "{sh.material}"']
-    if em is not None and any(x != 0 for x in _grey(em.radiance, f"shapes[{i}].emission.radiance")):
-        out.append(f'  AreaLightSource "diffuse" "rgb L" {_rgb(em.radiance, f"shapes[{i}].emission.radiance")} '
-                   f'"bool twosided" {"true" if em.two_sided else "false"}')
-    if isinstance(sh, Sphere):
-        if sh.cap_material is not None:
+        if isinstance(sh, Sphere) and sh.cap_material is not None:
             raise NotTranslatable(f"shapes[{i}]: a cap material (a port): not exported to pbrt-v4")
-        out.append(f"  Translate {_vec(sh.center)}")
-        if sh.orientation == "inward":
+        if getattr(sh, "motion", None) is not None:
+            raise NotTranslatable(f"shapes[{i}]: keyframed motion: not exported to pbrt-v4")
+    c = scene.sensor
+    if c.shutter[1] > c.shutter[0]:
+        raise NotTranslatable("motion blur (a shutter interval): not exported to pbrt-v4")
+
+
+def _camera(v: se.View) -> list[str]:
+    aspect = v.width / v.height
+    # pbrt's LookAt puts camera +x along up × forward, the image's left (the View's right = forward × up is its
+    # +x, reference_renderer/pack.py); Scale -1 1 1 first turns it to the right, so the image is not mirrored
+    lines = ["Scale -1 1 1", f"LookAt {_vec(v.origin)}  {_vec(v.origin + v.forward)}  {_vec(v.up)}"]
+    shutter = f'"float shutteropen" [ {_num(SHUTTER[0])} ] "float shutterclose" [ {_num(SHUTTER[1])} ]'
+    if v.kind == "perspective":
+        # the screen window fixes the vertical extent at ±1, so `fov` is the vertical field of view whatever the
+        # aspect (pbrt's default applies fov to the shorter side)
+        lines.append(f'Camera "perspective" "float fov" [ {_num(v.fov_y)} ] "float screenwindow" '
+                     f'{_nums([-aspect, aspect, -1, 1])} "float lensradius" [ 0 ] {shutter}')
+    else:
+        hx = v.view_width / 2
+        lines.append(f'Camera "orthographic" "float screenwindow" {_nums([-hx, hx, -hx / aspect, hx / aspect])} '
+                     f'"float lensradius" [ 0 ] {shutter}')
+    return lines
+
+
+def _shape(i: int, sh: se.Shape) -> list[str]:
+    a = sh.analytic
+    out = ["AttributeBegin", f'  NamedMaterial "{sh.material}"']
+    if sh.emission is not None and any(x != 0 for x in _grey(sh.emission.radiance, f"shapes[{i}].emission")):
+        out.append(f'  AreaLightSource "diffuse" "rgb L" {_rgb(sh.emission.radiance, f"shapes[{i}].emission")} '
+                   f'"bool twosided" {"true" if sh.emission.two_sided else "false"}')
+    if sh.kind == "sphere":
+        out.append(f"  Translate {_vec(a['center'])}")
+        if a["orientation"] == "inward":
             out.append("  ReverseOrientation")
-        out.append(f'  Shape "sphere" "float radius" [ {_num(sh.radius)} ]')
-    elif isinstance(sh, Disk):
-        out.append(f"  Translate {_vec(sh.center)}")
-        r = _rotate_z_to(sh.normal)
+        out.append(f'  Shape "sphere" "float radius" [ {_num(a["radius"])} ]')
+    elif sh.kind == "disk":
+        out.append(f"  Translate {_vec(a['center'])}")
+        r = _rotate_z_to(a["normal"])
         if r:
             out.append("  " + r)
-        out.append(f'  Shape "disk" "float radius" [ {_num(sh.radius)} ]')
-    elif isinstance(sh, Rectangle):
-        c, u, v = (np.asarray(x, np.float64) for x in (sh.corner, sh.edge_u, sh.edge_v))
+        out.append(f'  Shape "disk" "float radius" [ {_num(a["radius"])} ]')
+    elif sh.kind == "rectangle":
+        c, u, v = a["corner"], a["edge_u"], a["edge_v"]
         out.append(f'  Shape "bilinearmesh" "point3 P" {_nums([c, c + u, c + v, c + u + v])} '
                    '"integer indices" [ 0 1 2 3 ]')
-    elif isinstance(sh, Mesh):
-        v = np.asarray(sh.vertices, np.float64) * sh.scale + np.asarray(sh.translate, np.float64)
-        f = np.asarray(sh.faces, np.int64)
-        if sh.flip_normals:
-            f = f[:, ::-1]
-        out.append(f'  Shape "trianglemesh" "point3 P" {_nums(v)} "integer indices" '
-                   "[ " + " ".join(str(int(x)) for x in f.ravel()) + " ]")
-    else:  # pragma: no cover - the scene model has no other shapes
-        raise NotTranslatable(f"shapes[{i}]: unknown shape")
+    elif sh.kind == "mesh":   # the neutral description's triangles, wound counter-clockwise from the front
+        out.append(f'  Shape "trianglemesh" "point3 P" {_nums(sh.vertices)} "integer indices" '
+                   "[ " + " ".join(str(int(x)) for x in np.asarray(sh.faces).ravel()) + " ]")
+    else:  # pragma: no cover - the neutral description has no other shapes
+        raise NotTranslatable(f"shapes[{i}]: unknown shape {sh.kind}")
     out.append("AttributeEnd")
     return out
 
@@ -247,38 +253,34 @@ def settings(scene: Scene, spp: int, seed: int) -> dict:
 
 
 def translate(scene: Scene, filename: str = "image.exr", spp: int = 64, seed: int = 0, header: str = "") -> str:
-    """The pbrt-v4 scene file of `scene` rendering to `filename` (raises NotTranslatable)."""
-    if isinstance(scene.sensor, Probe):
-        raise NotTranslatable("probe sensor: pbrt-v4 has cameras only (a probe would be a 1x1 camera per probe, "
-                              "one file each; not exported)")
-    if scene.film.mode == "spectral" or scene.spectral:
-        raise NotTranslatable("a spectral film: pbrt-v4's films write RGB of a colour space, not the CIE XYZ our "
-                              "spectral film records")
-    c: Camera = scene.sensor
-    shapes = [_shape(i, sh) for i, sh in enumerate(scene.shapes)]   # their reasons first (L_e(t) has a shutter)
+    """The pbrt-v4 scene file of `scene` rendering to `filename` (raises NotTranslatable), written from the
+    neutral description (fredholm/adapters/scene_export.py): its camera frame, the analytic spheres, disks and
+    rectangles beside their tessellations, the meshes, materials, emitters and depth."""
+    _pbrt_reasons(scene)
+    ex = se.export(scene)
+    shapes = [_shape(i, sh) for i, sh in enumerate(ex.shapes)]
     lines = [f"# {line}" for line in header.splitlines()]
-    lines += _camera(c)
-    lines.append(f'Film "rgb" "string filename" [ "{filename}" ] "integer xresolution" [ {int(c.width)} ] '
-                 f'"integer yresolution" [ {int(c.height)} ] "string sensor" [ "{FILM_SETTINGS["sensor"]}" ] '
+    lines += _camera(ex.sensor)
+    v = ex.sensor
+    lines.append(f'Film "rgb" "string filename" [ "{filename}" ] "integer xresolution" [ {int(v.width)} ] '
+                 f'"integer yresolution" [ {int(v.height)} ] "string sensor" [ "{FILM_SETTINGS["sensor"]}" ] '
                  f'"float iso" [ {_num(FILM_SETTINGS["iso"])} ] "float whitebalance" '
                  f'[ {_num(FILM_SETTINGS["whitebalance"])} ] "bool savefp16" false')
     lines.append('PixelFilter "box" "float xradius" [ 0.5 ] "float yradius" [ 0.5 ]')
     lines.append(f'Sampler "independent" "integer pixelsamples" [ {int(spp)} ] "integer seed" [ {int(seed)} ]')
-    lines.append(f'Integrator "path" "integer maxdepth" [ {maxdepth(scene.integrator.max_depth)} ] '
-                 '"bool regularize" false')
+    lines.append(f'Integrator "path" "integer maxdepth" [ {maxdepth(ex.max_depth)} ] "bool regularize" false')
     lines.append("WorldBegin")
-    used = {sh.material for sh in scene.shapes} | {sh.cap_material for sh in scene.shapes if
-                                                    isinstance(sh, Sphere) and sh.cap_material}
-    for name, m in scene.materials.items():
+    used = {sh.material for sh in ex.shapes}
+    for name, m in ex.materials.items():
         if name in used:
             if '"' in name:
                 raise NotTranslatable(f"material {name!r}: a name with a double quote")
             lines.append(_material(name, m))
     for sh in shapes:
         lines += sh
-    for i, p in enumerate(scene.point_lights):
-        lines.append(f'LightSource "point" "rgb I" {_rgb(p.intensity, f"point_lights[{i}].intensity")} '
-                     f'"point3 from" {_nums(p.position)}')
-    if scene.environment is not None:
-        lines.append(f'LightSource "infinite" "rgb L" {_rgb(scene.environment.radiance, "environment.radiance")}')
+    for i, (pos, intensity) in enumerate(ex.point_lights):
+        lines.append(f'LightSource "point" "rgb I" {_rgb(intensity, f"point_lights[{i}].intensity")} '
+                     f'"point3 from" {_nums(pos)}')
+    if ex.environment is not None:
+        lines.append(f'LightSource "infinite" "rgb L" {_rgb(ex.environment, "environment.radiance")}')
     return "\n".join(lines) + "\n"

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import brdfs
 
-from .scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+from .model import Camera, Probe, Scene
+from .shapes import by_kind
 
 KERNELS = Path(__file__).resolve().parent / "kernels"
 
@@ -154,9 +155,10 @@ def _grey(scene: Scene) -> bool:
 def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Features:
     """Exactly what this scene needs."""
     shapes = scene.shapes
-    used = sorted({scene.materials[s.material].type for s in shapes}
-                  | {scene.materials[s.cap_material].type for s in shapes
-                     if isinstance(s, Sphere) and s.cap_material is not None})
+    used = sorted({scene.materials[m].type for s in shapes for m in s.materials_used()})
+    shape_features: dict = {}   # each kind's own (N_SPHERES, SPHERE_CAPS, HAS_MESHES, ...): shapes/
+    for cls, of_kind in by_kind(shapes).items():
+        shape_features.update(cls.features(of_kind))
     irradiance = isinstance(scene.sensor, Probe) and bool(scene.sensor.irradiance)
     if irradiance and "lambert" not in used:  # the irradiance probe's virtual vertex is white Lambertian
         used = sorted(set(used) | {"lambert"})
@@ -167,7 +169,7 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
     else:
         assert isinstance(scene.sensor, Camera)
         sensor = scene.sensor.type
-    motion = any(getattr(s, "motion", None) is not None for s in shapes)
+    motion = any(s.motion is not None for s in shapes)
     emit_time = any(s.emission is not None and s.emission.modulation is not None for s in shapes)
     return Features(
         time=motion or emit_time,
@@ -176,15 +178,11 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         grey=_grey(scene),
         precision=precision,
         acc_fp64=acc_fp64,
-        n_spheres=sum(isinstance(s, Sphere) for s in shapes),
-        n_disks=sum(isinstance(s, Disk) for s in shapes),
-        n_rects=sum(isinstance(s, Rectangle) for s in shapes),
+        **shape_features,
         n_points=len(scene.point_lights),
-        meshes=any(isinstance(s, Mesh) for s in shapes),
         bsdfs=tuple(used),
         area_emitters=area,
         emit_cap=any(s.emission is not None and s.emission.profile == "cap" for s in shapes),
-        sphere_caps=any(isinstance(s, Sphere) and s.cap_material is not None for s in shapes),
         env=env,
         nee=scene.integrator.nee and (area or env),
         rr=scene.integrator.rr != "off",

@@ -27,6 +27,8 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
+from .model import Camera
+from .spectra import Spectrum
 
 # (smallest length, largest coordinate) per precision: √N_min and 2^(e_max/2 − 2)
 LIMITS = {"f32": (2.0 ** -63, 2.0 ** 62), "f64": (2.0 ** -511, 2.0 ** 510)}
@@ -52,8 +54,6 @@ def _coords(x, field: str, precision: str) -> None:
 
 
 def _radiometric(v, field: str, precision: str) -> None:
-    from .spectra import Spectrum
-
     vals = np.asarray(v.values if isinstance(v, Spectrum) else v, np.float64).ravel()
     vals = np.abs(vals[vals != 0])
     lo, hi = LIMITS[precision]
@@ -65,34 +65,19 @@ def _radiometric(v, field: str, precision: str) -> None:
 
 def check(scene, precision: str) -> None:
     """Raise InputError naming the first field of a validated ``scene`` that ``precision`` cannot represent."""
-    from .scene import Camera, Disk, Mesh, Rectangle, Sphere
-
+    checks = {"coords": _coords, "length": _length, "radiometric": _radiometric}
     for i, sh in enumerate(scene.shapes):
         p = f"shapes[{i}]"
-        if isinstance(sh, (Sphere, Disk)):
-            _coords(sh.center, f"{p}.center", precision)
-            _length(sh.radius, f"{p}.radius", precision)
-        elif isinstance(sh, Rectangle):
-            _coords(sh.corner, f"{p}.corner", precision)
-            for k in ("edge_u", "edge_v"):
-                _coords(getattr(sh, k), f"{p}.{k}", precision)
-                _length(float(np.linalg.norm(getattr(sh, k))), f"{p}.{k}", precision)
-        elif isinstance(sh, Mesh):
-            v = np.asarray(sh.vertices, np.float64) * sh.scale
-            _coords(v + np.asarray(sh.translate), f"{p}.vertices", precision)
-            f = np.asarray(sh.faces)
-            e = np.linalg.norm(v[f[:, [1, 2, 0]]] - v[f], axis=2)
-            e = e[e > 0]   # a degenerate (zero) edge is the mesh's own matter, not the precision's
-            if e.size:
-                _length(float(e.min()), f"{p}.vertices (shortest triangle edge)", precision)
+        for kind, value, field in sh.limit_checks(p):   # each shape kind's own lengths and coordinates (shapes/)
+            checks[kind](value, field, precision)
         if sh.motion is not None:
             for j, key in enumerate(sh.motion.keys):
                 _coords(key.translate, f"{p}.motion.keys[{j}].translate", precision)
         if sh.emission is not None:
             _radiometric(sh.emission.radiance, f"{p}.emission.radiance", precision)
     for i, pl in enumerate(scene.point_lights):
-        _coords(pl.position, f"lights[{i}].position", precision)
-        _radiometric(pl.intensity, f"lights[{i}].intensity", precision)
+        for kind, value, field in pl.limit_checks(f"lights[{i}]"):
+            checks[kind](value, field, precision)
     if scene.environment is not None:
         _radiometric(scene.environment.radiance, "environment.radiance", precision)
     s = scene.sensor

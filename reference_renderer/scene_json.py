@@ -1,0 +1,158 @@
+"""The scene's JSON form: reading it (`scene_from_dict`), scene files (`read_scene_json`, `load_scene`) and the
+command line's ``--set key=value`` overrides (`set_path`). The writing direction is Scene.to_dict; each shape
+kind reads its own keys (shapes/).
+
+Every key is checked where it is read (unknown keys are refused, naming the allowed ones); the values are checked
+by Scene.validate, which every scene built here goes through.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+from . import fields
+from .errors import InputError
+from .motion import motion_from
+from .model import (BSDF_TYPES, Camera, Environment, Film, Integrator, IrradianceProbe, Material, Probe,
+                    RadianceProbe, Scene)
+from .shapes import COMMON_KEYS, KINDS, Emission, PointLight
+
+
+def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -> Scene:
+    """Build and validate a Scene from its JSON form. ``base_dir`` resolves relative mesh paths."""
+    d = fields.obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator", "non_physical",
+                     "film"))
+    non_physical = fields.boolean(d.get("non_physical", False), "non_physical")
+    mats: dict[str, Material] = {}
+    md = d.get("materials", {"default": {"type": "lambert", "albedo": 0.5}})
+    if not isinstance(md, dict):
+        raise InputError("materials", "expected an object of named materials", "write {\"white\": {...}}")
+    for k, m in md.items():
+        p = f"materials.{k}"
+        if not isinstance(m, dict):
+            raise InputError(p, "expected a JSON object", "write {\"type\": \"lambert\", \"albedo\": 0.5}")
+        typ = fields.choice(m.get("type", "lambert"), f"{p}.type", BSDF_TYPES)
+        from brdfs import get as _get_bsdf
+
+        allowed = ("type", "albedo") + tuple(_get_bsdf(typ).params)
+        fields.obj(m, p, allowed)
+        mats[k] = Material(type=typ, albedo=m.get("albedo", 0.5),
+                           params={q: m[q] for q in m if q not in ("type", "albedo")})
+    shapes: list = []
+    sl = d.get("shapes", [])
+    if not isinstance(sl, list):
+        raise InputError("shapes", "expected a list", "write [{\"type\": \"sphere\", ...}]")
+    for i, s in enumerate(sl):
+        p = f"shapes[{i}]"
+        if not isinstance(s, dict) or "type" not in s:
+            raise InputError(f"{p}.type", "missing", "give " + ", ".join(list(KINDS)[:-1]) + " or " + list(KINDS)[-1])
+        cls = KINDS[fields.choice(s["type"], f"{p}.type", tuple(KINDS))]
+        mat = s.get("material", next(iter(mats)) if mats else "default")
+        em = Emission.from_json(s.get("emission"), f"{p}.emission")
+        fields.obj(s, p, COMMON_KEYS + cls.keys)
+        shape = cls.from_json(s, p, mat, em, base_dir)
+        shape.motion = motion_from(s.get("motion"), f"{p}.motion")
+        shapes.append(shape)
+    points: list[PointLight] = []
+    env = None
+    ll = d.get("lights", [])
+    if not isinstance(ll, list):
+        raise InputError("lights", "expected a list", "write [{\"type\": \"point\", ...}]")
+    for i, l in enumerate(ll):
+        p = f"lights[{i}]"
+        if not isinstance(l, dict) or "type" not in l:
+            raise InputError(f"{p}.type", "missing", "give point or environment")
+        typ = fields.choice(l["type"], f"{p}.type", ("point", "environment"))
+        if typ == "point":
+            fields.obj(l, p, ("type", "position", "intensity"), ("position", "intensity"))
+            points.append(PointLight(position=l["position"], intensity=l["intensity"]))
+        else:
+            fields.obj(l, p, ("type", "radiance"), ("radiance",))
+            if env is not None:
+                raise InputError(p, "a second environment", "keep one environment light")
+            env = Environment(radiance=l["radiance"])
+    it = fields.obj(d.get("integrator", {}), "integrator", ("max_depth", "nee", "rr", "rr_start"))
+    integ = Integrator(max_depth=it.get("max_depth", -1), nee=it.get("nee", False), rr=it.get("rr", "throughput"),
+                       rr_start=it.get("rr_start", 1))
+    sd = d.get("sensor", d.get("camera", {}))
+    sd = fields.obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height", "rays",
+                             "irradiance", "shutter"))
+    if sd.get("type", "perspective") == "probe":
+        fields.obj(sd, "sensor", ("type", "rays", "irradiance"))
+        rays = []
+        for i, r in enumerate(sd.get("rays", [])):
+            fields.obj(r, f"sensor.rays[{i}]", ("origin", "direction"), ("origin", "direction"))
+            rays.append(RadianceProbe(r["origin"], r["direction"]))
+        irr = []
+        for i, q in enumerate(sd.get("irradiance", [])):
+            fields.obj(q, f"sensor.irradiance[{i}]", ("point", "normal"), ("point", "normal"))
+            irr.append(IrradianceProbe(q["point"], q["normal"]))
+        sensor: Camera | Probe = Probe(rays=rays, irradiance=irr)
+    else:
+        for k in ("rays", "irradiance"):
+            if k in sd:
+                raise InputError(f"sensor.{k}", "only a probe sensor has probes", "set \"type\": \"probe\"")
+        c = Camera()
+        sensor = Camera(type=sd.get("type", c.type), position=sd.get("position", c.position),
+                        look_at=sd.get("look_at", c.look_at), up=sd.get("up", c.up), fov=sd.get("fov", c.fov),
+                        view_width=sd.get("view_width", c.view_width), width=sd.get("width", c.width),
+                        height=sd.get("height", c.height), shutter=sd.get("shutter", c.shutter))
+    nm = d.get("name", name)
+    if not isinstance(nm, str):
+        raise InputError("name", "expected a string", "give the scene a name")
+    fd = fields.obj(d.get("film", {}), "film", ("mode", "bins"))
+    film = Film(mode=fd.get("mode", "auto"), bins=fd.get("bins", 0))
+    return Scene(sensor=sensor, shapes=shapes, materials=mats, point_lights=points, environment=env,
+                 integrator=integ, non_physical=non_physical, name=nm, film=film).validate()
+
+
+def read_scene_json(path: str | os.PathLike) -> dict:
+    """The JSON object of a scene file; errors name the file and the syntax position."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("SCENE", f"file {str(p)!r} not found", "give a scene .json file or a case name")
+    try:
+        d = json.loads(p.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(p.name, f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}",
+                         "fix the JSON syntax")
+    except UnicodeDecodeError:
+        raise InputError(p.name, "not a text file", "give a UTF-8 JSON scene file")
+    if not isinstance(d, dict):
+        raise InputError(p.name, "the top level is not an object", "write the scene as {\"shapes\": [...], ...}")
+    return d
+
+
+def load_scene(path: str | os.PathLike, sets: list[tuple[str, Any]] = ()) -> Scene:
+    """Read a scene JSON file, apply ``--set`` overrides (dotted paths), build and validate it."""
+    p = Path(path)
+    d = read_scene_json(p)
+    for k, v in sets:
+        set_path(d, k, v)
+    return scene_from_dict(d, base_dir=p.parent, name=p.stem)
+
+
+def set_path(d: dict, dotted: str, value: Any) -> None:
+    """Apply ``--set a.b[2].c=value`` to a JSON dict (used for scene files)."""
+    parts = re.findall(r"[^.\[\]]+|\[\d+\]", dotted)
+    if not parts:
+        raise InputError("--set", f"empty key in {dotted!r}", "write --set key=value")
+    cur: Any = d
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        key: Any = int(part[1:-1]) if part.startswith("[") else part
+        if isinstance(key, int):
+            if not isinstance(cur, list) or key >= len(cur):
+                raise InputError("--set", f"{dotted}: no element {key}", "index an existing list element")
+        elif not isinstance(cur, dict):
+            raise InputError("--set", f"{dotted}: {part!r} is not inside an object", "check the key path")
+        if last:
+            cur[key] = value
+        else:
+            if isinstance(key, str) and key not in cur:
+                cur[key] = {}
+            cur = cur[key]

@@ -1,21 +1,47 @@
-"""Analytic cases: one module per case with NAME, PARAMETERS (defaults, types, ranges), scene(**p),
-expected(**p) (float64, the shape of the image) and a docstring that derives the closed form and cites it.
-A case whose closed form holds only for the mean over pixels sets PER_PIXEL = False."""
+"""Analytic cases: one module per case, each satisfying the protocol of analytic_cases/case.py (NAME, PARAMETERS,
+params, scene, expected, and a docstring that derives the closed form and cites it).
+
+The cases are discovered: every public module of this directory that declares a NAME is a case, so adding a case
+is adding its module (docs/adding-a-case.md). `CASES` maps each name to its `Case` (the typed view with the
+optional hooks' defaults); `get(name)` returns one; `register(module)` adds a case from elsewhere (tests)."""
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
+from pathlib import Path
 from types import ModuleType
 
-from . import (bsdf_furnace, closed_box, colorchecker_furnace, convex_furnace, form_factors, generalized_furnace,
-               integrating_sphere, interior_cap, interior_point, interior_sphere, mesh_furnace, mirror_sphere,
-               moving_box, narrowband_sphere, spectral_sphere, time_emission)
+from .case import AnalyticCase, Case
 
-CASES: dict[str, ModuleType] = {m.NAME: m for m in (interior_sphere, interior_cap, interior_point,
-                                                     integrating_sphere, closed_box, convex_furnace, bsdf_furnace,
-                                                     generalized_furnace, form_factors, mirror_sphere,
-                                                     spectral_sphere, narrowband_sphere, colorchecker_furnace,
-                                                     moving_box, time_emission, mesh_furnace)}
+__all__ = ["AnalyticCase", "CASES", "Case", "discover", "get", "register"]
+
+CASES: dict[str, Case] = {}
 
 
-def get(name: str) -> ModuleType:
+def register(module: ModuleType) -> Case:
+    """Add a case module (checked against the protocol); a second module of the same NAME is an error."""
+    case = Case(module)
+    if case.NAME in CASES and CASES[case.NAME].module is not module:
+        raise ValueError(f"two cases are named {case.NAME!r}: {CASES[case.NAME].module.__name__}, {module.__name__}")
+    CASES[case.NAME] = case
+    return case
+
+
+def discover(directory: Path, package: str) -> list[Case]:
+    """Import every public module of `directory` (the package `package`) that declares NAME, in name order."""
+    found = []
+    for info in sorted(pkgutil.iter_modules([str(directory)]), key=lambda i: i.name):
+        if info.name.startswith("_") or info.name == "case" or info.ispkg:
+            continue
+        mod = importlib.import_module(f"{package}.{info.name}")
+        if hasattr(mod, "NAME"):
+            found.append(register(mod))
+    return found
+
+
+def get(name: str) -> Case:
     return CASES[name]
+
+
+discover(Path(__file__).resolve().parent, __name__)

@@ -27,6 +27,8 @@ from typing import Any
 
 from reference_renderer.errors import FredholmError, InputError
 
+from .options import parse_sets
+
 # Bytes per pixel the host and the device hold during a render (moments, launch buffers, merge temporaries),
 # generously rounded up: used to refuse resolutions that cannot fit before anything is allocated.
 BYTES_PER_PIXEL = 1024
@@ -37,25 +39,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # type: ignore[override]
         raise InputError(self.prog, message, f"see `{self.prog} --help`")
-
-
-def _parse_value(text: str) -> Any:
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
-def _parse_sets(items: list[str]) -> list[tuple[str, Any]]:
-    out = []
-    for it in items or []:
-        if "=" not in it:
-            raise InputError("--set", f"{it!r} has no '='", "write --set key=value")
-        k, v = it.split("=", 1)
-        if not k:
-            raise InputError("--set", f"{it!r} has an empty key", "write --set key=value")
-        out.append((k.strip(), _parse_value(v)))
-    return out
 
 
 def resolve_scene(spec: str, sets: list[tuple[str, Any]]):
@@ -197,7 +180,7 @@ def _judged(result, case, params: dict) -> dict:
     col = lambda k: [None if per[c] is None else float(per[c][k]) for c in range(len(em))]  # noqa: E731
     return {"case": case.NAME, "parameters": case.params(**params), "expected_mean": [float(x) for x in em],
             "z": col("z"), "p": col("p"), "stderr": col("sigma"), "mc_stderr": [float(x) for x in se],
-            "sigma_from": "per-pixel variances" if getattr(case, "PER_PIXEL", True) else "between-probe spread",
+            "sigma_from": "per-pixel variances" if case.per_pixel else "between-probe spread",
             "pixel_tests": r.pixel_tests, "pixel_failures": r.pixel_failures}
 
 
@@ -228,7 +211,7 @@ def cmd_render(args) -> int:
     from reference_renderer import exr
     from reference_renderer.render import render
 
-    scene, case, params = resolve_scene(args.scene, _parse_sets(args.set))
+    scene, case, params = resolve_scene(args.scene, parse_sets(args.set))
     if args.width is not None or args.height is not None:
         for name, v in (("--width", args.width), ("--height", args.height)):
             if v is not None and v <= 0:

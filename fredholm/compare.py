@@ -45,6 +45,7 @@ import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import adapters, calibration, metrics, tails
+from .options import parse_value
 from .gate import Z_POWER, Check, judge, tests_per_case
 from .stats import ROUNDING, sidak_level
 
@@ -121,13 +122,12 @@ def _validate(row: Row, field_name: str) -> None:
 def _split_values(text: str) -> list:
     """A --set value: one JSON value, or a sweep of comma-separated values (``0.5,0.9,0.99``; a list such as
     ``[0.2,0.4,0.6]`` is one value, ``[0.2,0.4,0.6],[0.5,0.5,0.5]`` two)."""
-    from .cli import _parse_value
 
     try:
         v = json.loads("[" + text + "]")
         return v
     except json.JSONDecodeError:
-        return [_parse_value(x.strip()) for x in text.split(",")]
+        return [parse_value(x.strip()) for x in text.split(",")]
 
 
 def parse_sets(items: list[str] | None) -> dict[str, list[dict]]:

@@ -25,7 +25,10 @@ import json
 from pathlib import Path
 
 from reference_renderer.errors import InputError
+from reference_renderer.files import write_atomic
 from reference_renderer.scene import Mesh, Scene
+
+from .options import parse_sets
 
 
 def scene_json(scene: Scene, out: Path, label: str) -> dict:
@@ -34,7 +37,6 @@ def scene_json(scene: Scene, out: Path, label: str) -> dict:
     import trimesh
     import trimesh.exchange.obj
 
-    from .report import _write
 
     d = scene.to_dict()
     for i, sh in enumerate(scene.shapes):
@@ -46,7 +48,7 @@ def scene_json(scene: Scene, out: Path, label: str) -> dict:
             tm = trimesh.Trimesh(vertices=v, faces=np.asarray(sh.faces), process=False)
             text = trimesh.exchange.obj.export_obj(tm, include_normals=False, include_color=False,
                                                    include_texture=False, digits=17, header=None)
-            _write(out / name, text)
+            write_atomic(out / name, text)
             s = d["shapes"][i]
             s.pop("vertices", None)
             s.pop("faces", None)
@@ -95,31 +97,29 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
     import analytic_cases
 
     from .adapters import mitsuba as mt
-    from .report import _write
 
     out.mkdir(parents=True, exist_ok=True)
     manifest = {}
     for label, case, params in cases:
         scene = analytic_cases.get(case).scene(**params)
         d = scene_json(scene, out, label)
-        _write(out / f"{label}.json", json.dumps(d, indent=1) + "\n")
+        write_atomic(out / f"{label}.json", json.dumps(d, indent=1) + "\n")
         entry = {"case": case, "parameters": analytic_cases.get(case).params(**params), "width": scene.width,
                  "height": scene.height, "json": f"{label}.json", "expected_exr": f"{label}.exr"}
         try:
             desc = mt.translate(scene, mesh_dir=out / "meshes", mesh_prefix=f"{label}_mitsuba")
-            _write(out / f"{label}.xml", mt.to_xml(desc))
+            write_atomic(out / f"{label}.xml", mt.to_xml(desc))
             entry["mitsuba_xml"] = f"{label}.xml"
         except mt.NotTranslatable as exc:
             entry["mitsuba_xml"] = None
             entry["mitsuba_reason"] = str(exc)
         manifest[label] = entry
-    _write(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
+    write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
     return manifest
 
 
 def main(args) -> int:
     from . import compare
-    from .cli import _parse_sets
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -137,7 +137,7 @@ def main(args) -> int:
                          "give --seed S with 0 <= S < 2^31 and --format pbrt")
     import analytic_cases
 
-    sets = dict(_parse_sets(args.set))
+    sets = dict(parse_sets(args.set))
     bad = [c for c in args.cases if c not in analytic_cases.CASES]
     if bad:
         raise InputError("CASE", f"unknown case {bad[0]!r}", "use one of " + ", ".join(analytic_cases.CASES))

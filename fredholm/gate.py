@@ -259,10 +259,7 @@ def judged_channels(case: str, params: dict | None = None) -> tuple[int, ...]:
     """The image channels `judge` tests: those a case's ``channels(**params)`` names (R, G and B for a colour
     setting of the interior sphere), else its CHANNELS (X, Y, Z for the spectral cases), else G alone (a grey
     case: its three channels carry the same samples)."""
-    mod = analytic_cases.get(case)
-    if hasattr(mod, "channels"):
-        return tuple(mod.channels(**(params or {})))
-    return tuple(getattr(mod, "CHANNELS", (1,)))
+    return analytic_cases.get(case).channels(**(params or {}))
 
 
 def tests_per_check(check: Check) -> int:
@@ -289,14 +286,14 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     by another model's (an outside renderer's own definition, e.g. Mitsuba's rough conductor), same shape."""
     case = analytic_cases.get(check.case)
     if per_pixel is None:
-        per_pixel = getattr(case, "PER_PIXEL", True)
+        per_pixel = case.per_pixel
     exp = case.expected(**check.params) if expected is None else np.asarray(expected, np.float64)
     chans = judged_channels(check.case, check.params)
-    names = ("X", "Y", "Z") if getattr(case, "CHANNELS", None) == (0, 1, 2) else ("R", "G", "B")
+    names = ("X", "Y", "Z") if case.spectral else ("R", "G", "B")
     per = [_judge_channel(check, exp[..., c], moments, c, level, per_pixel) for c in chans]
     w = min(per, key=lambda r: r["p"])
     extra = {}
-    if hasattr(case, "delta_e"):
+    if case.delta_e is not None:
         extra = case.delta_e(moments, float(stats.norm.isf(level / 2)), **check.params)
     cc = chans[len(chans) // 2]   # one channel (G or Y): a pixel's channels share its paths
     if halves is not None:

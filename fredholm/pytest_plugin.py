@@ -133,10 +133,10 @@ def resolve_adapter(config, spec: str):
             raise _usage("--fredholm-renderer", f"unknown renderer {spec!r}",
                          "use " + ", ".join(f"{k}[:ARG]" for k in REGISTRY) + ", module:Class, or answer the "
                          "spec in the conftest hook pytest_fredholm_adapter")
-    if not callable(getattr(a, "render", None)):
-        raise _usage("--fredholm-renderer", f"{spec!r} gave {type(a).__name__}, which has no render()",
-                     "return a fredholm.adapters.Adapter")
-    ok, why = a.available() if hasattr(a, "available") else (True, "")
+    if not isinstance(a, Adapter):
+        raise _usage("--fredholm-renderer", f"{spec!r} gave {type(a).__name__}, which is not an adapter",
+                     "return a fredholm.adapters.Adapter (subclass it and implement render_request)")
+    ok, why = a.available()
     if not ok:
         raise _usage("--fredholm-renderer", f"{spec!r} is not available here: {why}", "install it or drop the option")
     return a

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from fredholm import cli
+from fredholm import cli, options
 
 FREDHOLM = [sys.executable, "-m", "fredholm"]
 
@@ -186,7 +186,7 @@ def test_render_json_z_is_the_gates(tmp_path, case, sets):
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     moments, _ = exr.read(out)
-    params = dict(cli._parse_sets(sets))
+    params = dict(options.parse_sets(sets))
     r = gate.judge(gate.Check(case, case, dict(params), "f32", 32), moments, 1e-3, 0.0)
     rows = r.channels or [{"z": r.z, "p": r.p_value, "sigma": r.stderr}] * 3
     for c in range(3):

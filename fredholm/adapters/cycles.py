@@ -63,7 +63,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
-from . import Adapter, NotTranslatable, Rendered, Request
+from .base import Adapter, NotTranslatable, Rendered, Request
 from . import scene_export
 
 BPY_VERSION = "5.0.1"

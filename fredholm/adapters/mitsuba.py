@@ -61,16 +61,12 @@ from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
 
-from . import Adapter, Rendered, Request
+from .base import Adapter, NotTranslatable, Rendered, Request
 from .scene_export import NotExportable, look_at, scene_size, tangent_frame, unit
 
 VARIANTS = ("scalar_rgb", "scalar_spectral", "llvm_ad_rgb")
 LLVM_FIX = ("llvm_ad_rgb needs a libLLVM that selects fminimum (19 does; 14 to 16 abort): on Debian 12 run "
             "`apt-get install libllvm19`, elsewhere set DRJIT_LIBLLVM_PATH to a libLLVM.so >= 19")
-
-
-class NotTranslatable(Exception):
-    """The scene uses something Mitsuba 3 has no equivalent for; the message says what."""
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -513,7 +509,7 @@ def _reduces(case: str, params: dict | None, variant: str) -> bool:
     if "spectral" in variant:
         return False
     mod = analytic_cases.get(case)
-    return hasattr(mod, "expected_reduced") and has_spectra(mod.scene(**(params or {})))
+    return mod.expected_reduced is not None and has_spectra(mod.scene(**(params or {})))
 
 
 def model_definition(case: str, params: dict | None = None, variant: str = "scalar_rgb") -> str:
@@ -521,7 +517,7 @@ def model_definition(case: str, params: dict | None = None, variant: str = "scal
     import analytic_cases
 
     mod = analytic_cases.get(case)
-    p = mod.params(**(params or {})) if hasattr(mod, "params") else dict(params or {})
+    p = mod.params(**(params or {}))
     if _reduces(case, params, variant):
         return REDUCED
     if case == "bsdf_furnace" and p.get("bsdf") == "conductor":
@@ -545,7 +541,7 @@ def expected(case: str, params: dict | None = None, variant: str = "scalar_rgb")
     if case == "bsdf_furnace":
         p = mod.params(**params)
         if p["bsdf"] == "conductor" and p["geometry"] == "sphere":
-            r = np.sqrt(1 - mod.mus(p) ** 2)
+            r = np.sqrt(1 - mod.module.mus(p) ** 2)
             mu = np.sqrt(np.maximum(0.0, 1 - r ** 2 - 0.013 ** 2))   # the probes sit at y = 0.013
             a = np.array([roughconductor_albedo(int(p["distribution"]), p["alpha"], x, p["eta"], p["k"]) for x in mu])
             v = np.concatenate([a * p["albedo"] * p["L_env"], [p["L_env"], p["L_env"]]])

@@ -39,7 +39,7 @@ import numpy as np
 
 from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
 
-from . import NotTranslatable
+from .base import NotTranslatable
 
 # icosphere subdivisions for a sphere: 4 gives 5120 triangles (20·4⁴), whose inscribed polyhedron's projected
 # area is 0.3 % below the disk's (the coverage change `expected` accounts for)

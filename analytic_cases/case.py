@@ -1,0 +1,105 @@
+"""What an analytic case is: the protocol every case module satisfies, and the typed view the harness uses.
+
+A case is one module of this package (or one registered with `analytic_cases.register`) that declares
+
+- ``NAME`` — its name on the command line and in plans;
+- ``PARAMETERS`` — name → `Param` (default, type, range, doc), resolved and checked by ``params(**p)``;
+- ``scene(**p)`` → `reference_renderer.scene.Scene`, the scene to render;
+- ``expected(**p)`` → float64 array of the image's shape, the closed form (derived in the module's docstring,
+  with its source and any truncation);
+
+and may declare, each with the default `Case` gives it:
+
+- ``PER_PIXEL`` (True) — False where the closed form holds only for the mean over probes: the gate then takes
+  σ from the spread between probes instead of per-pixel variances;
+- ``CHANNELS`` ((1,): G alone, a grey case) — the film channels judged; (0, 1, 2) on a spectral film are X, Y, Z;
+  or ``channels(**p)`` where the judged channels depend on the parameters (distinct RGB albedos);
+- ``delta_e(moments, z, **p)`` (none) — an extra colour-difference check (ΔE2000 and its bound);
+- ``expected_reduced(reduce, **p)`` (none) — the closed form per RGB channel after an outside renderer's own
+  reduction of the case's spectra to RGB (fredholm/adapters/mitsuba.py).
+
+`Case` is the only way the harness reads a case module, so a hook's name and default live here once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any, Callable, Protocol, runtime_checkable
+
+import numpy as np
+
+from reference_renderer.scene import Scene
+
+
+@runtime_checkable
+class AnalyticCase(Protocol):
+    NAME: str
+    PARAMETERS: dict
+
+    def params(self, **overrides: Any) -> dict: ...
+
+    def scene(self, **overrides: Any) -> Scene: ...
+
+    def expected(self, **overrides: Any) -> np.ndarray: ...
+
+
+REQUIRED = ("NAME", "PARAMETERS", "params", "scene", "expected")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case module seen through the protocol, its optional hooks given their defaults."""
+
+    module: ModuleType
+
+    def __post_init__(self):
+        missing = [k for k in REQUIRED if not hasattr(self.module, k)]
+        if missing:
+            raise TypeError(f"case module {self.module.__name__} lacks {', '.join(missing)} (analytic_cases/case.py)")
+        if not (self.module.__doc__ or "").strip():
+            raise TypeError(f"case module {self.module.__name__} has no docstring deriving its closed form")
+
+    # the protocol
+    @property
+    def NAME(self) -> str:  # noqa: N802  (the module's constant)
+        return self.module.NAME
+
+    @property
+    def PARAMETERS(self) -> dict:  # noqa: N802
+        return self.module.PARAMETERS
+
+    @property
+    def doc(self) -> str:
+        return self.module.__doc__
+
+    def params(self, **p) -> dict:
+        return self.module.params(**p)
+
+    def scene(self, **p) -> Scene:
+        return self.module.scene(**p)
+
+    def expected(self, **p) -> np.ndarray:
+        return self.module.expected(**p)
+
+    # the optional hooks
+    @property
+    def per_pixel(self) -> bool:
+        return bool(getattr(self.module, "PER_PIXEL", True))
+
+    @property
+    def spectral(self) -> bool:
+        """Judged on X, Y, Z (a spectral film) rather than on R, G, B."""
+        return tuple(getattr(self.module, "CHANNELS", ())) == (0, 1, 2)
+
+    def channels(self, **p) -> tuple[int, ...]:
+        f = getattr(self.module, "channels", None)
+        return tuple(f(**p)) if f is not None else tuple(getattr(self.module, "CHANNELS", (1,)))
+
+    @property
+    def delta_e(self) -> Callable | None:
+        return getattr(self.module, "delta_e", None)
+
+    @property
+    def expected_reduced(self) -> Callable | None:
+        return getattr(self.module, "expected_reduced", None)

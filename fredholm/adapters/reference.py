@@ -1,0 +1,56 @@
+"""The reference tracer as an adapter: `reference[:f32|:f64][:nee|:nonee][:rroff]`."""
+
+from __future__ import annotations
+
+import time
+
+import analytic_cases
+from reference_renderer.errors import InputError
+from reference_renderer.render import render
+
+from .base import Adapter, Rendered, Request
+
+
+class ReferenceAdapter(Adapter):
+    """The reference tracer (reference_renderer.render) on the selected OpenCL device."""
+
+    SETTINGS = {"nee": ("nee", True), "nonee": ("nee", False), "rroff": ("rr", "off")}
+
+    def __init__(self, precision: str | None = None, device=None, mutant: str | None = None,
+                 settings: tuple[str, ...] = ()):
+        self.precision, self.device, self.mutant, self.settings = precision, device, mutant, tuple(settings)
+        self.name = "reference" + (f":{precision}" if precision else "") + "".join(f":{x}" for x in self.settings)
+        if mutant:
+            self.name += f"[mutant {mutant}]"
+
+    def render_request(self, req: Request) -> Rendered:
+        case = req.case
+        scene = analytic_cases.get(case).scene(**req.params)
+        for key in self.settings:
+            attr, value = self.SETTINGS[key]
+            setattr(scene.integrator, attr, value)
+        if scene.integrator.rr == "off" and scene.integrator.max_depth < 0:
+            raise InputError("--renderer", f"{self.name}: roulette off on {case} with unbounded depth",
+                             "give the case a max_depth, or drop :rroff")
+        if req.sample_range is None:
+            raise InputError("--spp", f"{self.name} needs a sample count", "give the request spp or samples")
+        t = time.perf_counter()
+        r = render(scene, samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
+                   device=self.device, mutant=self.mutant)
+        npix = scene.width * scene.height
+        n = req.count
+        return Rendered(r.moments, r.render_seconds, r.build.seconds,
+                        {"renderer": "reference", "device": r.device, "build_options": r.build.options,
+                         "precision": r.precision, "samples_per_second": r.samples_per_second,
+                         "vertices_per_sample": r.vertices / (npix * n), "wall_seconds": time.perf_counter() - t},
+                        r.tail)
+
+
+def from_spec(arg: str | None) -> ReferenceAdapter:
+    parts = [x for x in (arg or "").split(":") if x]
+    prec = parts.pop(0) if parts and parts[0] in ("f32", "f64") else None
+    bad = [x for x in parts if x not in ReferenceAdapter.SETTINGS]
+    if bad:
+        raise InputError("--renderer", f"unknown reference setting {bad[0]!r}",
+                         "use reference[:f32|:f64][:nee|:nonee][:rroff]")
+    return ReferenceAdapter(prec, settings=tuple(parts))

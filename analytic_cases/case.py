@@ -16,7 +16,11 @@ and may declare, each with the default `Case` gives it:
   or ``channels(**p)`` where the judged channels depend on the parameters (distinct RGB albedos);
 - ``delta_e(moments, z, **p)`` (none) — an extra colour-difference check (ΔE2000 and its bound);
 - ``expected_reduced(reduce, **p)`` (none) — the closed form per RGB channel after an outside renderer's own
-  reduction of the case's spectra to RGB (fredholm/adapters/mitsuba.py).
+  reduction of the case's spectra to RGB (fredholm/adapters/mitsuba.py);
+- ``REPORTED_ONLY`` ({}) — parameter → values whose expected image is by design not the render's closed form
+  (a deliberately wrong solution the gate must reject, a reduction reported beside the answer): rendered and
+  checked for NaN/Inf, not judged;
+- ``EXPENSIVE`` ({}) — parameter → values whose closed form or render costs seconds, left to the slow tests.
 
 `Case` is the only way the harness reads a case module, so a hook's name and default live here once.
 """
@@ -31,6 +35,8 @@ import numpy as np
 
 from reference_renderer.scene import Scene
 
+from ._params import Param, resolve   # the parameter declarations a case module uses
+
 
 @runtime_checkable
 class AnalyticCase(Protocol):
@@ -43,6 +49,8 @@ class AnalyticCase(Protocol):
 
     def expected(self, **overrides: Any) -> np.ndarray: ...
 
+
+__all__ = ["AnalyticCase", "Case", "Param", "REQUIRED", "resolve"]
 
 REQUIRED = ("NAME", "PARAMETERS", "params", "scene", "expected")
 
@@ -103,3 +111,14 @@ class Case:
     @property
     def expected_reduced(self) -> Callable | None:
         return getattr(self.module, "expected_reduced", None)
+
+    @property
+    def reported_only(self) -> dict:
+        return dict(getattr(self.module, "REPORTED_ONLY", {}))
+
+    @property
+    def expensive(self) -> dict:
+        return dict(getattr(self.module, "EXPENSIVE", {}))
+
+    def is_reported_only(self, params: dict) -> bool:
+        return any(params.get(k) in vals for k, vals in self.reported_only.items())

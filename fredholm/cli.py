@@ -299,7 +299,7 @@ def cmd_cases(args) -> int:
     out = []
     for name, mod in analytic_cases.CASES.items():
         needs = detect(mod.scene()).defines()
-        out.append({"name": name, "summary": (mod.__doc__ or "").strip().splitlines()[0],
+        out.append({"name": name, "summary": mod.doc.strip().splitlines()[0],
                     "needs": [f for f in needs if f != "ACC_FP64"],
                     "parameters": {k: {"default": p.default, "doc": p.doc, "min": p.lo, "max": p.hi,
                                        "choices": p.choices} for k, p in mod.PARAMETERS.items()}})

@@ -91,7 +91,7 @@ def heavy(mod, k: str, v) -> bool:
         return True
     if "albedo" in p.doc and isinstance(v, float) and v >= 0.999:
         return True
-    return v in getattr(mod, "EXPENSIVE", {}).get(k, ())
+    return v in mod.expensive.get(k, ())
 
 
 def _small(mod) -> dict:
@@ -121,10 +121,6 @@ def _spp(scene, factor: int) -> int:
     return max(4, math.ceil(factor * BUDGET / (scene.width * scene.height)))
 
 
-def _reported_only(mod, o) -> bool:
-    return any(o.get(k) in vals for k, vals in getattr(mod, "REPORTED_ONLY", {}).items())
-
-
 def run_all(slow: bool = False, seed: int = SEED, factor: int = 1):
     """Render and judge every accepted setting; returns (results, refused, failures)."""
     todo, refused = [], []
@@ -141,7 +137,7 @@ def run_all(slow: bool = False, seed: int = SEED, factor: int = 1):
     for (name, label, o, sc), chk in zip(todo, checks):
         r = render(sc, chk.spp, seed=seed, precision=chk.precision)
         mod = analytic_cases.get(name)
-        if _reported_only(mod, o):
+        if mod.is_reported_only(o):
             ok = r.moments.nan_count == 0 and r.moments.inf_count == 0
             results.append((chk, None))
             if not ok:

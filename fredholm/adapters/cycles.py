@@ -345,7 +345,7 @@ class CyclesAdapter(Adapter):
             p["max_depth"] = effective_depth(ex.max_depth)
         if not mod.scene(**params).spectral:
             return scene_export.expected(case, p, ex)
-        if not hasattr(mod, "expected_reduced"):
+        if mod.expected_reduced is None:
             raise NotTranslatable(f"{case}: a spectral scene without a closed form for an RGB renderer "
                                   "(expected_reduced)")
         if case not in scene_export.SHAPE_INDEPENDENT:

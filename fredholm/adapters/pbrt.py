@@ -66,8 +66,8 @@ import numpy as np
 
 from reference_renderer.scene import Probe, Scene, Sphere
 
-from . import NotTranslatable
 from . import scene_export as se
+from .base import NotTranslatable
 
 # pbrt-v4 has no unbounded depth (its "maxdepth" is an int, default 5): the depth that stands for our −1
 UNBOUNDED_DEPTH = 100000

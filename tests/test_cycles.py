@@ -88,9 +88,8 @@ def test_scene_translation():
 def test_spectra_are_sent_reduced_without_negative_channels():
     """spectral_sphere's albedo reduces to R < 0 (outside sRGB): sent as 0, and the expected value is the
     case's RGB-renderer closed form with that reduction."""
-    import analytic_cases
+    from analytic_cases import spectral_sphere as mod
 
-    mod = analytic_cases.get("spectral_sphere")
     raw = np.asarray(cy.scene_export.to_rgb(mod.albedo(mod.params()), "reflectance"))
     assert raw[0] < 0
     j = job("spectral_sphere")

@@ -101,10 +101,24 @@ def test_spectra_are_sent_reduced_without_negative_channels():
 
 def test_not_translatable_reasons():
     ad = adapters.get("cycles")
-    for case, words in (("closed_box", "probes"), ("moving_box", "motion"), ("interior_cap", "cap"),
+    for case, words in (("closed_box", "probes"), ("time_emission", "L_e"), ("interior_cap", "cap"),
                         ("mirror_sphere", "probes")):
         with pytest.raises(NotTranslatable, match=words):
             ad.translate(case, {})
+
+
+def test_motion_becomes_linear_keyframes_and_a_shutter():
+    j = job("moving_box", t0=0.25, t1=0.75)
+    (sh,) = j["shapes"]
+    assert [k["frame"] for k in sh["motion"]] == [1.0, 2.0]
+    assert sh["motion"][0]["location"] == [0, 0, 0] and np.allclose(sh["motion"][1]["location"], [1.1, 0, 0])
+    assert j["render"]["use_motion_blur"] and j["render"]["motion_blur_shutter"] == 0.5
+    assert (j["frame"], j["subframe"]) == (1, 0.25) and j["render"]["motion_blur_position"] == "START"
+    assert j["cycles"]["max_bounces"] == 0   # depth 0 on a black box: nothing to scatter
+    with pytest.raises(NotTranslatable, match="key inside the shutter"):
+        job("moving_box", t0=0.5, t1=1.5)
+    still = job("moving_box", theta=90.0, t0=1.5, t1=2.0)["shapes"][0]["motion"][1]   # the turned last pose
+    assert np.allclose(still["rotation_quaternion"], [np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
 
 
 def test_unavailable_says_how_to_get_it(monkeypatch, tmp_path):
@@ -118,7 +132,7 @@ def test_coverage_lists_the_translated_cases():
                        capture_output=True, text=True, check=True)
     cases = json.loads(p.stdout)["translated_cases"]["cycles"]
     assert {"interior_sphere", "convex_furnace", "generalized_furnace", "mesh_furnace", "spectral_sphere",
-            "narrowband_sphere", "colorchecker_furnace"} <= set(cases)
+            "narrowband_sphere", "colorchecker_furnace", "moving_box"} <= set(cases)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -175,3 +189,18 @@ def test_orthographic_image_orientation():
     rms = lambda x: float(np.sqrt(np.mean((m - x) ** 2)))  # noqa: E731
     for wrong in (e[::-1], e[:, ::-1], e.transpose(1, 0, 2)):
         assert rms(e) < 0.2 * rms(wrong)
+
+
+def test_motion_blur_is_the_time_averaged_coverage():
+    """moving_box: the whole image on its closed form, and the blur's profile per pixel: the residuals' RMS
+    against the blurred image is the noise (measured 0.022 at 64 spp), against the still image at the shutter's
+    opening the blur itself (0.3)."""
+    import analytic_cases
+
+    ad = _cycles()
+    res, r = _verdict(ad, "moving_box", {}, 64, 7)
+    assert res.verdict == "no bias detected", res.as_dict()
+    m = r.moments.mean
+    still = analytic_cases.get("moving_box").expected(t1=0.0)
+    rms = lambda x: float(np.sqrt(np.mean((m - x) ** 2)))  # noqa: E731
+    assert rms(ad.expected("moving_box", {})) < 0.2 * rms(still)

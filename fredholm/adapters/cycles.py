@@ -234,6 +234,46 @@ def _same_coverage(case: str, params: dict, ex: scene_export.Export) -> None:
                               "the sphere's (the reduced closed form takes the sphere's)")
 
 
+# Time. Our time t is Blender's frame 1 + t (one time unit per frame; keyframes and the current frame may be
+# fractional). The shutter [t0, t1] opens at the current frame (motion_blur_position START) and stays open
+# motion_blur_shutter = t1 − t0 frames; Cycles' shutter curve is flat in a factory scene (checked in the job) and
+# rolling shutter is off, so each sample's time is uniform over the shutter, as ours. A shape's keys become
+# object keyframes with LINEAR interpolation and constant extrapolation (at rest before the first key and after
+# the last, as ours): location L = p + T − R p and rotation R (a quaternion) for our x ↦ R(x − p) + p + T. Cycles
+# samples an object's transform at 2^(motion_steps−1) + 1 times over the shutter (motion_steps 1: its ends)
+# and interpolates between them (translation linearly), which is exact for a translation linear over the
+# shutter: a key inside the shutter (a kink) or a turn during it is not translated.
+
+def _frame_of(t: float) -> tuple[int, float]:
+    f = 1.0 + float(t)
+    i = int(np.floor(f))
+    return i, f - i
+
+
+def motion_keys(motion, shutter) -> list[dict] | None:
+    """The object keyframes of a shape's motion (None when static); NotTranslatable as said above."""
+    if motion is None:
+        return None
+    from reference_renderer.motion import quat_axis_angle, quat_rotate
+
+    t0, t1 = (float(x) for x in shutter)
+    keys = list(motion.keys)
+    if any(t0 < k.t < t1 for k in keys):
+        raise NotTranslatable("a motion key inside the shutter: Cycles interpolates the transform linearly "
+                              "between the shutter's ends")
+    q = motion.quaternions()
+    if t1 > t0 and any(not np.allclose(q[i], q[i + 1]) and keys[i].t < t1 and keys[i + 1].t > t0
+                       for i in range(len(keys) - 1)):
+        raise NotTranslatable("a turn during the shutter: Blender interpolates quaternion keys per component")
+    p = np.asarray(motion.pivot, np.float64)
+    out = []
+    for k, qk in zip(keys, q):
+        loc = p + np.asarray(k.translate, np.float64) - quat_rotate(qk, p)
+        out.append({"frame": 1.0 + float(k.t), "location": loc.tolist(),
+                    "rotation_quaternion": [float(qk[3]), float(qk[0]), float(qk[1]), float(qk[2])]})
+    return out
+
+
 def translate_export(ex: scene_export.Export, options: dict | None = None) -> dict:
     """The job for cycles_job.py (without file names: `write_job` adds them) for an exported scene."""
     options = options or {}
@@ -242,8 +282,7 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
     if ex.point_lights:
         raise NotTranslatable("point lights: not translated to Cycles lights yet")
     v = ex.sensor
-    if v.shutter[1] > v.shutter[0]:
-        raise NotTranslatable("motion blur: not translated to Cycles yet")
+    blur = v.shutter[1] > v.shutter[0]
     cam = {"kind": v.kind, "right": v.right.tolist(), "up": v.up.tolist(), "forward": v.forward.tolist(),
            "origin": v.origin.tolist(), "fov_y": v.fov_y, "view_width": v.view_width,
            "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
@@ -256,13 +295,16 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
                   "two_sided": bool(sh.emission.two_sided)}
         shapes.append({"material": sh.material, "emission": em,
                        "emission_sampling": "NONE" if em is None else ("FRONT_BACK" if em["two_sided"] else "FRONT"),
-                       "triangles": int(len(sh.faces))})
+                       "triangles": int(len(sh.faces)), "motion": motion_keys(sh.motion, v.shutter)})
     env = None if ex.environment is None else reduce_rgb(ex.environment, "emission").tolist()
-    return {"width": v.width, "height": v.height, "camera": cam, "materials": mats, "shapes": shapes,
+    frame, sub = _frame_of(v.shutter[0])
+    return {"frame": frame, "subframe": sub,"width": v.width, "height": v.height, "camera": cam, "materials": mats, "shapes": shapes,
             "environment": env, "world_sampling": "AUTOMATIC" if env else "NONE",
             "cycles": cycles_settings(ex, options), "view_settings": dict(VIEW),
             "render": {"threads_mode": "FIXED", "threads": int(options.get("threads") or os.cpu_count() or 1),
-                       "use_motion_blur": False, "resolution_percentage": 100, "pixel_aspect_x": 1.0,
+                       "use_motion_blur": blur, "motion_blur_position": "START",
+                       "motion_blur_shutter": float(v.shutter[1] - v.shutter[0]) if blur else 0.5,
+                       "resolution_percentage": 100, "pixel_aspect_x": 1.0,
                        "pixel_aspect_y": 1.0, "use_border": False}}
 
 
@@ -325,7 +367,7 @@ class CyclesAdapter(Adapter):
     def export(self, case: str, params: dict) -> scene_export.Export:
         import analytic_cases
 
-        return scene_export.export(analytic_cases.get(case).scene(**params))
+        return scene_export.export(analytic_cases.get(case).scene(**params), motion=True)
 
     def translate(self, case: str, params: dict) -> dict:
         ex = self.export(case, params)
@@ -362,7 +404,10 @@ class CyclesAdapter(Adapter):
             "sphere's)" if case == "colorchecker_furnace" else "every shape sent exactly")
         if analytic_cases.get(case).scene(**params).spectral:
             note = f"{REDUCED}; {note}"
-        depth = ("" if ex.max_depth > 0 else f"; depth {MAX_BOUNCES} bounces = {MAX_BOUNCES + 1} scattering "
+        if any(sh.motion is not None for sh in ex.shapes):
+            note += ("; motion blur: linear object keyframes, flat shutter over [t0, t1] (Blender frames 1 + t), "
+                     "the case's closed form")
+        depth = ("" if ex.max_depth >= 0 else f"; depth {MAX_BOUNCES} bounces = {MAX_BOUNCES + 1} scattering "
                  "events, the closed form truncated there")
         return f"{mats}; {note}{depth}"
 

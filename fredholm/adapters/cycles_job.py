@@ -196,17 +196,23 @@ def main(path: str) -> int:
         v = np.load(os.path.join(base, sh["vertices"]))
         f = np.load(os.path.join(base, sh["faces"]))
         ob = _mesh(bpy, np, f"shape_{i:03d}", v, f, mats[key])
-        for k, kf in enumerate(sh.get("motion") or []):   # keyframed object motion (motion blur)
-            ob.location = kf["location"]
-            ob.rotation_mode = "XYZ"
-            ob.rotation_euler = kf["rotation_euler"]
-            ob.keyframe_insert("location", frame=kf["frame"])
-            ob.keyframe_insert("rotation_euler", frame=kf["frame"])
-        if sh.get("motion"):
-            for fc in ob.animation_data.action.fcurves if hasattr(ob.animation_data.action, "fcurves") else []:
-                for p in fc.keyframe_points:
-                    p.interpolation = "LINEAR"
-    scene.frame_set(int(job.get("frame", 1)))
+        if sh.get("motion"):   # keyframed rigid motion: linear between keys, constant outside them
+            bpy.context.preferences.edit.keyframe_new_interpolation_type = "LINEAR"
+            ob.rotation_mode = "QUATERNION"
+            ob.cycles.use_motion_blur = True
+            ob.cycles.motion_steps = 1
+            for kf in sh["motion"]:
+                ob.location = kf["location"]
+                ob.rotation_quaternion = kf["rotation_quaternion"]
+                ob.keyframe_insert("location", frame=kf["frame"])
+                ob.keyframe_insert("rotation_quaternion", frame=kf["frame"])
+            record[f"shape_{i:03d}.motion_steps"] = ob.cycles.motion_steps
+    curve = [tuple(p.location) for p in r.motion_blur_shutter_curve.curves[0].points]
+    if any(abs(y - 1.0) > 0 for _, y in curve):
+        raise ValueError(f"render.motion_blur_shutter_curve is not flat: {curve}")
+    record["render.motion_blur_shutter_curve"] = "flat"
+    _set(scene.cycles, "rolling_shutter_type", "NONE", "cycles", record)
+    scene.frame_set(int(job["frame"]), subframe=float(job["subframe"]))
     build = time.perf_counter() - t_start
     t0 = time.perf_counter()
     bpy.ops.render.render(write_still=True)

@@ -173,6 +173,7 @@ class Shape:
     emission: Emitter | None
     analytic: dict
     exact: bool
+    motion: object = None   # reference_renderer.motion.Motion (export with motion=True), else None
 
     @property
     def triangles(self) -> np.ndarray:
@@ -253,13 +254,14 @@ def _shape(sh, subdivisions: int, segments: int) -> Shape:
     raise NotExportable(f"unknown shape {type(sh).__name__}")   # pragma: no cover - the model has no other
 
 
-def why_not(scene: Scene) -> str | None:
+def why_not(scene: Scene, motion: bool = False) -> str | None:
     """Why the neutral description cannot carry `scene` (None when it can): what the tracer's model has beyond
-    static triangle meshes with uniform emission."""
-    if isinstance(scene.sensor, Camera) and scene.sensor.shutter[1] > scene.sensor.shutter[0]:
+    static triangle meshes with uniform emission. With `motion` (for a renderer with keyframed rigid motion and
+    a shutter) a shape's motion and the camera's shutter are carried (Shape.motion, View.shutter)."""
+    if not motion and isinstance(scene.sensor, Camera) and scene.sensor.shutter[1] > scene.sensor.shutter[0]:
         return "motion blur (a shutter interval): the neutral description has static shapes only"
     for i, sh in enumerate(scene.shapes):
-        if getattr(sh, "motion", None) is not None:
+        if not motion and getattr(sh, "motion", None) is not None:
             return f"shapes[{i}]: keyframed motion (the neutral description has static shapes only)"
         if sh.emission is not None and sh.emission.modulation is not None:
             return f"shapes[{i}]: time-varying emission L_e(t)"
@@ -271,9 +273,12 @@ def why_not(scene: Scene) -> str | None:
     return None
 
 
-def export(scene: Scene, subdivisions: int = SPHERE_SUBDIVISIONS, segments: int = DISK_SEGMENTS) -> Export:
-    """The neutral description of `scene` (raises NotExportable with `why_not`'s reason)."""
-    why = why_not(scene)
+def export(scene: Scene, subdivisions: int = SPHERE_SUBDIVISIONS, segments: int = DISK_SEGMENTS,
+           motion: bool = False) -> Export:
+    """The neutral description of `scene` (raises NotExportable with `why_not`'s reason); `motion` carries the
+    shapes' keyframed motion (Shape.motion: the tracer's reference_renderer.motion.Motion, applied to the
+    shape's vertices as given) and the shutter, for renderers that have them."""
+    why = why_not(scene, motion)
     if why:
         raise NotExportable(why)
     s = scene.sensor
@@ -287,7 +292,10 @@ def export(scene: Scene, subdivisions: int = SPHERE_SUBDIVISIONS, segments: int 
         sensor = Probes([(np.asarray(r.origin, float), unit(r.direction)) for r in s.rays],
                         [(np.asarray(q.point, float), unit(q.normal)) for q in s.irradiance])
     it = scene.integrator
-    out = Export(sensor, [_shape(sh, subdivisions, segments) for sh in scene.shapes],
+    shapes = [_shape(sh, subdivisions, segments) for sh in scene.shapes]
+    for sh, orig in zip(shapes, scene.shapes):
+        sh.motion = getattr(orig, "motion", None) if motion else None
+    out = Export(sensor, shapes,
                  {k: MaterialSpec(m.type, m.albedo, dict(m.params)) for k, m in scene.materials.items()},
                  [(np.asarray(p.position, float), p.intensity) for p in scene.point_lights],
                  None if scene.environment is None else scene.environment.radiance,

@@ -81,7 +81,9 @@ def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_S
                       f"judge: fredholm compare --renderer exr:<this directory> ({label} is the row label)")
             files[f"{label}.pbrt"] = pb.translate(scene, f"{label}.exr", spp, seed, header)
             entry.update({"pbrt": f"{label}.pbrt", "settings": pb.settings(scene, spp, seed),
-                          "model_definition": pb.MODEL_DEFINITION})
+                          "model_definition": pb.model_definition(scene)})
+            if scene.spectral:   # the film writes pbrt's sRGB; exr:DIR turns it back into the XYZ judged
+                entry["rgb_to_xyz"] = pb.srgb_xyz_from_rgb().tolist()
         except NotTranslatable as exc:
             entry.update({"pbrt": None, "reason": str(exc)})
         manifest[label] = entry

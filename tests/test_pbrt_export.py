@@ -90,7 +90,8 @@ def test_every_translatable_case_parses(tmp_path):
     man = export(tmp_path, *analytic_cases.CASES)
     written = {k: e for k, e in man.items() if e["pbrt"]}
     assert {e["case"] for e in written.values()} == {"interior_sphere", "convex_furnace", "generalized_furnace",
-                                                    "mesh_furnace"}
+                                                    "mesh_furnace", "spectral_sphere", "narrowband_sphere",
+                                                    "colorchecker_furnace"}
     for label, e in man.items():
         case = analytic_cases.get(e["case"])
         if not e["pbrt"]:
@@ -121,11 +122,10 @@ def test_every_translatable_case_parses(tmp_path):
 
 
 def test_reasons_of_what_is_not_translated(tmp_path):
-    man = export(tmp_path, "closed_box", "moving_box", "time_emission", "spectral_sphere", "interior_cap")
+    man = export(tmp_path, "closed_box", "moving_box", "time_emission", "interior_cap")
     why = {e["case"]: e["reason"] for e in man.values()}
     assert "probe sensor" in why["closed_box"] and "probe sensor" in why["interior_cap"]
     assert "motion" in why["moving_box"] and "L_e(t)" in why["time_emission"]
-    assert "spectral" in why["spectral_sphere"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["manifest.json"]
 
 
@@ -325,3 +325,49 @@ def test_exr_dir_reads_pbrt_output(tmp_path):
     r = render(get(f"exr:{tmp_path}"), Request(e["case"], e["parameters"], label))
     assert r.info["spp"] == 256 and r.render_seconds == 1.25 and not r.has_variance
     assert r.moments.nan[0, 0].tolist() == [1, 1, 1] and np.all(r.moments.mean[1:] == 2.0)
+
+
+def test_spectra_mapping(tmp_path):
+    """A spectral case: reflectance spectra inline (a jump opened over JUMP_NM about its wavelength, the nodes
+    extended to [360, 830] with the end values), emission spectra with the `scale` that undoes pbrt's luminance
+    rescaling, and the manifest's rgb_to_xyz (pbrt's sRGB) that exr:DIR applies."""
+    from reference_renderer import spectra
+
+    man = export(tmp_path, "spectral_sphere", "narrowband_sphere")
+    by_case = {e["case"]: e for e in man.values()}
+    e = by_case["spectral_sphere"]
+    p = parse((tmp_path / e["pbrt"]).read_text())
+    (mat,) = [x for x in p if x[0] == "MakeNamedMaterial"]
+    h = pb.JUMP_NM / 2
+    assert mat[2]["reflectance"] == ("spectrum", [360.0, 0.9, 550 - h, 0.9, 550 + h, 0.1, 830.0, 0.1])
+    (area,) = [x for x in p if x[0] == "AreaLightSource"]
+    assert area[2]["L"] == ("spectrum", [360.0, 1.0, 830.0, 1.0])
+    assert area[2]["scale"][1][0] == pytest.approx(1.0, abs=1e-6)   # Σ ȳ over 1-nm nodes = ∫ ȳ to 1e-6
+    e = by_case["narrowband_sphere"]
+    (area,) = [x for x in parse((tmp_path / e["pbrt"]).read_text()) if x[0] == "AreaLightSource"]
+    lam, cmf = spectra.cmf_table()
+    line = np.isin(lam, [549.0, 550.0, 551.0])   # the 1-nm nodes inside the 548.5-551.5 nm line
+    assert area[2]["scale"][1][0] == pytest.approx(cmf[line, 1].sum() / spectra.y_integral(), rel=1e-12)
+    M = np.asarray(e["rgb_to_xyz"])
+    np.testing.assert_allclose(M @ [1, 1, 1] / (M @ [1, 1, 1])[1], [0.95047, 1, 1.08883], atol=2e-4)   # D65 white
+    np.testing.assert_allclose(M, [[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]],
+                               atol=2e-4)   # IEC 61966-2-1's sRGB matrix, to its 4 decimals
+
+
+def test_exr_dir_turns_pbrt_srgb_into_xyz(tmp_path):
+    """exr:DIR applies the manifest's rgb_to_xyz: an image of M⁻¹·expected reads back as the expected XYZ."""
+    import OpenEXR
+
+    from fredholm.adapters import Request, get, render
+
+    man = export(tmp_path, "spectral_sphere", "interior_sphere", "--set", "width=8", "--set", "height=8")
+    for label, e in man.items():
+        exp = analytic_cases.get(e["case"]).expected(**e["parameters"])
+        M = np.asarray(e.get("rgb_to_xyz", np.eye(3)))
+        rgb = (exp @ np.linalg.inv(M).T).astype(np.float32)
+        OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+                     {c: np.ascontiguousarray(rgb[..., i]) for i, c in enumerate("RGB")}).write(
+            str(tmp_path / e["expected_exr"]))
+        r = render(get(f"exr:{tmp_path}"), Request(e["case"], e["parameters"], label))
+        np.testing.assert_allclose(r.moments.mean, exp, rtol=1e-6)
+        assert ("rgb_to_xyz" in r.info["layout"]) == ("rgb_to_xyz" in e)

@@ -16,6 +16,11 @@ Channels accepted (float32 or float16; half is read as float64 too):
 - the tracer's own layout (reference_renderer/exr.py: the ``fredholm.*`` hi + lo channels and the ``fredholm``
   header attribute) is read exactly through reference_renderer.exr.read.
 
+Where DIR holds the ``manifest.json`` of `fredholm export` and its entry for the row's label gives
+``rgb_to_xyz`` (a 3×3 matrix: a pbrt-v4 film's sRGB of a spectral case, whose expected image is CIE XYZ), the
+means are turned into XYZ = M·RGB before they are judged; a per-channel variance cannot follow a matrix (it
+needs the covariances), so such a row is judged without one.
+
 Without a variance the moments carry m2 = NaN (``Rendered.has_variance`` is False) and the comparison falls back
 on the between-pixel spread of the residuals (valid for the whole-image test; the per-pixel tests are skipped).
 NaN and Inf pixel means are counted as NaN and Inf samples (one per pixel and channel), never replaced.
@@ -130,6 +135,25 @@ class ExrDirAdapter(Adapter):
                 return p
         return None
 
+    def manifest_matrix(self, label: str) -> np.ndarray | None:
+        """The ``rgb_to_xyz`` matrix that DIR/manifest.json gives `label`, if any."""
+        import json
+
+        f = self.dir / "manifest.json"
+        if not f.is_file():
+            return None
+        try:
+            entry = json.loads(f.read_text()).get(label) or {}
+        except (ValueError, AttributeError):
+            raise InputError(str(f), "not a manifest of `fredholm export` (JSON object by label)",
+                              "remove it or write it again with fredholm export")
+        if "rgb_to_xyz" not in entry:
+            return None
+        M = np.asarray(entry["rgb_to_xyz"], np.float64)
+        if M.shape != (3, 3) or not np.isfinite(M).all():
+            raise InputError(f"{f}: {label}.rgb_to_xyz", "is not a finite 3x3 matrix", "export the scenes again")
+        return M
+
     def render_request(self, req: Request) -> Rendered:
         import analytic_cases
 
@@ -140,6 +164,10 @@ class ExrDirAdapter(Adapter):
         if p is None:
             raise InputError(f"exr:{self.dir}", f"no {label or case}.exr or {case}.exr", FIX)
         m, meta = read_image(p)
+        to_xyz = self.manifest_matrix(label or case)
+        if to_xyz is not None:
+            m = _transformed(m, to_xyz)
+            meta["layout"] += " (rgb_to_xyz of manifest.json)"
         exp = analytic_cases.get(case).expected(**req.params)
         if m.mean.shape != exp.shape:
             raise InputError(str(p), f"image is {m.mean.shape[1]}x{m.mean.shape[0]}, the case expects "
@@ -147,6 +175,14 @@ class ExrDirAdapter(Adapter):
         return Rendered(m, float(meta.get("render_seconds") or float("nan")), 0.0,
                         {"renderer": "exr", "file": str(p), "layout": meta["layout"], "spp": meta.get("spp"),
                          "precision": "unknown"})
+
+
+def _transformed(m: Moments, M: np.ndarray) -> Moments:
+    """The means turned by M (per pixel, mean' = M·mean); NaN and Inf recounted on the result (a non-finite
+    channel spreads to all three), the variance dropped (a matrix mixes channels whose covariance is unknown)."""
+    mean = m.mean @ M.T
+    return Moments(m.n, mean, np.full(mean.shape, np.nan), np.isnan(mean).astype(np.uint64),
+                   np.isinf(mean).astype(np.uint64))
 
 
 def write_image(path: Path, mean: np.ndarray, var: np.ndarray | None = None, spp: int | None = None,

@@ -47,9 +47,17 @@ three channels each estimate the grey value (every channel is a combination of X
 proportional to D65). pbrt samples wavelengths; a grey scene's spectra are D65 times constants, so the
 expected image is the case's closed form.
 
+Spectral scenes (our spectral film records CIE XYZ). Reflectances are inline `spectrum` nodes (`spectrum_nodes`:
+pbrt wants strictly increasing wavelengths, so a jump opens over JUMP_NM about its wavelength, and its inline
+spectra are 0 outside their nodes, so ours are extended with their end values to [360, 830]). An emission
+spectrum S is rescaled by pbrt to luminance 1 (scale /= Σ ȳ S at 1 nm) and its sensor records ∫ x̄ L dλ
+unnormalized: `"float scale"` = Σ ȳ S/∫ ȳ (`emission_scale`) gives our XYZ. The `rgb` film then writes pbrt's
+sRGB of that XYZ; the manifest gives the row `rgb_to_xyz`, pbrt's sRGB XYZFromRGB (`srgb_xyz_from_rgb`), and
+exr:DIR turns the image back into XYZ before judging it.
+
 Not translated (`why_not`): probe sensors (pbrt-v4 has cameras only; a probe would be a 1×1 camera per probe,
-one file each, not done), spectra (pbrt renders spectrally but its films write RGB of a colour space, where our
-spectral film records CIE XYZ, and it rescales an emission spectrum to luminance 1; not mapped yet), motion and
+one file each, not done), spectral bins (the rgb film has R, G, B only), spectra in an RGB-film scene (our
+reduction to sRGB is not pbrt's upsampling), motion and
 L_e(t), spherical cap emission or a cap material (a partial sphere, `zmin`, would carry it, but pbrt-v4's
 Sphere::Sample(u) (src/pbrt/shapes.cpp) samples the whole sphere with the pdf 1/Area() of the partial one, so
 a partial sphere as an area light is sampled wrongly), Oren–Nayar and Phong (pbrt-v4 has neither), the
@@ -77,6 +85,13 @@ SHUTTER = (0.0, 1.0)   # exposure time 1: the imaging ratio exposure · ISO/100 
 
 MODEL_DEFINITION = ("pbrt-v4's diffuse (f = rho/pi), area, point and infinite lights scaled to luminance "
                     "(lights.cpp), imaging ratio 1: the case's closed form")
+SPECTRAL_DEFINITION = ("pbrt-v4 spectral: reflectance spectra as given, emission spectra rescaled by pbrt to "
+                       "luminance 1 and back by `scale` (emission_scale), the film's sRGB turned back into CIE XYZ "
+                       "by pbrt's sRGB matrix (rgb_to_xyz in the manifest): the case's closed form")
+
+
+def model_definition(scene: Scene) -> str:
+    return SPECTRAL_DEFINITION if scene.spectral else MODEL_DEFINITION
 
 
 def maxdepth(max_depth: int) -> int:
@@ -119,14 +134,79 @@ def _rgb(value, what: str) -> str:
     return _nums(_grey(value, what))
 
 
-def _material(name: str, m) -> str:
+# a jump of ours (a repeated wavelength) opens over JUMP_NM, centred on it: the ramp integrates as the step does
+JUMP_NM = 1e-3
+
+
+def spectrum_nodes(s) -> tuple[np.ndarray, np.ndarray]:
+    """Our spectrum (or grey value) as pbrt-v4 inline spectrum nodes: strictly increasing wavelengths (pbrt
+    refuses others, paramdict.cpp) covering [360, 830] with the end values (pbrt's inline PiecewiseLinearSpectrum
+    is 0 outside its nodes, where ours continues its end values)."""
+    from reference_renderer.spectra import LAMBDA_MAX, LAMBDA_MIN, Spectrum
+
+    if not isinstance(s, Spectrum):
+        v = _grey(s, "a value")[0]
+        return np.array([LAMBDA_MIN, LAMBDA_MAX]), np.array([v, v])
+    w, v = np.array(s.wavelengths, np.float64), np.array(s.values, np.float64)
+    for i in range(1, len(w)):
+        if w[i] == w[i - 1]:
+            w[i - 1] -= JUMP_NM / 2
+            w[i] += JUMP_NM / 2
+    if w[0] > LAMBDA_MIN:
+        w, v = np.r_[LAMBDA_MIN, w], np.r_[v[0], v]
+    if w[-1] < LAMBDA_MAX:
+        w, v = np.r_[w, LAMBDA_MAX], np.r_[v, v[-1]]
+    if len(w) == 1:
+        w, v = np.array([LAMBDA_MIN, LAMBDA_MAX]), np.r_[v, v]
+    if np.any(np.diff(w) <= 0):
+        raise NotTranslatable(f"a spectrum whose wavelengths do not increase ({list(s.wavelengths)})")
+    return w, v
+
+
+def _spectrum(s) -> str:
+    w, v = spectrum_nodes(s)
+    return _nums(np.column_stack([w, v]))
+
+
+def emission_scale(s) -> float:
+    """The `scale` that undoes pbrt-v4's rescaling of an emission spectrum to luminance 1. Its lights divide
+    `scale` by SpectrumToPhotometric(S) = Σ ȳ(λ) S(λ) over λ = 360, 361, …, 830 nm (lights.cpp, spectrum.cpp),
+    and its sensor records ∫ x̄ L dλ unnormalized (film.h, ToSensorRGB), where our film's XYZ is ∫ x̄ S dλ/∫ ȳ dλ:
+    scale = Σ ȳ S / ∫ ȳ gives our XYZ (pbrt's and our CIE 1931 tables are the CIE's 1-nm table)."""
+    from reference_renderer import spectra
+
+    w, v = spectrum_nodes(s)
+    lam, cmf = spectra.cmf_table()
+    return float(np.sum(cmf[:, 1] * np.interp(lam, w, v)) / spectra.y_integral())
+
+
+def srgb_xyz_from_rgb() -> np.ndarray:
+    """pbrt-v4's sRGB XYZFromRGB (RGBColorSpace's constructor, util/colorspace.cpp): the sRGB primaries and the
+    white W = XYZ of its D65 spectrum, summed at 1 nm; W from the CIE D65 table (colour-science's, 5 nm,
+    interpolated linearly; ≤ 780 nm, where x̄ȳz̄ are below 1e-4 of their peaks) and the CIE 1931 table."""
+    import colour
+
+    from reference_renderer import spectra
+
+    lam, cmf = spectra.cmf_table()
+    d = colour.SDS_ILLUMINANTS["D65"]
+    d65 = np.interp(lam, np.asarray(d.wavelengths, float), np.asarray(d.values, float), right=0.0)
+    W = cmf.T @ d65
+    W = W / W[1]
+    xy = np.array([[0.64, 0.33], [0.30, 0.60], [0.15, 0.06]])
+    P = np.column_stack([[x / y, 1.0, (1 - x - y) / y] for x, y in xy])
+    return P @ np.diag(np.linalg.solve(P, W))
+
+
+def _material(name: str, m, spectral: bool = False) -> str:
     """MakeNamedMaterial for our material (scene_export.MaterialSpec), or NotTranslatable."""
     P = m.params
     q = f'"{name}"'
     if m.model == "lambert":
-        return f'MakeNamedMaterial {q} "string type" [ "diffuse" ] "rgb reflectance" {_rgb(m.albedo, name)}'
+        refl = f'"spectrum reflectance" {_spectrum(m.albedo)}' if spectral else f'"rgb reflectance" {_rgb(m.albedo, name)}'
+        return f'MakeNamedMaterial {q} "string type" [ "diffuse" ] {refl}'
     if m.model in ("mirror", "conductor", "dielectric"):
-        if any(x != 1.0 for x in _grey(m.albedo, name)):
+        if set(spectrum_nodes(m.albedo)[1]) != {1.0}:
             raise NotTranslatable(f"material {name!r}: a tinted {m.model} (albedo {list(m.albedo)}): pbrt-v4's "
                                   f"{'dielectric' if m.model == 'dielectric' else 'conductor'} has no albedo factor")
     if m.model in ("mirror", "conductor"):
@@ -176,9 +256,8 @@ def _pbrt_reasons(scene: Scene) -> None:
     if isinstance(scene.sensor, Probe):
         raise NotTranslatable("probe sensor: pbrt-v4 has cameras only (a probe would be a 1x1 camera per probe, "
                               "one file each; not exported)")
-    if scene.film.mode == "spectral" or scene.spectral:
-        raise NotTranslatable("a spectral film: pbrt-v4's films write RGB of a colour space, not the CIE XYZ our "
-                              "spectral film records")
+    if scene.spectral and scene.film.bins:
+        raise NotTranslatable("spectral bins: pbrt-v4's rgb film writes R, G, B only")
     for i, sh in enumerate(scene.shapes):
         em = sh.emission
         if em is not None and em.modulation is not None:
@@ -194,6 +273,14 @@ def _pbrt_reasons(scene: Scene) -> None:
     c = scene.sensor
     if c.shutter[1] > c.shutter[0]:
         raise NotTranslatable("motion blur (a shutter interval): not exported to pbrt-v4")
+
+
+def _emission(name: str, value, spectral: bool, what: str) -> str:
+    """An emitter's radiance (or intensity): grey `rgb` in an RGB scene (pbrt scales it by the colour space's
+    illuminant to luminance v), else a spectrum with the `scale` that undoes pbrt's luminance rescaling."""
+    if not spectral:
+        return f'"rgb {name}" {_rgb(value, what)}'
+    return f'"spectrum {name}" {_spectrum(value)} "float scale" [ {_num(emission_scale(value))} ]'
 
 
 def _camera(v: se.View) -> list[str]:
@@ -214,11 +301,11 @@ def _camera(v: se.View) -> list[str]:
     return lines
 
 
-def _shape(i: int, sh: se.Shape) -> list[str]:
+def _shape(i: int, sh: se.Shape, spectral: bool = False) -> list[str]:
     a = sh.analytic
     out = ["AttributeBegin", f'  NamedMaterial "{sh.material}"']
-    if sh.emission is not None and any(x != 0 for x in _grey(sh.emission.radiance, f"shapes[{i}].emission")):
-        out.append(f'  AreaLightSource "diffuse" "rgb L" {_rgb(sh.emission.radiance, f"shapes[{i}].emission")} '
+    if sh.emission is not None and np.any(spectrum_nodes(sh.emission.radiance)[1] != 0):
+        out.append(f'  AreaLightSource "diffuse" {_emission("L", sh.emission.radiance, spectral, f"shapes[{i}].emission")} '
                    f'"bool twosided" {"true" if sh.emission.two_sided else "false"}')
     if sh.kind == "sphere":
         out.append(f"  Translate {_vec(a['center'])}")
@@ -258,7 +345,8 @@ def translate(scene: Scene, filename: str = "image.exr", spp: int = 64, seed: in
     rectangles beside their tessellations, the meshes, materials, emitters and depth."""
     _pbrt_reasons(scene)
     ex = se.export(scene)
-    shapes = [_shape(i, sh) for i, sh in enumerate(ex.shapes)]
+    spectral = scene.spectral
+    shapes = [_shape(i, sh, spectral) for i, sh in enumerate(ex.shapes)]
     lines = [f"# {line}" for line in header.splitlines()]
     lines += _camera(ex.sensor)
     v = ex.sensor
@@ -275,12 +363,12 @@ def translate(scene: Scene, filename: str = "image.exr", spp: int = 64, seed: in
         if name in used:
             if '"' in name:
                 raise NotTranslatable(f"material {name!r}: a name with a double quote")
-            lines.append(_material(name, m))
+            lines.append(_material(name, m, spectral))
     for sh in shapes:
         lines += sh
     for i, (pos, intensity) in enumerate(ex.point_lights):
-        lines.append(f'LightSource "point" "rgb I" {_rgb(intensity, f"point_lights[{i}].intensity")} '
+        lines.append(f'LightSource "point" {_emission("I", intensity, spectral, f"point_lights[{i}].intensity")} '
                      f'"point3 from" {_nums(pos)}')
     if ex.environment is not None:
-        lines.append(f'LightSource "infinite" "rgb L" {_rgb(ex.environment, "environment.radiance")}')
+        lines.append(f'LightSource "infinite" {_emission("L", ex.environment, spectral, "environment.radiance")}')
     return "\n".join(lines) + "\n"

@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fredholm-installed
 
-.PHONY: check test test-all bench notebooks cycles clean
+.PHONY: check test test-all bench notebooks cycles luxcore clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,10 @@ $(CYCLES_VENV)/.bpy-installed:
 	@test -x $(CYCLES_VENV)/bin/python || $(CYCLES_PYTHON) -m venv $(CYCLES_VENV)
 	$(CYCLES_VENV)/bin/python -m pip install -q --disable-pip-version-check bpy==5.0.1
 	@touch $@
+
+# LuxCoreRender (pyluxcore) for `fredholm compare --renderer luxcore`: the `luxcore` extra, into .venv
+luxcore: $(STAMP)
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[luxcore]'
 
 clean:
 	rm -rf $(VENV) reports/latest .pytest_cache

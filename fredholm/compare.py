@@ -44,7 +44,7 @@ from scipy import stats as _stats
 import analytic_cases
 from reference_renderer.errors import InputError
 
-from . import adapters, calibration, metrics, tails
+from . import adapters, calibration, metrics, replicas, tails
 from .options import parse_value
 from .gate import Z_POWER, Check, judge, tests_per_case
 from .stats import ROUNDING, sidak_level
@@ -518,6 +518,9 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
     if detect is not None and not fixed:
         counts = (int(st.get("pilot") or counts[0]),)
     settings = {k: v for k, v in st.items() if k not in SETTING_KEYS}
+    # a renderer without per-pixel variance that asks for replicas (its `replicas` setting): each render is R
+    # independent ones pooled, with variances of R − 1 degrees of freedom (fredholm/replicas.py)
+    n_rep = None if fixed else replicas.count_of(ad)
     e = None
     chk = None
     j = 0
@@ -529,7 +532,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
             if j == 0:
                 adapters.prepare(ad, req)
             adapters.settle([ad, *others])  # no timed render while another renderer's threads still spin
-            r = adapters.render(ad, req)
+            r = replicas.render(ad, req, n_rep) if n_rep else adapters.render(ad, req)
         except InputError:
             raise
         except Exception as exc:
@@ -548,7 +551,8 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
                               "fredholm.gate.judge takes no expected image yet")
                 run.verdict_text = f"not translatable: {run.reason}"
                 return run
-        spp = int(np.max(r.moments.n + r.moments.nan + r.moments.inf)) if n is None else n
+        spp = int(np.max(r.moments.n + r.moments.nan + r.moments.inf)) if n is None else (
+            replicas.total(n, n_rep) if n_rep else n)
         sec = r.render_seconds if math.isfinite(r.render_seconds) else None
         if image_metrics:
             m = metrics.all_metrics(r.moments.mean, e, sec)
@@ -566,7 +570,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
             progress(run, j)
         if detect is not None and not fixed and j == 0:
             pilot = judge(chk, r.moments, level, sec or 0.0, per_pixel=None if r.has_variance else False,
-                          **({} if own else {"expected": e}))
+                          dof=getattr(r, "dof", None), **({} if own else {"expected": e}))
             floor = (float(_stats.norm.isf(level / 2)) + Z_POWER) * ROUNDING[chk.precision]
             run.budget = choose_budget(spp, pilot.min_detectable_bias, sec, detect, floor, cap)
             if pilot.verdict == "non-finite":
@@ -581,7 +585,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
     # (residual spread) where it gives its own per-pixel variances
     res = judge(chk, r.moments, level, run.points[-1]["render_seconds"] or 0.0, r.info.get("build_options", ()),
                 per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None),
-                **({} if own else {"expected": e}))
+                dof=getattr(r, "dof", None), **({} if own else {"expected": e}))
     run.gate = res.as_dict()
     run.verdict, run.verdict_text = verdict_of(run.gate, r.has_variance)
     if run.budget is not None:

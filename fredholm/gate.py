@@ -273,7 +273,7 @@ def tests_per_case(case: str, params: dict | None = None) -> int:
 
 
 def judge(check: Check, moments, level: float, seconds: float, build_options=(), sps=0.0, vps=0.0,
-          per_pixel: bool | None = None, tail=None, halves=None, expected=None) -> Result:
+          per_pixel: bool | None = None, tail=None, halves=None, expected=None, dof=None) -> Result:
     """Judge a render against the case's closed form: channel G for the grey cases (their channels carry the
     same samples), X, Y and Z for the spectral ones, R, G and B for a colour check (`judged_channels`); the
     reported figures are the worst channel's.
@@ -283,14 +283,18 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     ``halves`` = (moments of [0, n/2), moments of [n/2, n)) gives the check's variance-calibration term by
     independent halves, else, where the renderer gives its own variances, the term is the residual spread
     (fredholm.calibration); the run pools the terms into one test. ``expected`` replaces the case's closed form
-    by another model's (an outside renderer's own definition, e.g. Mitsuba's rough conductor), same shape."""
+    by another model's (an outside renderer's own definition, e.g. Mitsuba's rough conductor), same shape.
+    ``dof`` gives the degrees of freedom of each pixel's variance where it is estimated from few values
+    (fredholm/replicas.py: R − 1): each test's z is then referred to Student t with the Welch–Satterthwaite
+    degrees of freedom of its pooled variance (`satterthwaite`) instead of the normal."""
     case = analytic_cases.get(check.case)
     if per_pixel is None:
         per_pixel = case.per_pixel
     exp = case.expected(**check.params) if expected is None else np.asarray(expected, np.float64)
     chans = judged_channels(check.case, check.params)
     names = ("X", "Y", "Z") if case.spectral else ("R", "G", "B")
-    per = [_judge_channel(check, exp[..., c], moments, c, level, per_pixel) for c in chans]
+    per = [_judge_channel(check, exp[..., c], moments, c, level, per_pixel,
+                          None if dof is None else np.broadcast_to(dof, moments.mean.shape)[..., c]) for c in chans]
     w = min(per, key=lambda r: r["p"])
     extra = {}
     if case.delta_e is not None:
@@ -312,7 +316,22 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
                   tails.tail_index(tail) if tail is not None else None, cal)
 
 
-def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool) -> dict:
+def satterthwaite(v: np.ndarray, dof: np.ndarray, known: np.ndarray | float = 0.0, axis=None) -> np.ndarray:
+    """Welch–Satterthwaite degrees of freedom of Σ v_i + known, each v_i an estimate with dof_i degrees of
+    freedom and `known` exact: ν = (Σ v_i + known)² / Σ (v_i²/dof_i)."""
+    num = (np.sum(v, axis=axis) + known) ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return num / np.sum(v * v / dof, axis=axis)
+
+
+def _two_sided_p(z, nu=None):
+    """Two-sided p of z against the normal, or Student t with ν degrees of freedom."""
+    if nu is None:
+        return 2 * stats.norm.sf(np.abs(z))
+    return 2 * stats.t.sf(np.abs(z), np.where(np.isfinite(nu), nu, 1e12))
+
+
+def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool, dof=None) -> dict:
     m = moments.mean[..., c]
     v = moments.variance_of_mean[..., c]
     n = moments.n[..., c]
@@ -327,7 +346,12 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
         se = float((m - e).std(ddof=1) / np.sqrt(npix))  # between-probe spread of the residuals
     sigma = float(np.hypot(se, rnd * abs(E)))
     z = (M - E) / sigma if sigma > 0 else (0.0 if M == E else math.inf)
-    p = float(2 * stats.norm.sf(abs(z))) if math.isfinite(z) else 0.0
+    nu = None
+    if dof is not None and per_pixel:
+        nu = float(satterthwaite(v, dof, (rnd * abs(E) * npix) ** 2))
+    elif dof is not None:
+        nu = float(npix - 1)   # the between-pixel spread
+    p = float(_two_sided_p(z, nu)) if math.isfinite(z) else 0.0
     zc = float(stats.norm.isf(level / 2))
     mdb = (zc + Z_POWER) * sigma / abs(E) if E != 0 else (zc + Z_POWER) * sigma
     tests = fails = 0
@@ -342,7 +366,8 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
             sd = np.hypot(np.sqrt(flat(v).sum(1)), rnd * np.abs(flat(e)).sum(1))
             with np.errstate(divide="ignore", invalid="ignore"):
                 zt = np.where(sd > 0, dm / sd, np.where(dm == 0, 0.0, np.inf))
-            pt = 2 * stats.norm.sf(np.abs(zt))
+            nut = None if dof is None else satterthwaite(flat(v), flat(dof), (rnd * np.abs(flat(e)).sum(1)) ** 2, 1)
+            pt = _two_sided_p(zt, nut)
             tests, fails = k, holm_sidak(pt, level)
             worst = float(np.max(np.abs(zt)))
     return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests,

@@ -38,7 +38,7 @@ from typing import Callable
 
 from reference_renderer.errors import InputError
 
-from . import cycles, exr_dir, mitsuba, reference
+from . import cycles, exr_dir, luxcore, mitsuba, reference
 from .base import (Adapter, NotTranslatable, Rendered, Request, is_fixed_output, not_translatable, prepare, render,
                    settle)
 from .reference import ReferenceAdapter
@@ -52,6 +52,7 @@ REGISTRY: dict[str, Callable[[str | None], Adapter]] = {
     "mitsuba": mitsuba.MitsubaAdapter,
     "exr": exr_dir.ExrDirAdapter,
     "cycles": cycles.CyclesAdapter,
+    "luxcore": luxcore.LuxCoreAdapter,
 }
 
 

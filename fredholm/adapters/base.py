@@ -17,6 +17,7 @@ class Rendered:
     build_seconds: float = 0.0
     info: dict = field(default_factory=dict)   # device, versions, variant, build flags …
     tail: np.ndarray | None = None             # sample-magnitude histogram (fredholm.tails), where counted
+    dof: np.ndarray | None = None              # degrees of freedom of each variance, where estimated (replicas)
 
     @property
     def has_variance(self) -> bool:

@@ -1,0 +1,61 @@
+"""The LuxCore render of one job, run as a script in a child process by fredholm/adapters/luxcore.py.
+
+It imports numpy and pyluxcore only, never fredholm or scipy: pyluxcore's bundled TBB malloc proxy makes a later
+import of scipy's extension modules abort the process ("free(): invalid pointer", measured with pyluxcore
+2.11.2), and a Python log handler has crashed the interpreter at exit. The job directory holds job.json (the
+scene and render-configuration properties as LuxCore's text syntax, the meshes' files and the sample target);
+the child writes out.npz (the RGB film output, the SAMPLECOUNT output, the render seconds, the engine's own
+sample count) and leaves through os._exit so that no library tears down at exit.
+"""
+
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+
+def main(job_dir: str) -> None:
+    import pyluxcore
+
+    log = open(os.path.join(job_dir, "luxcore.log"), "w")
+    pyluxcore.Init(lambda msg: log.write(msg + "\n"))
+    job = json.load(open(os.path.join(job_dir, "job.json")))
+    scene = pyluxcore.Scene()
+    for name, fname in job["meshes"].items():
+        d = np.load(os.path.join(job_dir, fname))
+        v, f = d["vertices"], d["faces"]
+        scene.DefineMesh(name, [tuple(map(float, x)) for x in v], [tuple(map(int, x)) for x in f],
+                         None, None, None, None)
+    sp = pyluxcore.Properties()
+    sp.SetFromString(job["scene"])
+    scene.Parse(sp)
+    cp = pyluxcore.Properties()
+    cp.SetFromString(job["config"])
+    session = pyluxcore.RenderSession(pyluxcore.RenderConfig(cp, scene))
+    t0 = time.perf_counter()
+    session.Start()
+    # the halt condition (batch.haltspp) is checked by UpdateStats
+    while not session.HasDone():
+        time.sleep(0.005)
+        session.UpdateStats()
+    seconds = time.perf_counter() - t0
+    stats = session.GetStats()
+    total = float(stats.Get("stats.renderengine.pass").GetFloat())
+    session.Stop()
+    film = session.GetFilm()
+    w, h = film.GetWidth(), film.GetHeight()
+    rgb = np.zeros(w * h * 3, np.float32)
+    film.GetOutputFloat(pyluxcore.FilmOutputType.RGB, rgb)
+    n = np.zeros(w * h, np.uint32)
+    film.GetOutputUInt(pyluxcore.FilmOutputType.SAMPLECOUNT, n)
+    np.savez(os.path.join(job_dir, "out.npz"), rgb=rgb.reshape(h, w, 3), n=n.reshape(h, w),
+             seconds=seconds, passes=total, version=pyluxcore.Version())
+    log.flush()
+    sys.stdout.flush()
+    os._exit(0)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

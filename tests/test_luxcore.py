@@ -1,0 +1,123 @@
+"""The LuxCore adapter: translation and settings mapping without LuxCore (always), renders where pyluxcore is
+installed (skipped with one line otherwise)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import analytic_cases
+from fredholm import adapters, coverage
+from fredholm.adapters import luxcore
+from fredholm.adapters import scene_export as se
+from reference_renderer.errors import InputError
+
+
+def _props(text):
+    out = {}
+    for line in text.splitlines():
+        if "=" in line:
+            k, _, v = line.partition("=")
+            out[k.strip()] = v.strip().strip('"')
+    return out
+
+
+def test_settings_parse_and_refuse_with_one_line():
+    ad = adapters.get("luxcore:replicas=8:sampler=sobol:rrdepth=5:rrcap=0.25")
+    assert ad.settings == {"replicas": 8, "sampler": "SOBOL", "rrdepth": 5, "rrcap": 0.25,
+                           "lightstrategy": "LOG_POWER"} and ad.replicas == 8
+    assert adapters.get("luxcore").replicas == 16 and adapters.get("luxcore:replicas=1").replicas is None
+    for bad in ("luxcore:depth=3", "luxcore:replicas=0", "luxcore:rrcap=2", "luxcore:sampler=HALTON", "luxcore:x"):
+        with pytest.raises(InputError) as exc:
+            adapters.get(bad)
+        assert exc.value.field == "--renderer"
+
+
+@pytest.mark.parametrize("max_depth,total", [(-1, luxcore.UNBOUNDED_DEPTH), (0, 1), (1, 2), (5, 6)])
+def test_depth_and_estimator_settings_are_explicit(max_depth, total):
+    ex = se.export(analytic_cases.get("interior_sphere").scene(max_depth=max_depth, rho=0.5, width=8, height=8))
+    job = luxcore.translate(ex, luxcore.parse_settings(None), 256, 7)
+    c = _props(job["config"])
+    for k in ("diffuse", "glossy", "specular", "total"):
+        assert c[f"path.pathdepth.{k}"] == str(total)
+    assert c["renderengine.type"] == "PATHCPU" and c["sampler.type"] == "RANDOM" and c["renderengine.seed"] == "8"
+    assert c["film.filter.type"] == "BOX" and c["film.filter.width"] == "0.5"
+    assert c["path.clamping.variance.maxvalue"] == "0" and c["path.hybridbackforward.enable"] == "0"
+    assert c["path.russianroulette.depth"] == "3" and c["path.russianroulette.cap"] == "0.5"
+    assert c["batch.haltspp"] == "256" and job["settings"]["path.pathdepth.total"] == str(total)
+
+
+def test_scene_mapping_interior_sphere_and_convex_furnace():
+    ex = se.export(analytic_cases.get("interior_sphere").scene(rho=0.9, Le=2.0, width=8, height=8))
+    job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
+    s = _props(job["scene"])
+    assert s["scene.camera.type"] == "perspective" and float(s["scene.camera.fieldofview"]) == 90.0
+    assert s["scene.materials.m000.type"] == "matte" and s["scene.materials.m000.kd"] == "0.9 0.9 0.9"
+    assert s["scene.materials.m000.emission"] == "2.0 2.0 2.0"
+    (v, f), = job["meshes"].values()
+    assert len(f) == 5120 and np.allclose(np.linalg.norm(v, axis=1), 1.0)
+    ex = se.export(analytic_cases.get("convex_furnace").scene(width=8))
+    s = _props(luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)["scene"])
+    assert s["scene.camera.type"] == "orthographic" and s["scene.camera.screenwindow"] == "-1.25 1.25 -1.25 1.25"
+    assert s["scene.lights.env.type"] == "constantinfinite" and s["scene.lights.env.color"] == "1.5 1.5 1.5"
+
+
+def test_two_sided_disk_is_two_back_to_back_copies():
+    ex = se.export(analytic_cases.get("generalized_furnace").scene(width=8))
+    job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
+    disk = [i for i, sh in enumerate(ex.shapes) if sh.kind == "disk"][0]
+    (v0, f0), (v1, f1) = job["meshes"][f"s{disk:03d}_0"], job["meshes"][f"s{disk:03d}_1"]
+    n = ex.shapes[disk].face_normals[0]
+    assert np.allclose(v0 - v1, luxcore.EMITTER_GAP * ex.size * n) and np.array_equal(f1, f0[:, ::-1])
+
+
+def test_coverage_lists_the_translatable_cases():
+    """Five at their defaults today (the issue asks for 8: probes and LuxCore's other materials are not mapped
+    yet; spectral_sphere and narrowband_sphere reduce to sRGB with a negative channel)."""
+    m = coverage.matrix(["luxcore"])
+    got = m["translated_cases"]["luxcore"]
+    assert {"interior_sphere", "convex_furnace", "mesh_furnace", "generalized_furnace",
+            "colorchecker_furnace"} <= set(got), got
+    cells = {r["case"]: r["cells"]["luxcore"] for r in m["rows"] if not r["parameters"]}
+    assert "probes" in cells["closed_box"]["reason"] or "point" in cells["closed_box"]["reason"]
+    assert "motion" in cells["moving_box"]["reason"]
+    assert "negative channel" in cells["spectral_sphere"]["reason"]
+
+
+def test_expected_is_for_the_mesh_sent():
+    ad = adapters.get("luxcore")
+    p = {"width": 32}
+    e = ad.expected("convex_furnace", p)
+    assert not np.array_equal(e, analytic_cases.get("convex_furnace").expected(**p))
+    assert "icosphere" in ad.model_definition("convex_furnace", p)
+
+
+needs_luxcore = pytest.mark.skipif(luxcore.luxcore_version() is None, reason="pyluxcore not installed "
+                                   "(pip install -e '.[luxcore]')")
+
+
+@needs_luxcore
+def test_render_uneven_counts_and_the_truncated_closed_form():
+    """max_depth 1 at rho 0.5: L = 1.5 exactly (Le (1 + rho)) through path.pathdepth.total = 2; counts per pixel
+    from SAMPLECOUNT. A wrong depth mapping gives 1 or 1.75."""
+    ad = adapters.get("luxcore:replicas=1")
+    p = {"rho": 0.5, "max_depth": 1, "width": 16, "height": 16}
+    r = adapters.render(ad, adapters.Request("interior_sphere", p, spp=64, seed=1))
+    n = r.moments.n[..., 1]
+    assert n.min() >= 1 and r.info["settings"]["path.pathdepth.total"] == "2"
+    m = r.moments.mean[..., 1]
+    # every path of this furnace carries exactly L_e + rho L_e (zero variance): LuxCore gives it to float32
+    assert np.abs(m - 1.5).max() < 1e-5, np.abs(m - 1.5).max()
+    assert not r.has_variance
+
+
+@needs_luxcore
+def test_child_crash_is_a_failed_render_not_a_dead_run(monkeypatch, tmp_path):
+    bad = tmp_path / "child.py"
+    bad.write_text("import os\nos.abort()\n")
+    monkeypatch.setattr(luxcore, "CHILD", bad)
+    with pytest.raises(RuntimeError, match="exited with"):
+        adapters.render(adapters.get("luxcore:replicas=1"),
+                        adapters.Request("interior_sphere", {"width": 4, "height": 4}, spp=4, seed=1))

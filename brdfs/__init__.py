@@ -12,13 +12,15 @@ from pathlib import Path
 from types import ModuleType
 from typing import Callable
 
+from reference_renderer import layout
+
 from . import compensated_conductor, conductor, dielectric, lambert, mirror, oren_nayar, phong, rough_dielectric
 
 HERE = Path(__file__).resolve().parent
 
 # Reals in one material record: [type, albedo r, g, b, params...]; 60 parameter slots hold the compensated
 # conductor's 48-value table (compensated_conductor.py).
-MATERIAL_STRIDE = 64
+MATERIAL_STRIDE = layout.MATERIAL_STRIDE   # re-exported; the record layout is reference_renderer/layout.py
 PARAM_SLOTS = MATERIAL_STRIDE - 4
 
 

@@ -18,7 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-from reference_renderer import device as devmod
+from reference_renderer import device as devmod, layout
 from reference_renderer.errors import InputError
 
 from . import HERE, MATERIAL_STRIDE, MODELS
@@ -69,7 +69,7 @@ class Probe:
         if mf:
             defines.append("PROBE_MICROFACET")
         head = [(n, (KERNELS / n).read_text()) for n in ("real.cl", "frame.cl", "warp.cl", "hit.cl", "bsdf.cl")]
-        parts = head + files + [("probe.cl", (HERE / "probe.cl").read_text())]
+        parts = [("layout", layout.prelude())] + head + files + [("probe.cl", (HERE / "probe.cl").read_text())]
         for fname in transforms:
             if fname not in [n for n, _ in parts]:
                 raise KeyError(f"transform for {fname!r}, which is not in the probe program")

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import brdfs
 
+from . import layout
 from .model import Camera, Probe, Scene
 from .shapes import by_kind
 
@@ -124,7 +125,7 @@ class Features:
 
         if mutant is not None and mutant not in mutants.BY_NAME:
             raise KeyError(f"unknown mutant {mutant!r}")
-        parts = []
+        parts = [layout.prelude()]   # the host/device constants (layout.py)
         for f in self.files():
             parts.append(f"/* ---- {f.name} ---- */\n" + mutants.apply(f.name, f.read_text(), mutant))
         return "\n".join(parts)

@@ -39,10 +39,10 @@ from typing import Any
 
 import numpy as np
 
-from . import fields
+from . import fields, layout
 from .errors import InputError
 
-MOTION_KEY_STRIDE = 8  # t, translate xyz, quaternion xyzw (vector part first)
+MOTION_KEY_STRIDE = layout.MOTION_KEY  # t, translate xyz, quaternion xyzw (vector part first)
 
 
 @dataclass
@@ -234,7 +234,7 @@ def validate_shutter(s: Any, path: str = "sensor.shutter") -> tuple[float, float
 # ----------------------------------------------------------------------------------------------------------------
 # Packing: the time buffers of kernels/time.cl and motion.cl.
 
-TMAP_HEADER = 5  # offsets of the sphere, disk, rectangle, triangle-mesh and emitter tables in tmap
+TMAP_HEADER = layout.TMAP_HEADER  # offsets of the sphere, disk, rectangle, triangle-mesh and emitter tables
 
 
 def pack_time(shutter, motions: list[list[Motion | None]], moving_meshes: list, modulations: list[Modulation | None]):

@@ -112,3 +112,22 @@ def test_grey_scenes_carry_one_channel(monkeypatch):
     rgb = R.render(sc, 16, seed=4)
     assert "-DGREY" in grey.build.options and "-DGREY" not in rgb.build.options
     assert np.array_equal(grey.moments.mean, rgb.moments.mean) and np.array_equal(grey.moments.m2, rgb.moments.m2)
+
+
+def test_layout_constants_reach_the_kernels_from_one_table():
+    """Every constant the host and the kernels share is #defined once, by layout.prelude(), with the host's value,
+    first in the program; no kernel file defines one of them again (a hand copy could drift from the host)."""
+    import re
+
+    from reference_renderer import layout
+    from reference_renderer.features import KERNELS
+
+    src = detect(interior_sphere.scene()).source()
+    defined = dict(re.findall(r"^#define (\w+) (\S+)", src, re.M))
+    for name in layout.SHARED:
+        assert defined[name] == str(getattr(layout, name)), name
+    assert src.startswith(layout.prelude())
+    brdf_dir = KERNELS.parent.parent / "brdfs"
+    for f in sorted(KERNELS.rglob("*.cl")) + sorted(brdf_dir.glob("*.cl")):
+        again = set(re.findall(r"^\s*#define (\w+)", f.read_text(), re.M)) & set(layout.SHARED)
+        assert not again, f"{f.name} defines {sorted(again)}, which layout.py gives every program"

@@ -11,7 +11,7 @@ from scipy import integrate, stats
 
 from analytic_cases import moving_box, time_emission
 from fredholm import gate
-from reference_renderer import mutants
+from reference_renderer import layout, mutants
 from reference_renderer.errors import InputError
 from reference_renderer.features import KERNELS, detect
 from reference_renderer.motion import Keyframe, Modulation, Motion, quat_axis_angle, quat_rotate, slerp
@@ -45,7 +45,7 @@ def _program(dev, precision, mutant=None):
     import pyopencl as cl
 
     files = ["real.cl", "rng.cl", "frame.cl", "warp.cl", "hit.cl", "time.cl", "motion.cl"]
-    src = "\n".join(mutants.apply(f, (KERNELS / f).read_text(), mutant) for f in files) + PROBE_CL
+    src = layout.prelude() + "\n".join(mutants.apply(f, (KERNELS / f).read_text(), mutant) for f in files) + PROBE_CL
     opts = ["-DTIME", "-DMOTION"] + (["-DREAL_FP64", "-DACC_FP64"] if precision == "f64"
                                       else ["-cl-single-precision-constant"])
     return cl.Program(dev.context, src).build(options=opts)

@@ -3,8 +3,8 @@
  *   bsdf_eval(b, wi, wo)   f(ω_i, ω_o)
  *   bsdf_pdf(b, wi, wo)    solid-angle density of sampling ω_i given ω_o
  *   bsdf_sample(b, wo, u)  ω_i, weight = f |cos θ_i| / pdf exactly as returned, pdf, flags (delta lobes flagged)
- * Material record (MATERIAL_STRIDE reals): type id, albedo rgb, up to 60 model parameters. */
-#define MATERIAL_STRIDE 64
+ * Material record (MATERIAL_STRIDE reals, reference_renderer/layout.py): type id, albedo rgb, up to 60 model
+ * parameters. */
 #define BSDF_FLAG_DELTA 1
 #define BSDF_FLAG_TRANSMISSION 2
 

@@ -2,11 +2,10 @@
  * position is uniform in the pixel. Perspective: pinhole at `position`, vertical field of view fov, so the
  * image plane at distance 1 spans ±tan(fov/2) vertically and ±aspect·tan(fov/2) horizontally. Orthographic:
  * parallel rays along the view direction through a window view_width wide. Probe: one output per probe. */
-#define CAMERA_STRIDE 20  /* type, position, forward, right, up, half extents x y, 2 h_x / W, 2 h_y / H */
-#define CAMERA_PERSPECTIVE_ID 0
-#define CAMERA_ORTHOGRAPHIC_ID 1
-#define PROBE_STRIDE 8    /* kind (0 radiance ray; 1 irradiance in free space; 2 + primitive kind: irradiance on
-                             that primitive), origin/point, direction/normal, primitive index */
+/* Records (reference_renderer/layout.py): CAMERA_STRIDE reals (type CAMERA_PERSPECTIVE_ID or
+ * CAMERA_ORTHOGRAPHIC_ID, position, forward, right, up, half extents x y, 2 h_x / W, 2 h_y / H); PROBE_STRIDE
+ * reals per probe (kind: 0 radiance ray, 1 irradiance in free space, 2 + primitive kind irradiance on that
+ * primitive; origin/point, direction/normal, primitive index). */
 
 INLINE Ray camera_ray(__global const real* cam, int px, int py, int width, int height, real2 u) {
     /* x = (2(px + u)/W − 1) h_x with the factor 2h_x/W precomputed (cam[15], cam[16]): no division */

@@ -2,12 +2,9 @@
  * for next-event estimation. An area emitter emits on its front side (the side of its oriented normal), or
  * on both when two-sided; its NEE samples are uniform over the emitting area A (pdf_A = 1/A), and the solid-
  * angle density at a shading point x is pdf_ω = pdf_A · |x − q|² / |cos θ_q| (Veach 1997, eq. 8.10). */
-#define EMITTER_STRIDE 16  /* radiance rgb, axis xyz, cos cap, area, centre xyz, -, two-sided, - ... */
-#define EMIT_AREA 0
-#define EMIT_ENV  2
-#define PROFILE_UNIFORM 0
-#define PROFILE_CAP     1
-#define EMIT_TRI_STRIDE 10 /* v0, e1, e2, triangle id in the BVH order */
+/* Records (reference_renderer/layout.py): EMITTER_STRIDE reals per emitter (radiance rgb, axis xyz, cos cap, area,
+ * centre xyz, -, two-sided, ...), kinds EMIT_AREA / EMIT_ENV, profiles PROFILE_UNIFORM / PROFILE_CAP, and
+ * EMIT_TRI_STRIDE reals per emitting triangle (v0, e1, e2, triangle id in the BVH order). */
 
 INLINE __global const real* emitter_rec(const SceneData* sc, int e) { return sc->emitters + EMITTER_STRIDE * e; }
 

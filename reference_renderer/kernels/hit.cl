@@ -3,13 +3,11 @@
  * shape uses that to drop the root at t = 0 exactly instead of with an epsilon: planar primitives cannot
  * hit themselves again, and a sphere's second root is known in closed form. That keeps rays robust whatever
  * the scene's scale. */
-#define PRIM_SPHERE 0
-#define PRIM_DISK   1
-#define PRIM_RECT   2
-#define PRIM_TRI    3
-#define PRIM_ID(kind, i) (((kind) << 28) | (i))
-#define PRIM_KIND(id)    ((id) >> 28)
-#define PRIM_INDEX(id)   ((id) & 0x0fffffff)
+/* The kinds PRIM_SPHERE, PRIM_DISK, PRIM_RECT, PRIM_TRI, PRIM_SHIFT (= 28) and the record strides below come from
+ * reference_renderer/layout.py (its prelude of #defines, the first piece of every program). */
+#define PRIM_ID(kind, i) (((kind) << PRIM_SHIFT) | (i))
+#define PRIM_KIND(id)    ((id) >> PRIM_SHIFT)
+#define PRIM_INDEX(id)   ((id) & ((1 << PRIM_SHIFT) - 1))
 #define NO_PRIM (-1)
 
 typedef struct { real3 o, d; int skip; } Ray;   /* |d| = 1 */
@@ -21,12 +19,8 @@ typedef struct {
     int prim, material, emitter;
 } Hit;
 
-/* Record layouts (reals per record; integers are stored as exact reals, < 2^24). */
-#define SPHERE_STRIDE 12   /* center xyz, radius, orientation ±1, material, emitter, cap material, cap axis, cap cos */
-#define DISK_STRIDE   12   /* center xyz, normal xyz, radius, material, emitter, area, -, - */
-#define RECT_STRIDE   24   /* corner, edge u, edge v, normal, dual u, dual v, area, material, emitter, ... */
-#define TRI_STRIDE    9    /* v0, e1 = v1 − v0, e2 = v2 − v0 */
-#define NODE_STRIDE   6    /* bounding box min xyz, max xyz */
+/* Record layouts (reals per record; integers are stored as exact reals, < 2^24): SPHERE_STRIDE, DISK_STRIDE,
+ * RECT_STRIDE, TRI_STRIDE, NODE_STRIDE, each with its fields in reference_renderer/layout.py. */
 
 typedef struct {
     __global const real* spheres; int n_spheres;

@@ -5,7 +5,7 @@
  * the first key and after the last the pose holds. Record: n, pivot xyz, n × (t, T xyz, q xyzw). A moving
  * shape is intersected by carrying the ray into its object space, o' = R^T(o − pivot − T) + pivot, d' = R^T d;
  * the map is rigid, so hit distances are the same in both spaces. */
-#define MOTION_KEY 8
+/* MOTION_KEY (reference_renderer/layout.py): reals per keyframe. */
 
 typedef struct { real3 q; real w; real3 T, pivot; } Pose;
 

@@ -7,7 +7,7 @@
  * tdata[0], tdata[1] = t0, t1; tmap (see reference_renderer/motion.py) maps a primitive or an emitter to its
  * time record in tdata, or −1. */
 #define TIME_BLOCK 0xFFFFFFFFu
-#define TMAP_EMITTERS 4
+/* TMAP_EMITTERS (reference_renderer/layout.py): the slot of the emitter table in tmap's header. */
 
 INLINE real shutter_time(__global const real* tdata, uint pixel, uint sample, uint seed) {
     Sampler s; sampler_init(&s, pixel, sample, seed); s.block = TIME_BLOCK;

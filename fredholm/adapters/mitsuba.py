@@ -59,7 +59,7 @@ import numpy as np
 
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
-from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+from reference_renderer.scene import Camera, Probe, Scene
 
 from .base import Adapter, NotTranslatable, Rendered, Request
 from .scene_export import NotExportable, look_at, scene_size, tangent_frame, unit
@@ -258,6 +258,79 @@ def has_spectra(scene: Scene) -> bool:
     return any(isinstance(v, Spectrum) for v in vals)
 
 
+def _sphere(sh, i: int, bsdf: dict, bsdfs: dict, ctx: dict):
+    """A sphere: its centre and radius, or a to_world frame about its cap axis where it has a cap (material or
+    emission). Each _<kind> returns (shape, bsdf, the to_world of a two-sided emitter's back copy or None)."""
+    e = {"type": "sphere", "flip_normals": sh.orientation == "inward"}
+    caps = sh.cap_material is not None or (sh.emission is not None and sh.emission.profile == "cap")
+    if caps:
+        axes = [tuple(unit(sh.cap_axis)) for _ in [0] if sh.cap_material is not None]
+        axes += [tuple(unit(sh.emission.axis)) for _ in [0] if sh.emission is not None
+                 and sh.emission.profile == "cap"]
+        # one local frame for both caps: their axes must be parallel (the integrating sphere's port is the
+        # complement of its emitting wall)
+        if len(axes) == 2 and abs(abs(float(np.dot(axes[0], axes[1]))) - 1.0) > 1e-12:
+            raise NotTranslatable(f"shapes[{i}]: a cap material and a cap emission about different axes")
+        m = _z_to(axes[0]) @ np.diag([sh.radius, sh.radius, sh.radius, 1.0])
+        m[:3, 3] = sh.center
+        e["to_world"] = _matrix(m)
+        if sh.cap_material is not None:
+            if bsdf["type"] != "twosided" or bsdf["bsdf"]["type"] != "diffuse" or \
+                    bsdfs[sh.cap_material]["type"] != "twosided" or \
+                    bsdfs[sh.cap_material]["bsdf"]["type"] != "diffuse":
+                raise NotTranslatable(f"shapes[{i}]: a cap material that is not Lambert on a Lambert sphere")
+            cap = bsdfs[sh.cap_material]["bsdf"]["reflectance"]
+            bsdf = {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _cap_texture(
+                cap, bsdf["bsdf"]["reflectance"], sh.cap_cos)}}
+    else:
+        e.update({"center": list(sh.center), "radius": float(sh.radius)})
+    return e, bsdf, None
+
+
+def _disk(sh, i: int, bsdf: dict, bsdfs: dict, ctx: dict):
+    """A disk: Mitsuba's unit disk in the xy plane carried onto it, and its back copy."""
+    t1, t2 = tangent_frame(sh.normal)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = t1 * sh.radius, t2 * sh.radius, unit(sh.normal), sh.center
+    e = {"type": "disk", "to_world": _matrix(m)}
+    flip = m.copy()
+    flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
+    flip[:3, 3] -= EMITTER_GAP * ctx["size"] * unit(sh.normal)
+    return e, bsdf, flip
+
+
+def _rectangle(sh, i: int, bsdf: dict, bsdfs: dict, ctx: dict):
+    """A rectangle: Mitsuba's [-1, 1]² square carried onto the parallelogram, and its back copy."""
+    u, v = np.asarray(sh.edge_u, float), np.asarray(sh.edge_v, float)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2] = u / 2, v / 2, unit(np.cross(u, v))
+    m[:3, 3] = np.asarray(sh.corner, float) + (u + v) / 2
+    e = {"type": "rectangle", "to_world": _matrix(m)}
+    flip = m.copy()
+    flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
+    flip[:3, 3] -= EMITTER_GAP * ctx["size"] * m[:3, 2]
+    return e, bsdf, flip
+
+
+def _mesh(sh, i: int, bsdf: dict, bsdfs: dict, ctx: dict):
+    """A mesh: its triangles written as a PLY file (face normals); no back copy."""
+    import trimesh
+
+    tri = sh.triangles().reshape(-1, 3)
+    faces = np.arange(len(tri)).reshape(-1, 3)
+    tm = trimesh.Trimesh(vertices=tri, faces=faces, process=False)
+    fname = f"{ctx['mesh_prefix']}_{i:03d}.ply"
+    ctx["mesh_dir"].mkdir(parents=True, exist_ok=True)
+    tm.export(str(ctx["mesh_dir"] / fname))
+    e = {"type": "ply", "filename": str(ctx["mesh_dir"] / fname) if ctx["tmp"] else f"meshes/{fname}",
+         "face_normals": True}
+    return e, bsdf, None
+
+
+# Each shape kind's translation (reference_renderer.shapes.KINDS names the kinds).
+_SHAPES = {"sphere": _sphere, "disk": _disk, "rectangle": _rectangle, "mesh": _mesh}
+
+
 def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = None,
               mesh_prefix: str = "mesh", variant: str = "scalar_rgb") -> dict:
     """The neutral description of `scene` for `variant` (raises NotTranslatable). Meshes are written as PLY into
@@ -323,67 +396,14 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
     if tmp:
         mesh_dir = tempfile.mkdtemp(prefix="fredholm-mitsuba-")
     mesh_dir = Path(mesh_dir)
+    ctx = {"size": size, "mesh_dir": mesh_dir, "tmp": tmp, "mesh_prefix": mesh_prefix}
     for i, sh in enumerate(scene.shapes):
         key = f"shape_{i:03d}"
-        e: dict
-        flip = None   # the to_world of the back copy of a two-sided emitter
-        bsdf = bsdfs[sh.material]
-        if isinstance(sh, Sphere):
-            e = {"type": "sphere", "flip_normals": sh.orientation == "inward"}
-            caps = sh.cap_material is not None or (sh.emission is not None and sh.emission.profile == "cap")
-            if caps:
-                axes = [tuple(unit(sh.cap_axis)) for _ in [0] if sh.cap_material is not None]
-                axes += [tuple(unit(sh.emission.axis)) for _ in [0] if sh.emission is not None
-                         and sh.emission.profile == "cap"]
-                # one local frame for both caps: their axes must be parallel (the integrating sphere's port is the
-                # complement of its emitting wall)
-                if len(axes) == 2 and abs(abs(float(np.dot(axes[0], axes[1]))) - 1.0) > 1e-12:
-                    raise NotTranslatable(f"shapes[{i}]: a cap material and a cap emission about different axes")
-                m = _z_to(axes[0]) @ np.diag([sh.radius, sh.radius, sh.radius, 1.0])
-                m[:3, 3] = sh.center
-                e["to_world"] = _matrix(m)
-                zsign = 1.0
-                if sh.cap_material is not None:
-                    if bsdf["type"] != "twosided" or bsdf["bsdf"]["type"] != "diffuse" or \
-                            bsdfs[sh.cap_material]["type"] != "twosided" or \
-                            bsdfs[sh.cap_material]["bsdf"]["type"] != "diffuse":
-                        raise NotTranslatable(f"shapes[{i}]: a cap material that is not Lambert on a Lambert sphere")
-                    cap = bsdfs[sh.cap_material]["bsdf"]["reflectance"]
-                    bsdf = {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _cap_texture(
-                        cap, bsdf["bsdf"]["reflectance"], sh.cap_cos)}}
-                    zsign = 1.0
-            else:
-                e.update({"center": list(sh.center), "radius": float(sh.radius)})
-        elif isinstance(sh, Disk):
-            t1, t2 = tangent_frame(sh.normal)
-            m = np.eye(4)
-            m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = t1 * sh.radius, t2 * sh.radius, unit(sh.normal), sh.center
-            e = {"type": "disk", "to_world": _matrix(m)}
-            flip = m.copy()
-            flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
-            flip[:3, 3] -= EMITTER_GAP * size * unit(sh.normal)
-        elif isinstance(sh, Rectangle):
-            u, v = np.asarray(sh.edge_u, float), np.asarray(sh.edge_v, float)
-            m = np.eye(4)
-            m[:3, 0], m[:3, 1], m[:3, 2] = u / 2, v / 2, unit(np.cross(u, v))
-            m[:3, 3] = np.asarray(sh.corner, float) + (u + v) / 2
-            e = {"type": "rectangle", "to_world": _matrix(m)}
-            flip = m.copy()
-            flip[:3, 1], flip[:3, 2] = -flip[:3, 1], -flip[:3, 2]
-            flip[:3, 3] -= EMITTER_GAP * size * m[:3, 2]
-        elif isinstance(sh, Mesh):
-            import trimesh
-
-            tri = sh.triangles().reshape(-1, 3)
-            faces = np.arange(len(tri)).reshape(-1, 3)
-            tm = trimesh.Trimesh(vertices=tri, faces=faces, process=False)
-            fname = f"{mesh_prefix}_{i:03d}.ply"
-            mesh_dir.mkdir(parents=True, exist_ok=True)
-            tm.export(str(mesh_dir / fname))
-            e = {"type": "ply", "filename": str(mesh_dir / fname) if tmp else f"meshes/{fname}",
-                 "face_normals": True}
-        else:  # pragma: no cover - the scene model has no other shapes
-            raise NotTranslatable(f"shapes[{i}]: unknown shape")
+        shape_of = _SHAPES.get(sh.kind)
+        if shape_of is None:
+            raise NotTranslatable(f"shapes[{i}]: no Mitsuba translation of a {sh.kind}")
+        # flip: the to_world of the back copy of a two-sided emitter, or None
+        e, bsdf, flip = shape_of(sh, i, bsdfs[sh.material], bsdfs, ctx)
         e["bsdf"] = bsdf
         if sh.emission is not None:
             em = sh.emission

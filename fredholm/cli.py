@@ -1,16 +1,20 @@
 """The `fredholm` command line.
 
     fredholm render SCENE.json|CASE [--set key=value ...] --spp N | --samples A:B  --seed S --precision f32|f64
-                    [--width W --height H] [--device D] --out FILE.exr [--json]
+                    [--width W --height H] [--device D] [--cluster ADDRESS|local:N] --out FILE.exr [--json]
     fredholm merge A.exr B.exr [...] --out C.exr [--json]
     fredholm check [CASES] [--quick | --full] [--seed S] [--json FILE] [--junit FILE] [--out DIR]
+                   [--cluster ADDRESS|local:N]
     fredholm brdfs [NAMES] [--quick] [--json FILE] [--plots DIR]
     fredholm bench [--runs N] [--spp N] [--json FILE] [--against mitsuba:llvm_ad_rgb]
     fredholm report [CASES] [--renderer SPECS] [--counts 16,64,256] [--set CASE.key=v[,v...] ...]
-                    [--plan FILE.toml] [--detect 0.1%] [--max-seconds S] [--out DIR]
+                    [--plan FILE.toml] [--detect 0.1%] [--max-seconds S] [--out DIR] [--cluster ADDRESS|local:N]
     fredholm compare --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR [CASES] [same options as report]
     fredholm export [CASES] [--set key=value ...] [--format pbrt [--spp N] [--seed S]] --out DIR
     fredholm cases | devices
+
+--cluster (or $FREDHOLM_CLUSTER) renders the reference tracer's samples on a Dask cluster, bit for bit the
+single-process render (fredholm/cluster.py, docs/cluster.md).
 
 Exit codes: 0 success, 1 a check failed, 2 bad input (one line naming the field and the fix), 3 no usable
 OpenCL platform, 130 interrupted. No output file is left behind on failure.
@@ -207,6 +211,19 @@ def exr_meta(result, scene) -> dict:
 # ---------------------------------------------------------------------------------------------------------------
 
 
+def cluster_session(args, progress: bool = False):
+    """The Dask cluster of --cluster or $FREDHOLM_CLUSTER (a fredholm.cluster.Session), or None."""
+    from . import cluster
+
+    spec = cluster.spec_of(getattr(args, "cluster", None))
+    return cluster.Session(spec, progress=progress) if spec else None
+
+
+def _cluster_arg(sp) -> None:
+    sp.add_argument("--cluster", metavar="ADDRESS|local:N", help="render on a Dask cluster: a scheduler's address "
+                    "or local:N worker processes (default $FREDHOLM_CLUSTER; docs/cluster.md)")
+
+
 def cmd_render(args) -> int:
     from reference_renderer import exr
     from reference_renderer.render import render
@@ -229,17 +246,22 @@ def cmd_render(args) -> int:
     a, b = _samples(args)
     out = _out_path(args.out)
     cb, close = _progress(sys.stderr.isatty() and not args.json, scene.name)
+    session = cluster_session(args)
     try:
-        result = render(scene, samples=(a, b), seed=args.seed, precision=args.precision, device=args.device,
-                        progress=cb)
+        result = (session.render if session else render)(scene, samples=(a, b), seed=args.seed,
+                                                         precision=args.precision, device=args.device, progress=cb)
     finally:
         close()
+        if session:
+            session.close()
     if result.interrupted:
         print(f"fredholm: interrupted after {result.samples[1] - a} of {b - a} samples; no file written",
               file=sys.stderr)
         return 130
     exr.write(out, result.moments, exr_meta(result, scene))
     d = summary(result, scene, case, params, out)
+    if "cluster" in result.stats:
+        d["cluster"] = result.stats["cluster"]
     if args.json:
         print(json.dumps(d, indent=2))
     else:
@@ -381,6 +403,7 @@ def _report_args(sp, renderer_default: str | None, out_default: str) -> None:
     sp.add_argument("--seed", type=int, default=1)
     sp.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
     sp.add_argument("--quiet", action="store_true", help="no progress lines")
+    _cluster_arg(sp)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -398,6 +421,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--device", help="pocl (default), P:D indices, or part of a device name")
     r.add_argument("--out", required=True, metavar="FILE.exr")
     r.add_argument("--json", action="store_true", help="print the JSON summary")
+    _cluster_arg(r)
     r.set_defaults(func=cmd_render)
     m = sub.add_parser("merge", help="merge EXR batches of disjoint sample ranges")
     m.add_argument("inputs", nargs="+", metavar="IN.exr")
@@ -416,6 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=int, default=1)
     c.add_argument("--device")
     c.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
+    _cluster_arg(c)
     c.set_defaults(func=cmd_check)
     br = sub.add_parser("brdfs", help="the BRDF property suite")
     br.add_argument("names", nargs="*", metavar="NAME", help="only these models (default: all)")

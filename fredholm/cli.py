@@ -211,14 +211,6 @@ def exr_meta(result, scene) -> dict:
 # ---------------------------------------------------------------------------------------------------------------
 
 
-def cluster_session(args, progress: bool = False):
-    """The Dask cluster of --cluster or $FREDHOLM_CLUSTER (a fredholm.cluster.Session), or None."""
-    from . import cluster
-
-    spec = cluster.spec_of(getattr(args, "cluster", None))
-    return cluster.Session(spec, progress=progress) if spec else None
-
-
 def _cluster_arg(sp) -> None:
     sp.add_argument("--cluster", metavar="ADDRESS|local:N", help="render on a Dask cluster: a scheduler's address "
                     "or local:N worker processes (default $FREDHOLM_CLUSTER; docs/cluster.md)")
@@ -246,7 +238,9 @@ def cmd_render(args) -> int:
     a, b = _samples(args)
     out = _out_path(args.out)
     cb, close = _progress(sys.stderr.isatty() and not args.json, scene.name)
-    session = cluster_session(args)
+    from .cluster import session_of
+
+    session = session_of(args)
     try:
         result = (session.render if session else render)(scene, samples=(a, b), seed=args.seed,
                                                          precision=args.precision, device=args.device, progress=cb)

@@ -56,6 +56,12 @@ def spec_of(value: str | None) -> str | None:
     return v.strip() or None if v else None
 
 
+def session_of(args, progress: bool = False) -> "Session | None":
+    """The Dask cluster of a command's --cluster or $FREDHOLM_CLUSTER, connected, or None (render here)."""
+    spec = spec_of(getattr(args, "cluster", None))
+    return Session(spec, progress=progress) if spec else None
+
+
 def _distributed():
     try:
         import distributed

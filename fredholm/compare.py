@@ -44,7 +44,7 @@ from scipy import stats as _stats
 import analytic_cases
 from reference_renderer.errors import InputError
 
-from . import adapters, calibration, metrics, replicas, tails
+from . import adapters, calibration, cluster, metrics, replicas, tails
 from .options import parse_value
 from .gate import Z_POWER, Check, judge, tests_per_case
 from .stats import ROUNDING, sidak_level
@@ -685,8 +685,18 @@ def main(args, mode: str) -> int:
         ok, why = ad.available()
         if not ok:
             print(f"fredholm: skipping {ad.name}: {why}", file=sys.stderr)
-    rep = run(renderers, rows, args.seed, args.alpha, progress=None if args.quiet else _progress_line,
-              detect=detect, max_seconds=max_seconds)
+    session = cluster.session_of(args)
+    try:
+        for ad in renderers:   # the reference tracer's renders go to the cluster; outside renderers stay here
+            if hasattr(ad, "cluster"):
+                ad.cluster = session
+        rep = run(renderers, rows, args.seed, args.alpha, progress=None if args.quiet else _progress_line,
+                  detect=detect, max_seconds=max_seconds)
+        if session is not None:
+            rep["cluster"] = {**session.capacity.as_dict(), "wall_seconds": rep["seconds"]}
+    finally:
+        if session is not None:
+            session.close()
     title = "fredholm report" if mode == "report" else "fredholm compare"
     cmd = "fredholm " + " ".join(shlex.quote(a) for a in (args.argv or []))
     paths = report.write(rep, out, title, cmd)

@@ -285,6 +285,14 @@ def budget_lines(rep: dict) -> list[str]:
     return out
 
 
+def cluster_line(c: dict) -> str:
+    """Where a --cluster run rendered (fredholm.cluster.Capacity) and its wall time: the capacity --detect and
+    --max-seconds budgets were measured on."""
+    return (f"The reference tracer rendered on a Dask cluster: {c['workers']} workers ({c['threads']} threads) on "
+            f"{c['hosts']} host{'s' * (c['hosts'] != 1)} with {c['cores']} cores (scheduler {c['address']}); "
+            f"wall time {c['wall_seconds']:.1f} s.")
+
+
 def _md_table(head, rows) -> list[str]:
     esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + [
@@ -338,7 +346,8 @@ def write(rep: dict, out: Path, title: str, command: str = "") -> dict:
                + (f"**Biased: {', '.join(biased)}.**" if biased else "No renderer was found biased.")
                + (f" **Heavy-tailed: {', '.join(heavy)}.**" if heavy else "")
                + (f" **Variance miscalibrated: {', '.join(miscal)}.**" if miscal else "")
-               + (f" **Failed: {', '.join(failed)}.**" if failed else ""))
+               + (f" **Failed: {', '.join(failed)}.**" if failed else "")
+               + (f" {cluster_line(rep['cluster'])}" if rep.get("cluster") else ""))
     budgets = budget_lines(rep)
     cal = [f"{name}: {c['text']}" for name, c in rep.get("variance_calibration", {}).items()]
     envline = (f"Device: {dev.get('platform', '?')} / {dev.get('device', '?')} (driver {dev.get('driver_version', '?')}); "

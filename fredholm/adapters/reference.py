@@ -19,6 +19,7 @@ class ReferenceAdapter(Adapter):
     def __init__(self, precision: str | None = None, device=None, mutant: str | None = None,
                  settings: tuple[str, ...] = ()):
         self.precision, self.device, self.mutant, self.settings = precision, device, mutant, tuple(settings)
+        self.cluster = None   # a fredholm.cluster.Session: render there (the same bits), timed by the wall clock
         self.name = "reference" + (f":{precision}" if precision else "") + "".join(f":{x}" for x in self.settings)
         if mutant:
             self.name += f"[mutant {mutant}]"
@@ -35,8 +36,9 @@ class ReferenceAdapter(Adapter):
         if req.sample_range is None:
             raise InputError("--spp", f"{self.name} needs a sample count", "give the request spp or samples")
         t = time.perf_counter()
-        r = render(scene, samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
-                   device=self.device, mutant=self.mutant)
+        r = (self.cluster.render if self.cluster is not None else render)(
+            scene, samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
+            device=self.device, mutant=self.mutant, **({"label": req.label} if self.cluster is not None else {}))
         npix = scene.width * scene.height
         n = req.count
         return Rendered(r.moments, r.render_seconds, r.build.seconds,

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -406,9 +407,11 @@ def plan(mode: str = "quick", cases: list[str] | None = None) -> list[Check]:
 
 def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = None, mode: str = "quick",
         cases: list[str] | None = None, with_convergence: bool = True, progress=None,
-        stop_on_fail: bool = False) -> dict:
+        stop_on_fail: bool = False, cluster=None) -> dict:
     """Run the plan. ``stop_on_fail`` ends the run at the first failed check (the verdict is already FAIL);
-    the mutant tests use it, since they ask only whether the gate fails."""
+    the mutant tests use it, since they ask only whether the gate fails. ``cluster`` (a fredholm.cluster.Session)
+    renders the checks there, all queued at once and judged in plan order: the same bits, verdicts and figures
+    (the convergence check and the RGB-vs-spectral rows, small, render here)."""
     from reference_renderer.render import render
 
     checks = plan(mode, cases)
@@ -418,24 +421,42 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
     results = []
     dev_info = {}
     t0 = time.perf_counter()
+    jobs = []
     for i, c in enumerate(checks):
-        case = analytic_cases.get(c.case)
-        scene = case.scene(**c.params)
-        t = time.perf_counter()
+        scene = analytic_cases.get(c.case).scene(**c.params)
         # two independent halves of the sample range, merged exactly: the halves calibrate the variances
         sd, h = (seed * 7919 + 104729 * i) % 2 ** 32, c.spp // 2
-        ra, rb = (render(scene, samples=s, seed=sd, precision=c.precision, device=device, mutant=mutant)
-                  for s in ((0, h), (h, c.spp)))
-        dev_info = ra.device
-        npix = scene.width * scene.height
-        secs = ra.render_seconds + rb.render_seconds
-        results.append(judge(c, ra.moments.merge(rb.moments), level, time.perf_counter() - t, ra.build.options,
-                             npix * c.spp / secs if secs > 0 else math.inf, (ra.vertices + rb.vertices) / (npix * c.spp),
-                             tail=ra.tail + rb.tail, halves=(ra.moments, rb.moments)))
-        if progress:
-            progress(results[-1])
-        if stop_on_fail and not results[-1].passed:
-            break
+        kw = dict(seed=sd, precision=c.precision, device=device, mutant=mutant)
+        halves = ((0, h), (h, c.spp))
+        if cluster is None:
+            jobs.append((scene, lambda scene=scene, kw=kw, halves=halves: [render(scene, samples=s, **kw)
+                                                                           for s in halves]))
+        else:
+            ps = [cluster.submit(scene, samples=s, label=c.label, **kw) for s in halves]
+            jobs.append((scene, lambda ps=ps: [p.result() for p in ps], ps))
+    try:
+        for c, (scene, job, *_) in zip(checks, jobs):
+            t = time.perf_counter()
+            ra, rb = job()
+            if ra.interrupted or rb.interrupted:   # Ctrl-C: no verdict on part of a check, no report
+                raise KeyboardInterrupt
+            dev_info = ra.device
+            npix = scene.width * scene.height
+            # on a cluster, the seconds the workers rendered (the wall clock also counts the queue)
+            secs = sum(r.stats["cluster"]["worker_seconds"] if "cluster" in r.stats else r.render_seconds
+                       for r in (ra, rb))
+            results.append(judge(c, ra.moments.merge(rb.moments), level, time.perf_counter() - t, ra.build.options,
+                                 npix * c.spp / secs if secs > 0 else math.inf,
+                                 (ra.vertices + rb.vertices) / (npix * c.spp),
+                                 tail=ra.tail + rb.tail, halves=(ra.moments, rb.moments)))
+            if progress:
+                progress(results[-1])
+            if stop_on_fail and not results[-1].passed:
+                break
+    finally:   # stopped early, failed or interrupted: nothing left running on the cluster
+        for _, _, *ps in jobs[len(results):]:
+            for p in (ps[0] if ps else ()):
+                p.cancel()
     rows = [x.as_dict() for x in results]
     cal = calibration.pooled([x.calibration for x in results], level)
     out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": rows,
@@ -492,6 +513,12 @@ def calibration_short(c: dict) -> str:
             f"z {c['z']:+.2f}, p {c['p_value']:.2g}: {'pass' if c['passed'] else 'FAIL (variances miscalibrated)'}")
 
 
+def cluster_text(c: dict) -> str:
+    """Where a --cluster run rendered (fredholm.cluster.Capacity) and its wall time."""
+    return (f"rendered on a Dask cluster: {c['workers']} workers ({c['threads']} threads) on {c['hosts']} "
+            f"host{'s' * (c['hosts'] != 1)} with {c['cores']} cores, wall time {c['wall_seconds']:.1f} s")
+
+
 def markdown(rep: dict) -> str:
     lines = ["# fredholm check", "",
              f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
@@ -528,6 +555,8 @@ def markdown(rep: dict) -> str:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
                   f"(expected −0.5, pass in [−0.6, −0.4]): {'pass' if c['passed'] else '**FAIL**'}."]
+    if rep.get("cluster"):
+        lines += ["", cluster_text(rep["cluster"]) + "."]
     lines += ["", f"Verdict: **{'PASS' if rep['passed'] else 'FAIL'}** in {rep['seconds']:.1f} s.", ""]
     return "\n".join(lines)
 
@@ -545,7 +574,8 @@ def console(rep: dict) -> str:
     dev = rep.get("device") or {}
     lines = [f"fredholm check: {rep['mode']}, seed {rep['seed']}, family-wise alpha "
              f"{rep.get('alpha_run', rep['alpha']):g}, Sidak level {rep['level_per_test']:.2g} per test",
-             f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}",
+             f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}"
+             + (f"; {cluster_text(rep['cluster'])}" if rep.get("cluster") else ""),
              "bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
              fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
     if "variance_calibration" in rep:
@@ -638,7 +668,16 @@ def main(args) -> int:
     with_brdfs = not args.no_brdfs and not args.cases
     # one family-wise budget for the run: α/2 (Šidák) for the analytic cases and for the BRDF suite each
     a_half = sidak_level(args.alpha, 2) if with_brdfs else args.alpha
-    rep = run(args.seed, a_half, args.device, mode=mode, cases=args.cases or None)
+    from .cluster import session_of
+
+    session = session_of(args, progress=sys.stderr.isatty())
+    try:
+        rep = run(args.seed, a_half, args.device, mode=mode, cases=args.cases or None, cluster=session)
+        if session is not None:
+            rep["cluster"] = {**session.capacity.as_dict(), "wall_seconds": rep["seconds"]}
+    finally:
+        if session is not None:
+            session.close()
     rep["alpha_run"] = args.alpha
     md = markdown(rep)
     if with_brdfs:

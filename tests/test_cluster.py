@@ -1,9 +1,11 @@
 """Renders on a Dask LocalCluster of two workers (fredholm/cluster.py) against the single-process render: the same
 bits for a grey, a spectral and a time case, whatever the grouping of launches into tasks; a worker killed during
-a render changes nothing; a failing task names its row; the CLI's exit codes and Ctrl-C as for local runs."""
+a render changes nothing; a failing task names its row; the CLI's exit codes and Ctrl-C as for local runs; a gate subset gives the same
+verdicts and figures."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -14,7 +16,7 @@ import numpy as np
 import pytest
 
 import analytic_cases
-from fredholm import cli
+from fredholm import cli, gate
 from fredholm import cluster as fc
 from reference_renderer.render import render
 
@@ -142,3 +144,24 @@ def test_ctrl_c_cancels_the_tasks_and_writes_nothing(session, tmp_path):
     while any(session.client.processing().values()):   # the cancelled tasks leave the workers
         assert time.monotonic() - t0 < 30, session.client.processing()
         time.sleep(0.2)
+
+
+def _figures(rep: dict) -> str:
+    """A gate report without its timings (the only fields a cluster may change)."""
+    rows = [{k: v for k, v in r.items() if k not in ("seconds", "samples_per_second")} for r in rep["cases"]]
+    return json.dumps([rows, rep["variance_calibration"], rep["passed"], rep["level_per_test"]], sort_keys=True)
+
+
+def test_gate_subset_on_the_cluster_is_the_local_one(session, tmp_path, capsys):
+    args = ["check", "time_emission", "--seed", "4"]
+    assert cli.main(args + ["--out", str(tmp_path / "local")]) == 0
+    assert cli.main(args + ["--out", str(tmp_path / "remote"), "--cluster", session.client.scheduler.address]) == 0
+    loc, rem = (json.loads((tmp_path / d / "check.json").read_text()) for d in ("local", "remote"))
+    assert len(loc["cases"]) == 2 and _figures(loc) == _figures(rem)
+    assert "cluster" not in loc and rem["cluster"]["workers"] == 2
+    assert "rendered on a Dask cluster: 2 workers" in capsys.readouterr().out
+    # a planted bug fails the same checks with the same figures (exit 1 as for a local run)
+    kw = dict(seed=4, cases=["time_emission"], with_convergence=False, mutant="emission_phase_wrong",
+              stop_on_fail=True)
+    bad_local, bad_remote = gate.run(**kw), gate.run(**kw, cluster=session)
+    assert not bad_local["passed"] and _figures(bad_local) == _figures(bad_remote)

@@ -139,3 +139,14 @@ def unit(v: Vec3, path: str) -> Vec3:
 def direction(x: Any, path: str) -> Vec3:
     """A unit vector from any non-zero vec3."""
     return unit(vec3(x, path), path)
+
+
+def typed_items(x: Any, path: str, kinds: tuple[str, ...]):
+    """The entries of a JSON list of objects, each with a ``type`` among ``kinds``: (entry path, entry, type)."""
+    if not isinstance(x, list):
+        raise InputError(path, "expected a list", f"write [{{\"type\": \"{kinds[0]}\", ...}}]")
+    for i, item in enumerate(x):
+        p = f"{path}[{i}]"
+        if not isinstance(item, dict) or "type" not in item:
+            raise InputError(f"{p}.type", "missing", "give " + ", ".join(kinds[:-1]) + " or " + kinds[-1])
+        yield p, item, choice(item["type"], f"{p}.type", kinds)

@@ -17,7 +17,7 @@ import brdfs
 from . import layout, spectra
 from .motion import pack_time
 from .model import Camera, Probe, Scene
-from .shapes import AnalyticShape, Mesh, PackContext, by_kind
+from .shapes import AnalyticShape, Mesh, PackContext, by_kind, unit
 
 
 @dataclass
@@ -29,11 +29,6 @@ class Packed:
     bvh_depth: int = 0
     moving_meshes: list = field(default_factory=list)
     triangles: int = 0
-
-
-def _unit(v):
-    v = np.asarray(v, np.float64)
-    return v / np.linalg.norm(v)
 
 
 def _surfaces_under(points, kinds: dict, packed: Packed) -> tuple[np.ndarray, np.ndarray]:
@@ -123,8 +118,8 @@ def pack_sensor(scene: Scene, kinds: dict, out: Packed) -> np.ndarray:
     if isinstance(s, Camera):
         cam = np.zeros(layout.CAMERA_STRIDE)
         pos = np.asarray(s.position, np.float64)
-        fwd = _unit(np.subtract(s.look_at, pos))
-        right = _unit(np.cross(fwd, s.up))
+        fwd = unit(np.subtract(s.look_at, pos))
+        right = unit(np.cross(fwd, s.up))
         up = np.cross(right, fwd)
         aspect = s.width / s.height
         if s.type == "perspective":
@@ -140,7 +135,7 @@ def pack_sensor(scene: Scene, kinds: dict, out: Packed) -> np.ndarray:
     assert isinstance(s, Probe)
     sensor = np.zeros((s.count, layout.PROBE_STRIDE))
     for i, r in enumerate(s.rays):
-        sensor[i] = [0, *r.origin, *_unit(r.direction), 0]
+        sensor[i] = [0, *r.origin, *unit(r.direction), 0]
     if s.irradiance:
         at = np.array([q.point for q in s.irradiance], np.float64)
         up = np.array([q.normal for q in s.irradiance], np.float64)

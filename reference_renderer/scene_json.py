@@ -24,8 +24,8 @@ from .shapes import COMMON_KEYS, KINDS, Emission, PointLight
 
 def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -> Scene:
     """Build and validate a Scene from its JSON form. ``base_dir`` resolves relative mesh paths."""
-    d = fields.obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator", "non_physical",
-                     "film"))
+    d = fields.obj(d, "", ("name", "sensor", "camera", "materials", "shapes", "lights", "integrator",
+                           "non_physical", "film"))
     non_physical = fields.boolean(d.get("non_physical", False), "non_physical")
     mats: dict[str, Material] = {}
     md = d.get("materials", {"default": {"type": "lambert", "albedo": 0.5}})
@@ -43,14 +43,8 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         mats[k] = Material(type=typ, albedo=m.get("albedo", 0.5),
                            params={q: m[q] for q in m if q not in ("type", "albedo")})
     shapes: list = []
-    sl = d.get("shapes", [])
-    if not isinstance(sl, list):
-        raise InputError("shapes", "expected a list", "write [{\"type\": \"sphere\", ...}]")
-    for i, s in enumerate(sl):
-        p = f"shapes[{i}]"
-        if not isinstance(s, dict) or "type" not in s:
-            raise InputError(f"{p}.type", "missing", "give " + ", ".join(list(KINDS)[:-1]) + " or " + list(KINDS)[-1])
-        cls = KINDS[fields.choice(s["type"], f"{p}.type", tuple(KINDS))]
+    for p, s, typ in fields.typed_items(d.get("shapes", []), "shapes", tuple(KINDS)):
+        cls = KINDS[typ]
         mat = s.get("material", next(iter(mats)) if mats else "default")
         em = Emission.from_json(s.get("emission"), f"{p}.emission")
         fields.obj(s, p, COMMON_KEYS + cls.keys)
@@ -59,17 +53,9 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         shapes.append(shape)
     points: list[PointLight] = []
     env = None
-    ll = d.get("lights", [])
-    if not isinstance(ll, list):
-        raise InputError("lights", "expected a list", "write [{\"type\": \"point\", ...}]")
-    for i, l in enumerate(ll):
-        p = f"lights[{i}]"
-        if not isinstance(l, dict) or "type" not in l:
-            raise InputError(f"{p}.type", "missing", "give point or environment")
-        typ = fields.choice(l["type"], f"{p}.type", ("point", "environment"))
+    for p, l, typ in fields.typed_items(d.get("lights", []), "lights", ("point", "environment")):
         if typ == "point":
-            fields.obj(l, p, ("type", "position", "intensity"), ("position", "intensity"))
-            points.append(PointLight(position=l["position"], intensity=l["intensity"]))
+            points.append(PointLight.from_json(l, p))
         else:
             fields.obj(l, p, ("type", "radiance"), ("radiance",))
             if env is not None:
@@ -79,8 +65,8 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
     integ = Integrator(max_depth=it.get("max_depth", -1), nee=it.get("nee", False), rr=it.get("rr", "throughput"),
                        rr_start=it.get("rr_start", 1))
     sd = d.get("sensor", d.get("camera", {}))
-    sd = fields.obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height", "rays",
-                             "irradiance", "shutter"))
+    sd = fields.obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height",
+                                   "rays", "irradiance", "shutter"))
     if sd.get("type", "perspective") == "probe":
         fields.obj(sd, "sensor", ("type", "rays", "irradiance"))
         rays = []

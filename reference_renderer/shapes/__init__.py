@@ -7,7 +7,7 @@ packer, the feature detection and the probes' surface search walk it. Adding a s
 
 from __future__ import annotations
 
-from .base import COMMON_KEYS, AnalyticShape, Emission, PackContext, Shape, prim_id
+from .base import COMMON_KEYS, AnalyticShape, Emission, PackContext, Shape, prim_id, unit
 from .disk import Disk
 from .mesh import Mesh
 from .point_light import PointLight
@@ -28,4 +28,4 @@ def by_kind(shapes: list) -> dict[type[Shape], list]:
 
 
 __all__ = ["COMMON_KEYS", "KINDS", "AnalyticShape", "Disk", "Emission", "Mesh", "PackContext", "PointLight",
-           "Rectangle", "Shape", "Sphere", "by_kind", "of_kind", "prim_id"]
+           "Rectangle", "Shape", "Sphere", "by_kind", "of_kind", "prim_id", "unit"]

@@ -76,6 +76,12 @@ class Emission:
         return d
 
 
+def unit(v) -> np.ndarray:
+    """``v`` divided by its length, in float64 (the records' unit normals and directions)."""
+    v = np.asarray(v, np.float64)
+    return v / np.linalg.norm(v)
+
+
 def prim_id(kind: int, i: int) -> int:
     """A primitive's id on the device: its kind (layout.PRIM_*) in the top bits, its index below."""
     return (kind << layout.PRIM_SHIFT) | i

@@ -9,12 +9,7 @@ import numpy as np
 
 from .. import fields, layout
 from ..motion import Motion
-from .base import AnalyticShape, Emission, PackContext, Vec3, prim_id
-
-
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, np.float64)
-    return v / np.linalg.norm(v)
+from .base import AnalyticShape, Emission, PackContext, Vec3, prim_id, unit
 
 
 @dataclass
@@ -55,10 +50,10 @@ class Disk(AnalyticShape):
     def record(self, i: int, ctx: PackContext) -> list[float]:
         a = np.pi * self.radius ** 2
         e = ctx.add_emitter(self.emission, prim_id(self.prim, i), a, self.center) if self.emission else -1
-        return [*self.center, *_unit(self.normal), self.radius, ctx.mat_index[self.material], e, a, 0, 0]
+        return [*self.center, *unit(self.normal), self.radius, ctx.mat_index[self.material], e, a, 0, 0]
 
     def on_surface(self, x, tol):
-        n = _unit(self.normal)
+        n = unit(self.normal)
         q = x - self.center
         h = q @ n
         return (np.abs(h) <= tol * self.radius) & (np.linalg.norm(q - h[:, None] * n, axis=1)

@@ -121,3 +121,30 @@ def test_child_crash_is_a_failed_render_not_a_dead_run(monkeypatch, tmp_path):
     with pytest.raises(RuntimeError, match="exited with"):
         adapters.render(adapters.get("luxcore:replicas=1"),
                         adapters.Request("interior_sphere", {"width": 4, "height": 4}, spp=4, seed=1))
+
+
+@needs_luxcore
+def test_finding_luxcore_image_lies_one_pixel_row_low():
+    """A finding about LuxCore 2.11, pinned (not compensated): its cameras flip the continuous film coordinate
+    with the integer formula (Pras.y = filmHeight − filmY − 1, src/slg/cameras/orthographic.cpp and
+    perspective.cpp), while PathTracer::GenerateEyeRay puts pixel j's samples at filmY ∈ [j, j + 1), so every
+    row shows the screen window one pixel height above its own: the image lies one row low; columns are right.
+    This is why convex_furnace's rim pixels reject while the whole image holds. Pixel-aligned scene: a black
+    square over columns 4–7 and rows 3–6 from the top of a 16 × 16 view (edges on pixel boundaries, values
+    exactly 0 or L_env, no noise); LuxCore renders it over rows 4–7."""
+    from reference_renderer.scene import Camera, Environment, Integrator, Material, Rectangle, Scene
+
+    w, h = 16, 2.0 / 16
+    x0, x1, y0, y1 = -1 + 4 * h, -1 + 8 * h, 1 - 7 * h, 1 - 3 * h
+    sc = Scene(sensor=Camera(type="orthographic", position=(0, 0, 3), look_at=(0, 0, 0), up=(0, 1, 0),
+                             view_width=2.0, width=w, height=w),
+               materials={"k": Material("lambert", albedo=0.0)},
+               shapes=[Rectangle(corner=(x0, y0, 0), edge_u=(x1 - x0, 0, 0), edge_v=(0, y1 - y0, 0), material="k")],
+               environment=Environment(1.0), integrator=Integrator(max_depth=1)).validate()
+    rgb, n, _, _, _ = luxcore.run_job(luxcore.translate(se.export(sc), luxcore.DEFAULTS, 16, 1))
+    screen = np.ones((w, w))
+    screen[3:7, 4:8] = 0.0
+    one_row_low = np.vstack([np.ones((1, w)), screen[:-1]])
+    assert n.min() >= 1
+    assert np.array_equal(rgb[..., 1], one_row_low), "LuxCore's image no longer lies one row low: " \
+        f"dark rows {sorted(set(np.nonzero(rgb[..., 1] < 0.5)[0]))} (the screen window's: 3..6)"

@@ -29,6 +29,20 @@ Sample counts. LuxCore's batch.haltspp is a target checked between passes: the p
 375 for a 256-spp target, measured), so n is read per pixel from the SAMPLECOUNT output and each pixel's mean is
 the film's RGB (with a 1-pixel box every sample has weight 1). LuxCore gives no per-pixel variance.
 
+Finding: LuxCore's image lies one pixel row low (LuxCore 2.11.2, every camera; not compensated here). Its cameras
+flip the continuous film coordinate with the integer formula, Pras.y = filmHeight − filmY − 1
+(src/slg/cameras/orthographic.cpp, perspective.cpp), while PathTracer::GenerateEyeRay puts pixel j's samples at
+filmY ∈ [j, j + 1) (pixel centre j + ½, a BOX of width 0.5 being one pixel wide): row j shows raster
+(H − 2 − j, H − 1 − j] instead of [H − 1 − j, H − j), the screen window one pixel height above its own; columns
+(Pras.x = filmX) are right. It shows where an image has structure: convex_furnace's rows are biased locally
+(upper rim brighter, lower rim darker, the whole image unchanged). Evidence, convex_furnace at its defaults
+(32 × 32, ρ = 0.6, L_env = 1.5), 16 replicas × 16384 spp (RANDOM sampler, roulette depth 3 cap 0.5): against the
+exact coverage of the icosphere sent, rim pixels of rows 3–4 from the top are +0.28 bright (t in the
+millions: their expected value is L_env with no variance) and rows 27–28 −0.12 to −0.31 (t down to −439); the
+same 560 rim pixels against the expected image moved one row down give max |t| 3.6 (15 dof, min p 2.4e-3 over
+560), mean t² 1.18 (Student t₁₅: 1.15), and the whole image −0.003 %. A pixel-aligned black square renders
+exactly one row low (tests/test_luxcore.py, test_finding_luxcore_image_lies_one_pixel_row_low).
+
 Not translated (`why_not`): what scene_export cannot carry (motion, L_e(t), cap emission or ports), probes
 (LuxCore renders cameras only), point lights, and every material but lambert (LuxCore's roughmatte, metal2,
 glass and roughglass are their own models: metal2 and roughglass on Schlick's microfacet distribution, not
@@ -205,6 +219,34 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
             "meshes": meshes, "settings": {k: x.strip('"') for k, x in cfg.items() if not k.startswith("film.outputs")}}
 
 
+def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray, float, str, float]:
+    """Render a `translate` job in the child: (RGB (H, W, 3) float64 and SAMPLECOUNT (H, W), both with rows from
+    the top as the tracer's; the render seconds; LuxCore's version; the seconds since t0 spent writing the job).
+    A failed child is a RuntimeError with the last lines of its output and LuxCore's log."""
+    t0 = time.perf_counter() if t0 is None else t0
+    with tempfile.TemporaryDirectory(prefix="fredholm-luxcore-") as d:
+        files = {}
+        for name, (vv, ff) in job["meshes"].items():
+            np.savez(Path(d) / f"{name}.npz", vertices=vv, faces=ff)
+            files[name] = f"{name}.npz"
+        (Path(d) / "job.json").write_text(json.dumps({"scene": job["scene"], "config": job["config"],
+                                                      "meshes": files}))
+        build = time.perf_counter() - t0
+        env = dict(os.environ, PYTHONNOUSERSITE="1")
+        p = subprocess.run([sys.executable, str(CHILD), d], capture_output=True, text=True, timeout=TIMEOUT,
+                           env=env)
+        out = Path(d) / "out.npz"
+        if p.returncode != 0 or not out.is_file():
+            log = (Path(d) / "luxcore.log").read_text(errors="replace") if (Path(d) / "luxcore.log").is_file() else ""
+            last = [x for x in (p.stderr + "\n" + log).splitlines() if x.strip()][-3:]
+            raise RuntimeError(f"the LuxCore child exited with {p.returncode}: " + " | ".join(last))
+        r = np.load(out)
+        rgb, n, seconds = np.asarray(r["rgb"], np.float64), np.asarray(r["n"]), float(r["seconds"])
+        version = str(r["version"])
+    # LuxCore's film rows run from the bottom; the tracer's from the top
+    return rgb[::-1], n[::-1], seconds, version, build
+
+
 def why_not(scene) -> str | None:
     why = se.why_not(scene)
     if why:
@@ -276,27 +318,7 @@ class LuxCoreAdapter(Adapter):
         ex, _ = self._export(req.case, dict(req.params))
         t0 = time.perf_counter()
         job = translate(ex, self.settings, req.count, req.seed)
-        with tempfile.TemporaryDirectory(prefix="fredholm-luxcore-") as d:
-            files = {}
-            for name, (vv, ff) in job["meshes"].items():
-                np.savez(Path(d) / f"{name}.npz", vertices=vv, faces=ff)
-                files[name] = f"{name}.npz"
-            (Path(d) / "job.json").write_text(json.dumps({"scene": job["scene"], "config": job["config"],
-                                                          "meshes": files}))
-            build = time.perf_counter() - t0
-            env = dict(os.environ, PYTHONNOUSERSITE="1")
-            p = subprocess.run([sys.executable, str(CHILD), d], capture_output=True, text=True, timeout=TIMEOUT,
-                               env=env)
-            out = Path(d) / "out.npz"
-            if p.returncode != 0 or not out.is_file():
-                log = (Path(d) / "luxcore.log").read_text(errors="replace") if (Path(d) / "luxcore.log").is_file() else ""
-                last = [x for x in (p.stderr + "\n" + log).splitlines() if x.strip()][-3:]
-                raise RuntimeError(f"the LuxCore child exited with {p.returncode}: " + " | ".join(last))
-            r = np.load(out)
-            rgb, n, seconds = np.asarray(r["rgb"], np.float64), np.asarray(r["n"]), float(r["seconds"])
-            version = str(r["version"])
-        # LuxCore's film rows run from the bottom; the tracer's from the top
-        rgb, n = rgb[::-1], n[::-1]
+        rgb, n, seconds, version, build = run_job(job, t0)
         if mod.spectral:   # judged in XYZ (the case's channels)
             rgb = rgb @ srgb_to_xyz().T
         nn = np.repeat(n[..., None], 3, -1).astype(np.uint64)

@@ -34,7 +34,7 @@ import functools
 
 import numpy as np
 
-import brdfs
+from reference_renderer import bsdfs
 from reference_renderer.errors import InputError
 from reference_renderer.scene import Disk, Environment, Integrator, Material, Probe, RadianceProbe, Scene, Sphere
 
@@ -42,7 +42,7 @@ from ._params import Param, resolve
 
 NAME = "bsdf_furnace"
 PARAMETERS = {
-    "bsdf": Param("conductor", str, "the BSDF of the sphere", choices=tuple(brdfs.MODELS)),
+    "bsdf": Param("conductor", str, "the BSDF of the sphere", choices=bsdfs.names()),
     "albedo": Param(0.8, float, "albedo (a tint for the conductor); 1 for the dielectric", 0.0, 1.0),
     "roughness": Param(0.5, float, "Oren–Nayar σ", 0.0, 1.0),
     "exponent": Param(20.0, float, "Phong exponent", 0.0, 10000.0),
@@ -89,7 +89,7 @@ def params(**o) -> dict:
 
 
 def material(p) -> Material:
-    names = brdfs.get(p["bsdf"]).params
+    names = bsdfs.get(p["bsdf"]).params
     return Material(p["bsdf"], albedo=p["albedo"], params={k: float(p[k]) for k in names})
 
 
@@ -130,7 +130,7 @@ def albedo(p) -> np.ndarray:
 @functools.lru_cache(maxsize=64)
 def _albedo(items: tuple) -> tuple:
     p = dict(items)
-    model = brdfs.get(p["bsdf"])
+    model = bsdfs.get(p["bsdf"])
     m = material(p)
     packed = model.pack(m)
     if p["geometry"] == "disk":   # exact μ_j on both sides (the probes aim at the disk's point (0, 0.013, 0))

@@ -37,9 +37,11 @@ import functools
 
 import numpy as np
 
-from . import _params, conductor, microfacet as mf
+from . import _params, conductor, microfacet as mf, plans, properties as P
 
+NAME = "compensated_conductor"
 PARAMS: tuple[str, ...] = ("alpha", "eta", "k")
+DEPS: tuple[str, ...] = ("microfacet.cl", "conductor.cl")
 PARAM_SLOTS = {"alpha": 0, "eta": 2, "k": 3}    # record layout: conductor.cl reads p[1] as the distribution
 DEFAULTS = {"alpha": 0.3, "eta": 0.0, "k": 0.0}
 MICROFACET = True
@@ -162,3 +164,37 @@ def albedo(rho, params, mu):
     ss = float(conductor.albedo(1.0, [alpha, 0.0, n, k], abs(mu)))
     rho = np.asarray(rho, np.float64)
     return rho * ss + fms(rho, mavg, favg) * float(interp(M, abs(mu)))
+
+
+def properties(c):
+    """Reciprocity; twin agreement; albedo ≤ 1 and = ρE_F(μ) + F_ms M(μ) (with F = 1: flat 1 within the table's
+    bound, `bound_at`); χ² of the two-lobe mixture."""
+    p, p64, rec, kw = c.p, c.p64, c.rec, c.kw
+    params = list(rec[4:])
+    out = [P.reciprocity(p, rec, seed=c.seed)]
+    te, tp = plans.twin(c.twin, rec[1:4], params)
+    out.append(P.twin_agreement(p, rec, te, tp, seed=c.seed, rtol=1e-3 if kw["alpha"] < 0.01 else None))
+    out.append(P.twin_agreement(p64, rec, te, tp, seed=c.seed))
+    white = kw["eta"] == 0 and kw["k"] == 0 and c.albedo == 1.0
+    for mu in plans.ALBEDO_MUS:
+        if white:   # the flat furnace: a(μ) = 1, up to the table's error bound at μ
+            b = bound_at(kw["alpha"], mu) if mu >= MU0 else 1.0
+            out += P.albedo(p, rec, mu, 1.0, n=c.n_alb, seed=c.draw(), tolerance=b, label="_flat")
+        else:
+            known = float(np.ravel(albedo(c.albedo, params, mu))[0])
+            out += P.albedo(p, rec, mu, known, n=c.n_alb, seed=c.draw())
+    for mu in plans.GRID_MUS:
+        wo = P.direction(mu, 0.3)
+        for grid in plans.chi2_grids(wo, c.width, [[-wo[0], -wo[1], wo[2]]]):
+            out.append(P.chi2_sampling(p, rec, wo, n=c.n_chi, seed=c.draw(), grid=grid, pdf_probe=p64))
+    return out
+
+
+# n = k = 0 is F ≡ 1, the flat white furnace
+PLAN = plans.Plan(
+    configs=(plans.Config({"alpha": 1.0, "eta": 0.0, "k": 0.0}),
+             plans.Config({"alpha": 0.3, "eta": 0.0, "k": 0.0}, 0.6),
+             plans.Config({"alpha": 0.6, "eta": 0.2, "k": 3.0})),
+    properties=properties,
+    extremes=({"alpha": 1e-4, "eta": 10.0, "k": 10.0}, {"alpha": 1.0, "eta": 0.0, "k": 10.0}),
+    furnace=(plans.Furnace({"alpha": 0.3, "eta": 0.2, "k": 3.0}),))

@@ -26,9 +26,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _params, microfacet as mf
+from . import _params, microfacet as mf, plans, properties as P
 
+NAME = "conductor"
 PARAMS: tuple[str, ...] = ("alpha", "distribution", "eta", "k")
+DEPS: tuple[str, ...] = ("microfacet.cl",)
 DEFAULTS = {"alpha": 0.3, "distribution": 0.0, "eta": 1.5, "k": 0.0}
 MICROFACET = True
 
@@ -87,3 +89,30 @@ def albedo(rho, params, mu, fresnel=True):
     kink = float(np.sqrt(1 - n * n)) if fresnel and k == 0 and 0 < n < 1 else None
     e = mf.single_scatter_albedo(int(dist), alpha, mu, F, kink=kink)
     return np.asarray(rho, np.float64) * e
+
+
+def properties(c):
+    """The reflection plan (fp32 twin tolerance 1e-3 at α < 0.01: D's peak turns the 1e-7 rounding of h into
+    ~1e-4 relative); F through the probe at α = 1e-4; the microfacet identities of the configuration's D."""
+    out = plans.reflection(c, known=lambda mu: float(albedo(1.0, c.params, mu)),
+                           rtol=1e-3 if c.kw["alpha"] < 0.01 else None)
+    out.append(P.fresnel_through_probe(c.p, c.p.record(1.0, alpha=1e-4, eta=c.kw["eta"], k=c.kw["k"]), "conductor",
+                                       c.kw["eta"], c.kw["k"]))
+    return out + P.microfacet_identities(c.p64, int(c.kw["distribution"]), c.kw["alpha"])
+
+
+def identities(p64):
+    """∫D(m)(m·n)dm = 1 and the weak white furnace of both distributions at α = 1e-4, 1e-2, 1."""
+    return [r for dist in (0, 1) for a in (1e-4, 1e-2, 1.0) for r in P.microfacet_identities(p64, dist, a)]
+
+
+def _config(alpha, dist, eta, k, width=None):
+    return plans.Config({"alpha": alpha, "distribution": dist, "eta": eta, "k": k}, width)
+
+
+PLAN = plans.Plan(
+    configs=tuple(_config(a, d, n, k, w) for d in (0, 1)
+                  for a, n, k, w in ((1.0, 1.5, 0.0, None), (0.3, 0.2, 3.0, 0.6), (0.05, 10.0, 10.0, 0.1),
+                                     (1e-3, 1.0, 1.0, 2e-3))),
+    properties=properties, once=identities,
+    furnace=(plans.Furnace({"alpha": 0.3, "eta": 0.2, "k": 3}), plans.Furnace({"alpha": 0.3, "distribution": 1})))

@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _params, microfacet as mf
+from . import _params, microfacet as mf, plans, properties as P
 
+NAME = "dielectric"
 PARAMS: tuple[str, ...] = ("eta",)
-DELTA = True
+DEPS: tuple[str, ...] = ("microfacet.cl",)
+DELTA_FLAG, TRANSMISSION_FLAG = 1, 2   # BSDF_FLAG_DELTA, BSDF_FLAG_TRANSMISSION of bsdf.cl
 
 
 def check(material, path: str) -> None:
@@ -39,9 +41,11 @@ def pdf(params, wi, wo):
     return np.zeros(np.broadcast_shapes(np.shape(wi), np.shape(wo))[:-1])
 
 
-def sample(albedo, params, wo, u1):
-    """(wi, weight, pdf, is_transmission) for local ω_o and uniform u1 (the lobe choice)."""
+def sample(albedo, params, wo, u):
+    """(wi, weight, pdf, flags) for local ω_o and uniform numbers u (..., 3), as dielectric_sample: u.x chooses
+    the lobe; flags DELTA, and TRANSMISSION for a refraction."""
     wo = np.asarray(wo, np.float64)
+    u1 = np.asarray(u, np.float64)[..., 0]
     eta = np.where(wo[..., 2] >= 0, params[0], 1 / params[0])
     co = np.abs(wo[..., 2])
     F = mf.fresnel_dielectric(co, eta)
@@ -53,7 +57,7 @@ def sample(albedo, params, wo, u1):
     wr = wo * [-1, -1, 1]
     wi = np.where(refl[..., None], wr, wt)
     w = np.where(refl, 1.0, 1 / (eta * eta))[..., None] * np.asarray(albedo, np.float64)
-    return wi, w, np.where(refl, F, 1 - F), ~refl
+    return wi, w, np.where(refl, F, 1 - F), np.where(refl, DELTA_FLAG, DELTA_FLAG | TRANSMISSION_FLAG).astype(np.int32)
 
 
 def albedo(rho, params, mu):
@@ -61,3 +65,17 @@ def albedo(rho, params, mu):
     eta = params[0] if mu >= 0 else 1 / params[0]
     F = mf.fresnel_dielectric(abs(mu), eta)
     return np.asarray(rho, np.float64) * (F + (1 - F) / eta ** 2)
+
+
+def properties(c):
+    """F through the probe; the reflected fraction of the delta lobes Binomial(N, F) from both sides."""
+    eta = c.kw["eta"]
+    out = [P.fresnel_through_probe(c.p, c.rec, "dielectric", eta)]
+    for mu in (1.0, 0.5, -0.5, -0.9):
+        F = mf.fresnel_dielectric(abs(mu), eta if mu > 0 else 1 / eta)
+        out.append(P.lobe_probability(c.p, c.rec, mu, float(F), n=c.n_alb // 4, seed=c.draw()))
+    return out
+
+
+PLAN = plans.Plan(configs=(plans.Config({"eta": 1.5}), plans.Config({"eta": 10.0})), properties=properties,
+                  furnace=(plans.Furnace({"eta": 1.5}, lossless=True),))

@@ -1,15 +1,14 @@
 """A catalogue of planted BSDF bugs: each a one-line textual variant of a real model's `.cl` source, applied to
 the probe's program (never to the tracer's files), with the property meant to catch it.
 
-`transforms(m)` gives the probe transform; `caught(m, seed)` runs the model's suite on the mutant and returns
-the failing properties. tests/test_brdf_mutants.py asserts that each mutant is caught by its property.
+`transforms(m)` gives the probe transform; the harness's `fredholm.brdf_suite.caught(m, seed)` runs the model's
+suite on the mutant and returns the failing properties. tests/test_brdf_mutants.py asserts that each mutant is
+caught by its property.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-from . import properties as P, suite
 
 
 @dataclass(frozen=True)
@@ -83,17 +82,3 @@ def transforms(m: Mutant) -> dict:
             raise ValueError(f"mutant {m.name}: {m.old!r} not in {m.file}")
         return text.replace(m.old, m.new, 1)
     return {m.file: f}
-
-
-def results(m: Mutant, seed: int = 0, quick: bool = True, mutated: bool = True):
-    from .probe import Probe
-
-    tr = transforms(m) if mutated else None
-    p, p64 = Probe(m.model, "f32", transforms=tr), Probe(m.model, "f64", transforms=tr)
-    res = suite.model_results(m.model, m.params, m.width, quick=quick, seed=seed, probe=p, probe64=p64)
-    return P.decide(res, suite.FAMILY_ALPHA)
-
-
-def caught(m: Mutant, seed: int = 0, quick: bool = True) -> set[str]:
-    """The properties that fail on the mutant."""
-    return {r.property for r in results(m, seed, quick) if not r.passed}

@@ -23,9 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _params
+from . import _params, plans
 
+NAME = "oren_nayar"
 PARAMS: tuple[str, ...] = ("roughness",)
+DEPS: tuple[str, ...] = ()
 
 
 def check(material, path: str) -> None:
@@ -68,3 +70,9 @@ def albedo(rho, params, mu):
     A, B = _AB(params[0])
     e = np.pi * A + B * G(mu)
     return np.asarray(rho, np.float64) * np.asarray(e)[..., None] if np.ndim(e) else np.asarray(rho) * float(e)
+
+
+PLAN = plans.Plan(
+    configs=(plans.Config({"roughness": 0.0}), plans.Config({"roughness": 1.0})),
+    properties=lambda c: plans.reflection(c, known=lambda mu: float(np.ravel(albedo(1.0, c.params, mu))[0])),
+    furnace=(plans.Furnace({"roughness": 1.0}),))

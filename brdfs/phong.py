@@ -23,9 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _params
+from . import _params, plans
 
+NAME = "phong"
 PARAMS: tuple[str, ...] = ("exponent",)
+DEPS: tuple[str, ...] = ()
 
 
 def check(material, path: str) -> None:
@@ -89,3 +91,14 @@ def albedo(rho, params, mu, n_a=16, n_phi=None):
     low = (n + 2) / np.pi * np.sum(wt * dc * c ** n * (c * mu * psi + so * np.cos(tau))) if so > 0 else 0.0
     e = mu * (1 - so ** (n + 2)) + low
     return np.asarray(rho, np.float64) * e
+
+
+def properties(c):
+    """The reflection plan; E(1) = 1 in closed form. fp32 tolerance 1e-4·max(1, n/20): cosⁿα turns the ~1e-7
+    absolute rounding of cos α into n·1e-7/cos α relative."""
+    known = lambda mu: 1.0 if mu == 1.0 else float(albedo(1.0, c.params, mu))  # noqa: E731
+    return plans.reflection(c, known, rtol=1e-4 * max(1.0, c.kw.get("exponent", 0) / 20))
+
+
+PLAN = plans.Plan(configs=(plans.Config({"exponent": 1.0}), plans.Config({"exponent": 200.0}, 0.2)),
+                  properties=properties, furnace=(plans.Furnace({"exponent": 20}),))

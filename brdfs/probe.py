@@ -11,20 +11,17 @@ A user's own BSDF: ``Probe.from_source("mine", text, params=("roughness",))`` co
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from reference_renderer import device as devmod, layout
+from reference_renderer import bsdfs, device as devmod, layout, program
 from reference_renderer.errors import InputError
 
-from . import HERE, MATERIAL_STRIDE, MODELS
+from . import HERE
 
-KERNELS = Path(devmod.__file__).resolve().parent / "kernels"
-_BUILT: dict[tuple, object] = {}
+KERNELS = program.KERNELS
 
 
 @dataclass
@@ -48,16 +45,14 @@ class Probe:
         transforms = dict(transforms or {})
         defines = []
         if source is None:
-            if name not in MODELS:
-                raise InputError("brdf", f"unknown BSDF {name!r}", "use one of " + ", ".join(MODELS))
-            m = MODELS[name]
+            m = bsdfs.get(name, "brdf")
             self.model, self.type_id, self.params = m, m.type_id, m.params
             self._check, self._pack = m.check, m.pack
-            deps = [HERE / d for d in m.deps]
-            files = [(f.name, f.read_text()) for f in deps + [m.cl_file]]
-            files.append(("bsdf_dispatch.cl", (KERNELS / "bsdf_dispatch.cl").read_text()))
+            files = [program.piece(f) for f in m.files()]
+            files += [("bsdf_models (generated)", bsdfs.dispatch_prelude([name])),
+                      program.piece(KERNELS / "bsdf_dispatch.cl")]
             defines += ["PROBE_DISPATCH", m.flag]
-            mf = "microfacet.cl" in m.deps if microfacet is None else microfacet
+            mf = "microfacet.cl" in [f.name for f in m.deps] if microfacet is None else microfacet
         else:
             self.model, self.type_id, self.params = None, -1, tuple(params)
             self._check = check or (lambda mat, path: None)
@@ -73,18 +68,12 @@ class Probe:
         for fname in transforms:
             if fname not in [n for n, _ in parts]:
                 raise KeyError(f"transform for {fname!r}, which is not in the probe program")
-        self.source = "\n".join(f"/* ---- {n} ---- */\n" + transforms.get(n, lambda t: t)(t) for n, t in parts)
+        self.source = program.assemble([(n, transforms.get(n, lambda t: t)(t)) for n, t in parts])
         if precision == "f64":
             defines.append("REAL_FP64")
         self.options = [f"-D{d}" for d in defines] + (["-cl-single-precision-constant"] if precision == "f32" else [])
         self.microfacet = mf
-        key = (id(self.dev.context), hashlib.sha1(self.source.encode()).hexdigest(), tuple(self.options))
-        if key not in _BUILT:
-            import pyopencl as cl
-
-            _BUILT[key] = cl.Program(self.dev.context, self.source).build(
-                options=self.options, cache_dir=str(devmod.cache_dir() / "pyopencl"))
-        self.program = _BUILT[key]
+        self.program, _ = program.build(self.dev, self.source, self.options)
         self._kernels: dict = {}
 
     @classmethod
@@ -101,7 +90,7 @@ class Probe:
         a = (albedo,) * 3 if np.ndim(albedo) == 0 else tuple(albedo)
         mat = _Mat(self.name, tuple(float(x) for x in a), dict(params))
         self._check(mat, "material")
-        rec = np.zeros(MATERIAL_STRIDE, np.float64)
+        rec = np.zeros(layout.MATERIAL_STRIDE, np.float64)
         rec[0], rec[1:4] = self.type_id, mat.albedo
         p = self._pack(mat)
         rec[4:4 + len(p)] = p

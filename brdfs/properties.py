@@ -2,8 +2,9 @@
 
 Every function takes a probe and a material record (``probe.record(...)``), so it runs as well on a user's own
 BSDF source (``Probe.from_source``). Each returns `Result`s; statistical ones carry a p-value and are decided
-together by `decide` — one Holm–Šidák step-down over the whole suite at a family-wise false-alarm rate — while
-deterministic ones (tolerances on fp rounding) carry p_value None and decide themselves.
+together by the harness (fredholm.brdf_suite.decide: one Holm–Šidák step-down over the whole suite at a
+family-wise false-alarm rate), while deterministic ones (tolerances on fp rounding) carry p_value None and
+decide themselves.
 
   finite_nonnegative   eval/pdf/sample finite, ≥ 0 over a grid with cos θ down to 1e-6 and u ∈ {0, 1⁻}
   reciprocity          Helmholtz: f(ω_i, ω_o) = f(ω_o, ω_i) to fp tolerance; for refraction the generalized
@@ -40,7 +41,7 @@ class Result:
     brdf: str
     params: dict
     property: str
-    passed: bool | None            # None: decided later by `decide` from p_value
+    passed: bool | None            # None: decided later from p_value (fredholm.brdf_suite.decide)
     statistic: float
     p_value: float | None = None
     worst: str = ""
@@ -75,29 +76,6 @@ def random_directions(rng, n):
 
 
 # ---------------------------------------------------------------------------------------------------------------
-def decide(results: list[Result], alpha: float = 1e-3) -> list[Result]:
-    """One Holm–Šidák step-down over all the statistical results (family-wise false-alarm rate ``alpha``):
-    sort the m p-values; the i-th smallest (0-based) is rejected when p ≤ 1 − (1 − alpha)^{1/(m − i)}, until the
-    first that is not (Holm 1979; Šidák 1967). Results with p_value None keep their own verdict."""
-    stoch = [r for r in results if r.p_value is not None]
-    m = len(stoch)
-    order = sorted(range(m), key=lambda i: stoch[i].p_value)
-    rejecting = True
-    for rank, i in enumerate(order):
-        thr = 1 - (1 - alpha) ** (1 / (m - rank))
-        r = stoch[i]
-        r.detail["threshold"] = thr
-        if rejecting and r.p_value <= thr:
-            r.passed = False
-        else:
-            rejecting = False
-            r.passed = not r.detail.get("outright_failure", False)
-    for r in stoch:
-        if r.detail.get("outright_failure"):
-            r.passed = False
-    return results
-
-
 # ---------------------------------------------------------------------------------------------------------------
 def finite_nonnegative(probe, rec) -> Result:
     """eval, pdf and sample over cos θ ∈ {±1e-6, ±1e-3, ±0.1, ±0.5, ±1} × 5 azimuths for both directions, and

@@ -34,9 +34,11 @@ import numpy as np
 
 from reference_renderer.errors import InputError
 
-from . import _params, microfacet as mf
+from . import _params, microfacet as mf, plans, properties as P
 
+NAME = "rough_dielectric"
 PARAMS: tuple[str, ...] = ("alpha", "eta")
+DEPS: tuple[str, ...] = ("microfacet.cl",)
 DEFAULTS = {"alpha": 0.3, "eta": 1.5}
 MICROFACET = True
 TRANSMISSIVE = True
@@ -179,3 +181,45 @@ def power_albedo(rho, params, mu):
         return np.asarray(rho, np.float64) * 1.0
     dvis, F, w_r, w_t, e = _lobes(params, mu)
     return np.asarray(rho, np.float64) * float(np.sum(dvis * (F * w_r + (1 - F) * w_t)))
+
+
+ROUGH_MUS = (1.0, 0.5, 0.05, -0.5, -0.9)   # cos θ_o of the suite's tests; < 0: from inside
+
+
+def properties(c):
+    """Generalized reciprocity; twin agreement; the power albedo ≤ 1 and = its quadrature; χ² over the whole
+    sphere from both sides; η = 1: the exact pass-through."""
+    p, p64, rec, eta = c.p, c.p64, c.rec, c.kw["eta"]
+    if eta == 1.0:
+        return [P.pass_through(p, rec, seed=c.seed), P.pass_through(p64, rec, seed=c.seed)]
+    params = list(rec[4:])
+    # fp32 compares the well-conditioned pairs only (well_conditioned: |ω·h| ≥ 0.01 and cos θ_t on the
+    # microfacet ≥ 0.05; nearer those edges the inputs' rounding alone moves f by up to ~1e-2), to 1e-3 (D at its
+    # peak amplifies the rounding of h ∝ ω_o + e ω_i); the fp64 build compares every pair to 1e-9
+    wc = lambda wi, wo: well_conditioned(params, wi, wo)  # noqa: E731
+    out = [P.reciprocity(p, rec, seed=c.seed, eta=eta, rtol=1e-3, compare=wc),
+           P.reciprocity(p64, rec, seed=c.seed, eta=eta)]
+    te, tp = plans.twin(c.twin, rec[1:4], params)
+    out.append(P.twin_agreement(p, rec, te, tp, seed=c.seed, rtol=1e-3, compare=wc))
+    out.append(P.twin_agreement(p64, rec, te, tp, seed=c.seed))
+    for mu in ROUGH_MUS:
+        e = eta if mu > 0 else 1 / eta
+        known = float(np.ravel(power_albedo(1.0, params, mu))[0]) * c.albedo
+        out += P.albedo(p, rec, mu, known, n=c.n_alb, seed=c.draw(), transmission_scale=e * e)
+    for mu in ROUGH_MUS:
+        wo = P.direction(abs(mu), 0.3, 1.0 if mu > 0 else -1.0)
+        grid = P.SphereGrid(n_bands=c.width or 24, n_phi=c.width or 24)
+        out.append(P.chi2_sampling(p, rec, wo, n=c.n_chi, seed=c.draw(), grid=grid, pdf_probe=p64))
+    return out
+
+
+# χ² over the whole sphere (both lobes at once) on an equal-area grid about the normal; the width entry is its
+# number of bands (= cells per band): 48 × 48 for the narrower lobes of α = 0.1. (A lobe-centred grid cannot
+# serve both lobes: the other one falls near its far pole, in wide cells whose quadrature nodes can miss it.)
+PLAN = plans.Plan(
+    configs=(plans.Config({"alpha": 1.0, "eta": 1.5}, 24), plans.Config({"alpha": 0.3, "eta": 1.5}, 24),
+             plans.Config({"alpha": 0.1, "eta": 2.4}, 48),
+             plans.Config({"alpha": 0.3, "eta": 1.0})),          # no interface: the delta pass-through
+    properties=properties,
+    extremes=({"alpha": 1e-3, "eta": 10.0}, {"alpha": 1.0, "eta": 1.01}),
+    furnace=(plans.Furnace({"alpha": 0.3, "eta": 1.5}),))

@@ -18,26 +18,26 @@ from __future__ import annotations
 import json
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
 from analytic_cases import interior_sphere
+from reference_renderer import program
 from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic
 
-PLAIN = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "bench" / "plain_sphere.cl"
-HEADER = Path(__file__).resolve().parent.parent / "reference_renderer" / "kernels" / "real.cl"
+PLAIN = program.KERNELS / "bench" / "plain_sphere.cl"
+HEADER = program.KERNELS / "real.cl"
 
 
 def bench_kernel(dev, name: str):
     """A single-purpose kernel of kernels/bench/, compiled with the tracer's fp32 helpers (real.cl, warp.cl) and
-    the bench kernels' common.cl."""
+    the bench kernels' common.cl (one build and cache with the tracer's, program.py)."""
     import pyopencl as cl
 
     parts = (HEADER, HEADER.parent / "warp.cl", PLAIN.parent / "common.cl", PLAIN.parent / f"{name}.cl")
-    src = "\n".join(p.read_text() for p in parts)
-    prg = cl.Program(dev.context, src).build(options=["-cl-single-precision-constant"])
+    src = program.assemble([program.piece(p) for p in parts])
+    prg, _ = program.build(dev, src, ["-cl-single-precision-constant"])
     return cl.Kernel(prg, name)
 
 

@@ -351,9 +351,9 @@ def cmd_check(args) -> int:
 
 
 def cmd_brdfs(args) -> int:
-    from . import brdf_cli
+    from . import brdf_suite
 
-    return brdf_cli.main(args)
+    return brdf_suite.main(args)
 
 
 def cmd_bench(args) -> int:

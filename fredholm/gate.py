@@ -48,6 +48,7 @@ import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import calibration, tails
+from .brdf_names import result_ids
 from .stats import ROUNDING, sidak_level
 
 # Samples per per-pixel test. The per-sample distributions are right-skewed (rare large NEE or roulette
@@ -584,8 +585,6 @@ def console(rep: dict) -> str:
         c = rep["convergence"]
         lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")
     if "brdfs" in rep:
-        from .brdf_cli import result_ids
-
         b = rep["brdfs"]
         res = b["results"]
         bad = [(i, r) for i, r in zip(result_ids(res), res) if not r["passed"]]
@@ -630,8 +629,6 @@ def junit(rep: dict) -> str:
                            time=f"{c['seconds']:.3f}")
         if not c["passed"]:
             ET.SubElement(tc, "failure", message=f"slope {c['slope']:+.3f}")
-    from .brdf_cli import result_ids
-
     rows = rep.get("brdfs", {}).get("results", [])
     for r, (model, prop) in zip(rows, result_ids(rows)):
         # the name is the pytest plugin's test id of the same property: MODEL[params]::PROPERTY[qualifier]
@@ -681,12 +678,12 @@ def main(args) -> int:
     rep["alpha_run"] = args.alpha
     md = markdown(rep)
     if with_brdfs:
-        from . import brdf_cli
+        from . import brdf_suite   # OpenCL, only when the BRDF suite runs
 
-        brep = brdf_cli.run(quick=(mode == "quick"), seed=args.seed, alpha=a_half, plots=out / "brdf_plots")
+        brep = brdf_suite.run(quick=(mode == "quick"), seed=args.seed, alpha=a_half, plots=out / "brdf_plots")
         rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results", "plots")}
         rep["passed"] = rep["passed"] and brep["passed"]
-        md += "\n## BRDF property suite\n\n" + brdf_cli.table(brep) + "\n"
+        md += "\n## BRDF property suite\n\n" + brdf_suite.table(brep) + "\n"
         md += f"\nOverall verdict (cases and BRDFs, family-wise α = {args.alpha:g}): " \
               f"**{'PASS' if rep['passed'] else 'FAIL'}**\n"
 

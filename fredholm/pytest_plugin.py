@@ -54,6 +54,8 @@ from pathlib import Path
 
 import pytest
 
+from .brdf_names import result_ids
+
 OPTIONS = (
     # (option, ini key, default, help)
     ("--fredholm-renderer", "fredholm_renderer", None, "run fredholm's analytic cases on this renderer "
@@ -211,31 +213,31 @@ def pytest_collection_modifyitems(session, config, items):
 
 
 def _brdf_items(config, root, names_opt: str, alpha: float, seed: int, mode: str):
-    import brdfs
+    from reference_renderer import bsdfs
 
-    from . import brdf_cli
+    from . import brdf_suite   # OpenCL, only when the BRDF suite runs
 
     names = None if names_opt.strip() == "all" else _split(names_opt)
-    bad = [n for n in names or [] if n not in brdfs.MODELS]
+    bad = [n for n in names or [] if n not in bsdfs.names()]
     if bad:
-        raise _usage("--fredholm-brdfs", f"unknown BRDF {bad[0]!r}", "use all or some of " + ", ".join(brdfs.MODELS))
+        raise _usage("--fredholm-brdfs", f"unknown BRDF {bad[0]!r}", "use all or some of " + ", ".join(bsdfs.names()))
     sources = dict(config.hook.pytest_fredholm_bsdf_sources(config=config) or {})
     for f in config.getoption("fredholm_bsdf_source") or []:
         p = Path(f)
         if not p.is_file():
             raise _usage("--fredholm-bsdf-source", f"{f!r} is not a file", "give the path of your .cl file")
         sources[p.name] = p.read_text()
-    known = {m.cl_file.name for m in brdfs.MODELS.values()} | {d for m in brdfs.MODELS.values() for d in m.deps}
+    known = {f.name for m in bsdfs.models() for f in m.files()}
     bad = [f for f in sources if f not in known]
     if bad:
         raise _usage("--fredholm-bsdf-source", f"{bad[0]!r} names no file of fredholm's models",
                      "name it after the file it replaces: " + ", ".join(sorted(known)))
     transforms = {f: (lambda _text, s=s: s) for f, s in sources.items()} or None
-    rep = brdf_cli.run(names, quick=(mode == "quick"), seed=seed, alpha=alpha, transforms=transforms)
+    rep = brdf_suite.run(names, quick=(mode == "quick"), seed=seed, alpha=alpha, transforms=transforms)
     config.stash[STATE].brdf_report = rep
     out, models = [], {}
     suite = BrdfCollector.from_parent(root, name="brdfs")
-    for row, (model, prop) in zip(rep["results"], brdf_cli.result_ids(rep["results"])):
+    for row, (model, prop) in zip(rep["results"], result_ids(rep["results"])):
         col = models.get(model) or models.setdefault(model, BrdfCollector.from_parent(suite, name=model))
         out.append(BrdfItem.from_parent(col, name=prop, row=row))
     return out

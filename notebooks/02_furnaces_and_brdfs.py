@@ -31,7 +31,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from analytic_cases import bsdf_furnace, convex_furnace
-from brdfs import mutants, properties as P, suite
+from brdfs import mutants, properties as P
 from brdfs.probe import Probe
 from fredholm.stats import ROUNDING
 from reference_renderer.render import render
@@ -137,7 +137,7 @@ for i, (name, kw, label) in enumerate(MODELS):
         _, w, _, _ = probe.sample(rec, np.tile(P.direction(mu), (n, 1)), rng.random((n, 3)))
         est.append(w[:, 0].mean())
         err.append(2 * w[:, 0].std(ddof=1) / np.sqrt(n))
-    known = [suite.known_albedo(name, 1.0, params, float(mu)) for mu in mus]
+    known = [float(np.ravel(probe.model.twin.albedo(1.0, params, float(mu)))[0]) for mu in mus]
     ax.plot(mus, known, "-", color=f"C{i}", lw=1, label=label)
     ax.errorbar(mus, est, yerr=err, fmt="o", color=f"C{i}", ms=3)
 ax.axhline(1, color="k", ls=":", lw=1)

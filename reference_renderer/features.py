@@ -1,8 +1,8 @@
 """Feature detection and program assembly.
 
 A scene's needs decide what is compiled: the kernel is assembled from the ``kernels/*.cl`` pieces (and the
-``brdfs/<model>.cl`` files) that the scene uses, with ``-D`` flags for the switches inside shared files. Code for
-absent features is neither included nor compiled; the flags a render used are part of its output.
+.cl files of the BSDF models, bsdfs.py) that the scene uses, with ``-D`` flags for the switches inside shared
+files. Code for absent features is neither included nor compiled; the flags a render used are part of its output.
 """
 
 from __future__ import annotations
@@ -10,13 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import brdfs
-
-from . import layout
+from . import bsdfs, layout, mutants, program
 from .model import Camera, Probe, Scene
 from .shapes import by_kind
 
-KERNELS = Path(__file__).resolve().parent / "kernels"
+KERNELS = program.KERNELS
 
 
 @dataclass(frozen=True)
@@ -89,7 +87,7 @@ class Features:
             flags.append("SPECTRAL")
             if self.spectral_bins:
                 flags.append(f"SPECTRAL_BINS={self.spectral_bins}")
-        flags += [brdfs.get(b).flag for b in self.bsdfs]
+        flags += [bsdfs.get(b).flag for b in self.bsdfs]
         flags.append({"perspective": "CAMERA_PERSPECTIVE", "orthographic": "CAMERA_ORTHOGRAPHIC",
                       "probe": "SENSOR_PROBE"}[self.sensor])
         return flags
@@ -114,21 +112,22 @@ class Features:
         if self.area_emitters or self.env:
             out.append(k("emitters.cl"))
         out.append(k("bsdf.cl"))
-        out += brdfs.cl_files(self.bsdfs)
+        out += bsdfs.cl_files(self.bsdfs)
         out += [k("bsdf_dispatch.cl"), k("camera.cl"), k("integrator.cl")]
         out += ([k("film.cl")] if self.spectral else []) + [k("render.cl")]
         return out
 
     def source(self, mutant: str | None = None) -> str:
-        """The assembled program text; ``mutant`` plants a bug from reference_renderer.mutants."""
-        from . import mutants
-
+        """The assembled program text; ``mutant`` plants a bug from reference_renderer.mutants. Before
+        bsdf_dispatch.cl: the generated BSDF ids and dispatch list of the compiled models (bsdfs.py)."""
         if mutant is not None and mutant not in mutants.BY_NAME:
             raise KeyError(f"unknown mutant {mutant!r}")
-        parts = [layout.prelude()]   # the host/device constants (layout.py)
+        pieces = [("layout (generated)", layout.prelude())]   # the host/device constants (layout.py)
         for f in self.files():
-            parts.append(f"/* ---- {f.name} ---- */\n" + mutants.apply(f.name, f.read_text(), mutant))
-        return "\n".join(parts)
+            if f.name == "bsdf_dispatch.cl":
+                pieces.append(("bsdf_models (generated)", bsdfs.dispatch_prelude(self.bsdfs)))
+            pieces.append((f.name, mutants.apply(f.name, f.read_text(), mutant)))
+        return program.assemble(pieces)
 
 
 def _grey(scene: Scene) -> bool:

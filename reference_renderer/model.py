@@ -18,18 +18,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import fields, spectra
+from . import bsdfs, fields, spectra
 from .errors import InputError
 from .motion import validate_shutter
 from .shapes import KINDS, Disk, Emission, Mesh, PointLight, Rectangle, Shape, Sphere
 
 Vec3 = tuple[float, float, float]
 
-# Materials known to the tracer. Each name has brdfs/<name>.cl and brdfs/<name>.py.
-BSDF_TYPES = ("lambert", "oren_nayar", "phong", "conductor", "dielectric", "mirror", "rough_dielectric",
-              "compensated_conductor")
-
-__all__ = ["BSDF_TYPES", "Camera", "Disk", "Emission", "Environment", "Film", "Integrator", "IrradianceProbe",
+__all__ = ["Camera", "Disk", "Emission", "Environment", "Film", "Integrator", "IrradianceProbe",
            "Material", "Mesh", "PointLight", "Probe", "RadianceProbe", "Rectangle", "Scene", "Sphere"]
 
 
@@ -39,7 +35,8 @@ __all__ = ["BSDF_TYPES", "Camera", "Disk", "Emission", "Environment", "Film", "I
 
 @dataclass
 class Material:
-    """A BSDF: ``type`` names a model of `brdfs/`, ``albedo`` its reflectance (RGB), ``params`` the rest."""
+    """A BSDF: ``type`` names a registered model (bsdfs.py), ``albedo`` its reflectance (RGB), ``params`` the
+    rest."""
 
     type: str = "lambert"
     albedo: Vec3 = (0.5, 0.5, 0.5)
@@ -198,14 +195,12 @@ class Scene:
             raise InputError("materials", "no material defined", "define at least one material")
         for name, m in self.materials.items():
             p = f"materials.{name}"
-            fields.choice(m.type, f"{p}.type", BSDF_TYPES)
+            fields.choice(m.type, f"{p}.type", bsdfs.names())
             m.albedo = spectra.colour(m.albedo, f"{p}.albedo", lo=0.0, hi=None if self.non_physical else 1.0,
                               what="albedo")
             for k, v in m.params.items():
                 fields.number(v, f"{p}.{k}")
-            from brdfs import get as _get_bsdf
-
-            _get_bsdf(m.type).check_params(m, p)
+            bsdfs.get(m.type).check_params(m, p)
         if not self.shapes and self.environment is None and not self.point_lights:
             raise InputError("shapes", "the scene is empty", "add a shape, a light or an environment")
         for i, sh in enumerate(self.shapes):

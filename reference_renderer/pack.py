@@ -12,9 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-import brdfs
-
-from . import layout, spectra
+from . import bsdfs, layout, spectra
 from .motion import pack_time
 from .model import Camera, Probe, Scene
 from .shapes import AnalyticShape, Mesh, PackContext, by_kind, unit
@@ -103,7 +101,7 @@ def pack_materials(scene: Scene, ctx: PackContext) -> np.ndarray:
     """One record per material (kernels/bsdf.cl): the model's type id, the albedo, the model's parameters."""
     mats = np.zeros((len(scene.materials), layout.MATERIAL_STRIDE))
     for i, m in enumerate(scene.materials.values()):
-        model = brdfs.get(m.type)
+        model = bsdfs.get(m.type)
         params = model.pack(m)
         mats[i, 0] = model.type_id
         mats[i, 1:4] = ctx.colour_of(m.albedo, True)

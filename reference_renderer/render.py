@@ -8,47 +8,27 @@ moments as one 0:1024 render (to rounding).
 
 from __future__ import annotations
 
-import hashlib
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import device as devmod
+from . import device as devmod, program
 from .errors import InputError
 from .features import Features, detect
 from .moments import Moments
 from .pack import pack
+from .program import BuildInfo
 from .scene import Scene
 
 TAIL_BINS, TAIL_OFFSET = 128, 63  # the sample-magnitude histogram of kernels/render.cl
 SAMPLES_PER_LAUNCH = 1 << 18  # a launch per ~0.02-2 s: progress and Ctrl-C stay responsive
-_PROGRAMS: dict[tuple, object] = {}
 _LAUNCHED: set = set()
 
 
-@dataclass
-class BuildInfo:
-    options: list[str]
-    seconds: float
-    cached: bool
-    source_sha1: str
-
-
 def build_program(dev: devmod.Device, feats: Features, mutant: str | None = None):
-    """Compile (or fetch from the in-process and on-disk caches) the program for this feature set."""
-    import pyopencl as cl
-
-    src = feats.source(mutant)
-    opts = feats.build_options()
-    key = (id(dev.context), src, tuple(opts))
-    t0 = time.perf_counter()
-    if key in _PROGRAMS:
-        return _PROGRAMS[key], BuildInfo(opts, time.perf_counter() - t0, True,
-                                         hashlib.sha1(src.encode()).hexdigest())
-    prg = cl.Program(dev.context, src).build(options=opts, cache_dir=str(devmod.cache_dir() / "pyopencl"))
-    _PROGRAMS[key] = prg
-    return prg, BuildInfo(opts, time.perf_counter() - t0, False, hashlib.sha1(src.encode()).hexdigest())
+    """Compile (or fetch from the in-process and on-disk caches, program.py) the program for this feature set."""
+    return program.build(dev, feats.source(mutant), feats.build_options())
 
 
 @dataclass

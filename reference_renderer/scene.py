@@ -9,10 +9,10 @@ the JSON field (for example ``shapes[0].emission.radiance``) and the fix.
 
 from __future__ import annotations
 
-from .model import (BSDF_TYPES, Camera, Disk, Emission, Environment, Film, Integrator, IrradianceProbe, Material,
+from .model import (Camera, Disk, Emission, Environment, Film, Integrator, IrradianceProbe, Material,
                     Mesh, PointLight, Probe, RadianceProbe, Rectangle, Scene, Sphere, Vec3)
 from .scene_json import load_scene, read_scene_json, scene_from_dict, set_path
 
-__all__ = ["BSDF_TYPES", "Camera", "Disk", "Emission", "Environment", "Film", "Integrator", "IrradianceProbe",
+__all__ = ["Camera", "Disk", "Emission", "Environment", "Film", "Integrator", "IrradianceProbe",
            "Material", "Mesh", "PointLight", "Probe", "RadianceProbe", "Rectangle", "Scene", "Sphere", "Vec3",
            "load_scene", "read_scene_json", "scene_from_dict", "set_path"]

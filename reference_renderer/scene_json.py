@@ -14,10 +14,10 @@ import re
 from pathlib import Path
 from typing import Any
 
-from . import fields
+from . import bsdfs, fields
 from .errors import InputError
 from .motion import motion_from
-from .model import (BSDF_TYPES, Camera, Environment, Film, Integrator, IrradianceProbe, Material, Probe,
+from .model import (Camera, Environment, Film, Integrator, IrradianceProbe, Material, Probe,
                     RadianceProbe, Scene)
 from .shapes import COMMON_KEYS, KINDS, Emission, PointLight
 
@@ -35,10 +35,8 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
         p = f"materials.{k}"
         if not isinstance(m, dict):
             raise InputError(p, "expected a JSON object", "write {\"type\": \"lambert\", \"albedo\": 0.5}")
-        typ = fields.choice(m.get("type", "lambert"), f"{p}.type", BSDF_TYPES)
-        from brdfs import get as _get_bsdf
-
-        allowed = ("type", "albedo") + tuple(_get_bsdf(typ).params)
+        typ = fields.choice(m.get("type", "lambert"), f"{p}.type", bsdfs.names())
+        allowed = ("type", "albedo") + tuple(bsdfs.get(typ).params)
         fields.obj(m, p, allowed)
         mats[k] = Material(type=typ, albedo=m.get("albedo", 0.5),
                            params={q: m[q] for q in m if q not in ("type", "albedo")})

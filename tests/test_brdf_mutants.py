@@ -3,11 +3,12 @@
 import pytest
 
 from brdfs import mutants
+from fredholm import brdf_suite
 
 
 @pytest.mark.parametrize("m", mutants.CATALOGUE, ids=lambda m: m.name)
 def test_mutant_is_caught(dev, m):
-    caught = mutants.caught(m, seed=0)
+    caught = brdf_suite.caught(m, seed=0)
     assert caught & set(m.catches), (m.name, sorted(caught))
 
 
@@ -18,11 +19,11 @@ _REAL = list({(m.model, tuple(sorted(m.params.items())), m.width): m for m in mu
 @pytest.mark.parametrize("seed", [1, 2])
 @pytest.mark.parametrize("m", _REAL, ids=lambda m: m.name)
 def test_real_model_passes(dev, m, seed):
-    res = mutants.results(m, seed=seed, mutated=False)
+    res = brdf_suite.mutant_results(m, seed=seed, mutated=False)
     assert all(r.passed for r in res), [(r.property, r.statistic, r.worst) for r in res if not r.passed]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(3, 8))
 def test_mutants_caught_across_seeds(dev, seed):
-    assert all(mutants.caught(m, seed=seed) & set(m.catches) for m in mutants.CATALOGUE)
+    assert all(brdf_suite.caught(m, seed=seed) & set(m.catches) for m in mutants.CATALOGUE)

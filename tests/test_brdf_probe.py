@@ -1,30 +1,25 @@
-"""The probe runs the tracer's own BSDF code; models are registered consistently; bad parameters are errors."""
-
-import re
-from pathlib import Path
+"""The probe runs the tracer's own BSDF code of every registered model; a convex furnace image of each model; bad
+parameters are errors."""
 
 import numpy as np
 import pytest
 
-import brdfs
 from brdfs.probe import Probe
+from fredholm.brdf_suite import decide
+from reference_renderer import bsdfs
 from reference_renderer.errors import InputError
-from reference_renderer.scene import BSDF_TYPES
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_registry_matches_scene_and_kernels():
-    assert set(BSDF_TYPES) == set(brdfs.MODELS)
-    ids = dict(re.findall(r"#define BSDF_ID_(\w+) (\d+)", (ROOT / "reference_renderer/kernels/bsdf.cl").read_text()))
-    disp = (ROOT / "reference_renderer/kernels/bsdf_dispatch.cl").read_text()
-    for name, m in brdfs.MODELS.items():
-        assert int(ids[name.upper()]) == m.type_id
-        assert disp.count(f"case BSDF_ID_{name.upper()}:") == 3
-        assert m.cl_file.exists() and m.twin.__doc__ and "valid range" in m.twin.__doc__.lower() or name == "lambert"
+def test_every_model_documents_its_parameters():
+    """Each registered model's twin names its parameters and their valid ranges in a table (the albedo row at
+    least), and the registry found its .cl beside it."""
+    for m in bsdfs.models():
+        doc = (m.twin.__doc__ or "").lower()
+        assert m.cl_file.is_file() and "valid range" in doc and "albedo" in doc, m.name
+        assert all(p in doc for p in m.params), m.name
 
 
-@pytest.mark.parametrize("name", sorted(brdfs.MODELS))
+@pytest.mark.parametrize("name", bsdfs.names())
 @pytest.mark.parametrize("precision", ["f32", "f64"])
 def test_probe_runs_every_model(dev, name, precision):
     p = Probe(name, precision, dev)
@@ -55,12 +50,14 @@ def test_scene_rejects_bad_material_parameter():
         scene_from_dict(d)
 
 
-@pytest.mark.parametrize("name,kw", [("lambert", {}), ("oren_nayar", {"roughness": 1.0}), ("phong", {"exponent": 20}),
-                                     ("conductor", {"alpha": 0.3, "eta": 0.2, "k": 3}),
-                                     ("conductor", {"alpha": 0.3, "distribution": 1}), ("dielectric", {"eta": 1.5})])
-def test_convex_furnace_image_of_each_model(dev, name, kw):
-    """A sphere of each model in a constant environment L = 0.7: lossless models show L, lossy ones less,
-    never more (energy conservation), every pixel finite. The dielectric (lossless) is checked against L."""
+# every furnace configuration that a registered model's plan declares (brdfs/plans.py, Furnace)
+FURNACES = [(m.name, f.params, f.lossless) for m in bsdfs.models() for f in m.plan.furnace]
+
+
+@pytest.mark.parametrize("name,kw,lossless", FURNACES, ids=[f"{n}{kw}" for n, kw, _ in FURNACES])
+def test_convex_furnace_image_of_each_model(dev, name, kw, lossless):
+    """A sphere of each model in a constant environment L = 0.7: lossless models (a(μ) = 1 at albedo 1: Lambert,
+    the dielectric) show L, lossy ones less, never more (energy conservation), every pixel finite."""
     from reference_renderer.render import render
     from reference_renderer.scene import Camera, Environment, Integrator, Material, Scene, Sphere
 
@@ -72,7 +69,7 @@ def test_convex_furnace_image_of_each_model(dev, name, kw):
     assert np.isfinite(r.moments.mean).all()
     m, se = r.moments.image_mean()
     assert (m < 0.7 + 4 * se + 1e-6).all(), m
-    if name in ("lambert", "dielectric"):
+    if lossless:
         assert (np.abs(m - 0.7) < 4 * se + 2e-3).all(), m
 
 
@@ -89,9 +86,9 @@ def test_user_source_through_probe(dev):
     p = Probe.from_source("mine", src, "f32", device=dev, params=("scale",))
     rec = p.record(0.5, scale=1.0)
     assert P.consistency(p, rec).passed and P.reciprocity(p, rec).passed
-    res = P.decide(P.albedo(p, rec, 0.5, known=0.5, n=20000)
+    res = decide(P.albedo(p, rec, 0.5, known=0.5, n=20000)
                    + [P.chi2_sampling(p, rec, P.direction(0.5), n=50000, pdf_probe=Probe.from_source(
                        "mine", src, "f64", device=dev, params=("scale",)))])
     assert all(r.passed for r in res)
     bad = p.record(0.5, scale=1.02)   # energy gain: albedo 0.51 where 0.5 is promised
-    assert not P.decide(P.albedo(p, bad, 0.5, known=0.5, n=20000))[1].passed
+    assert not decide(P.albedo(p, bad, 0.5, known=0.5, n=20000))[1].passed

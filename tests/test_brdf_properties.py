@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-from brdfs import oren_nayar, phong, properties as P, suite
+from brdfs import oren_nayar, phong, properties as P
+from fredholm import brdf_suite
 
 
 @pytest.fixture(scope="module")
 def suite_results(dev):
-    return suite.run(quick=True, seed=0)
+    return brdf_suite.results(quick=True, seed=0)
 
 
 def test_every_model_passes_the_quick_suite(suite_results):
@@ -48,7 +49,7 @@ def test_fresnel_closed_forms():
 
 def test_holm_sidak_decision():
     rs = [P.Result("x", {}, "t", None, 0, p) for p in (1e-6, 0.0004, 0.3, 0.9)]
-    P.decide(rs, 1e-3)
+    brdf_suite.decide(rs, 1e-3)
     assert [r.passed for r in rs] == [False, True, True, True]   # 0.0004 > 1 − (1 − 1e-3)^{1/3}
 
 
@@ -62,11 +63,11 @@ def test_chi2_rejects_samples_where_pdf_is_zero(dev):
         BsdfSample s; s.wi = square_to_sphere(u.xy); s.pdf = (real)INV_4PI; s.weight = (spec)(0); s.flags = 0; return s; }
     """
     p = Probe.from_source("bad", src, "f32", device=dev)
-    r = P.decide([P.chi2_sampling(p, p.record(), P.direction(1.0), n=20000)])[0]
+    r = brdf_suite.decide([P.chi2_sampling(p, p.record(), P.direction(1.0), n=20000)])[0]
     assert not r.passed and "pdf() = 0" in r.detail["outright_failure"]
 
 
 @pytest.mark.slow
 def test_full_suite_1e6_samples(dev):
-    res = suite.run(quick=False, seed=1)
+    res = brdf_suite.results(quick=False, seed=1)
     assert all(r.passed for r in res), [(r.brdf, r.property, r.worst) for r in res if not r.passed]

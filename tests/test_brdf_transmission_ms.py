@@ -6,6 +6,7 @@ import pytest
 
 from brdfs import compensated_conductor as cc, microfacet as mf, properties as P, rough_dielectric as rd
 from brdfs.probe import Probe
+from fredholm import brdf_suite
 from reference_renderer.errors import InputError
 from reference_renderer.scene import Material
 
@@ -96,7 +97,7 @@ def test_chi2_failure_writes_a_png_and_a_pass_writes_none(dev, tmp_path):
     rec = good.record(1.0, **m.params)
     wo = P.direction(0.5, 0.3)
     res = [P.chi2_sampling(good, rec, wo, n=20000, seed=1), P.chi2_sampling(bad, rec, wo, n=20000, seed=1)]
-    P.decide(res, 1e-3)
+    brdf_suite.decide(res, 1e-3)
     assert res[0].passed and not res[1].passed
     files = write_failure_plots(res, tmp_path / "plots")
     assert len(files) == 1 and res[1].detail["plot"] == files[0] and "plot" not in res[0].detail

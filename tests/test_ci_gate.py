@@ -63,10 +63,10 @@ def test_check_fails_exit_1_naming_the_check(tmp_path, monkeypatch, capsys):
 
 
 def test_junit_one_testcase_per_check_and_brdf_property(dev):
-    from fredholm import brdf_cli
+    from fredholm import brdf_suite
 
     rep = gate.run(seed=1, device=dev, cases=["convex_furnace"])
-    brep = brdf_cli.run(["lambert"], quick=True, seed=1)
+    brep = brdf_suite.run(["lambert"], quick=True, seed=1)
     rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results")}
     suite = ET.fromstring(gate.junit(rep))
     cases = suite.findall("testcase")

@@ -24,7 +24,7 @@ import pytest
 
 import analytic_cases
 import brdfs.suite  # noqa: F401  (imported once here: pytester's in-process runs cannot reload numpy users)
-import fredholm.brdf_cli  # noqa: F401
+import fredholm.brdf_suite  # noqa: F401
 import fredholm.gate  # noqa: F401
 import reference_renderer.render  # noqa: F401
 from fredholm import adapters, compare, report, tails

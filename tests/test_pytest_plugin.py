@@ -11,7 +11,7 @@ import pytest
 import analytic_cases  # noqa: F401,E402
 import brdfs.suite  # noqa: F401,E402
 import fredholm.adapters  # noqa: F401,E402
-import fredholm.brdf_cli  # noqa: F401,E402
+import fredholm.brdf_suite  # noqa: F401,E402
 import fredholm.gate  # noqa: F401,E402
 import reference_renderer.render  # noqa: F401,E402
 

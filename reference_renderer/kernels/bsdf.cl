@@ -1,4 +1,5 @@
-/* bsdf.cl — the BSDF interface (docs/architecture.md) and the dispatch to the models this scene uses (BSDF_* flags).
+/* bsdf.cl — the BSDF interface (docs/architecture.md, docs/adding-a-bsdf.md); the dispatch to the compiled models
+ * is bsdf_dispatch.cl.
  * All directions are local (z = normal) and point away from the surface.
  *   bsdf_eval(b, wi, wo)   f(ω_i, ω_o)
  *   bsdf_pdf(b, wi, wo)    solid-angle density of sampling ω_i given ω_o
@@ -11,12 +12,5 @@
 /* The model parameters stay in the material record (p[0..59]) and are read where a model needs them. */
 typedef struct { int type; spec albedo; __global const real* p; } Bsdf;
 typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
-
-#define BSDF_ID_LAMBERT 0
-#define BSDF_ID_OREN_NAYAR 1
-#define BSDF_ID_PHONG 2
-#define BSDF_ID_CONDUCTOR 3
-#define BSDF_ID_DIELECTRIC 4
-#define BSDF_ID_MIRROR 5
-#define BSDF_ID_ROUGH_DIELECTRIC 6
-#define BSDF_ID_COMPENSATED_CONDUCTOR 7
+/* The type ids BSDF_ID_<NAME> and the list of compiled models BSDF_MODELS(X) are generated per build from the
+ * BSDF registry (reference_renderer/bsdfs.py, dispatch_prelude). */

@@ -1,4 +1,6 @@
-/* bsdf_dispatch.cl — route the interface of bsdf.cl to the models compiled in (BSDF_* flags). */
+/* bsdf_dispatch.cl — route the interface of bsdf.cl to the models compiled in. BSDF_MODELS(X) expands X(name, id)
+ * for each compiled model (generated per build from the registry, reference_renderer/bsdfs.py): one switch case
+ * per model, calling <name>_eval, <name>_pdf, <name>_sample of its .cl file. */
 
 INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
     __global const real* r = sc->materials + MATERIAL_STRIDE * m;
@@ -9,92 +11,27 @@ INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
     return b;
 }
 
+#define BSDF_CASE_EVAL(name, id) case id: return name##_eval(b, wi, wo);
+#define BSDF_CASE_PDF(name, id) case id: return name##_pdf(b, wi, wo);
+#define BSDF_CASE_SAMPLE(name, id) case id: return name##_sample(b, wo, u);
+
 INLINE spec bsdf_eval(const Bsdf* b, real3 wi, real3 wo) {
     switch (b->type) {
-#ifdef BSDF_LAMBERT
-    case BSDF_ID_LAMBERT: return lambert_eval(b, wi, wo);
-#endif
-#ifdef BSDF_OREN_NAYAR
-    case BSDF_ID_OREN_NAYAR: return oren_nayar_eval(b, wi, wo);
-#endif
-#ifdef BSDF_PHONG
-    case BSDF_ID_PHONG: return phong_eval(b, wi, wo);
-#endif
-#ifdef BSDF_CONDUCTOR
-    case BSDF_ID_CONDUCTOR: return conductor_eval(b, wi, wo);
-#endif
-#ifdef BSDF_DIELECTRIC
-    case BSDF_ID_DIELECTRIC: return dielectric_eval(b, wi, wo);
-#endif
-#ifdef BSDF_MIRROR
-    case BSDF_ID_MIRROR: return mirror_eval(b, wi, wo);
-#endif
-#ifdef BSDF_ROUGH_DIELECTRIC
-    case BSDF_ID_ROUGH_DIELECTRIC: return rough_dielectric_eval(b, wi, wo);
-#endif
-#ifdef BSDF_COMPENSATED_CONDUCTOR
-    case BSDF_ID_COMPENSATED_CONDUCTOR: return compensated_conductor_eval(b, wi, wo);
-#endif
+    BSDF_MODELS(BSDF_CASE_EVAL)
     default: return (spec)(0);
     }
 }
 
 INLINE real bsdf_pdf(const Bsdf* b, real3 wi, real3 wo) {
     switch (b->type) {
-#ifdef BSDF_LAMBERT
-    case BSDF_ID_LAMBERT: return lambert_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_OREN_NAYAR
-    case BSDF_ID_OREN_NAYAR: return oren_nayar_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_PHONG
-    case BSDF_ID_PHONG: return phong_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_CONDUCTOR
-    case BSDF_ID_CONDUCTOR: return conductor_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_DIELECTRIC
-    case BSDF_ID_DIELECTRIC: return dielectric_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_MIRROR
-    case BSDF_ID_MIRROR: return mirror_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_ROUGH_DIELECTRIC
-    case BSDF_ID_ROUGH_DIELECTRIC: return rough_dielectric_pdf(b, wi, wo);
-#endif
-#ifdef BSDF_COMPENSATED_CONDUCTOR
-    case BSDF_ID_COMPENSATED_CONDUCTOR: return compensated_conductor_pdf(b, wi, wo);
-#endif
+    BSDF_MODELS(BSDF_CASE_PDF)
     default: return 0;
     }
 }
 
 INLINE BsdfSample bsdf_sample(const Bsdf* b, real3 wo, real3 u) {
     switch (b->type) {
-#ifdef BSDF_LAMBERT
-    case BSDF_ID_LAMBERT: return lambert_sample(b, wo, u);
-#endif
-#ifdef BSDF_OREN_NAYAR
-    case BSDF_ID_OREN_NAYAR: return oren_nayar_sample(b, wo, u);
-#endif
-#ifdef BSDF_PHONG
-    case BSDF_ID_PHONG: return phong_sample(b, wo, u);
-#endif
-#ifdef BSDF_CONDUCTOR
-    case BSDF_ID_CONDUCTOR: return conductor_sample(b, wo, u);
-#endif
-#ifdef BSDF_DIELECTRIC
-    case BSDF_ID_DIELECTRIC: return dielectric_sample(b, wo, u);
-#endif
-#ifdef BSDF_MIRROR
-    case BSDF_ID_MIRROR: return mirror_sample(b, wo, u);
-#endif
-#ifdef BSDF_ROUGH_DIELECTRIC
-    case BSDF_ID_ROUGH_DIELECTRIC: return rough_dielectric_sample(b, wo, u);
-#endif
-#ifdef BSDF_COMPENSATED_CONDUCTOR
-    case BSDF_ID_COMPENSATED_CONDUCTOR: return compensated_conductor_sample(b, wo, u);
-#endif
+    BSDF_MODELS(BSDF_CASE_SAMPLE)
     default: { BsdfSample s; s.wi = (real3)(0, 0, 1); s.weight = (spec)(0); s.pdf = 0; s.flags = 0; return s; }
     }
 }

@@ -122,12 +122,12 @@ class Features:
         bsdf_dispatch.cl: the generated BSDF ids and dispatch list of the compiled models (bsdfs.py)."""
         if mutant is not None and mutant not in mutants.BY_NAME:
             raise KeyError(f"unknown mutant {mutant!r}")
-        pieces = [("layout (generated)", layout.prelude())]   # the host/device constants (layout.py)
+        pieces = []
         for f in self.files():
             if f.name == "bsdf_dispatch.cl":
                 pieces.append(("bsdf_models (generated)", bsdfs.dispatch_prelude(self.bsdfs)))
             pieces.append((f.name, mutants.apply(f.name, f.read_text(), mutant)))
-        return program.assemble(pieces)
+        return layout.prelude() + "\n" + program.assemble(pieces)   # first the host/device constants (layout.py)
 
 
 def _grey(scene: Scene) -> bool:

@@ -74,16 +74,47 @@ def test_two_sided_disk_is_two_back_to_back_copies():
 
 
 def test_coverage_lists_the_translatable_cases():
-    """Five at their defaults today (the issue asks for 8: probes and LuxCore's other materials are not mapped
-    yet; spectral_sphere and narrowband_sphere reduce to sRGB with a negative channel)."""
+    """Eight at their defaults: the five matte scenes, the spectral furnaces through the shared clamped RGB
+    reduction and moving_box through LuxCore's object motion (probes and LuxCore's other materials are not
+    mapped yet)."""
     m = coverage.matrix(["luxcore"])
     got = m["translated_cases"]["luxcore"]
-    assert {"interior_sphere", "convex_furnace", "mesh_furnace", "generalized_furnace",
-            "colorchecker_furnace"} <= set(got), got
+    assert {"interior_sphere", "convex_furnace", "mesh_furnace", "generalized_furnace", "colorchecker_furnace",
+            "spectral_sphere", "narrowband_sphere", "moving_box"} <= set(got), got
     cells = {r["case"]: r["cells"]["luxcore"] for r in m["rows"] if not r["parameters"]}
     assert "probes" in cells["closed_box"]["reason"] or "point" in cells["closed_box"]["reason"]
-    assert "motion" in cells["moving_box"]["reason"]
-    assert "negative channel" in cells["spectral_sphere"]["reason"]
+    assert "L_e(t)" in cells["time_emission"]["reason"] or "time" in cells["time_emission"]["reason"]
+
+
+def test_spectra_are_sent_clamped_and_judged_with_the_same_reduction():
+    """spectral_sphere's albedo reduces to R = −0.228: sent as 0 (scene_export.reduce_rgb, shared with Cycles),
+    and the expected value is the case's expected_reduced with that same reduction, in XYZ."""
+    ad = adapters.get("luxcore")
+    p = {"width": 4, "height": 4}
+    s = _props(ad.translate("spectral_sphere", p)["scene"])
+    kd = [float(x) for x in s["scene.materials.m000.kd"].split()]
+    assert kd[0] == 0.0 and min(kd) >= 0 and min(se.to_rgb(
+        analytic_cases.get("spectral_sphere").scene(**p).materials["wall"].albedo)) < 0
+    mod = analytic_cases.get("spectral_sphere")
+    want = mod.expected_reduced(se.reduce_rgb, **p) @ luxcore.srgb_to_xyz().T
+    assert np.allclose(ad.expected("spectral_sphere", p), want, rtol=1e-12, atol=0)
+
+
+def test_motion_keys_and_shutter():
+    """moving_box: one LuxCore motion key per fredholm key, the local-to-world matrix column by column
+    (translation in elements 12–14), the shutter [t0, t1]; a turn during the shutter is refused."""
+    ad = adapters.get("luxcore")
+    s = _props(ad.translate("moving_box", {"width": 8, "D": 1.1, "t0": 0.25, "t1": 0.75})["scene"])
+    assert s["scene.camera.shutteropen"] == "0.25" and s["scene.camera.shutterclose"] == "0.75"
+    assert float(s["scene.objects.s000_0.motion.0.time"]) == 0.0 and float(s["scene.objects.s000_0.motion.1.time"]) == 1.0
+    m0 = np.array(s["scene.objects.s000_0.motion.0.transformation"].split(), float)
+    m1 = np.array(s["scene.objects.s000_0.motion.1.transformation"].split(), float)
+    assert np.allclose(m0, np.eye(4).reshape(-1)) and np.allclose(m1[12:15], [1.1, 0, 0]) and m1[15] == 1
+    ex = se.export(analytic_cases.get("moving_box").scene(width=8), motion=True)
+    sh = ex.shapes[0]
+    sh.motion.keys[1].angle = 30.0
+    with pytest.raises(se.NotTranslatable, match="turn during the shutter"):
+        luxcore.translate(ex, luxcore.DEFAULTS, 4, 1)
 
 
 def test_expected_is_for_the_mesh_sent():

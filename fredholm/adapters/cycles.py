@@ -65,6 +65,7 @@ from reference_renderer.moments import Moments
 
 from .base import Adapter, NotTranslatable, Rendered, Request
 from . import scene_export
+from .scene_export import REDUCED, reduce_rgb, same_coverage
 
 BPY_VERSION = "5.0.1"
 ENV_VAR = "FREDHOLM_CYCLES_PYTHON"
@@ -202,36 +203,6 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
         return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
                 "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
     raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
-
-
-def reduce_rgb(value, role: str) -> np.ndarray:
-    """The linear sRGB (Rec.709) that a spectrum, grey or RGB value is sent to Cycles as: the tracer's own
-    RGB-mode reduction (scene_export.to_rgb) with negative channels set to 0, the `reduce` of the cases'
-    expected_reduced. A spectrum outside the sRGB gamut reduces to a negative channel (spectral_sphere's albedo:
-    R = -0.228), which no RGB renderer's reflectance can be; Cycles itself treats a negative colour as 0
-    (measured: the interior sphere with that albedo sent as is rendered L_e,R, the ρ_R = 0 answer)."""
-    return np.maximum(np.asarray(scene_export.to_rgb(value, role), np.float64), 0.0)
-
-
-REDUCED = ("the spectra sent as linear Rec.709 by the tracer's RGB-mode reduction (spectra.reflectance_to_rgb: "
-           "M XYZ(rho D65)/Y(D65); radiance_to_rgb: M XYZ(L)), negative channels set to 0, then the case's closed "
-           "form per channel (expected_reduced)")
-
-
-def _same_coverage(case: str, params: dict, ex: scene_export.Export) -> None:
-    """A spectral convex furnace (colorchecker_furnace) is judged with the case's own coverage c of each pixel:
-    only where the icosphere's projection covers every pixel exactly as the disk does (a view inside both
-    silhouettes: c = 1 everywhere, to the clipping's rounding)."""
-    from analytic_cases import convex_furnace
-
-    if case != "colorchecker_furnace":
-        raise NotTranslatable(f"{case}: a spectral scene whose closed form is of the analytic shapes")
-    (sh,) = ex.shapes
-    mesh = scene_export.projected_coverage(sh, ex.sensor)
-    disk = convex_furnace.coverage(ex.sensor.width, ex.sensor.view_width, 1.0)
-    if np.max(np.abs(mesh - disk)) > 1e-12:   # the clipping's rounding (1e-15) is no difference
-        raise NotTranslatable(f"{case}: the view reaches the silhouette, where the icosphere's coverage is not "
-                              "the sphere's (the reduced closed form takes the sphere's)")
 
 
 # Time. Our time t is Blender's frame 1 + t (one time unit per frame; keyframes and the current frame may be
@@ -391,7 +362,7 @@ class CyclesAdapter(Adapter):
             raise NotTranslatable(f"{case}: a spectral scene without a closed form for an RGB renderer "
                                   "(expected_reduced)")
         if case not in scene_export.SHAPE_INDEPENDENT:
-            _same_coverage(case, p, ex)
+            same_coverage(case, p, ex)
         return mod.expected_reduced(reduce_rgb, **p)
 
     def model_definition(self, case: str, params: dict) -> str:

@@ -14,7 +14,7 @@ description of fredholm/adapters/scene_export.py (every shape a triangle mesh) m
 | uniform area emission (one-sided) | the material's `emission` (LuxCore's triangle lights emit on the geometric front) |
 | two-sided emission | two back-to-back copies EMITTER_GAP · (scene size) apart, each one-sided |
 | constant environment | `constantinfinite`, color = L_env, gain 1 |
-| a spectrum | linear sRGB by the tracer's own reduction (scene_export.to_rgb); the case's `expected_reduced` |
+| a spectrum | linear sRGB by the tracer's own reduction, negatives set to 0 (scene_export.reduce_rgb); the case's `expected_reduced` |
 | max_depth k, roulette | `path.pathdepth.total` = k + 1 (and diffuse/glossy/specular the same); k = −1: UNBOUNDED_DEPTH |
 
 Settings (`luxcore:KEY=VALUE:…`): `replicas=R` (default REPLICAS = 16: per-pixel variance from R
@@ -43,8 +43,22 @@ same 560 rim pixels against the expected image moved one row down give max |t| 3
 560), mean t² 1.18 (Student t₁₅: 1.15), and the whole image −0.003 %. A pixel-aligned black square renders
 exactly one row low (tests/test_luxcore.py, test_finding_luxcore_image_lies_one_pixel_row_low).
 
-Not translated (`why_not`): what scene_export cannot carry (motion, L_e(t), cap emission or ports), probes
-(LuxCore renders cameras only), point lights, and every material but lambert (LuxCore's roughmatte, metal2,
+Finding: LuxCore's default roulette loses light of a coloured throughput (LuxCore 2.11.2, PATHCPU; not
+compensated here). spectral_sphere at its defaults (albedo sent as linear sRGB (0, 0.611, 0.958), emission
+(1.205, 0.948, 0.909), unbounded depth → path.pathdepth.total 1024), 8 × 8, 4 replicas × 256 spp: with LuxCore's
+default roulette (path.russianroulette.depth 3, cap 0.5) R and G land on L_e,c/(1 − ρ_c) (1.2049, 2.4409 against
+2.4394) but B gives 14.96 against 21.574 (−31 %; X, Y, Z z = −14.8, −14.5, −14.9); the same scene with cap 1
+(survival 1: no roulette) or roulette depth 2000 gives 21.574 (4 × 4, 4 × 128 spp). Grey albedo is unaffected
+(interior_sphere at ρ = 0.9, 0.95, 0.958, 0.98: |z| < 1.9). LuxCore's survival is clamp(Filter(weight), cap, 1)
+(RenderEngine::RussianRouletteProb); where the loss comes from is not established here.
+
+Spectra are sent through scene_export.reduce_rgb (the tracer's RGB-mode reduction, negative channels set to 0,
+shared with Cycles) and judged by the case's expected_reduced with that reduction, in XYZ. Motion (moving_box):
+scene_export.export(motion=True), one LuxCore object motion key per key (local-to-world matrices,
+`motion_props`), the shutter as scene.camera.shutteropen/close (each sample's time uniform over it).
+
+Not translated (`why_not`): what scene_export cannot carry (L_e(t), cap emission or ports), a turn during the
+shutter, probes (LuxCore renders cameras only), point lights, and every material but lambert (LuxCore's roughmatte, metal2,
 glass and roughglass are their own models: metal2 and roughglass on Schlick's microfacet distribution, not
 fredholm's GGX/Beckmann; no expected value for them is computed yet), and closed forms that do not survive the
 tessellation (scene_export.expected).
@@ -130,11 +144,40 @@ def _vec(v) -> str:
 
 
 def _rgb(value, what: str, role: str) -> tuple[float, float, float]:
-    c = se.to_rgb(value, role)
-    if any(not math.isfinite(x) or x < 0 for x in c):
-        raise NotTranslatable(f"{what}: its linear sRGB {tuple(round(x, 4) for x in c)} has a negative channel "
-                              "(LuxCore's colours are non-negative)")
+    """The colour sent: scene_export.reduce_rgb (the tracer's RGB-mode reduction, negative channels set to 0:
+    LuxCore's colours are reflectances and radiances, never negative), the `reduce` the expected value uses."""
+    c = tuple(float(x) for x in se.reduce_rgb(value, role))
+    if any(not math.isfinite(x) for x in c):
+        raise NotTranslatable(f"{what}: its linear sRGB {c} is not finite")
     return c
+
+
+def motion_props(name: str, motion, shutter) -> list[str]:
+    """LuxCore's object motion (scene.objects.NAME.motion.K.time / .transformation) for a shape's keyframed
+    rigid motion x ↦ R_k (x − p) + p + T_k: one key per fredholm key, the 4×4 local-to-world matrix
+    [R_k | p + T_k − R_k p] written column by column (LuxCore's property order, translation last). LuxCore's
+    MotionSystem holds the first and last poses outside the keys (as ours) and between keys interpolates the
+    decomposed transform, the translation column linearly (src/luxrays/core/geometry/motionsystem.cpp): exact for a translation,
+    not for a turn about a pivot (p + T − R p is not linear in time), so a turn during the shutter is refused."""
+    from reference_renderer.motion import quat_rotate
+
+    t0, t1 = (float(x) for x in shutter)
+    keys = list(motion.keys)
+    q = motion.quaternions()
+    if any(not np.allclose(q[i], q[i + 1]) and keys[i].t < t1 and keys[i + 1].t > t0 for i in range(len(keys) - 1)) \
+            or (t1 == t0 and any(keys[i].t < t0 < keys[i + 1].t and not np.allclose(q[i], q[i + 1])
+                                 for i in range(len(keys) - 1))):
+        raise NotTranslatable("a turn during the shutter: LuxCore interpolates the matrix's translation linearly, "
+                              "ours turns about the pivot")
+    p = np.asarray(motion.pivot, np.float64)
+    out = []
+    for k, (key, qk) in enumerate(zip(keys, q)):
+        m = np.eye(4)
+        m[:3, :3] = np.column_stack([quat_rotate(qk, e) for e in np.eye(3)])
+        m[:3, 3] = p + np.asarray(key.translate, np.float64) - quat_rotate(qk, p)
+        out += [f"scene.objects.{name}.motion.{k}.time = {float(key.t)!r}",
+                f"scene.objects.{name}.motion.{k}.transformation = {_vec(m.T.reshape(-1))}"]
+    return out
 
 
 def depth_of(max_depth: int) -> int:
@@ -164,7 +207,9 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
         hh = hw * v.height / v.width
         lines += ['scene.camera.type = "orthographic"', f"scene.camera.screenwindow = {-hw!r} {hw!r} {-hh!r} {hh!r}"]
     lines += [f"scene.camera.lookat.orig = {_vec(v.origin)}", f"scene.camera.lookat.target = {_vec(v.origin + v.forward)}",
-              f"scene.camera.up = {_vec(v.up)}", "scene.camera.shutteropen = 0", "scene.camera.shutterclose = 0"]
+              f"scene.camera.up = {_vec(v.up)}",
+              # each sample's time is Lerp(u, shutteropen, shutterclose), u uniform (Camera::GenerateRayTime)
+              f"scene.camera.shutteropen = {float(v.shutter[0])!r}", f"scene.camera.shutterclose = {float(v.shutter[1])!r}"]
     meshes = {}
     used = {}
     for i, sh in enumerate(ex.shapes):
@@ -194,6 +239,8 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
             name = f"s{i:03d}_{j}"
             meshes[name] = (np.asarray(vv, np.float64), np.ascontiguousarray(ff, np.int64))
             lines += [f'scene.objects.{name}.shape = "{name}"', f'scene.objects.{name}.material = "{mat}"']
+            if sh.motion is not None:
+                lines += motion_props(name, sh.motion, v.shutter)
     if ex.environment is not None:
         lines += ['scene.lights.env.type = "constantinfinite"',
                   f"scene.lights.env.color = {_vec(_rgb(ex.environment, 'environment.radiance', 'emission'))}",
@@ -248,11 +295,11 @@ def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray,
 
 
 def why_not(scene) -> str | None:
-    why = se.why_not(scene)
+    why = se.why_not(scene, motion=True)
     if why:
         return why
     try:
-        translate(se.export(scene), DEFAULTS, 4, 1)
+        translate(se.export(scene, motion=True), DEFAULTS, 4, 1)
     except NotTranslatable as exc:
         return str(exc)
     return None
@@ -278,11 +325,16 @@ class LuxCoreAdapter(Adapter):
         key = (case, json.dumps(params, sort_keys=True, default=str))
         if key not in self._ex:
             mod = analytic_cases.get(case)
-            ex = se.export(mod.scene(**params))
+            ex = se.export(mod.scene(**params), motion=True)
             translate(ex, self.settings, 4, 1)
-            if mod.expected_reduced is not None:
-                e = mod.expected_reduced(lambda s, role: np.asarray(se.to_rgb(s, role)), **params)
-                e = e @ srgb_to_xyz().T if mod.spectral else e
+            if mod.spectral:
+                # an RGB renderer's closed form with the reduction sent (clamped), judged in XYZ
+                if mod.expected_reduced is None:
+                    raise NotTranslatable(f"{case}: a spectral scene without a closed form for an RGB renderer "
+                                          "(expected_reduced)")
+                if case not in se.SHAPE_INDEPENDENT:
+                    se.same_coverage(case, params, ex)
+                e = mod.expected_reduced(se.reduce_rgb, **params) @ srgb_to_xyz().T
             else:
                 e = se.expected(case, params, ex)
             self._ex[key] = (ex, e)

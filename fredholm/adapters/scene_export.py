@@ -112,6 +112,36 @@ def to_rgb(value, role: str = "reflectance") -> tuple[float, float, float]:
     return tuple(float(x) for x in value)
 
 
+def reduce_rgb(value, role: str) -> np.ndarray:
+    """The linear sRGB (Rec.709) that a spectrum, grey or RGB value is sent to an RGB renderer as (Cycles,
+    LuxCore): the tracer's own RGB-mode reduction (to_rgb) with negative channels set to 0, the `reduce` of the
+    cases' expected_reduced. A spectrum outside the sRGB gamut reduces to a negative channel (spectral_sphere's albedo:
+    R = -0.228), which no RGB renderer's reflectance can be; Cycles itself treats a negative colour as 0
+    (measured: the interior sphere with that albedo sent as is rendered L_e,R, the ρ_R = 0 answer)."""
+    return np.maximum(np.asarray(to_rgb(value, role), np.float64), 0.0)
+
+
+REDUCED = ("the spectra sent as linear Rec.709 by the tracer's RGB-mode reduction (spectra.reflectance_to_rgb: "
+           "M XYZ(rho D65)/Y(D65); radiance_to_rgb: M XYZ(L)), negative channels set to 0, then the case's closed "
+           "form per channel (expected_reduced)")
+
+
+def same_coverage(case: str, params: dict, ex: Export) -> None:
+    """A spectral convex furnace (colorchecker_furnace) is judged with the case's own coverage c of each pixel:
+    only where the icosphere's projection covers every pixel exactly as the disk does (a view inside both
+    silhouettes: c = 1 everywhere, to the clipping's rounding)."""
+    from analytic_cases import convex_furnace
+
+    if case != "colorchecker_furnace":
+        raise NotTranslatable(f"{case}: a spectral scene whose closed form is of the analytic shapes")
+    (sh,) = ex.shapes
+    mesh = projected_coverage(sh, ex.sensor)
+    disk = convex_furnace.coverage(ex.sensor.width, ex.sensor.view_width, 1.0)
+    if np.max(np.abs(mesh - disk)) > 1e-12:   # the clipping's rounding (1e-15) is no difference
+        raise NotTranslatable(f"{case}: the view reaches the silhouette, where the icosphere's coverage is not "
+                              "the sphere's (the reduced closed form takes the sphere's)")
+
+
 @dataclass
 class View:
     """A camera. `frame` is look_at's (columns left, up', forward, origin); `right` = −left is the image's +x.

@@ -67,7 +67,6 @@ def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_S
 
     from .adapters import NotTranslatable
     from .adapters import pbrt as pb
-    from .report import _write
 
     files, manifest = {}, {}
     for label, case, params in cases:
@@ -89,8 +88,8 @@ def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_S
         manifest[label] = entry
     out.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
-        _write(out / name, text)
-    _write(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
+        write_atomic(out / name, text)
+    write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
     return manifest
 
 

@@ -44,6 +44,8 @@ import math
 import numpy as np
 from scipy import stats
 
+from .stats import p_value, z_test
+
 
 CAL_TILE_SAMPLES = 4096   # samples per half in a calibration tile, at least
 
@@ -104,8 +106,8 @@ def residuals(mean, variance_of_mean, expected, channel: int, rounding: float = 
     V = float(v.sum())
     R = float(q.sum()) / V
     se = float(np.sqrt(np.sum((q - R * v) ** 2)) / V)
-    z = (R - 1) / se if se > 0 else (0.0 if R == 1 else math.inf)
-    return {"method": "residuals", "ratio": R, "stderr": se, "z": float(z), "dof": N}
+    z, _ = z_test(R, 1.0, se)
+    return {"method": "residuals", "ratio": R, "stderr": se, "z": z, "dof": N}
 
 
 def pooled(per_check: list[dict | None], level: float) -> dict:
@@ -131,7 +133,7 @@ def pooled(per_check: list[dict | None], level: float) -> dict:
         zs = [t["z"] for t in terms]
         K = int(sum(t["dof"] for t in terms))
         z = float(np.sum(zs) / math.sqrt(len(zs))) if all(math.isfinite(x) for x in zs) else math.inf
-        p = float(2 * stats.norm.sf(abs(z))) if math.isfinite(z) else 0.0
+        p = p_value(z)
         w = np.array([1 / t["stderr"] ** 2 if t["stderr"] > 0 else 0.0 for t in terms])
         ratio = float(np.sum(w * [t["ratio"] for t in terms]) / w.sum()) if w.sum() > 0 else terms[0]["ratio"]
         dev = lambda t: t["z"]  # noqa: E731

@@ -39,15 +39,14 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from scipy import stats as _stats
 
 import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import adapters, calibration, cluster, metrics, replicas, tails
 from .options import parse_value
-from .gate import Z_POWER, Check, judge, tests_per_case
-from .stats import ROUNDING, sidak_level
+from .gate import Check, judge, tests_per_case
+from .stats import ROUNDING, detection_floor, power_at, sidak_level
 
 
 @dataclass(frozen=True)
@@ -397,16 +396,6 @@ def verdict_of(g: dict, has_variance: bool) -> tuple[str, str]:
                f"probability 0.9{how}")
 
 
-def power_at(bias: float, mdb: float, level: float) -> float:
-    """The probability that the two-sided test at `level` rejects a relative bias `bias`, for a test whose
-    smallest bias detected with probability 0.9 is mdb (so σ_rel = mdb/(z_{1−α/2} + z_{0.9}))."""
-    zc = float(_stats.norm.isf(level / 2))
-    if not (mdb > 0 and math.isfinite(mdb)):
-        return float("nan")
-    d = bias * (zc + Z_POWER) / mdb
-    return float(_stats.norm.sf(zc - d) + _stats.norm.cdf(-zc - d))
-
-
 STEP = 4          # geometric ratio of the error-against-time series below a --detect budget
 STEPS = 2         # counts below the budget (n/16, n/4), above the pilot
 MAX_SPP = 1 << 30
@@ -571,7 +560,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
         if detect is not None and not fixed and j == 0:
             pilot = judge(chk, r.moments, level, sec or 0.0, per_pixel=None if r.has_variance else False,
                           dof=getattr(r, "dof", None), **({} if own else {"expected": e}))
-            floor = (float(_stats.norm.isf(level / 2)) + Z_POWER) * ROUNDING[chk.precision]
+            floor = detection_floor(level, ROUNDING[chk.precision])
             run.budget = choose_budget(spp, pilot.min_detectable_bias, sec, detect, floor, cap)
             if pilot.verdict == "non-finite":
                 run.budget.update(spp=spp, counts=[spp], reason="the pilot is non-finite")

@@ -42,21 +42,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import calibration, tails
 from .brdf_names import result_ids
-from .stats import ROUNDING, sidak_level
+from .stats import Z_POWER  # noqa: F401  (re-exported: gate.Z_POWER)
+from .stats import ROUNDING, holm_sidak, min_detectable_bias, p_values, satterthwaite, sidak_level, z_critical, z_test
 
 # Samples per per-pixel test. The per-sample distributions are right-skewed (rare large NEE or roulette
 # contributions), so the z of a small pool has a heavy left tail: with 4096 samples a tile of the generalized
 # furnace reached z = −5.45 on correct code (one false alarm in 36 quick-gate runs). The skewness of a mean falls
 # as 1/√n; pools of 65536 samples keep the far tail the Holm–Šidák threshold looks at close to normal.
 MIN_TILE_SAMPLES = 65536
-Z_POWER = float(stats.norm.isf(0.1))  # detection with probability 0.9
 
 
 @dataclass(frozen=True)
@@ -247,16 +246,6 @@ class Result:
                 "tail": self.tail, "calibration": self.calibration, **self.extra}
 
 
-def holm_sidak(p: np.ndarray, alpha: float) -> int:
-    """Number of rejections of the Holm–Šidák step-down procedure at family-wise level alpha."""
-    p = np.sort(np.asarray(p, np.float64).ravel())
-    m = len(p)
-    for i, pi in enumerate(p):
-        if pi > -np.expm1(np.log1p(-alpha) / (m - i)):
-            return i
-    return m
-
-
 def judged_channels(case: str, params: dict | None = None) -> tuple[int, ...]:
     """The image channels `judge` tests: those a case's ``channels(**params)`` names (R, G and B for a colour
     setting of the interior sphere), else its CHANNELS (X, Y, Z for the spectral cases), else G alone (a grey
@@ -300,7 +289,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     w = min(per, key=lambda r: r["p"])
     extra = {}
     if case.delta_e is not None:
-        extra = case.delta_e(moments, float(stats.norm.isf(level / 2)), **check.params)
+        extra = case.delta_e(moments, z_critical(level), **check.params)
     cc = chans[len(chans) // 2]   # one channel (G or Y): a pixel's channels share its paths
     if halves is not None:
         cal = calibration.halves(*halves, cc)
@@ -318,21 +307,6 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
                   tails.tail_index(tail) if tail is not None else None, cal)
 
 
-def satterthwaite(v: np.ndarray, dof: np.ndarray, known: np.ndarray | float = 0.0, axis=None) -> np.ndarray:
-    """Welch–Satterthwaite degrees of freedom of Σ v_i + known, each v_i an estimate with dof_i degrees of
-    freedom and `known` exact: ν = (Σ v_i + known)² / Σ (v_i²/dof_i)."""
-    num = (np.sum(v, axis=axis) + known) ** 2
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return num / np.sum(v * v / dof, axis=axis)
-
-
-def _two_sided_p(z, nu=None):
-    """Two-sided p of z against the normal, or Student t with ν degrees of freedom."""
-    if nu is None:
-        return 2 * stats.norm.sf(np.abs(z))
-    return 2 * stats.t.sf(np.abs(z), np.where(np.isfinite(nu), nu, 1e12))
-
-
 def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool, dof=None) -> dict:
     m = moments.mean[..., c]
     v = moments.variance_of_mean[..., c]
@@ -347,15 +321,13 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
     else:
         se = float((m - e).std(ddof=1) / np.sqrt(npix))  # between-probe spread of the residuals
     sigma = float(np.hypot(se, rnd * abs(E)))
-    z = (M - E) / sigma if sigma > 0 else (0.0 if M == E else math.inf)
     nu = None
     if dof is not None and per_pixel:
         nu = float(satterthwaite(v, dof, (rnd * abs(E) * npix) ** 2))
     elif dof is not None:
         nu = float(npix - 1)   # the between-pixel spread
-    p = float(_two_sided_p(z, nu)) if math.isfinite(z) else 0.0
-    zc = float(stats.norm.isf(level / 2))
-    mdb = (zc + Z_POWER) * sigma / abs(E) if E != 0 else (zc + Z_POWER) * sigma
+    z, p = z_test(M, E, sigma, nu)
+    mdb = min_detectable_bias(sigma, E, level)
     tests = fails = 0
     worst = 0.0
     if per_pixel and npix > 1:
@@ -369,8 +341,7 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
             with np.errstate(divide="ignore", invalid="ignore"):
                 zt = np.where(sd > 0, dm / sd, np.where(dm == 0, 0.0, np.inf))
             nut = None if dof is None else satterthwaite(flat(v), flat(dof), (rnd * np.abs(flat(e)).sum(1)) ** 2, 1)
-            pt = _two_sided_p(zt, nut)
-            tests, fails = k, holm_sidak(pt, level)
+            tests, fails = k, holm_sidak(p_values(zt, nut), level)
             worst = float(np.max(np.abs(zt)))
     return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests,
             "fails": fails, "worst": worst, "nan": nan, "inf": inf}

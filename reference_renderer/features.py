@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import bsdfs, layout, mutants, program
-from .model import Camera, Probe, Scene
+from .model import Probe, Scene
 from .shapes import by_kind
 
 KERNELS = program.KERNELS
@@ -164,11 +164,7 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         used = sorted(set(used) | {"lambert"})
     area = any(s.emission is not None for s in shapes)
     env = scene.environment is not None
-    if isinstance(scene.sensor, Probe):
-        sensor = "probe"
-    else:
-        assert isinstance(scene.sensor, Camera)
-        sensor = scene.sensor.type
+    sensor = scene.sensor.type   # perspective, orthographic or probe (sensors.py)
     motion = any(s.motion is not None for s in shapes)
     emit_time = any(s.emission is not None and s.emission.modulation is not None for s in shapes)
     return Features(

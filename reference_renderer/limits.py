@@ -27,7 +27,6 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
-from .model import Camera
 from .spectra import Spectrum
 
 # (smallest length, largest coordinate) per precision: √N_min and 2^(e_max/2 − 2)
@@ -80,14 +79,5 @@ def check(scene, precision: str) -> None:
             checks[kind](value, field, precision)
     if scene.environment is not None:
         _radiometric(scene.environment.radiance, "environment.radiance", precision)
-    s = scene.sensor
-    if isinstance(s, Camera):
-        _coords(s.position, "sensor.position", precision)
-        _coords(s.look_at, "sensor.look_at", precision)
-        if s.type == "orthographic":
-            _length(s.view_width, "sensor.view_width", precision)
-    else:
-        for i, r in enumerate(s.rays):
-            _coords(r.origin, f"sensor.rays[{i}].origin", precision)
-        for i, q in enumerate(s.irradiance):
-            _coords(q.point, f"sensor.irradiance[{i}].point", precision)
+    for kind, value, field in scene.sensor.limit_checks():
+        checks[kind](value, field, precision)

@@ -16,11 +16,9 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass, field, replace
 
-import numpy as np
-
 from . import bsdfs, fields, spectra
 from .errors import InputError
-from .motion import validate_shutter
+from .sensors import Camera, IrradianceProbe, Probe, RadianceProbe
 from .shapes import KINDS, Disk, Emission, Mesh, PointLight, Rectangle, Shape, Sphere
 
 Vec3 = tuple[float, float, float]
@@ -48,52 +46,6 @@ class Environment:
     """A constant environment: every ray that leaves the scene sees ``radiance``."""
 
     radiance: Vec3 = (1.0, 1.0, 1.0)
-
-
-@dataclass
-class Camera:
-    """A pinhole (``perspective``, vertical field of view ``fov`` in degrees) or ``orthographic`` camera
-    (``view_width`` wide in scene units). Each pixel is the mean radiance over its square footprint (box filter).
-    """
-
-    type: str = "perspective"
-    position: Vec3 = (0.0, 0.0, 0.0)
-    look_at: Vec3 = (0.0, 0.0, -1.0)
-    up: Vec3 = (0.0, 1.0, 0.0)
-    fov: float = 90.0
-    view_width: float = 2.0
-    width: int = 64
-    height: int = 64
-    shutter: tuple[float, float] = (0.0, 0.0)  # [t0, t1]: each sample's time is uniform over it (motion.py)
-
-
-@dataclass
-class RadianceProbe:
-    origin: Vec3
-    direction: Vec3
-
-
-@dataclass
-class IrradianceProbe:
-    point: Vec3
-    normal: Vec3
-
-
-@dataclass
-class Probe:
-    """A probe sensor: one output "pixel" per probe, radiance probes first, then irradiance probes.
-
-    A radiance probe measures L(origin, −direction), the radiance arriving at ``origin`` from ``direction``.
-    An irradiance probe measures E = ∫ L_i cos θ dω over the hemisphere of ``normal`` at ``point``; it is
-    estimated as π times the outgoing radiance of a virtual white Lambertian surface at the point.
-    """
-
-    rays: list[RadianceProbe] = field(default_factory=list)
-    irradiance: list[IrradianceProbe] = field(default_factory=list)
-
-    @property
-    def count(self) -> int:
-        return len(self.rays) + len(self.irradiance)
 
 
 @dataclass
@@ -149,11 +101,11 @@ class Scene:
     # ---------------------------------------------------------------------------------------------------------
     @property
     def width(self) -> int:
-        return self.sensor.count if isinstance(self.sensor, Probe) else self.sensor.width
+        return self.sensor.width
 
     @property
     def height(self) -> int:
-        return 1 if isinstance(self.sensor, Probe) else self.sensor.height
+        return self.sensor.height
 
     def with_resolution(self, width: int | None, height: int | None) -> "Scene":
         if width is None and height is None:
@@ -170,21 +122,13 @@ class Scene:
         """The same scene with every length multiplied by ``s``. Radiance is scale invariant; a point light's
         intensity is multiplied by s² so that its irradiance I/d² is unchanged too: the image must not change."""
         out = copy.deepcopy(self)
-        sv = lambda v: tuple(s * c for c in v)  # noqa: E731
         for sh in out.shapes:
             sh.rescale(s)
             if sh.motion is not None:
                 sh.motion = sh.motion.scaled(s)
         for pl in out.point_lights:
             pl.rescale(s)
-        if isinstance(out.sensor, Camera):
-            out.sensor.position, out.sensor.look_at = sv(out.sensor.position), sv(out.sensor.look_at)
-            out.sensor.view_width *= s
-        else:
-            for r in out.sensor.rays:
-                r.origin = sv(r.origin)
-            for p in out.sensor.irradiance:
-                p.point = sv(p.point)
+        out.sensor.rescale(s)
         out.validate()
         return out
 
@@ -236,60 +180,20 @@ class Scene:
         if it.max_depth < 0 and it.rr == "off":
             raise InputError("integrator.max_depth", "unbounded paths without Russian roulette never end",
                              "set max_depth >= 0 or rr to \"throughput\"")
-        s = self.sensor
-        if isinstance(s, Camera):
-            fields.choice(s.type, "sensor.type", ("perspective", "orthographic", "probe"))
-            s.position = fields.vec3(s.position, "sensor.position")
-            s.look_at = fields.vec3(s.look_at, "sensor.look_at")
-            s.up = fields.direction(s.up, "sensor.up")
-            fwd = np.subtract(s.look_at, s.position)
-            if np.linalg.norm(fwd) == 0:
-                raise InputError("sensor.look_at", "equals the position", "look at a different point")
-            if np.linalg.norm(np.cross(fwd / np.linalg.norm(fwd), s.up)) < 1e-9:
-                raise InputError("sensor.up", "is parallel to the view direction", "give an up vector across it")
-            s.fov = fields.number(s.fov, "sensor.fov")
-            if not 0.0 < s.fov < 180.0:
-                raise InputError("sensor.fov", f"{s.fov} is outside (0, 180)", "give a field of view in degrees")
-            s.view_width = fields.positive(s.view_width, "sensor.view_width")
-            s.width = fields.integer(s.width, "sensor.width", lo=1)
-            s.height = fields.integer(s.height, "sensor.height", lo=1)
-            s.shutter = validate_shutter(s.shutter)
-        else:
-            if s.count == 0:
-                raise InputError("sensor.rays", "a probe sensor needs at least one probe",
-                                 "add \"rays\" or \"irradiance\" entries")
-            for i, r in enumerate(s.rays):
-                r.origin = fields.vec3(r.origin, f"sensor.rays[{i}].origin")
-                r.direction = fields.direction(r.direction, f"sensor.rays[{i}].direction")
-            for i, q in enumerate(s.irradiance):
-                q.point = fields.vec3(q.point, f"sensor.irradiance[{i}].point")
-                q.normal = fields.direction(q.normal, f"sensor.irradiance[{i}].normal")
+        self.sensor.validate()
         return self
 
     # ---------------------------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
         """The JSON form of the scene (meshes given inline are written as vertex and face lists)."""
         shapes = [sh.to_dict() for sh in self.shapes]
-        if isinstance(self.sensor, Camera):
-            c = self.sensor
-            sensor = {"type": c.type, "position": list(c.position), "look_at": list(c.look_at), "up": list(c.up),
-                      "width": c.width, "height": c.height}
-            sensor["fov" if c.type == "perspective" else "view_width"] = (
-                c.fov if c.type == "perspective" else c.view_width)
-            if tuple(c.shutter) != (0.0, 0.0):
-                sensor["shutter"] = list(c.shutter)
-        else:
-            sensor = {"type": "probe",
-                      "rays": [{"origin": list(r.origin), "direction": list(r.direction)} for r in self.sensor.rays],
-                      "irradiance": [{"point": list(q.point), "normal": list(q.normal)}
-                                     for q in self.sensor.irradiance]}
         lights: list[dict] = [p.to_dict() for p in self.point_lights]
         if self.environment is not None:
             lights.append({"type": "environment", "radiance": spectra.to_json(self.environment.radiance)})
         it = self.integrator
         return {
             "name": self.name,
-            "sensor": sensor,
+            "sensor": self.sensor.to_dict(),
             "materials": {k: {"type": m.type, "albedo": spectra.to_json(m.albedo), **m.params}
                           for k, m in self.materials.items()},
             "shapes": shapes,

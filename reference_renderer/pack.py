@@ -2,7 +2,7 @@
 
 The order is fixed (the emitter table and the spectra table are filled as the records are): the shapes' records
 kind by kind in shapes.KINDS order (each kind packs its own: shapes/), the environment's emitter, the point
-lights, the materials, the sensor, then, for a spectral film, the spectra table and the film's tables, and the
+lights, the materials, the sensor (sensors.py), then, for a spectral film, the spectra table and the film's tables, and the
 time tables last.
 """
 
@@ -14,8 +14,8 @@ import numpy as np
 
 from . import bsdfs, layout, spectra
 from .motion import pack_time
-from .model import Camera, Probe, Scene
-from .shapes import AnalyticShape, Mesh, PackContext, by_kind, unit
+from .model import Scene
+from .shapes import AnalyticShape, Mesh, PackContext, by_kind
 
 
 @dataclass
@@ -109,40 +109,6 @@ def pack_materials(scene: Scene, ctx: PackContext) -> np.ndarray:
     return mats
 
 
-def pack_sensor(scene: Scene, kinds: dict, out: Packed) -> np.ndarray:
-    """The camera record (layout.CAMERA_STRIDE reals) or one probe record (layout.PROBE_STRIDE) per probe:
-    radiance probes first, then irradiance probes with the primitive each sits on (kernels/camera.cl)."""
-    s = scene.sensor
-    if isinstance(s, Camera):
-        cam = np.zeros(layout.CAMERA_STRIDE)
-        pos = np.asarray(s.position, np.float64)
-        fwd = unit(np.subtract(s.look_at, pos))
-        right = unit(np.cross(fwd, s.up))
-        up = np.cross(right, fwd)
-        aspect = s.width / s.height
-        if s.type == "perspective":
-            hy = np.tan(np.radians(s.fov) / 2)
-            hx = hy * aspect
-        else:
-            hx = s.view_width / 2
-            hy = hx / aspect
-        cam[0] = layout.CAMERA_PERSPECTIVE_ID if s.type == "perspective" else layout.CAMERA_ORTHOGRAPHIC_ID
-        cam[1:4], cam[4:7], cam[7:10], cam[10:13], cam[13], cam[14] = pos, fwd, right, up, hx, hy
-        cam[15], cam[16] = 2 * hx / s.width, 2 * hy / s.height
-        return cam
-    assert isinstance(s, Probe)
-    sensor = np.zeros((s.count, layout.PROBE_STRIDE))
-    for i, r in enumerate(s.rays):
-        sensor[i] = [0, *r.origin, *unit(r.direction), 0]
-    if s.irradiance:
-        at = np.array([q.point for q in s.irradiance], np.float64)
-        up = np.array([q.normal for q in s.irradiance], np.float64)
-        kind, index = _surfaces_under(at, kinds, out)
-        sensor[len(s.rays):] = np.column_stack([np.where(kind >= 0, 2 + kind, 1), at,
-                                                up / np.linalg.norm(up, axis=1, keepdims=True), index])
-    return sensor
-
-
 def pack_spectra(scene: Scene, table: list, precision: str, out: Packed) -> None:
     """A spectral film: the spectra table (kernels/spectrum.cl), the CMFs (kernels/film.cl), the wavelength pdf;
     the materials', emitters' and point lights' slot 0 turn from the index of their spectrum into its offset."""
@@ -179,7 +145,7 @@ def pack_emitters(ctx: PackContext, out: Packed) -> None:
 def pack_time_tables(scene: Scene, kinds: dict, ctx: PackContext, out: Packed) -> None:
     """The shutter, the motions of the analytic shapes and of the moving meshes, the emitters' modulations
     (motion.pack_time, kernels/time.cl)."""
-    shutter = scene.sensor.shutter if isinstance(scene.sensor, Camera) else (0.0, 0.0)
+    shutter = scene.sensor.shutter
     meshes = kinds[Mesh]
     tdata, tmap = pack_time(shutter, [[x.motion for x in shapes] for cls, shapes in kinds.items()
                                       if issubclass(cls, AnalyticShape)],
@@ -205,7 +171,8 @@ def pack(scene: Scene, precision: str) -> Packed:
                     ("triangles", out.triangles)):
         if n >= layout.MAX_RECORDS:
             raise ValueError(f"too many {name}: {n}")
-    out.reals["sensor"] = pack_sensor(scene, kinds, out)
+    # the sensor's record (sensors.py); the irradiance probes' surfaces come from the shapes packed above
+    out.reals["sensor"] = scene.sensor.record(lambda points: _surfaces_under(points, kinds, out))
     out.offset_rel = float(64 * np.finfo(dt).eps)
     if spectra_list is not None:
         pack_spectra(scene, spectra_list, precision, out)

@@ -14,11 +14,10 @@ import re
 from pathlib import Path
 from typing import Any
 
-from . import bsdfs, fields
+from . import bsdfs, fields, sensors
 from .errors import InputError
 from .motion import motion_from
-from .model import (Camera, Environment, Film, Integrator, IrradianceProbe, Material, Probe,
-                    RadianceProbe, Scene)
+from .model import Camera, Environment, Film, Integrator, Material, Probe, Scene
 from .shapes import COMMON_KEYS, KINDS, Emission, PointLight
 
 
@@ -63,28 +62,8 @@ def scene_from_dict(d: Any, base_dir: Path | None = None, name: str = "scene") -
     integ = Integrator(max_depth=it.get("max_depth", -1), nee=it.get("nee", False), rr=it.get("rr", "throughput"),
                        rr_start=it.get("rr_start", 1))
     sd = d.get("sensor", d.get("camera", {}))
-    sd = fields.obj(sd, "sensor", ("type", "position", "look_at", "up", "fov", "view_width", "width", "height",
-                                   "rays", "irradiance", "shutter"))
-    if sd.get("type", "perspective") == "probe":
-        fields.obj(sd, "sensor", ("type", "rays", "irradiance"))
-        rays = []
-        for i, r in enumerate(sd.get("rays", [])):
-            fields.obj(r, f"sensor.rays[{i}]", ("origin", "direction"), ("origin", "direction"))
-            rays.append(RadianceProbe(r["origin"], r["direction"]))
-        irr = []
-        for i, q in enumerate(sd.get("irradiance", [])):
-            fields.obj(q, f"sensor.irradiance[{i}]", ("point", "normal"), ("point", "normal"))
-            irr.append(IrradianceProbe(q["point"], q["normal"]))
-        sensor: Camera | Probe = Probe(rays=rays, irradiance=irr)
-    else:
-        for k in ("rays", "irradiance"):
-            if k in sd:
-                raise InputError(f"sensor.{k}", "only a probe sensor has probes", "set \"type\": \"probe\"")
-        c = Camera()
-        sensor = Camera(type=sd.get("type", c.type), position=sd.get("position", c.position),
-                        look_at=sd.get("look_at", c.look_at), up=sd.get("up", c.up), fov=sd.get("fov", c.fov),
-                        view_width=sd.get("view_width", c.view_width), width=sd.get("width", c.width),
-                        height=sd.get("height", c.height), shutter=sd.get("shutter", c.shutter))
+    sd = fields.obj(sd, "sensor", sensors.KEYS)
+    sensor = (Probe if sd.get("type", "perspective") == "probe" else Camera).from_json(sd)
     nm = d.get("name", name)
     if not isinstance(nm, str):
         raise InputError("name", "expected a string", "give the scene a name")

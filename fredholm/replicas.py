@@ -80,7 +80,11 @@ def render(ad, req, R: int) -> Rendered:
     """R renders of `req` at per_replica(count, R) samples each, distinct seeds, pooled (`combine`); the render
     and build seconds are the replicas' sums; Rendered.dof carries the degrees of freedom."""
     k = per_replica(req.count or 0, R)
-    outs = [render_one(ad, replace(req, spp=k, samples=None, seed=replica_seed(req.seed, r))) for r in range(R)]
+    seeds = [replica_seed(req.seed, r) for r in range(R)]
+    if hasattr(ad, "render_replicas"):   # an adapter that renders them together (Cycles: one Blender process)
+        outs = ad.render_replicas(replace(req, spp=k, samples=None), k, seeds)
+    else:
+        outs = [render_one(ad, replace(req, spp=k, samples=None, seed=s)) for s in seeds]
     mom, dof = combine([o.moments for o in outs])
     info = dict(outs[-1].info)
     info["replicas"] = {"R": R, "spp_per_replica": k, "dof_per_pixel": R - 1,

@@ -51,7 +51,8 @@ def environment(runs) -> dict:
             vers[p] = version(p)
         except PackageNotFoundError:
             vers[p] = None
-    dev = next((r.info.get("device") for r in runs if r.info.get("device")), None)
+    # the reference tracer's OpenCL device (a dict); an outside renderer names its own in words ("CPU")
+    dev = next((r.info["device"] for r in runs if isinstance(r.info.get("device"), dict)), None)
     return {"fredholm": fredholm.__version__, "python": sys.version.split()[0], "platform": platform.platform(),
             "machine": platform.machine(), "cpu_count": os.cpu_count(), "device": dev,
             "pocl": (dev or {}).get("driver_version"), "packages": vers}

@@ -121,6 +121,22 @@ def test_motion_becomes_linear_keyframes_and_a_shutter():
     assert np.allclose(still["rotation_quaternion"], [np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
 
 
+def test_replicas_setting_and_the_job_of_several_seeds(tmp_path):
+    """Per-pixel variance from replicas: 16 by default, `replicas=R` sets it, 1 turns it off (the between-pixel
+    spread); the job renders one EXR per seed in one Blender process, each seed set explicitly."""
+    assert adapters.get("cycles").replicas == cy.REPLICAS == 16
+    assert adapters.get("cycles:replicas=8").replicas == 8 and adapters.get("cycles:replicas=1").replicas is None
+    assert "replicas" not in job("interior_sphere", spec="cycles:replicas=8")["cycles"]
+    with pytest.raises(InputError, match="replicas=0"):
+        adapters.get("cycles:replicas=0")
+    ad = adapters.get("cycles")
+    ex = ad.export("interior_sphere", {"width": 4, "height": 4})
+    path = cy.write_job(cy.translate_export(ex), ex, tmp_path, 8, [7, 2 ** 31 + 5])
+    j = json.loads(path.read_text())
+    assert j["seeds"] == [7, 5] and j["cycles"]["samples"] == 8 and "seed" not in j["cycles"]
+    assert [p.rsplit("/", 1)[-1] for p in j["outputs"]] == ["render_000.exr", "render_001.exr"]
+
+
 def test_unavailable_says_how_to_get_it(monkeypatch, tmp_path):
     monkeypatch.setenv(cy.ENV_VAR, str(tmp_path / "no-python"))
     ok, why = adapters.get("cycles").available()
@@ -204,3 +220,27 @@ def test_motion_blur_is_the_time_averaged_coverage():
     still = analytic_cases.get("moving_box").expected(t1=0.0)
     rms = lambda x: float(np.sqrt(np.mean((m - x) ** 2)))  # noqa: E731
     assert rms(ad.expected("moving_box", {})) < 0.2 * rms(still)
+
+
+@pytest.mark.slow
+def test_replicas_give_per_pixel_tests_that_find_a_depth_off_by_one_and_a_half_percent_scale():
+    """16 replicas of 64 spp (1024 in all) of the interior sphere at ρ = 0.9, max_depth 3, 32 × 32: the row passes
+    with per-pixel tests (16 tiles of 64 pixels, Student t with Welch–Satterthwaite dof) and a calibrated
+    variance; the same render judged against depth 4 (an off-by-one in the depth mapping) or against the closed
+    form × 1.005 (a planted 0.5 % scale) is biased in the whole image and fails per-pixel tests."""
+    import analytic_cases
+    from fredholm import replicas
+
+    ad = _cycles()
+    p = {"rho": 0.9, "max_depth": 3, "width": 32, "height": 32}
+    r = replicas.render(ad, adapters.Request("interior_sphere", p, spp=1024, seed=21), ad.replicas)
+    assert r.has_variance and r.info["replicas"]["R"] == 16 and np.all(r.dof == 15)
+    chk = Check("t", "interior_sphere", p, "f32", 1024)
+    e = ad.expected("interior_sphere", p)
+    ok = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=e)
+    assert ok.verdict == "no bias detected" and ok.pixel_tests == 16 and ok.pixel_failures == 0, ok.as_dict()
+    assert abs(ok.calibration["z"]) < 3.29, ok.calibration   # the two-sided 1e-3 quantile
+    deeper = analytic_cases.get("interior_sphere").expected(**dict(p, max_depth=4))
+    for wrong in (deeper, 1.005 * e):
+        bad = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=wrong)
+        assert bad.verdict == "biased" and bad.pixel_failures > 0, bad.as_dict()

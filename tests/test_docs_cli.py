@@ -104,3 +104,35 @@ def test_cases_doc_has_every_case_and_parameter():
 def test_cases_doc_check_fails_on_a_missing_case():
     text = (DOCS / "cases.md").read_text().replace("## `mesh_furnace`", "## mesh furnace")
     assert case_doc_problems(text) == ["no section `mesh_furnace`"]
+
+
+def renderer_doc_problems(text: str, help_text: str, kinds) -> list[str]:
+    """Every adapter kind of the registry (`fredholm.adapters.REGISTRY`) is named as `KIND` or `KIND:...` in
+    docs/cli.md's --renderer row and in the CLI's --renderer help."""
+    row = next((line for line in text.splitlines() if line.startswith("| `--renderer SPECS` | required")), "")
+    problems = []
+    for kind in kinds:
+        pat = r"(?<![\w-])" + re.escape(kind) + r"(?=[:\[`,\s)]|$)"
+        if not re.search(r"`" + pat, row):
+            problems.append(f"docs/cli.md: --renderer does not list {kind}")
+        if not re.search(pat, help_text):
+            problems.append(f"--renderer help does not list {kind}")
+    return problems
+
+
+def _renderer_help() -> str:
+    sub = _subcommands(cli.build_parser())["compare"]
+    return next(a.help for a in sub._actions if "--renderer" in a.option_strings)
+
+
+def test_every_adapter_kind_is_in_the_renderer_docs():
+    from fredholm import adapters
+
+    assert not renderer_doc_problems((DOCS / "cli.md").read_text(), _renderer_help(), adapters.REGISTRY)
+
+
+def test_renderer_doc_check_fails_on_a_missing_kind():
+    text = (DOCS / "cli.md").read_text().replace("`cycles[:KEY=VALUE...]`", "")
+    assert renderer_doc_problems(text, _renderer_help(), ["cycles"]) == ["docs/cli.md: --renderer does not list cycles"]
+    assert renderer_doc_problems((DOCS / "cli.md").read_text(), "reference, exr:DIR", ["cycles"]) == [
+        "--renderer help does not list cycles"]

@@ -41,10 +41,17 @@ EXR is scene-linear whatever the view transform; set so that nothing depends on 
 and recorded: light tree on, light_sampling_threshold 0.01 (an unbiased roulette on shadow rays), sampling
 pattern TABULATED_SOBOL, scrambling distance 1, min_light_bounces 0, caustics on, path guiding off, seed (the
 request's). Variants are spec options, e.g. ``cycles:pattern=blue_noise``, ``cycles:light_tree=off``,
-``cycles:clamp_indirect=10`` (SETTINGS below; a plan row's ``[renderer.cycles]`` table takes the same keys).
+``cycles:clamp_indirect=10``, ``cycles:replicas=8`` (SETTINGS below; a plan row's ``[renderer.cycles]`` table takes the same keys).
 
-Variance. Cycles writes no per-pixel variance: the moments carry m2 = NaN (Rendered.has_variance False) and the
-comparison judges the whole image on the between-pixel spread of its residuals.
+Variance. Cycles writes no per-pixel variance. By default (``replicas=16``, REPLICAS) a request of n samples
+is R = 16 independent renders of ⌈n/R⌉ samples with distinct seeds (fredholm/replicas.py: pooled mean,
+between-replica variance with R − 1 degrees of freedom, judged with Student t / Welch–Satterthwaite), rendered
+one after another in one Blender process (`render_replicas`: the scene is built once, each render is a fresh
+Cycles session with its seed). The between-replica spread is the variance of a replica's mean whatever Cycles'
+sampling pattern does inside one render (its Sobol points are stratified, not independent), as long as renders
+with different seeds are independent, which the variance calibration then checks. ``replicas=1`` renders once:
+the moments carry m2 = NaN (Rendered.has_variance False) and the comparison judges the whole image on the
+between-pixel spread of its residuals.
 """
 
 from __future__ import annotations
@@ -73,6 +80,8 @@ ENV_VAR = "FREDHOLM_CYCLES_PYTHON"
 DEFAULT_ENV = Path(__file__).resolve().parents[2] / ".venv-cycles"
 JOB_SCRIPT = Path(__file__).with_name("cycles_job.py")
 FIX = f"run `make cycles` (a python3.11 venv .venv-cycles with bpy=={BPY_VERSION}), or set {ENV_VAR} to its python"
+# replicas per render by default: fredholm/replicas.py (DEFAULT_REPLICAS) says why 16
+REPLICAS = 16
 # Cycles' hard maximum of every bounce limit (the RNA range of scene.cycles.max_bounces)
 MAX_BOUNCES = 1024
 
@@ -131,6 +140,7 @@ SETTINGS = {
     "guiding": ("use_guiding", _on_off),
     "threads": ("threads", _count),
     "python": ("python", str),
+    "replicas": ("replicas", _count),
 }
 
 # the estimator-changing settings of the default row (see the module docstring); bounce limits come from the case
@@ -192,7 +202,7 @@ def cycles_settings(ex: scene_export.Export, options: dict) -> dict:
         prop = SETTINGS[key][0]
         if prop == "caustics":
             s["caustics_reflective"] = s["caustics_refractive"] = value
-        elif prop not in ("threads", "python"):
+        elif prop not in ("threads", "python", "replicas"):
             s[prop] = value
     return s
 
@@ -279,16 +289,17 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
                        "pixel_aspect_y": 1.0, "use_border": False}}
 
 
-def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seed: int) -> Path:
-    """The job file and the meshes (.npy) in `folder`; returns the job's path."""
+def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seeds: list[int]) -> Path:
+    """The job file and the meshes (.npy) in `folder`, one render of `spp` samples per seed (render_{i}.exr);
+    returns the job's path."""
     job = json.loads(json.dumps(job))
     job["cycles"]["samples"] = int(spp)
-    job["cycles"]["seed"] = int(seed) % 2 ** 31
+    job["seeds"] = [int(s) % 2 ** 31 for s in seeds]
+    job["outputs"] = [str(folder / f"render_{i:03d}.exr") for i in range(len(seeds))]
     for i, (sj, sh) in enumerate(zip(job["shapes"], ex.shapes)):
         sj["vertices"], sj["faces"] = f"v{i:03d}.npy", f"f{i:03d}.npy"
         np.save(folder / sj["vertices"], np.asarray(sh.vertices, np.float64))
         np.save(folder / sj["faces"], np.asarray(sh.faces, np.int64))
-    job["output"] = str(folder / "render.exr")
     path = folder / "job.json"
     path.write_text(json.dumps(job, indent=1))
     return path
@@ -306,6 +317,12 @@ def read_rgb(path: Path) -> np.ndarray:
 class CyclesAdapter(Adapter):
     def __init__(self, arg: str | None = None):
         self.options = parse_settings(arg)
+        r = self.options.get("replicas", REPLICAS)
+        if r == 0:
+            raise InputError("--renderer", "cycles setting replicas=0 is not valid",
+                             "give replicas=R with R >= 2, or replicas=1 for none (the between-pixel spread)")
+        # per-pixel variance from R independent renders (fredholm/replicas.py); None: the between-pixel spread
+        self.replicas = r if r >= 2 else None
         self.name = "cycles" + "".join(f":{x}" for x in (arg or "").split(":") if x and not x.startswith("python="))
         self._available: tuple[bool, str] | None = None
 
@@ -384,12 +401,17 @@ class CyclesAdapter(Adapter):
 
     # -- rendering
     def render_request(self, request: Request) -> Rendered:
+        """One render of `request` (replicas off, or called for one replica)."""
+        return self.render_replicas(request, request.count, [request.seed])[0]
+
+    def render_replicas(self, request: Request, spp: int, seeds: list[int]) -> list[Rendered]:
+        """One render of `spp` samples per seed, all in one Blender process (the scene is built once; each
+        render is a fresh Cycles session with its seed). fredholm/replicas.py calls this for the replicas."""
         ok, why = self.available()
         if not ok:
             raise NotTranslatable(why)
         if request.samples is not None and request.samples[0] != 0:
             raise NotImplementedError(f"{self.name} renders [0, spp) only, not the sample range {request.samples}")
-        spp = request.count
         if not spp:
             raise InputError("--spp", f"{self.name} needs a sample count", "give the request spp or samples")
         opts = dict(self.options)
@@ -400,7 +422,7 @@ class CyclesAdapter(Adapter):
         job = translate_export(ex, opts)
         folder = Path(tempfile.mkdtemp(prefix="fredholm-cycles-"))
         try:
-            path = write_job(job, ex, folder, spp, request.seed)
+            path = write_job(job, ex, folder, spp, seeds)
             t_build = time.perf_counter() - t_wall
             p = subprocess.run([self.python(), str(JOB_SCRIPT), str(path)], capture_output=True, text=True)
             line = next((x for x in p.stdout.splitlines() if x.startswith('{"fredholm_cycles"')), None)
@@ -408,18 +430,22 @@ class CyclesAdapter(Adapter):
                 tail = " | ".join((p.stderr.strip() or p.stdout.strip()).splitlines()[-3:])
                 raise RuntimeError(f"the Cycles job failed (exit {p.returncode}): {tail}")
             res = json.loads(line)["fredholm_cycles"]
-            rgb = read_rgb(folder / "render.exr")
+            rgbs = [read_rgb(folder / f"render_{i:03d}.exr") for i in range(len(seeds))]
         finally:
             shutil.rmtree(folder, ignore_errors=True)
         wall = time.perf_counter() - t_wall
-        shape = rgb.shape
-        nan = np.isnan(rgb).astype(np.uint64)
-        inf = np.isinf(rgb).astype(np.uint64)
-        mom = Moments(np.full(shape, spp, np.uint64) - nan - inf, rgb, np.full(shape, np.nan), nan, inf)
-        sec = float(res["render_seconds"])
-        npix = shape[0] * shape[1]
-        info = {"renderer": "cycles", "blender_version": res["blender_version"], "precision": "f32",
-                "device": "CPU", "settings": res["settings"], "triangles": res["triangles"],
-                "samples_per_second": npix * spp / sec if sec > 0 else None, "wall_seconds": wall,
-                "variance": "none (Cycles writes no per-pixel variance): between-pixel spread"}
-        return Rendered(mom, sec, t_build + float(res["build_seconds"]), info)
+        build = (t_build + float(res["build_seconds"])) / len(seeds)   # shared by the renders
+        out = []
+        for rgb, sec, seed in zip(rgbs, res["render_seconds"], seeds):
+            shape = rgb.shape
+            nan = np.isnan(rgb).astype(np.uint64)
+            inf = np.isinf(rgb).astype(np.uint64)
+            mom = Moments(np.full(shape, spp, np.uint64) - nan - inf, rgb, np.full(shape, np.nan), nan, inf)
+            npix = shape[0] * shape[1]
+            settings = dict(res["settings"], **{"cycles.seed": int(seed) % 2 ** 31})
+            info = {"renderer": "cycles", "blender_version": res["blender_version"], "precision": "f32",
+                    "device": "CPU", "settings": settings, "triangles": res["triangles"],
+                    "samples_per_second": npix * spp / sec if sec > 0 else None, "wall_seconds": wall / len(seeds),
+                    "variance": "none (Cycles writes no per-pixel variance): between-pixel spread"}
+            out.append(Rendered(mom, float(sec), build, info))
+        return out

@@ -7,9 +7,9 @@ numpy < 2, never in fredholm's). The job (written by fredholm/adapters/cycles.py
 holds the camera, the triangle meshes (vertices and faces in .npy files beside it), the materials as Cycles shader
 nodes, the world's constant radiance and every Cycles setting that changes the estimator. The script starts from
 an empty factory scene, builds the scene, sets each setting and reads it back (a setting Blender silently refuses
-or clamps is an error, not a different render), renders on the CPU and writes a 32-bit float EXR (R G B), then
-prints one JSON line `{"fredholm_cycles": {...}}` with the render and build seconds, the settings as read back
-and Blender's version.
+or clamps is an error, not a different render), renders on the CPU once per seed of the job (replicas: the
+scene is built once) and writes a 32-bit float EXR (R G B) per render, then prints one JSON line `{"fredholm_cycles": {...}}` with the render seconds of each
+render, the build seconds, the settings as read back and Blender's version.
 """
 
 from __future__ import annotations
@@ -173,7 +173,6 @@ def main(path: str) -> int:
     r.image_settings.color_depth = "32"
     r.image_settings.exr_codec = "ZIP"
     r.image_settings.color_mode = "RGB"
-    r.filepath = job["output"]
     # the world: a constant environment of radiance L_env (Background, strength 1), or black
     world = bpy.data.worlds.new("world")
     world.use_nodes = True
@@ -214,9 +213,16 @@ def main(path: str) -> int:
     _set(scene.cycles, "rolling_shutter_type", "NONE", "cycles", record)
     scene.frame_set(int(job["frame"]), subframe=float(job["subframe"]))
     build = time.perf_counter() - t_start
-    t0 = time.perf_counter()
-    bpy.ops.render.render(write_still=True)
-    seconds = time.perf_counter() - t0
+    # one render per seed (replicas: independent renders of the same scene, which Blender builds once); each
+    # seed is set and read back like every other setting
+    seconds = []
+    for seed, output in zip(job["seeds"], job["outputs"]):
+        _set(scene.cycles, "seed", int(seed), "cycles", {})
+        r.filepath = output
+        t0 = time.perf_counter()
+        bpy.ops.render.render(write_still=True)
+        seconds.append(time.perf_counter() - t0)
+    record["cycles.seed"] = list(job["seeds"])
     out = {"render_seconds": seconds, "build_seconds": build, "settings": record,
            "blender_version": bpy.app.version_string, "triangles": sum(len(me.polygons) for me in bpy.data.meshes)}
     print(json.dumps({"fredholm_cycles": out}), flush=True)

@@ -41,11 +41,13 @@ FIX = ("write one EXR per case named <label>.exr or <case>.exr with channels R G
        "(optional var.R var.G var.B and n.* or an spp header attribute)")
 
 
-def _attr(header: dict, key: str):
-    v = header.get(key)
-    if isinstance(v, bytes):
-        v = v.decode()
-    return v
+def _attr(header: dict, *keys: str):
+    """The first of the header attributes `keys` that is present (fredholm's name first, then pbrt-v4's)."""
+    for key in keys:
+        v = header.get(key)
+        if v is not None:
+            return v.decode() if isinstance(v, bytes) else v
+    return None
 
 
 def read_image(path: Path) -> tuple[Moments, dict]:
@@ -71,9 +73,7 @@ def read_image(path: Path) -> tuple[Moments, dict]:
     else:
         raise InputError(str(path), "no R G B (or Y) channels", FIX)
     mean = np.stack([px(c) for c in names], -1)
-    spp = _attr(h, "spp")
-    if spp is None:
-        spp = _attr(h, "samplesPerPixel")   # pbrt-v4
+    spp = _attr(h, "spp", "samplesPerPixel")
     try:
         spp = int(spp) if spp is not None else None
     except (TypeError, ValueError):
@@ -100,9 +100,7 @@ def read_image(path: Path) -> tuple[Moments, dict]:
     bad_inf = np.isinf(mean)
     nan = bad_nan.astype(np.uint64)
     inf = bad_inf.astype(np.uint64)
-    rs = _attr(h, "render_seconds")
-    if rs is None:
-        rs = _attr(h, "renderTimeSeconds")   # pbrt-v4
+    rs = _attr(h, "render_seconds", "renderTimeSeconds")
     try:
         rs = float(rs) if rs is not None else None
     except (TypeError, ValueError):

@@ -22,6 +22,20 @@ RECT_STRIDE = 24          # corner, edge u, edge v, normal, dual u, dual v, area
 TRI_STRIDE = 9            # v0, e1 = v1 − v0, e2 = v2 − v0
 NODE_STRIDE = 6           # bounding box min xyz, max xyz
 
+
+
+class Records:
+    """Where an analytic shape kind's records go: its primitive kind, reals per record, the packed buffer and the
+    kernel's count argument (pack.py, render.py)."""
+
+    def __init__(self, prim: int, stride: int, buffer: str):
+        self.prim, self.stride, self.buffer, self.count = prim, stride, buffer, "n_" + buffer
+
+
+SHAPE_RECORDS = {"sphere": Records(PRIM_SPHERE, SPHERE_STRIDE, "spheres"),
+                 "disk": Records(PRIM_DISK, DISK_STRIDE, "disks"),
+                 "rectangle": Records(PRIM_RECT, RECT_STRIDE, "rects")}
+
 # Emitters (kernels/emitters.cl).
 EMITTER_STRIDE = 16       # radiance rgb, axis xyz, cos cap, area, centre xyz, -, two-sided, - ...
 EMITTER_INFO = 4          # ints per emitter: kind, primitive id, profile, triangle count

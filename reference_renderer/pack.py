@@ -41,7 +41,7 @@ def _surfaces_under(points, kinds: dict, packed: Packed) -> tuple[np.ndarray, np
             continue
         for i, sh in enumerate(shapes):
             new = sh.on_surface(x, tol) & (kind < 0)
-            kind[new], index[new] = cls.prim, i
+            kind[new], index[new] = cls.records.prim, i
     if packed.triangles:
         tr = np.asarray(packed.reals.get("tris"), np.float64).reshape(-1, 9)
         v0, e1, e2 = tr[:, 0:3], tr[:, 3:6], tr[:, 6:9]

@@ -192,10 +192,7 @@ class AnalyticShape(Shape):
     """A shape the tracer intersects in closed form: one record of ``stride`` reals per shape in the buffer
     ``buffer``, its count a compile-time constant (``count`` of Features: N_SPHERES, ...)."""
 
-    prim: ClassVar[int]       # layout.PRIM_*
-    stride: ClassVar[int]
-    buffer: ClassVar[str]
-    count: ClassVar[str]
+    records: ClassVar["layout.Records"]   # its primitive kind, stride, buffer and count (layout.SHAPE_RECORDS)
 
     def record(self, i: int, ctx: PackContext) -> list[float]:
         """The device record of the i-th shape of this kind (its emitter added to ctx first)."""
@@ -207,13 +204,13 @@ class AnalyticShape(Shape):
 
     @classmethod
     def features(cls, shapes: list) -> dict:
-        return {cls.count: len(shapes)}
+        return {cls.records.count: len(shapes)}
 
     @classmethod
     def pack(cls, shapes: list, ctx: PackContext, out) -> None:
-        rec = np.zeros((max(len(shapes), 1), cls.stride))
+        rec = np.zeros((max(len(shapes), 1), cls.records.stride))
         for i, sh in enumerate(shapes):
             r = sh.record(i, ctx)
             rec[i, :len(r)] = r
-        out.reals[cls.buffer] = rec
-        out.counts[cls.count] = len(shapes)
+        out.reals[cls.records.buffer] = rec
+        out.counts[cls.records.count] = len(shapes)

@@ -23,10 +23,7 @@ class Disk(AnalyticShape):
 
     kind = "disk"
     keys = ("center", "normal", "radius")
-    prim = layout.PRIM_DISK
-    stride = layout.DISK_STRIDE
-    buffer = "disks"
-    count = "n_disks"
+    records = layout.SHAPE_RECORDS["disk"]
 
     @classmethod
     def from_json(cls, d, path, material, emission, base_dir):
@@ -49,7 +46,7 @@ class Disk(AnalyticShape):
 
     def record(self, i: int, ctx: PackContext) -> list[float]:
         a = np.pi * self.radius ** 2
-        e = ctx.add_emitter(self.emission, prim_id(self.prim, i), a, self.center) if self.emission else -1
+        e = ctx.add_emitter(self.emission, prim_id(self.records.prim, i), a, self.center) if self.emission else -1
         return [*self.center, *unit(self.normal), self.radius, ctx.mat_index[self.material], e, a, 0, 0]
 
     def on_surface(self, x, tol):

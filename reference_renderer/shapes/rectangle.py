@@ -27,10 +27,7 @@ class Rectangle(AnalyticShape):
 
     kind = "rectangle"
     keys = ("corner", "edge_u", "edge_v")
-    prim = layout.PRIM_RECT
-    stride = layout.RECT_STRIDE
-    buffer = "rects"
-    count = "n_rects"
+    records = layout.SHAPE_RECORDS["rectangle"]
 
     @classmethod
     def from_json(cls, d, path, material, emission, base_dir):
@@ -65,7 +62,7 @@ class Rectangle(AnalyticShape):
         n = c / a
         vn, nu = np.cross(v, n), np.cross(n, u)
         ud, vd = vn / np.dot(u, vn), nu / np.dot(v, nu)
-        e = ctx.add_emitter(self.emission, prim_id(self.prim, i), a, self.corner) if self.emission else -1
+        e = ctx.add_emitter(self.emission, prim_id(self.records.prim, i), a, self.corner) if self.emission else -1
         return [*self.corner, *u, *v, *n, *ud, *vd, a, ctx.mat_index[self.material], e]
 
     def on_surface(self, x, tol):

@@ -33,10 +33,7 @@ class Sphere(AnalyticShape):
     kind = "sphere"
     keys = ("center", "radius", "orientation", "cap_material", "cap_axis", "cap_cos")
     cap_emission = True
-    prim = layout.PRIM_SPHERE
-    stride = layout.SPHERE_STRIDE
-    buffer = "spheres"
-    count = "n_spheres"
+    records = layout.SHAPE_RECORDS["sphere"]
 
     @classmethod
     def from_json(cls, d, path, material, emission, base_dir):
@@ -76,7 +73,7 @@ class Sphere(AnalyticShape):
 
     @classmethod
     def features(cls, shapes):
-        return {cls.count: len(shapes), "sphere_caps": any(s.cap_material is not None for s in shapes)}
+        return {cls.records.count: len(shapes), "sphere_caps": any(s.cap_material is not None for s in shapes)}
 
     def record(self, i: int, ctx: PackContext) -> list[float]:
         e = -1
@@ -84,7 +81,7 @@ class Sphere(AnalyticShape):
             a = 4 * np.pi * self.radius ** 2
             if self.emission.profile == "cap":
                 a = 2 * np.pi * self.radius ** 2 * (1 - self.emission.cos_theta)
-            e = ctx.add_emitter(self.emission, prim_id(self.prim, i), a, self.center)
+            e = ctx.add_emitter(self.emission, prim_id(self.records.prim, i), a, self.center)
         cap = ctx.mat_index[self.cap_material] if self.cap_material is not None else -1
         return [*self.center, self.radius, -1.0 if self.orientation == "inward" else 1.0,
                 ctx.mat_index[self.material], e, cap, *self.cap_axis, self.cap_cos]

@@ -108,7 +108,13 @@ def _load() -> None:
     if _LOADED:
         return
     _LOADED = True
-    for ep in sorted(metadata.entry_points(group=ENTRY_POINTS), key=lambda e: e.name):
+    eps = sorted(metadata.entry_points(group=ENTRY_POINTS), key=lambda e: e.name)
+    if not eps:
+        _LOADED = False
+        raise InputError(ENTRY_POINTS, "no BSDF model is installed: the package metadata has no entry point in "
+                         "this group (an install made before it existed, or the tree on sys.path uninstalled)",
+                         "reinstall fredholm: pip install -e . (make reinstalls when pyproject.toml changes)")
+    for ep in eps:
         for mod in ep.load():
             _add(mod)
 

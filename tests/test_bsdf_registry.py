@@ -114,3 +114,19 @@ def test_suite_runs_the_models_own_plan_and_catches_a_planted_bug(dev, model):
     bug = {f"{NAME}.cl": lambda t: t.replace("b->albedo * (real)INV_PI", "b->albedo")}   # f π times too large
     failed = {r.property for r in brdf_suite.results([NAME], quick=True, seed=0, transforms=bug) if not r.passed}
     assert failed & {"consistency", "twin_agreement"}, failed
+
+
+def test_an_install_without_the_entry_point_says_how_to_fix_it(monkeypatch):
+    """An environment whose metadata predates the fredholm.bsdfs entry point (or a tree used from sys.path
+    without installing it) knows no model: one line names the group and the fix, instead of every scene
+    failing on "unknown value 'lambert'"."""
+    import pytest
+
+    from reference_renderer import bsdfs
+    from reference_renderer.errors import InputError
+
+    monkeypatch.setattr(bsdfs, "_LOADED", False)
+    monkeypatch.setattr(bsdfs, "_MODELS", {})
+    monkeypatch.setattr(bsdfs.metadata, "entry_points", lambda group: [])
+    with pytest.raises(InputError, match="no BSDF model is installed.*reinstall fredholm"):
+        bsdfs.names()

@@ -246,8 +246,15 @@ class Session:
                 raise InputError("--cluster", f"{spec!r}: {n!r} is not a number of workers", "write local:2")
             import logging
 
+            # the workers share this machine's cores: each one's PoCL gets its share of them (PoCL would start a
+            # thread per core in every worker). The thread count does not change a bit: a work-item is a pixel.
+            share = str(max(1, (os.cpu_count() or 1) // int(n)))
+            env = {"POCL_MAX_PTHREAD_COUNT": os.environ.get("POCL_MAX_PTHREAD_COUNT", share)}
+            # CRITICAL: a worker's heartbeat cut off as the cluster closes is logged as an error; a task's own
+            # failure comes back through its future
             self._cluster = distributed.LocalCluster(n_workers=int(n), threads_per_worker=1, processes=True,
-                                                     dashboard_address=None, silence_logs=logging.ERROR)
+                                                     dashboard_address=None, silence_logs=logging.CRITICAL,
+                                                     env=env)
             self.client = distributed.Client(self._cluster)
         else:
             try:

@@ -20,6 +20,7 @@ cache) and keeps the last few Tracers, so the tasks of one render pack and uploa
 from __future__ import annotations
 
 import hashlib
+import logging
 import math
 import os
 import pickle
@@ -34,6 +35,7 @@ import numpy as np
 
 import fredholm
 from reference_renderer.errors import FredholmError, InputError, PlatformError
+from reference_renderer.limits import check as check_limits
 from reference_renderer.render import SAMPLES_PER_LAUNCH, Fold, RenderResult, Tracer, check_samples, launch_plan
 from reference_renderer.scene import Scene
 
@@ -53,7 +55,7 @@ class TaskError(FredholmError):
 def spec_of(value: str | None) -> str | None:
     """The cluster asked for: --cluster, else $FREDHOLM_CLUSTER; None (or empty) renders in this process."""
     v = value if value is not None else os.environ.get(ENV)
-    return v.strip() or None if v else None
+    return (v.strip() or None) if v else None
 
 
 def session_of(args, progress: bool = False) -> "Session | None":
@@ -244,8 +246,6 @@ class Session:
             n = spec.partition(":")[2] or str(os.cpu_count() or 1)
             if not n.isdigit() or int(n) < 1:
                 raise InputError("--cluster", f"{spec!r}: {n!r} is not a number of workers", "write local:2")
-            import logging
-
             # the workers share this machine's cores: each one's PoCL gets its share of them (PoCL would start a
             # thread per core in every worker). The thread count does not change a bit: a work-item is a pixel.
             share = str(max(1, (os.cpu_count() or 1) // int(n)))
@@ -320,8 +320,6 @@ class Session:
             raise InputError("--precision", f"unknown precision {precision!r}", "use f32 or f64")
         if not (0 <= seed < 2 ** 32):
             raise InputError("--seed", f"{seed} is outside [0, 2^32)", "give an integer seed in [0, 4294967295]")
-        from reference_renderer.limits import check as check_limits
-
         check_limits(scene, precision)   # bad input fails here, before anything is queued
         npix = scene.width * scene.height
         plan = launch_plan((a, b), npix, samples_per_launch)

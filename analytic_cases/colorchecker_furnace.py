@@ -117,7 +117,15 @@ def delta_e(moments, z: float, **o) -> dict:
     if not inside.any():   # a view wider than the silhouette's inscribed square at this resolution: no pixel
         return {"delta_e_pixels": 0}   # shows the patch alone, so there is no ΔE to take (the XYZ tests stand)
     m = moments.mean[..., :3][inside]
-    se = np.sqrt(moments.variance_of_mean[..., :3][inside].sum(0)) / inside.sum()
+    vm = moments.variance_of_mean[..., :3][inside]
+    if np.isfinite(vm).all():
+        se, sigma_from = np.sqrt(vm.sum(0)) / inside.sum(), "per-pixel variances"
+    elif len(m) >= 2:
+        # a renderer that gives no variance: the fully covered pixels share one expected value (each sees the
+        # whole patch sphere in the furnace), so the spread between them gives the standard error of their mean
+        se, sigma_from = m.std(0, ddof=1) / np.sqrt(len(m)), "between-pixel spread"
+    else:
+        return {"delta_e_pixels": int(inside.sum())}   # one pixel and no variance: no bound to judge by
     xyz_ref, lab_ref, wxy = reference(p["patch"])
     lab = lambda x: np.asarray(c.XYZ_to_Lab(x, wxy))  # noqa: E731
     de = float(c.delta_E(lab(m.mean(0)), lab_ref, method="CIE 2000"))
@@ -126,4 +134,4 @@ def delta_e(moments, z: float, **o) -> dict:
     noise = sum(float(c.delta_E(lab(xyz_ref + z * se[k] * np.eye(3)[k]), lab_ref, method="CIE 2000"))
                 for k in range(3))
     return {"delta_e": de, "delta_e_bound": noise + gap, "delta_e_method_gap": gap,
-            "delta_e_pixels": int(inside.sum())}
+            "delta_e_pixels": int(inside.sum()), "delta_e_sigma_from": sigma_from}

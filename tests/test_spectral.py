@@ -12,6 +12,7 @@ from analytic_cases import colorchecker_furnace, narrowband_sphere, spectral_sph
 from fredholm import gate
 from reference_renderer import exr, spectra
 from reference_renderer.errors import InputError
+from reference_renderer.moments import Moments
 from reference_renderer.render import render
 from reference_renderer.scene import scene_from_dict
 
@@ -277,6 +278,15 @@ def test_narrow_lines_at_the_ends_and_colorchecker(dev, precision):
     res = gate.judge(c, r.moments, 1e-4, 0.0)
     assert res.passed and res.extra["delta_e"] <= res.extra["delta_e_bound"], res.as_dict()
     assert res.extra["delta_e_method_gap"] < 0.06
+    # a renderer that gives no variance (exr:DIR of a pbrt image): the bound comes from the spread between the
+    # fully covered pixels, finite, and judges the same way; a 2 % error in one channel is still found
+    blind = Moments(r.moments.n, r.moments.mean, np.full_like(r.moments.m2, np.nan), r.moments.nan, r.moments.inf)
+    d = colorchecker_furnace.delta_e(blind, 3.9, **c.params)
+    assert d["delta_e_sigma_from"] == "between-pixel spread" and np.isfinite(d["delta_e_bound"])
+    assert d["delta_e"] <= d["delta_e_bound"], d
+    tinted = Moments(r.moments.n, r.moments.mean * [1.02, 1.0, 1.0], blind.m2, r.moments.nan, r.moments.inf)
+    t = colorchecker_furnace.delta_e(tinted, 3.9, **c.params)
+    assert t["delta_e"] > t["delta_e_bound"], t
 
 
 # ---------------------------------------------------------------------------------------------------------------

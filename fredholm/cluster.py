@@ -144,9 +144,13 @@ class Capacity:
         return {"address": self.address, "workers": self.workers, "threads": self.threads, "cores": self.cores,
                 "hosts": self.hosts}
 
-    def text(self) -> str:
-        return (f"{self.workers} worker{'s' * (self.workers != 1)} ({self.threads} threads) on {self.hosts} "
-                f"host{'s' * (self.hosts != 1)} with {self.cores} cores, scheduler {self.address}")
+
+
+def describe(c: dict) -> str:
+    """A run's cluster (Capacity.as_dict() with its wall_seconds) in words, for the reports."""
+    return (f"{c['workers']} worker{'s' * (c['workers'] != 1)} ({c['threads']} threads) on {c['hosts']} "
+            f"host{'s' * (c['hosts'] != 1)} with {c['cores']} cores (scheduler {c['address']}); "
+            f"wall time {c['wall_seconds']:.1f} s")
 
 
 @dataclass
@@ -253,7 +257,7 @@ class Session:
             # CRITICAL: a worker's heartbeat cut off as the cluster closes is logged as an error; a task's own
             # failure comes back through its future
             self._cluster = distributed.LocalCluster(n_workers=int(n), threads_per_worker=1, processes=True,
-                                                     dashboard_address=None, silence_logs=logging.CRITICAL,
+                                                     dashboard_address=":0", silence_logs=logging.CRITICAL,
                                                      env=env)
             self.client = distributed.Client(self._cluster)
         else:

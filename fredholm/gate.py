@@ -46,7 +46,7 @@ import numpy as np
 import analytic_cases
 from reference_renderer.errors import InputError
 
-from . import calibration, tails
+from . import calibration, cluster, tails
 from .brdf_names import result_ids
 from .stats import Z_POWER  # noqa: F401  (re-exported: gate.Z_POWER)
 from .stats import ROUNDING, holm_sidak, min_detectable_bias, p_values, satterthwaite, sidak_level, z_critical, z_test
@@ -485,12 +485,6 @@ def calibration_short(c: dict) -> str:
             f"z {c['z']:+.2f}, p {c['p_value']:.2g}: {'pass' if c['passed'] else 'FAIL (variances miscalibrated)'}")
 
 
-def cluster_text(c: dict) -> str:
-    """Where a --cluster run rendered (fredholm.cluster.Capacity) and its wall time."""
-    return (f"rendered on a Dask cluster: {c['workers']} workers ({c['threads']} threads) on {c['hosts']} "
-            f"host{'s' * (c['hosts'] != 1)} with {c['cores']} cores, wall time {c['wall_seconds']:.1f} s")
-
-
 def markdown(rep: dict) -> str:
     lines = ["# fredholm check", "",
              f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
@@ -528,7 +522,7 @@ def markdown(rep: dict) -> str:
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
                   f"(expected −0.5, pass in [−0.6, −0.4]): {'pass' if c['passed'] else '**FAIL**'}."]
     if rep.get("cluster"):
-        lines += ["", cluster_text(rep["cluster"]) + "."]
+        lines += ["", f"Rendered on a Dask cluster: {cluster.describe(rep['cluster'])}."]
     lines += ["", f"Verdict: **{'PASS' if rep['passed'] else 'FAIL'}** in {rep['seconds']:.1f} s.", ""]
     return "\n".join(lines)
 
@@ -547,7 +541,7 @@ def console(rep: dict) -> str:
     lines = [f"fredholm check: {rep['mode']}, seed {rep['seed']}, family-wise alpha "
              f"{rep.get('alpha_run', rep['alpha']):g}, Sidak level {rep['level_per_test']:.2g} per test",
              f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}"
-             + (f"; {cluster_text(rep['cluster'])}" if rep.get("cluster") else ""),
+             + (f"; rendered on a Dask cluster: {cluster.describe(rep['cluster'])}" if rep.get("cluster") else ""),
              "bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
              fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
     if "variance_calibration" in rep:
@@ -636,9 +630,7 @@ def main(args) -> int:
     with_brdfs = not args.no_brdfs and not args.cases
     # one family-wise budget for the run: α/2 (Šidák) for the analytic cases and for the BRDF suite each
     a_half = sidak_level(args.alpha, 2) if with_brdfs else args.alpha
-    from .cluster import session_of
-
-    session = session_of(args, progress=sys.stderr.isatty())
+    session = cluster.session_of(args, progress=sys.stderr.isatty())
     try:
         rep = run(args.seed, a_half, args.device, mode=mode, cases=args.cases or None, cluster=session)
         if session is not None:

@@ -36,6 +36,8 @@ import numpy as np
 
 from reference_renderer.files import write_atomic
 
+from . import cluster
+
 PACKAGES = ("numpy", "scipy", "pyopencl", "pocl-binary-distribution", "OpenEXR", "trimesh", "colour-science",
             "scikit-image", "matplotlib", "flip-evaluator", "mitsuba", "drjit")
 
@@ -286,14 +288,6 @@ def budget_lines(rep: dict) -> list[str]:
     return out
 
 
-def cluster_line(c: dict) -> str:
-    """Where a --cluster run rendered (fredholm.cluster.Capacity) and its wall time: the capacity --detect and
-    --max-seconds budgets were measured on."""
-    return (f"The reference tracer rendered on a Dask cluster: {c['workers']} workers ({c['threads']} threads) on "
-            f"{c['hosts']} host{'s' * (c['hosts'] != 1)} with {c['cores']} cores (scheduler {c['address']}); "
-            f"wall time {c['wall_seconds']:.1f} s.")
-
-
 def _md_table(head, rows) -> list[str]:
     esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + [
@@ -348,7 +342,9 @@ def write(rep: dict, out: Path, title: str, command: str = "") -> dict:
                + (f" **Heavy-tailed: {', '.join(heavy)}.**" if heavy else "")
                + (f" **Variance miscalibrated: {', '.join(miscal)}.**" if miscal else "")
                + (f" **Failed: {', '.join(failed)}.**" if failed else "")
-               + (f" {cluster_line(rep['cluster'])}" if rep.get("cluster") else ""))
+               # the capacity --detect and --max-seconds budgets were timed on
+               + (f" The reference tracer rendered on a Dask cluster: {cluster.describe(rep['cluster'])}."
+                  if rep.get("cluster") else ""))
     budgets = budget_lines(rep)
     cal = [f"{name}: {c['text']}" for name, c in rep.get("variance_calibration", {}).items()]
     envline = (f"Device: {dev.get('platform', '?')} / {dev.get('device', '?')} (driver {dev.get('driver_version', '?')}); "

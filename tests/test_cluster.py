@@ -159,9 +159,21 @@ def test_gate_subset_on_the_cluster_is_the_local_one(session, tmp_path, capsys):
     loc, rem = (json.loads((tmp_path / d / "check.json").read_text()) for d in ("local", "remote"))
     assert len(loc["cases"]) == 2 and _figures(loc) == _figures(rem)
     assert "cluster" not in loc and rem["cluster"]["workers"] == 2
-    assert "rendered on a Dask cluster: 2 workers" in capsys.readouterr().out
+    assert "rendered on a Dask cluster: 2 workers (2 threads) on 1 host" in capsys.readouterr().out
     # a planted bug fails the same checks with the same figures (exit 1 as for a local run)
     kw = dict(seed=4, cases=["time_emission"], with_convergence=False, mutant="emission_phase_wrong",
               stop_on_fail=True)
     bad_local, bad_remote = gate.run(**kw), gate.run(**kw, cluster=session)
     assert not bad_local["passed"] and _figures(bad_local) == _figures(bad_remote)
+
+
+def test_compare_on_the_cluster_states_it_and_judges_alike(session, tmp_path, capsys):
+    args = ["compare", "--renderer", "reference", "interior_cap", "--counts", "64,256", "--quiet"]
+    assert cli.main(args + ["--out", str(tmp_path / "local")]) == 0
+    assert cli.main(args + ["--out", str(tmp_path / "remote"), "--cluster", session.client.scheduler.address]) == 0
+    loc, rem = (json.loads((tmp_path / d / "report.json").read_text()) for d in ("local", "remote"))
+    fig = lambda rep: [{k: v for k, v in r["gate"].items() if k not in ("seconds", "samples_per_second")}  # noqa
+                       for r in rep["runs"]]
+    assert fig(loc) == fig(rem) and "cluster" not in loc
+    assert rem["cluster"]["workers"] == 2 and rem["cluster"]["wall_seconds"] > 0
+    assert "The reference tracer rendered on a Dask cluster: 2 workers" in (tmp_path / "remote" / "report.md").read_text()

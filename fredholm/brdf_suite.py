@@ -33,15 +33,16 @@ FAMILY_ALPHA = 1e-3
 
 def decide(res: list[Result], alpha: float = FAMILY_ALPHA) -> list[Result]:
     """One Holm–Šidák step-down over all the statistical results (family-wise false-alarm rate ``alpha``):
-    sort the m p-values; the i-th smallest (0-based) is rejected when p ≤ stats.sidak_level(α, m − i), until the
-    first that is not (Holm 1979; Šidák 1967). Results with p_value None keep their own verdict; a result with
+    sort the m p-values; the i-th smallest (0-based) is rejected when p ≤ its level 1 − (1 − α)^{1/(m − i)}
+    (stats.holm_sidak_thresholds), until the first that is not (Holm 1979; Šidák 1967). Results with p_value None keep their own verdict; a result with
     an ``outright_failure`` fails whatever its p-value."""
     stoch = [r for r in res if r.p_value is not None]
     m = len(stoch)
     order = sorted(range(m), key=lambda i: stoch[i].p_value)
+    levels = stats.holm_sidak_thresholds(m, alpha)
     rejecting = True
     for rank, i in enumerate(order):
-        thr = stats.sidak_level(alpha, m - rank)
+        thr = float(levels[rank])
         r = stoch[i]
         r.detail["threshold"] = thr
         if rejecting and r.p_value <= thr:

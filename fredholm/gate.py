@@ -540,10 +540,11 @@ def console(rep: dict) -> str:
     dev = rep.get("device") or {}
     lines = [f"fredholm check: {rep['mode']}, seed {rep['seed']}, family-wise alpha "
              f"{rep.get('alpha_run', rep['alpha']):g}, Sidak level {rep['level_per_test']:.2g} per test",
-             f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}"
-             + (f"; rendered on a Dask cluster: {cluster.describe(rep['cluster'])}" if rep.get("cluster") else ""),
-             "bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
-             fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
+             f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}"]
+    if rep.get("cluster"):
+        lines.append(f"cluster: {cluster.describe(rep['cluster'])}")
+    lines += ["bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
+              fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
     if "variance_calibration" in rep:
         lines.append(calibration_short(rep["variance_calibration"]))
     if "convergence" in rep:

@@ -159,7 +159,9 @@ def test_gate_subset_on_the_cluster_is_the_local_one(session, tmp_path, capsys):
     loc, rem = (json.loads((tmp_path / d / "check.json").read_text()) for d in ("local", "remote"))
     assert len(loc["cases"]) == 2 and _figures(loc) == _figures(rem)
     assert "cluster" not in loc and rem["cluster"]["workers"] == 2
-    assert "rendered on a Dask cluster: 2 workers (2 threads) on 1 host" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("cluster: "))
+    assert line.startswith("cluster: 2 workers (2 threads) on 1 host") and len(line) < 120   # a CI log's width
     # a planted bug fails the same checks with the same figures (exit 1 as for a local run)
     kw = dict(seed=4, cases=["time_emission"], with_convergence=False, mutant="emission_phase_wrong",
               stop_on_fail=True)
@@ -176,4 +178,5 @@ def test_compare_on_the_cluster_states_it_and_judges_alike(session, tmp_path, ca
                        for r in rep["runs"]]
     assert fig(loc) == fig(rem) and "cluster" not in loc
     assert rem["cluster"]["workers"] == 2 and rem["cluster"]["wall_seconds"] > 0
-    assert "The reference tracer rendered on a Dask cluster: 2 workers" in (tmp_path / "remote" / "report.md").read_text()
+    md = (tmp_path / "remote" / "report.md").read_text()
+    assert "The reference tracer rendered on a Dask cluster: 2 workers" in md

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reference_renderer.scene import Camera, Disk, Mesh, Probe, Rectangle, Scene, Sphere
+from reference_renderer.scene import Camera, Probe, Scene
 
 from .base import NotTranslatable
 
@@ -83,17 +83,25 @@ def tangent_frame(n) -> tuple[np.ndarray, np.ndarray]:
     return t1, t2
 
 
+def _round_corners(sh) -> list:
+    return [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
+
+
+def _rect_corners(sh) -> list:
+    c = np.asarray(sh.corner)
+    return [c, c + sh.edge_u, c + sh.edge_v, c + np.asarray(sh.edge_u) + sh.edge_v]
+
+
+# points whose bounding box holds the shape, per shape kind (reference_renderer.shapes.KINDS)
+_CORNERS = {"sphere": _round_corners, "disk": _round_corners, "rectangle": _rect_corners,
+            "mesh": lambda sh: list(sh.triangles().reshape(-1, 3))}
+
+
 def scene_size(scene: Scene) -> float:
     """The largest extent of the box holding the origin and every shape (a length scale for offsets)."""
     pts = [np.zeros(3)]
     for sh in scene.shapes:
-        if isinstance(sh, (Sphere, Disk)):
-            pts += [np.asarray(sh.center) - sh.radius, np.asarray(sh.center) + sh.radius]
-        elif isinstance(sh, Rectangle):
-            c = np.asarray(sh.corner)
-            pts += [c, c + sh.edge_u, c + sh.edge_v, c + np.asarray(sh.edge_u) + sh.edge_v]
-        elif isinstance(sh, Mesh):
-            pts += list(sh.triangles().reshape(-1, 3))
+        pts += _CORNERS[sh.kind](sh)
     pts = np.asarray(pts)
     return float(np.max(pts.max(0) - pts.min(0)))
 
@@ -263,25 +271,39 @@ def disk_polygon(center, normal, radius: float, segments: int = DISK_SEGMENTS):
     return v, f
 
 
+def _sphere_mesh(sh, em, subdivisions: int, segments: int) -> Shape:
+    v, f = icosphere(sh.center, sh.radius, sh.orientation == "inward", subdivisions)
+    return Shape("sphere", v, f, sh.material, em, {"center": np.asarray(sh.center, float), "radius": sh.radius,
+                                                  "orientation": sh.orientation}, False)
+
+
+def _disk_mesh(sh, em, subdivisions: int, segments: int) -> Shape:
+    v, f = disk_polygon(sh.center, sh.normal, sh.radius, segments)
+    return Shape("disk", v, f, sh.material, em, {"center": np.asarray(sh.center, float),
+                                                "normal": unit(sh.normal), "radius": sh.radius}, False)
+
+
+def _rectangle_mesh(sh, em, subdivisions: int, segments: int) -> Shape:
+    c, u, w = (np.asarray(x, np.float64) for x in (sh.corner, sh.edge_u, sh.edge_v))
+    v = np.array([c, c + u, c + u + w, c + w])
+    return Shape("rectangle", v, np.array([[0, 1, 2], [0, 2, 3]]), sh.material, em,
+                 {"corner": c, "edge_u": u, "edge_v": w}, True)
+
+
+def _mesh_mesh(sh, em, subdivisions: int, segments: int) -> Shape:
+    tri = sh.triangles().reshape(-1, 3)
+    return Shape("mesh", tri, np.arange(len(tri)).reshape(-1, 3), sh.material, em, {}, True)
+
+
+# each shape kind of reference_renderer.shapes.KINDS as triangles (exact for the flat kinds)
+_MESHES = {"sphere": _sphere_mesh, "disk": _disk_mesh, "rectangle": _rectangle_mesh, "mesh": _mesh_mesh}
+
+
 def _shape(sh, subdivisions: int, segments: int) -> Shape:
     em = None if sh.emission is None else Emitter(sh.emission.radiance, bool(sh.emission.two_sided))
-    if isinstance(sh, Sphere):
-        v, f = icosphere(sh.center, sh.radius, sh.orientation == "inward", subdivisions)
-        return Shape("sphere", v, f, sh.material, em, {"center": np.asarray(sh.center, float), "radius": sh.radius,
-                                                      "orientation": sh.orientation}, False)
-    if isinstance(sh, Disk):
-        v, f = disk_polygon(sh.center, sh.normal, sh.radius, segments)
-        return Shape("disk", v, f, sh.material, em, {"center": np.asarray(sh.center, float),
-                                                    "normal": unit(sh.normal), "radius": sh.radius}, False)
-    if isinstance(sh, Rectangle):
-        c, u, w = (np.asarray(x, np.float64) for x in (sh.corner, sh.edge_u, sh.edge_v))
-        v = np.array([c, c + u, c + u + w, c + w])
-        return Shape("rectangle", v, np.array([[0, 1, 2], [0, 2, 3]]), sh.material, em,
-                     {"corner": c, "edge_u": u, "edge_v": w}, True)
-    if isinstance(sh, Mesh):
-        tri = sh.triangles().reshape(-1, 3)
-        return Shape("mesh", tri, np.arange(len(tri)).reshape(-1, 3), sh.material, em, {}, True)
-    raise NotExportable(f"unknown shape {type(sh).__name__}")   # pragma: no cover - the model has no other
+    if sh.kind not in _MESHES:   # pragma: no cover - every registered kind has its entry (test_scene_export)
+        raise NotExportable(f"shape kind {sh.kind!r} has no triangle form here")
+    return _MESHES[sh.kind](sh, em, subdivisions, segments)
 
 
 def why_not(scene: Scene, motion: bool = False) -> str | None:
@@ -298,7 +320,7 @@ def why_not(scene: Scene, motion: bool = False) -> str | None:
         if sh.emission is not None and sh.emission.profile != "uniform":
             return (f"shapes[{i}]: a {sh.emission.profile} emission profile on a sphere: its closed form is of the "
                     "spherical cap, which a tessellation does not have")
-        if isinstance(sh, Sphere) and sh.cap_material is not None:
+        if sh.kind == "sphere" and sh.cap_material is not None:
             return f"shapes[{i}]: a cap material (a port) on a sphere: its closed form is of the spherical cap"
     return None
 

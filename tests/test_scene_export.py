@@ -130,3 +130,12 @@ def test_spectra_reduce_by_the_tracers_rule():
     assert se.to_rgb(d65, "emission") == tuple(spectra.radiance_to_rgb(d65))
     # the tracer's white: 1 to the 4 decimals of the sRGB matrix
     assert np.allclose(se.to_rgb(spectra.constant(1.0), "reflectance"), 1.0, atol=3e-4)
+
+
+def test_every_shape_kind_has_its_triangle_form_and_bounds():
+    """The neutral description covers the shape registry: a kind added to reference_renderer.shapes.KINDS without
+    an entry here fails this test instead of a render."""
+    from fredholm.adapters import scene_export
+    from reference_renderer.shapes import KINDS
+
+    assert set(scene_export._MESHES) == set(KINDS) == set(scene_export._CORNERS)

@@ -24,6 +24,7 @@ import logging
 import math
 import os
 import pickle
+import signal
 import sys
 import threading
 import time
@@ -82,6 +83,12 @@ def worker_versions() -> dict:
 
 # ---------------------------------------------------------------------------------------------------------------
 # the worker side
+
+
+def dask_setup(worker) -> None:
+    """A LocalCluster's worker preload (this module): its processes share the terminal's process group, so a
+    Ctrl-C reaches them too; they leave it to the host, which cancels the tasks and closes them."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 _LOCK = threading.Lock()           # one task at a time on a worker's device (its threads share one queue)
 _TRACERS: OrderedDict = OrderedDict()
@@ -258,7 +265,7 @@ class Session:
             # failure comes back through its future
             self._cluster = distributed.LocalCluster(n_workers=int(n), threads_per_worker=1, processes=True,
                                                      dashboard_address=":0", silence_logs=logging.CRITICAL,
-                                                     env=env)
+                                                     env=env, preload=[__name__])
             self.client = distributed.Client(self._cluster)
         else:
             try:

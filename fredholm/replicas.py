@@ -37,7 +37,7 @@ import numpy as np
 
 from reference_renderer.moments import Moments
 
-from .adapters.base import Rendered, render as render_one
+from .adapters.base import Rendered
 
 DEFAULT_REPLICAS = 16
 MIN_SPP = 4
@@ -81,10 +81,7 @@ def render(ad, req, R: int) -> Rendered:
     and build seconds are the replicas' sums; Rendered.dof carries the degrees of freedom."""
     k = per_replica(req.count or 0, R)
     seeds = [replica_seed(req.seed, r) for r in range(R)]
-    if hasattr(ad, "render_replicas"):   # an adapter that renders them together (Cycles: one Blender process)
-        outs = ad.render_replicas(replace(req, spp=k, samples=None), k, seeds)
-    else:
-        outs = [render_one(ad, replace(req, spp=k, samples=None, seed=s)) for s in seeds]
+    outs = ad.render_replicas(replace(req, spp=k, samples=None), k, seeds)
     mom, dof = combine([o.moments for o in outs])
     info = dict(outs[-1].info)
     info["replicas"] = {"R": R, "spp_per_replica": k, "dof_per_pixel": R - 1,
@@ -98,5 +95,5 @@ def render(ad, req, R: int) -> Rendered:
 def count_of(ad) -> int | None:
     """The replicas an adapter asks for (its `replicas` attribute: a renderer without per-pixel variance), or
     None (it gives its own variance, or replicas are off)."""
-    r = getattr(ad, "replicas", None)
+    r = ad.replicas
     return int(r) if r and int(r) >= 2 else None

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import inspect
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -68,9 +68,17 @@ class Adapter:
 
     name = "adapter"
     fixed_output = False
+    # A renderer that gives no per-pixel variance sets R >= 2: each request is then rendered as R independent
+    # replicas whose spread gives the variance (fredholm/replicas.py); None: the renderer's own variances.
+    replicas: int | None = None
 
     def available(self) -> tuple[bool, str]:
         return True, ""
+
+    def render_replicas(self, request: Request, spp: int, seeds: list[int]) -> list[Rendered]:
+        """One render of `spp` samples per seed (an adapter that renders them together, as Cycles does in one
+        Blender process, overrides this)."""
+        return [self.render_request(replace(request, spp=spp, samples=None, seed=s)) for s in seeds]
 
     def prepare(self, request: Request) -> None:
         """Untimed work before a row's timed renders (build, JIT warm-up)."""

@@ -67,7 +67,7 @@ def test_cluster_render_is_bitwise_the_local_one(session, monkeypatch, case, par
 
 def test_worker_killed_mid_render_changes_nothing(session):
     scene = analytic_cases.get("interior_sphere").scene(rho=0.8, width=32, height=32)
-    kw = dict(spp=3072, seed=5, samples_per_launch=1024 * 64)
+    kw = dict(spp=4096, seed=5, samples_per_launch=1024 * 64)   # 8 tasks of 8 launches
     local = render(scene, **kw)
     killed = []
 

@@ -1,7 +1,7 @@
 """Renders on a Dask LocalCluster of two workers (fredholm/cluster.py) against the single-process render: the same
 bits for a grey, a spectral and a time case, whatever the grouping of launches into tasks; a worker killed during
-a render changes nothing; a failing task names its row; the CLI's exit codes and Ctrl-C as for local runs; a gate subset gives the same
-verdicts and figures."""
+a render changes nothing; a failing task names its row; the CLI's exit codes and Ctrl-C as for local runs; a gate
+subset and a compare row give the same verdicts and figures."""
 
 from __future__ import annotations
 

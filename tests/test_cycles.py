@@ -101,10 +101,49 @@ def test_spectra_are_sent_reduced_without_negative_channels():
 
 def test_not_translatable_reasons():
     ad = adapters.get("cycles")
-    for case, words in (("closed_box", "probes"), ("time_emission", "L_e"), ("interior_cap", "cap"),
-                        ("mirror_sphere", "probes")):
+    for case, words in (("closed_box", "point lights"), ("time_emission", "L_e"), ("interior_cap", "cap"),
+                        ("mirror_sphere", "one convex mesh seen from outside"), ("interior_point", "point lights")):
         with pytest.raises(NotTranslatable, match=words):
             ad.translate(case, {})
+
+
+def test_probe_footprint_coverage_is_exact():
+    """The clipped area of a convex polygon in the probe's square: a triangle holding the square covers all of
+    it, a half-plane through its centre half, a triangle beside it nothing."""
+    h = 0.5
+    assert cy.polygon_area(cy.clip_square(np.array([[-5.0, -5.0], [5.0, -5.0], [0.0, 5.0]]), h)) == 1.0
+    half = cy.clip_square(np.array([[0.0, -5.0], [5.0, -5.0], [5.0, 5.0], [0.0, 5.0]]), h)
+    assert abs(cy.polygon_area(half) - 0.5) < 1e-15
+    assert cy.polygon_area(cy.clip_square(np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]), h)) == 0.0
+
+
+def test_radiance_probes_become_tiny_orthographic_cameras():
+    """bsdf_furnace with Lambert: one 2×2-pixel orthographic camera per probe along its ray; the expected value
+    is the tessellation's: ρ L_env where the footprint lies on the icosphere (the case's own value), L_env beside
+    it, and the exact coverage mix for the grazing probe, whose footprint crosses the icosphere's silhouette
+    (the sphere's μ = 0.02 point lies outside the inscribed polyhedron)."""
+    from analytic_cases import bsdf_furnace
+
+    p = {"bsdf": "lambert"}
+    j = job("bsdf_furnace", **p)
+    cams = j["probe_cameras"]
+    scene = bsdf_furnace.scene(**p)
+    assert len(cams) == len(scene.sensor.rays) == 26 and (j["width"], j["height"]) == (2, 2)
+    ex = adapters.get("cycles").export("bsdf_furnace", p)
+    for cam, ray in zip(cams, scene.sensor.rays):
+        assert cam["kind"] == "orthographic" and np.allclose(cam["origin"], ray.origin)
+        assert np.allclose(cam["forward"], ray.direction) and cam["view_width"] == cy.PROBE_FOOTPRINT * ex.size
+        assert np.allclose(np.cross(cam["up"], cam["right"]), cam["forward"])
+    views = cy.probe_views(ex)
+    e = adapters.get("cycles").expected("bsdf_furnace", p)[0, :, 0]
+    own = bsdf_furnace.expected(**p)[0, :, 0]
+    full = [i for i, v in enumerate(views) if v["faces"] and abs(sum(c for _, c, _ in v["faces"]) - 1) < 1e-12]
+    assert len(full) == 23 and np.allclose(e[full], own[full], rtol=1e-14, atol=0)   # the mix rounds
+    assert np.array_equal(e[24:], [1.0, 1.0]) and not views[24]["faces"]
+    c0 = sum(c for _, c, _ in views[0]["faces"])
+    assert 0.2 < c0 < 0.4 and abs(e[0] - (1 - c0 + 0.8 * c0)) < 1e-15
+    # the probe at μ = 1 lies on an edge of the icosahedron: two faces, half each
+    assert [round(c, 12) for _, c, _ in views[23]["faces"]] == [0.5, 0.5]
 
 
 def test_motion_becomes_linear_keyframes_and_a_shutter():
@@ -220,6 +259,24 @@ def test_motion_blur_is_the_time_averaged_coverage():
     still = analytic_cases.get("moving_box").expected(t1=0.0)
     rms = lambda x: float(np.sqrt(np.mean((m - x) ** 2)))  # noqa: E731
     assert rms(ad.expected("moving_box", {})) < 0.2 * rms(still)
+
+
+def test_probe_furnace_lambert_and_a_planted_expected_value():
+    """bsdf_furnace with Lambert through the probe cameras: 16 × 4 spp lands on the tessellation's expected
+    value; judged against the case's own closed form (ρ at the grazing probe, which the mesh sent does not
+    reach: the sphere's value, not the icosphere's) the same render is biased."""
+    from fredholm import replicas
+
+    ad = _cycles()
+    p = {"bsdf": "lambert"}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=64, seed=4), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 64)
+    ok = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=ad.expected("bsdf_furnace", p))
+    assert ok.verdict == "no bias detected", ok.as_dict()
+    import analytic_cases
+
+    bad = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=analytic_cases.get("bsdf_furnace").expected(**p))
+    assert bad.verdict == "biased", bad.as_dict()
 
 
 @pytest.mark.slow

@@ -112,10 +112,10 @@ def _mesh(bpy, np, name: str, vertices, faces, mat):
     return ob
 
 
-def _camera(bpy, mathutils, cam: dict, width: int, height: int):
+def _camera(bpy, mathutils, cam: dict, width: int, height: int, name: str = "camera"):
     """Blender's camera looks down its local −Z with +Y up and +X right; the job's frame has columns
     right, up, forward, origin."""
-    data = bpy.data.cameras.new("camera")
+    data = bpy.data.cameras.new(name)
     data.clip_start, data.clip_end = float(cam["clip_start"]), float(cam["clip_end"])
     data.shift_x = data.shift_y = 0.0
     if cam["kind"] == "perspective":
@@ -127,7 +127,7 @@ def _camera(bpy, mathutils, cam: dict, width: int, height: int):
         data.type = "ORTHO"
         data.sensor_fit = "HORIZONTAL"   # ortho_scale spans the film's width
         data.ortho_scale = float(cam["view_width"])
-    ob = bpy.data.objects.new("camera", data)
+    ob = bpy.data.objects.new(name, data)
     r, u, f, o = (mathutils.Vector(cam[k]) for k in ("right", "up", "forward", "origin"))
     m = mathutils.Matrix.Identity(4)
     for i in range(3):
@@ -185,7 +185,9 @@ def main(path: str) -> int:
     world.cycles.sampling_method = job["world_sampling"]
     record["world.sampling_method"] = world.cycles.sampling_method
     scene.world = world
-    _camera(bpy, mathutils, job["camera"], int(job["width"]), int(job["height"]))
+    # a camera image, or (probes) one tiny orthographic camera per radiance probe, rendered one after another
+    cameras = [_camera(bpy, mathutils, c, int(job["width"]), int(job["height"]), f"camera_{j:03d}")
+               for j, c in enumerate(job.get("probe_cameras") or [job["camera"]])]
     mats = {}
     for i, sh in enumerate(job["shapes"]):
         key = (sh["material"], json.dumps(sh["emission"], sort_keys=True))
@@ -215,12 +217,15 @@ def main(path: str) -> int:
     build = time.perf_counter() - t_start
     # one render per seed (replicas: independent renders of the same scene, which Blender builds once); each
     # seed is set and read back like every other setting
+    # seed (one output per camera for probes); each seed is set and read back like every other setting
     seconds = []
-    for seed, output in zip(job["seeds"], job["outputs"]):
+    for seed, outputs in zip(job["seeds"], job["outputs"]):
         _set(scene.cycles, "seed", int(seed), "cycles", {})
-        r.filepath = output
         t0 = time.perf_counter()
-        bpy.ops.render.render(write_still=True)
+        for cam, output in zip(cameras, [outputs] if isinstance(outputs, str) else outputs):
+            scene.camera = cam
+            r.filepath = output
+            bpy.ops.render.render(write_still=True)
         seconds.append(time.perf_counter() - t0)
     record["cycles.seed"] = list(job["seeds"])
     out = {"render_seconds": seconds, "build_seconds": build, "settings": record,

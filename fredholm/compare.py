@@ -31,7 +31,6 @@ renderer (an adapter spec, fredholm/adapters, asked through adapters.Request and
 
 from __future__ import annotations
 
-import inspect
 import json
 import math
 import time
@@ -446,20 +445,15 @@ def choose_budget(n0: int, mdb0: float, seconds0: float | None, target: float, f
     return out
 
 
-# whether the gate's judge takes the expected image (for adapters judged against their own model definition)
-JUDGE_TAKES_EXPECTED = "expected" in inspect.signature(judge).parameters
-
-
 def model_of(ad, row: Row, r) -> tuple[str, np.ndarray, bool]:
     """(the model definition judged, the expected image, whether it is the case's own closed form). An adapter
     whose renderer defines a model differently (Mitsuba's separable Smith G) says which definition it is judged
     against (`model_definition(case, params)`, or Rendered.info["model"]) and gives its expected image
     (`expected(case, params)`); otherwise the case's closed form is judged."""
     own = analytic_cases.get(row.case).expected(**row.params)
-    f = getattr(ad, "model_definition", None)
-    model = (f(row.case, dict(row.params)) if callable(f) else None) or r.info.get("model") or DEFAULT_MODEL
-    g = getattr(ad, "expected", None)
-    e = np.asarray(g(row.case, dict(row.params)), np.float64) if callable(g) else own
+    model = ad.model_definition(row.case, dict(row.params)) or r.info.get("model") or DEFAULT_MODEL
+    g = ad.expected(row.case, dict(row.params))
+    e = own if g is None else np.asarray(g, np.float64)
     same = e.shape == own.shape and bool(np.array_equal(e, own))
     return str(model), (own if same else e), same
 
@@ -534,12 +528,6 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
             return run
         if e is None:
             run.model, e, own = model_of(ad, row, r)
-            if not own and not JUDGE_TAKES_EXPECTED:
-                run.status = run.verdict = "not translatable"
-                run.reason = (f"judged against {run.model}, which differs from the case's closed form: "
-                              "fredholm.gate.judge takes no expected image yet")
-                run.verdict_text = f"not translatable: {run.reason}"
-                return run
         spp = int(np.max(r.moments.n + r.moments.nan + r.moments.inf)) if n is None else (
             replicas.total(n, n_rep) if n_rep else n)
         sec = r.render_seconds if math.isfinite(r.render_seconds) else None
@@ -559,7 +547,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
             progress(run, j)
         if detect is not None and not fixed and j == 0:
             pilot = judge(chk, r.moments, level, sec or 0.0, per_pixel=None if r.has_variance else False,
-                          dof=getattr(r, "dof", None), **({} if own else {"expected": e}))
+                          dof=r.dof, **({} if own else {"expected": e}))
             floor = detection_floor(level, ROUNDING[chk.precision])
             run.budget = choose_budget(spp, pilot.min_detectable_bias, sec, detect, floor, cap)
             if pilot.verdict == "non-finite":
@@ -573,8 +561,8 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
     # the tail histogram where the renderer counts one (the reference tracer); the variance-calibration term
     # (residual spread) where it gives its own per-pixel variances
     res = judge(chk, r.moments, level, run.points[-1]["render_seconds"] or 0.0, r.info.get("build_options", ()),
-                per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None),
-                dof=getattr(r, "dof", None), **({} if own else {"expected": e}))
+                per_pixel=None if r.has_variance else False, tail=r.tail,
+                dof=r.dof, **({} if own else {"expected": e}))
     run.gate = res.as_dict()
     run.verdict, run.verdict_text = verdict_of(run.gate, r.has_variance)
     if run.budget is not None:
@@ -677,7 +665,7 @@ def main(args, mode: str) -> int:
     session = cluster.session_of(args)
     try:
         for ad in renderers:   # the reference tracer's renders go to the cluster; outside renderers stay here
-            if hasattr(ad, "cluster"):
+            if isinstance(ad, adapters.ReferenceAdapter):
                 ad.cluster = session
         rep = run(renderers, rows, args.seed, args.alpha, progress=None if args.quiet else _progress_line,
                   detect=detect, max_seconds=max_seconds)

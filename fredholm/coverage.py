@@ -53,15 +53,11 @@ def cell(adapter, case: str, params: dict) -> dict:
         analytic_cases.get(case).scene(**params)
     except InputError as exc:   # a choice the case itself refuses with its other defaults (e.g. disk + conductor)
         return {"translated": False, "reason": f"the case refuses these parameters: {exc}", "model_definition": None}
-    tr = getattr(adapter, "translate", None)
-    if tr is None:
-        return {"translated": True, "reason": None, "model_definition": None}
     try:
-        tr(case, params)
+        adapter.translate(case, params)   # None for a renderer that renders the case's scene itself
     except Exception as exc:   # NotTranslatable, or any failure of the translation: the reason is its message
         return {"translated": False, "reason": str(exc) or type(exc).__name__, "model_definition": None}
-    md = getattr(adapter, "model_definition", None)
-    return {"translated": True, "reason": None, "model_definition": md(case, params) if md else None}
+    return {"translated": True, "reason": None, "model_definition": adapter.model_definition(case, params)}
 
 
 def matrix(specs: list[str]) -> dict:

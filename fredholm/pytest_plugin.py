@@ -385,7 +385,7 @@ class _Item(pytest.Item):
         st = self.config.stash[STATE]
         # one Request through the adapter interface (fredholm.adapters): untimed preparation, then the adapter's
         # background work settled before the timed render; exr:DIR reads DIR/<label>.exr
-        req = adapters.Request(case, dict(params), label or "", None if getattr(st.adapter, "fixed_output", False)
+        req = adapters.Request(case, dict(params), label or "", None if st.adapter.fixed_output
                                else spp, None, seed, precision)
         adapters.prepare(st.adapter, req)
         adapters.settle([st.adapter])
@@ -427,13 +427,13 @@ class CheckItem(_Item):
         # the tail histogram where the adapter's Rendered carries one (the verdict heavy-tailed)
         # an adapter whose renderer defines the case's model differently gives its own expected image
         # (Mitsuba's rough conductor: separable Smith G); the check is judged against that definition
-        own = getattr(st.adapter, "expected", None)
-        exp = own(c.case, dict(c.params)) if callable(own) else None
-        if callable(getattr(st.adapter, "model_definition", None)):
-            self.user_properties.append(("model", st.adapter.model_definition(c.case, dict(c.params))))
+        exp = st.adapter.expected(c.case, dict(c.params))
+        model = st.adapter.model_definition(c.case, dict(c.params))
+        if model is not None:
+            self.user_properties.append(("model", model))
         res = gate.judge(c, r.moments, st.level, secs, info.get("build_options", ()),
                          info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0),
-                         per_pixel=None if r.has_variance else False, tail=getattr(r, "tail", None), expected=exp)
+                         per_pixel=None if r.has_variance else False, tail=r.tail, expected=exp)
         st.results[c.label] = res
         d = res.as_dict()
         for k in ("verdict", "expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",

@@ -225,10 +225,7 @@ def test_adapter_model_definition_is_judged_and_recorded():
     rep = compare.run([Own("own"), Other("other", scale=1.01)], rows, seed=2, image_metrics=False)
     v = {r.renderer: r for r in rep["runs"]}
     assert v["own"].summary()["model"] == "Mitsuba's own" and v["own"].verdict == "no bias detected"
-    if compare.JUDGE_TAKES_EXPECTED:
-        assert v["other"].verdict == "no bias detected"
-    else:
-        assert v["other"].verdict == "not translatable" and "expected image" in v["other"].reason
+    assert v["other"].verdict == "no bias detected"   # 1 % brighter, judged against its own 1 % brighter model
 
 
 def test_html_leads_with_the_verdict_matrix(tmp_path):

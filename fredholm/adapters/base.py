@@ -75,6 +75,20 @@ class Adapter:
     def available(self) -> tuple[bool, str]:
         return True, ""
 
+    def translate(self, case: str, params: dict):
+        """The renderer's own description of the case (its scene file or job), raising NotTranslatable where it
+        cannot express the case; None for a renderer that takes the case's scene as it is (fredholm coverage)."""
+        return None
+
+    def model_definition(self, case: str, params: dict) -> str | None:
+        """Which model definition the renderer is judged against where it differs from the case's closed form
+        (Mitsuba's rough conductor with separable Smith G, say); None: the case's own."""
+        return None
+
+    def expected(self, case: str, params: dict) -> np.ndarray | None:
+        """The expected image under `model_definition` (float64, the case's shape); None: the case's closed form."""
+        return None
+
     def render_replicas(self, request: Request, spp: int, seeds: list[int]) -> list[Rendered]:
         """One render of `spp` samples per seed (an adapter that renders them together, as Cycles does in one
         Blender process, overrides this)."""

@@ -182,12 +182,77 @@ def test_unavailable_says_how_to_get_it(monkeypatch, tmp_path):
     assert not ok and "make cycles" in why
 
 
+def _blender_ggx_albedo(alpha, n, k, mu, nodes=1200):
+    """a(μ) of Cycles' GGX Metallic BSDF transcribed from Blender 5.0's source (closure/bsdf_microfacet.h:
+    eval = F(ω_view·h) D/(4 cos θ_view) / (1 + Λ_view + Λ_light), bsdf_D, bsdf_lambda; closure/bsdf_util.h:
+    fresnel_conductor_polarized's u, v form), integrated directly over light directions (a tensor Gauss–Legendre
+    rule in cos θ and φ): a rule independent of brdfs/microfacet.py's quadrature over normals."""
+    a2 = alpha * alpha
+    lam = lambda c: 0.5 * (np.sqrt(1 + a2 * np.maximum(1 / (c * c) - 1, 0)) - 1)  # noqa: E731
+
+    def fresnel(c):
+        t1 = n * n - k * k - (1 - c * c)
+        t2 = np.sqrt(t1 * t1 + (2 * n * k) ** 2)
+        u, v2 = np.sqrt(np.maximum(0.5 * (t2 + t1), 0)), np.maximum(0.5 * (t2 - t1), 0)
+        rs = ((c - u) ** 2 + v2) / ((c + u) ** 2 + v2)
+        t3, t4 = (n * n - k * k) * c, 2 * n * k * c
+        rp = ((t3 - u) ** 2 + (t4 - np.sqrt(v2)) ** 2) / ((t3 + u) ** 2 + (t4 + np.sqrt(v2)) ** 2)
+        return (rs + rp) / 2
+
+    view = np.array([np.sqrt(1 - mu * mu), 0.0, mu])
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    C, P = np.meshgrid((x + 1) / 2, np.pi * (x + 1), indexing="ij")
+    W = np.outer(w / 2, w * np.pi)
+    s = np.sqrt(1 - C * C)
+    light = np.stack([s * np.cos(P), s * np.sin(P), C], -1)
+    h = light + view
+    h /= np.linalg.norm(h, axis=-1, keepdims=True)
+    D = a2 / (np.pi * (1 - h[..., 2] ** 2 + a2 * h[..., 2] ** 2) ** 2)
+    return float(np.sum(fresnel(h @ view) * D / (4 * mu) / (1 + lam(mu) + lam(C)) * W))
+
+
+def test_metallic_ggx_is_blenders_definition_to_the_error_bound():
+    """bsdf_furnace's default (the GGX conductor, α = 0.3, n = 1.5, k = 0, tint 0.8) becomes Cycles' Metallic BSDF:
+    GGX, physical conductor, Roughness = √α in float32. cycles_models.albedo (fredholm's conductor quadrature
+    at α = Roughness²) matches Blender's eval transcribed and integrated independently within ERROR_BOUND at the
+    hardest μ of the facets sent (the most grazing one), and at a metal and at normal incidence."""
+    from fredholm.adapters import cycles_models as cm
+
+    p = {}
+    (node,) = job("bsdf_furnace", **p)["materials"].values()
+    assert (node["node"], node["distribution"], node["fresnel"]) == ("metallic", "GGX", "PHYSICAL_CONDUCTOR")
+    assert node["roughness"] == float(np.float32(np.sqrt(0.3))) and node["weight"] == 0.8
+    assert node["ior"] == [1.5] * 3 and node["extinction"] == [0.0] * 3 and node["thin_film"] == 0.0
+    ex = adapters.get("cycles").export("bsdf_furnace", p)
+    mus = [mu for v in cy.probe_views(ex) for _, _, mu in v["faces"]]
+    hardest = min(mus)
+    alpha = cm.metallic_alpha(node["roughness"])
+    assert abs(alpha - 0.3) < 1e-7
+    for mu, n, k in ((hardest, 1.5, 0.0), (hardest, 0.2, 3.0), (1.0, 1.5, 0.0)):
+        got = cm.albedo(dict(node, ior=[n] * 3, extinction=[k] * 3, weight=1.0), mu)
+        ref = _blender_ggx_albedo(alpha, n, k, mu)
+        assert np.all(np.abs(got - ref) < cm.ERROR_BOUND), (mu, n, k, got, ref)
+    # the planted mapping α = Roughness moves a(μ) by far more than any render's error
+    wrong = cm.albedo(node, hardest, alpha_of=lambda r: r)
+    assert np.all(np.abs(wrong / cm.albedo(node, hardest) - 1) > 0.1)
+
+
+def test_metallic_refusals_name_the_reason():
+    ad = adapters.get("cycles")
+    with pytest.raises(NotTranslatable, match="Beckmann"):
+        ad.translate("bsdf_furnace", {"distribution": 1})
+    with pytest.raises(NotTranslatable, match="not derived"):
+        from fredholm.adapters import cycles_models as cm
+
+        cm.albedo({"node": "metallic", "distribution": "MULTI_GGX", "fresnel": "PHYSICAL_CONDUCTOR"}, 0.5)
+
+
 def test_coverage_lists_the_translated_cases():
     p = subprocess.run([sys.executable, "-m", "fredholm", "coverage", "--renderer", "cycles", "--json"],
                        capture_output=True, text=True, check=True)
     cases = json.loads(p.stdout)["translated_cases"]["cycles"]
     assert {"interior_sphere", "convex_furnace", "generalized_furnace", "mesh_furnace", "spectral_sphere",
-            "narrowband_sphere", "colorchecker_furnace", "moving_box"} <= set(cases)
+            "narrowband_sphere", "colorchecker_furnace", "moving_box", "bsdf_furnace"} <= set(cases)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -277,6 +342,43 @@ def test_probe_furnace_lambert_and_a_planted_expected_value():
 
     bad = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=analytic_cases.get("bsdf_furnace").expected(**p))
     assert bad.verdict == "biased", bad.as_dict()
+
+
+def test_probe_furnace_ggx_metallic_and_planted_roughness_and_fresnel(monkeypatch):
+    """bsdf_furnace's default row (GGX conductor) through Cycles' Metallic BSDF, 16 × 32 spp: no bias detected
+    against Blender's definition; the same render judged against a wrong roughness mapping (α = Roughness, not
+    Roughness²) or against Cycles' pre-4.2 approximate conductor Fresnel ((n² + k²)cos² − 2n cos + 1)/(…), which
+    differs from the exact one by 30–40 % in a(μ) at n = 1.5, is biased: the render itself says which definition
+    bpy 5.0.1 has. (At 4 spp per replica the same row reads +1.8 %, z ≈ 5.6: docs/renderers.md.)"""
+    from fredholm import replicas
+    from fredholm.adapters import cycles_models as cm
+    from brdfs import microfacet as mf
+
+    ad = _cycles()
+    p = {}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+
+    def verdict():
+        cm._conductor_albedo.cache_clear()
+        return judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=ad.expected("bsdf_furnace", p)).verdict
+
+    assert verdict() == "no bias detected"
+    albedo = cm.albedo
+    with monkeypatch.context() as m:
+        m.setattr(cm, "albedo", lambda node, mu: albedo(node, mu, alpha_of=lambda x: x))
+        assert verdict() == "biased"
+
+    def approximate(c, n, k):
+        c = np.clip(c, 0, 1)
+        t = (n * n + k * k) * c * c
+        return ((t - 2 * n * c + 1) / (t + 2 * n * c + 1)
+                + (n * n + k * k - 2 * n * c + c * c) / (n * n + k * k + 2 * n * c + c * c)) / 2
+
+    with monkeypatch.context() as m:
+        m.setattr(mf, "fresnel_conductor", approximate)
+        assert verdict() == "biased"
+    assert verdict() == "no bias detected"
 
 
 @pytest.mark.slow

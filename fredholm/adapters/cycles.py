@@ -19,6 +19,7 @@ Translation:
 | irradiance probe | not translated (no cosine-weighted point sensor) |
 | shapes | flat-shaded triangle meshes (scene_export: icosphere, disk polygon, exact rectangles and meshes) |
 | lambert ρ | Diffuse BSDF, colour ρ, roughness 0 (Lambert ρ/π: Blender manual, "Diffuse BSDF") |
+| conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
 | max_depth k (scattering events) | max bounces and every per-type limit k − 1 (Cycles still makes the light connection at its last vertex: k − 1 bounces are k scattering events, see below); unbounded: 1024, Cycles' hard maximum |
@@ -214,7 +215,32 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
     if m.model == "lambert":
         return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
                 "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
+    if m.model == "conductor":
+        return _metallic(name, m)
     raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
+
+
+def _metallic(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our GGX conductor as Cycles' Metallic BSDF: distribution GGX (single scattering), Fresnel Physical
+    Conductor with IOR n and Extinction k in every channel, Roughness √α (Blender's α = Roughness²), a grey tint
+    as the closure's weight (cycles_models says why this is fredholm's conductor exactly)."""
+    alpha, dist = float(m.params["alpha"]), int(m.params["distribution"])
+    n, k = float(m.params["eta"]), float(m.params["k"])
+    if dist != 0:
+        raise NotTranslatable(f"material {name!r}: Beckmann conductor: Cycles' Beckmann Lambda is Walter's "
+                              "rational approximation, cut to 0 at a >= 1.6 (bsdf_lambda_from_sqr_alpha_tan_n), "
+                              "not the exact erfc form; its albedo is not derived here")
+    tint = reduce_rgb(m.albedo, "reflectance")
+    if not np.all(tint == tint[0]):
+        raise NotTranslatable(f"material {name!r}: a coloured conductor tint (the physical conductor has no "
+                              "colour input; a grey tint is sent as the closure's weight)")
+    return {"node": "metallic", "distribution": "GGX", "fresnel": "PHYSICAL_CONDUCTOR",
+            "roughness": cycles_models.roughness_of_alpha(alpha), "ior": [n] * 3, "extinction": [k] * 3,
+            "thin_film": 0.0, "weight": float(tint[0]),
+            "model": f"Cycles Metallic BSDF, GGX (single scattering), physical conductor n = {n:g}, k = {k:g}, "
+                     f"Roughness = sqrt(alpha) (alpha = {alpha:g}), tint {float(tint[0]):g}: Blender 5.0's "
+                     "definition (height-correlated Smith G2, exact Fresnel) is our GGX conductor, whose "
+                     "quadrature gives a(mu) per facet"}
 
 
 # Time. Our time t is Blender's frame 1 + t (one time unit per frame; keyframes and the current frame may be

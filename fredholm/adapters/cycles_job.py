@@ -46,11 +46,24 @@ def _bsdf(nt, m: dict):
     if kind == "diffuse":
         return _node(nt, "ShaderNodeBsdfDiffuse", Color=_rgba(m["color"]), Roughness=float(m["roughness"]))
     if kind == "metallic":
-        n = _node(nt, "ShaderNodeBsdfMetallic", _distribution=m["distribution"], _fresnel_type="PHYSICAL_CONDUCTOR",
+        n = _node(nt, "ShaderNodeBsdfMetallic", _distribution=m["distribution"], _fresnel_type=m["fresnel"],
                   Roughness=float(m["roughness"]), Anisotropy=0.0)
-        n.inputs["Base Color"].default_value = _rgba(m["color"])
+        # Base Color and Edge Tint are F82's inputs: disabled (unused) under the physical conductor
         n.inputs["IOR"].default_value = tuple(float(x) for x in m["ior"])
         n.inputs["Extinction"].default_value = tuple(float(x) for x in m["extinction"])
+        n.inputs["Thin Film Thickness"].default_value = float(m["thin_film"])
+        got = (n.distribution, n.fresnel_type, n.inputs["Roughness"].default_value)
+        if got[:2] != (m["distribution"], m["fresnel"]) or got[2] != float(m["roughness"]) and \
+                abs(got[2] - float(m["roughness"])) > 1e-7:
+            raise ValueError(f"Metallic BSDF: set {m['distribution']}, {m['fresnel']}, {m['roughness']}; "
+                             f"Blender holds {got}")
+        if float(m["weight"]) != 1.0:   # a grey tint t: t × the closure (Mix Shader: (1 − t) black + t BSDF)
+            mix = nt.nodes.new("ShaderNodeMixShader")
+            mix.inputs["Fac"].default_value = float(m["weight"])
+            black = _node(nt, "ShaderNodeEmission", Color=(0.0, 0.0, 0.0, 1.0), Strength=0.0)
+            nt.links.new(black.outputs["Emission"], mix.inputs[1])
+            nt.links.new(n.outputs[0], mix.inputs[2])
+            return mix
         return n
     if kind == "glossy":
         return _node(nt, "ShaderNodeBsdfGlossy", _distribution=m["distribution"], Color=_rgba(m["color"]),

@@ -11,6 +11,7 @@ import pytest
 
 from fredholm import adapters
 from fredholm.adapters import cycles as cy
+from fredholm.adapters import scene_export as se
 from fredholm.adapters import NotTranslatable
 from fredholm.gate import Check, judge
 from reference_renderer.errors import InputError
@@ -111,10 +112,10 @@ def test_probe_footprint_coverage_is_exact():
     """The clipped area of a convex polygon in the probe's square: a triangle holding the square covers all of
     it, a half-plane through its centre half, a triangle beside it nothing."""
     h = 0.5
-    assert cy.polygon_area(cy.clip_square(np.array([[-5.0, -5.0], [5.0, -5.0], [0.0, 5.0]]), h)) == 1.0
-    half = cy.clip_square(np.array([[0.0, -5.0], [5.0, -5.0], [5.0, 5.0], [0.0, 5.0]]), h)
-    assert abs(cy.polygon_area(half) - 0.5) < 1e-15
-    assert cy.polygon_area(cy.clip_square(np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]), h)) == 0.0
+    assert se.polygon_area(se.clip_square(np.array([[-5.0, -5.0], [5.0, -5.0], [0.0, 5.0]]), h)) == 1.0
+    half = se.clip_square(np.array([[0.0, -5.0], [5.0, -5.0], [5.0, 5.0], [0.0, 5.0]]), h)
+    assert abs(se.polygon_area(half) - 0.5) < 1e-15
+    assert se.polygon_area(se.clip_square(np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]), h)) == 0.0
 
 
 def test_radiance_probes_become_tiny_orthographic_cameras():
@@ -137,13 +138,13 @@ def test_radiance_probes_become_tiny_orthographic_cameras():
     views = cy.probe_views(ex)
     e = adapters.get("cycles").expected("bsdf_furnace", p)[0, :, 0]
     own = bsdf_furnace.expected(**p)[0, :, 0]
-    full = [i for i, v in enumerate(views) if v["faces"] and abs(sum(c for _, c, _ in v["faces"]) - 1) < 1e-12]
+    full = [i for i, v in enumerate(views) if v.faces and abs(sum(c for _, c, _ in v.faces) - 1) < 1e-12]
     assert len(full) == 23 and np.allclose(e[full], own[full], rtol=1e-14, atol=0)   # the mix rounds
-    assert np.array_equal(e[24:], [1.0, 1.0]) and not views[24]["faces"]
-    c0 = sum(c for _, c, _ in views[0]["faces"])
+    assert np.array_equal(e[24:], [1.0, 1.0]) and not views[24].faces
+    c0 = sum(c for _, c, _ in views[0].faces)
     assert 0.2 < c0 < 0.4 and abs(e[0] - (1 - c0 + 0.8 * c0)) < 1e-15
     # the probe at μ = 1 lies on an edge of the icosahedron: two faces, half each
-    assert [round(c, 12) for _, c, _ in views[23]["faces"]] == [0.5, 0.5]
+    assert [round(c, 12) for _, c, _ in views[23].faces] == [0.5, 0.5]
 
 
 def test_motion_becomes_linear_keyframes_and_a_shutter():

@@ -52,14 +52,15 @@ def test_depth_and_estimator_settings_are_explicit(max_depth, total):
 def test_scene_mapping_interior_sphere_and_convex_furnace():
     ex = se.export(analytic_cases.get("interior_sphere").scene(rho=0.9, Le=2.0, width=8, height=8))
     job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
-    s = _props(job["scene"])
+    s = _props(job["scene"] + job["cameras"][0])
     assert s["scene.camera.type"] == "perspective" and float(s["scene.camera.fieldofview"]) == 90.0
     assert s["scene.materials.m000.type"] == "matte" and s["scene.materials.m000.kd"] == "0.9 0.9 0.9"
     assert s["scene.materials.m000.emission"] == "2.0 2.0 2.0"
     (v, f), = job["meshes"].values()
     assert len(f) == 5120 and np.allclose(np.linalg.norm(v, axis=1), 1.0)
     ex = se.export(analytic_cases.get("convex_furnace").scene(width=8))
-    s = _props(luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)["scene"])
+    job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
+    s = _props(job["scene"] + job["cameras"][0])
     assert s["scene.camera.type"] == "orthographic" and s["scene.camera.screenwindow"] == "-1.25 1.25 -1.25 1.25"
     assert s["scene.lights.env.type"] == "constantinfinite" and s["scene.lights.env.color"] == "1.5 1.5 1.5"
 
@@ -75,10 +76,13 @@ def test_two_sided_disk_is_two_back_to_back_copies():
 
 def test_coverage_lists_the_translatable_cases():
     """Eight at their defaults: the five matte scenes, the spectral furnaces through the shared clamped RGB
-    reduction and moving_box through LuxCore's object motion (probes and LuxCore's other materials are not
-    mapped yet)."""
+    reduction and moving_box through LuxCore's object motion; bsdf_furnace with Lambert through the probe
+    cameras (LuxCore's other materials are not mapped yet)."""
     m = coverage.matrix(["luxcore"])
     got = m["translated_cases"]["luxcore"]
+    lam = [r["cells"]["luxcore"] for r in m["rows"] if r["case"] == "bsdf_furnace" and
+           r["parameters"].get("bsdf") == "lambert"]
+    assert lam and lam[0]["translated"] and "footprint" in lam[0]["model_definition"], lam
     assert {"interior_sphere", "convex_furnace", "mesh_furnace", "generalized_furnace", "colorchecker_furnace",
             "spectral_sphere", "narrowband_sphere", "moving_box"} <= set(got), got
     cells = {r["case"]: r["cells"]["luxcore"] for r in m["rows"] if not r["parameters"]}
@@ -104,7 +108,8 @@ def test_motion_keys_and_shutter():
     """moving_box: one LuxCore motion key per fredholm key, the local-to-world matrix column by column
     (translation in elements 12–14), the shutter [t0, t1]; a turn during the shutter is refused."""
     ad = adapters.get("luxcore")
-    s = _props(ad.translate("moving_box", {"width": 8, "D": 1.1, "t0": 0.25, "t1": 0.75})["scene"])
+    job = ad.translate("moving_box", {"width": 8, "D": 1.1, "t0": 0.25, "t1": 0.75})
+    s = _props(job["scene"] + job["cameras"][0])
     assert s["scene.camera.shutteropen"] == "0.25" and s["scene.camera.shutterclose"] == "0.75"
     assert float(s["scene.objects.s000_0.motion.0.time"]) == 0.0 and float(s["scene.objects.s000_0.motion.1.time"]) == 1.0
     m0 = np.array(s["scene.objects.s000_0.motion.0.transformation"].split(), float)
@@ -179,3 +184,38 @@ def test_finding_luxcore_image_lies_one_pixel_row_low():
     assert n.min() >= 1
     assert np.array_equal(rgb[..., 1], one_row_low), "LuxCore's image no longer lies one row low: " \
         f"dark rows {sorted(set(np.nonzero(rgb[..., 1] < 0.5)[0]))} (the screen window's: 3..6)"
+
+
+def test_radiance_probes_become_tiny_orthographic_cameras_rolled_against_the_row_offset():
+    """bsdf_furnace with Lambert: one 2×2-pixel orthographic camera per probe along its ray, and the expected
+    value of the tessellation (scene_export.probe_expected, shared with Cycles). LuxCore's image lies one pixel
+    row low (the finding above): each camera is rolled about its ray so that its footprint moved by one pixel
+    row, either way, covers the same faces by the same fractions; the default roll would not (the grazing probe,
+    whose footprint the silhouette cuts, would read 0.064 more: a planted unrolled camera is caught here)."""
+    from analytic_cases import bsdf_furnace
+
+    p = {"bsdf": "lambert"}
+    ad = adapters.get("luxcore")
+    job = ad.translate("bsdf_furnace", p)
+    c = _props(job["config"])
+    assert job["probes"] and len(job["cameras"]) == 26 and (c["film.width"], c["film.height"]) == ("2", "2")
+    ex = se.export(bsdf_furnace.scene(**p), motion=True)
+    ups = luxcore.probe_ups(ex)
+    for cam, ray, up in zip(job["cameras"], ex.sensor.rays, ups):
+        s = _props(cam)
+        assert s["scene.camera.type"] == "orthographic"
+        assert np.allclose([float(x) for x in s["scene.camera.lookat.orig"].split()], ray[0])
+        assert np.allclose(np.subtract([float(x) for x in s["scene.camera.lookat.target"].split()], ray[0]), ray[1])
+        assert np.allclose([float(x) for x in s["scene.camera.up"].split()], up) and abs(up @ ray[1]) < 1e-12
+        h = se.PROBE_FOOTPRINT * ex.size / 2
+        assert np.allclose([float(x) for x in s["scene.camera.screenwindow"].split()], [-h, h, -h, h])
+    alb = lambda name, mu: np.full(3, mu)   # noqa: E731 - a μ-dependent albedo: every face's weight shows
+    e = se.probe_expected("bsdf_furnace", ex, alb, "LuxCore", ups=ups)
+    for shift in (0.5, -0.5):
+        assert np.abs(se.probe_expected("bsdf_furnace", ex, alb, "LuxCore", shift, ups) - e).max() < 1e-12
+    unrolled = se.probe_expected("bsdf_furnace", ex, alb, "LuxCore", 0.5) - se.probe_expected(
+        "bsdf_furnace", ex, alb, "LuxCore")
+    assert np.abs(unrolled).max() > 0.01
+    got = ad.expected("bsdf_furnace", p)[0, :, 0]
+    own = bsdf_furnace.expected(**p)[0, :, 0]
+    assert np.allclose(got[1:], own[1:], rtol=1e-14, atol=0) and 0.9 < got[0] < own[0] + 0.2

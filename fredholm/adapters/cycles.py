@@ -283,100 +283,22 @@ def motion_keys(motion, shutter) -> list[dict] | None:
     return out
 
 
-# Probes. Cycles has no radiance sensor, so each radiance probe (origin o, direction d: it reads L(o, −d)) is a
-# tiny orthographic camera at o looking along d, PROBE_PIXELS × PROBE_PIXELS pixels over a square footprint of
-# width w = PROBE_FOOTPRINT × the scene's size centred on the probe's ray. The probe's value sent back is the
-# mean of its P² pixels, i.e. the box mean of the radiance leaving along −d over the whole footprint (the pixels
-# tile it). Its expected value is computed for the mesh actually sent (`probe_view`): in a scene of one convex
-# mesh in a furnace the front-facing faces' projections along d tile the silhouette without overlap, and on a
-# flat face the leaving radiance is the same at every point (one normal, one view direction: a(μ_f) L_env), so
-#     E[probe] = Σ_f c_f a(μ_f) L_env + (1 − Σ_f c_f) L_env,
-# with c_f the exact fraction of the square covered by face f's projection (Sutherland–Hodgman clipping in
-# float64). A footprint inside one facet gives its a(μ_f) L_env; one on an edge (bsdf_furnace's probe at μ = 1
-# lies on an edge of the icosahedron) or across the silhouette (its grazing probe) the exact mix. Each pixel's
-# expectation is the box mean over its part, so their mean is unbiased for this value whatever the sampler does
-# within a pixel. The variance comes from the replicas (the spread of the probe's pixel mean between independent
-# renders), whatever the correlation between pixels within one render.
-PROBE_PIXELS = 2
-PROBE_FOOTPRINT = 1e-3
-# cases whose expected value for the tessellated probes is derived here (`probe_expected`)
-PROBE_CASES = {"bsdf_furnace": "convex furnace of one BSDF: a(mu) L_env at the mu of each facet under the probe's "
-                               "footprint, weighted by its exact covered fraction (L_env beside the mesh)"}
-CONVEX_KINDS = ("sphere", "disk", "rectangle")
+# Probes. Cycles has no radiance sensor: each radiance probe is a tiny orthographic camera along its ray, judged
+# against the exact coverage mix of the facets under its footprint (scene_export.probe_view, shared with LuxCore).
+PROBE_PIXELS = scene_export.PROBE_PIXELS
+PROBE_FOOTPRINT = scene_export.PROBE_FOOTPRINT
+PROBE_CASES = scene_export.PROBE_CASES
 
 
-def clip_square(poly: np.ndarray, h: float) -> np.ndarray:
-    """A convex polygon (k, 2) clipped to the square |x|, |y| ≤ h (Sutherland–Hodgman)."""
-    for axis, sign in ((0, 1), (0, -1), (1, 1), (1, -1)):
-        if len(poly) == 0:
-            break
-        inside = sign * poly[:, axis] <= h
-        out = []
-        for i in range(len(poly)):
-            a, b = poly[i], poly[(i + 1) % len(poly)]
-            ia, ib = inside[i], inside[(i + 1) % len(poly)]
-            if ia:
-                out.append(a)
-            if ia != ib:
-                t = (sign * h - a[axis]) / (b[axis] - a[axis])
-                out.append(a + t * (b - a))
-        poly = np.asarray(out).reshape(-1, 2)
-    return poly
+def _probe_camera(view: scene_export.ProbeView, ex: scene_export.Export) -> dict:
+    return {"kind": "orthographic", "right": view.right.tolist(), "up": view.up.tolist(),
+            "forward": view.forward.tolist(), "origin": view.origin.tolist(), "fov_y": None,
+            "view_width": float(view.width), "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
 
 
-def polygon_area(p: np.ndarray) -> float:
-    if len(p) < 3:
-        return 0.0
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
-
-
-def probe_view(ex: scene_export.Export, o: np.ndarray, d: np.ndarray, index: int) -> dict:
-    """The camera of one radiance probe and the faces under its footprint: [(face, covered fraction, μ)]."""
-    d = scene_export.unit(d)
-    up, right = scene_export.tangent_frame(d)   # up × right = d: Blender's camera frame (right, up, −d)
-    w = PROBE_FOOTPRINT * ex.size
-    h = 0.5 * w
-    if len(ex.shapes) != 1 or ex.shapes[0].kind not in CONVEX_KINDS or \
-            (ex.shapes[0].kind == "sphere" and ex.shapes[0].analytic["orientation"] == "inward"):
-        raise NotTranslatable("probes: the footprint's expected value is derived for one convex mesh seen from "
-                              "outside (no occlusion between its faces)")
-    sh = ex.shapes[0]
-    n = sh.face_normals
-    mu = -(n @ d)
-    rel = sh.triangles - o
-    if np.any(np.einsum("fvj,j->fv", rel, d) <= 0):
-        raise NotTranslatable(f"probe {index}: the probe's origin is not in front of the whole mesh")
-    p = np.stack([rel @ right, rel @ up], axis=-1)                        # (F, 3, 2)
-    # the faces the probe sees: the front faces (a disk is seen from either side: all its faces)
-    facing = np.abs(mu) > 0 if sh.kind != "sphere" else mu > 0
-    near = facing & (p[..., 0].min(1) < h) & (p[..., 0].max(1) > -h) & (p[..., 1].min(1) < h) & \
-        (p[..., 1].max(1) > -h)
-    faces = []
-    for f in np.flatnonzero(near):
-        c = polygon_area(clip_square(p[f], h)) / (w * w)
-        if c > 0:
-            faces.append((int(f), float(c), float(mu[f])))
-    if sum(c for _, c, _ in faces) > 1 + 1e-9:
-        raise AssertionError(f"probe {index}: faces overlap in projection")   # pragma: no cover - convex meshes
-    return {"camera": _probe_camera(o, d, right, up, w, ex), "footprint": w, "faces": faces}
-
-
-def _probe_camera(o, d, right, up, w, ex) -> dict:
-    return {"kind": "orthographic", "right": right.tolist(), "up": up.tolist(), "forward": d.tolist(),
-            "origin": np.asarray(o, np.float64).tolist(), "fov_y": None, "view_width": float(w),
-            "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
-
-
-def probe_views(ex: scene_export.Export) -> list[dict]:
+def probe_views(ex: scene_export.Export) -> list[scene_export.ProbeView]:
     """One certified probe camera per radiance probe (irradiance probes are not translated)."""
-    if ex.sensor.irradiance:
-        raise NotTranslatable("irradiance probes: Cycles has no cosine-weighted point sensor (its cameras read "
-                              "radiance)")
-    if not ex.sensor.rays:
-        raise NotTranslatable("a probe sensor without radiance probes")
-    return [probe_view(ex, np.asarray(o, np.float64), np.asarray(d, np.float64), i)
-            for i, (o, d) in enumerate(ex.sensor.rays)]
+    return scene_export.probe_views(ex, "Cycles")
 
 
 def translate_export(ex: scene_export.Export, options: dict | None = None) -> dict:
@@ -385,7 +307,7 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
     if ex.point_lights:
         raise NotTranslatable("point lights: not translated to Cycles lights yet")
     if isinstance(ex.sensor, scene_export.Probes):
-        views = probe_views(ex)
+        views = [_probe_camera(x, ex) for x in probe_views(ex)]
         v = scene_export.View("orthographic", np.eye(4), PROBE_PIXELS, PROBE_PIXELS, view_width=1.0)
     else:
         views = None
@@ -409,7 +331,7 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
     if views is not None:
         cam = None
     return {"frame": frame, "subframe": sub, "width": v.width, "height": v.height, "camera": cam,
-            "probe_cameras": None if views is None else [x["camera"] for x in views],
+            "probe_cameras": views,
             "materials": mats, "shapes": shapes,
             "environment": env, "world_sampling": "AUTOMATIC" if env else "NONE",
             "cycles": cycles_settings(ex, options), "view_settings": dict(VIEW),
@@ -423,23 +345,12 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
 
 
 def probe_expected(case: str, params: dict, ex: scene_export.Export) -> np.ndarray:
-    """The expected probe values (1, N, 3) for the tessellation sent and the certified footprints (PROBE_CASES)."""
-    if case not in PROBE_CASES:
-        raise NotTranslatable(f"{case}: its probes' closed form is of the analytic shapes; none is derived here "
-                              "for the tessellation sent")
-    if ex.environment is None or ex.point_lights or any(sh.emission is not None for sh in ex.shapes):
-        raise NotTranslatable(f"{case}: the furnace argument needs a constant environment as the only light")
-    env = reduce_rgb(ex.environment, "emission")
-    out = []
-    for view in probe_views(ex):
-        (sh,) = ex.shapes
-        node = material(sh.material, ex.materials[sh.material])
-        covered = sum(c for _, c, _ in view["faces"])
-        # a footprint inside the silhouette: the clipped areas sum to 1 up to rounding (1e-15), normalised
-        full = abs(covered - 1.0) < 1e-12
-        mix = sum(c * cycles_models.albedo(node, mu) for _, c, mu in view["faces"])
-        out.append(env * (mix / covered if full else (1.0 - covered) + mix))
-    return np.asarray(out, np.float64)[None]
+    """The expected probe values (1, N, 3) for the tessellation sent and the certified footprints (PROBE_CASES),
+    with Blender's definition of the material (cycles_models.albedo)."""
+    def albedo(name, mu):
+        return cycles_models.albedo(material(name, ex.materials[name]), mu)
+
+    return scene_export.probe_expected(case, ex, albedo, "Cycles")
 
 
 def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seeds: list[int]) -> Path:

@@ -9,6 +9,7 @@ description of fredholm/adapters/scene_export.py (every shape a triangle mesh) m
 | perspective camera (vertical fov) | `perspective`, `fieldofview` over the film's shorter side (converted) |
 | orthographic camera (view_width) | `orthographic`, `screenwindow` = ±view_width/2 × ±view_height/2 |
 | pixel = box-filtered mean | `film.filter.type` BOX, `film.filter.width` 0.5 (a 1-pixel box), RANDOM sampler |
+| radiance probe (o, d) | a 2 × 2-pixel orthographic camera at o along d over a footprint 1e-3 × scene size, rolled about d (below); the probe's value is its pixels' mean, judged against the exact coverage mix of the facets under the footprint (scene_export.probe_view, shared with Cycles; bsdf_furnace) |
 | shapes | meshes (Scene.DefineMesh), the neutral description's triangles (icospheres, polygons) |
 | lambert | `matte`, kd = ρ (LuxCore's matte is Lambertian, on both sides) |
 | uniform area emission (one-sided) | the material's `emission` (LuxCore's triangle lights emit on the geometric front) |
@@ -43,6 +44,17 @@ same 560 rim pixels against the expected image moved one row down give max |t| 3
 560), mean t² 1.18 (Student t₁₅: 1.15), and the whole image −0.003 %. A pixel-aligned black square renders
 exactly one row low (tests/test_luxcore.py, test_finding_luxcore_image_lies_one_pixel_row_low).
 
+Probes and the row offset. A probe camera whose footprint is uniform (inside one facet, or beside the mesh) is
+not affected by the one-row offset: the square one pixel row higher sees the same constant radiance. A footprint
+cut by an edge (a facet edge, or the silhouette at bsdf_furnace's grazing probe) is: with the default camera
+frame, the grazing probe's square moved by one row (half the footprint) reads 0.064 L_env more at ρ = 0.8. So
+each probe camera is rolled about its ray (scene_export.shift_proof_ups) until its square moved one pixel row
+either way covers the same faces by the same fractions (to 1e-12): a square cut by one straight edge keeps its
+fractions when moved along that edge. The offset then changes no probe's expected value, whether LuxCore keeps
+it or not; a probe with a vertex under its footprint is refused. Each camera is one render of the child (the
+scene parsed once, a new session per camera); its pixels get thousands of samples for a small spp target
+(batch.haltspp is checked between passes of a 4-pixel film), so n is the SAMPLECOUNT sum.
+
 Finding: LuxCore's default roulette loses light of a coloured throughput (LuxCore 2.11.2, PATHCPU; not
 compensated here). spectral_sphere at its defaults (albedo sent as linear sRGB (0, 0.611, 0.958), emission
 (1.205, 0.948, 0.909), unbounded depth → path.pathdepth.total 1024), 8 × 8, 4 replicas × 256 spp: with LuxCore's
@@ -58,7 +70,7 @@ scene_export.export(motion=True), one LuxCore object motion key per key (local-t
 `motion_props`), the shutter as scene.camera.shutteropen/close (each sample's time uniform over it).
 
 Not translated (`why_not`): what scene_export cannot carry (L_e(t), cap emission or ports), a turn during the
-shutter, probes (LuxCore renders cameras only), point lights, and every material but lambert (LuxCore's roughmatte, metal2,
+shutter, irradiance probes (no cosine-weighted sensor), probes of cases other than bsdf_furnace, point lights, and every material but lambert (LuxCore's roughmatte, metal2,
 glass and roughglass are their own models: metal2 and roughglass on Schlick's microfacet distribution, not
 fredholm's GGX/Beckmann; no expected value for them is computed yet), and closed forms that do not survive the
 tessellation (scene_export.expected).
@@ -180,23 +192,23 @@ def motion_props(name: str, motion, shutter) -> list[str]:
     return out
 
 
+def albedo(m: se.MaterialSpec, mu: float) -> np.ndarray:
+    """The directional albedo a(μ) per channel of LuxCore's material for one of ours (what a furnace probe of a
+    convex object reads, over L_env): matte kd = ρ is Lambertian, a(μ) = kd at every μ."""
+    if not 0.0 < mu <= 1.0:
+        raise NotTranslatable(f"a probe sees the back of a {m.model} surface (cos θ_o = {mu:.3g})")
+    if m.model == "lambert":
+        return np.asarray(_rgb(m.albedo, "material", "reflectance"), np.float64)
+    raise NotTranslatable(f"the albedo of LuxCore's material for {m.model} is not derived")
+
+
 def depth_of(max_depth: int) -> int:
     """LuxCore's path.pathdepth.total for fredholm's max_depth: LuxCore counts the camera ray's vertex too."""
     return UNBOUNDED_DEPTH if max_depth < 0 else max_depth + 1
 
 
-def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
-    """The job: LuxCore scene and config properties (text), and the meshes (name → (vertices, faces))."""
-    if not isinstance(ex.sensor, se.View):
-        raise NotTranslatable("probes: LuxCore renders camera images only (no radiance or irradiance sensor)")
-    if ex.point_lights:
-        raise NotTranslatable("point lights: not mapped to LuxCore yet (no translatable case has one with a camera)")
-    for name, m in ex.materials.items():
-        if m.model not in MATERIALS:
-            raise NotTranslatable(f"material {name!r}: {m.model}: LuxCore's own models (roughmatte, metal2 and "
-                                  "roughglass on Schlick's distribution, glass) have no expected value computed "
-                                  "yet")
-    v = ex.sensor
+def camera_lines(v: se.View, up=None) -> list[str]:
+    """LuxCore's camera properties for a View (`up`: the probe cameras' roll)."""
     lines = []
     if v.kind == "perspective":
         fov = v.fov_y if v.width >= v.height else math.degrees(
@@ -206,10 +218,49 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
         hw = v.view_width / 2
         hh = hw * v.height / v.width
         lines += ['scene.camera.type = "orthographic"', f"scene.camera.screenwindow = {-hw!r} {hw!r} {-hh!r} {hh!r}"]
-    lines += [f"scene.camera.lookat.orig = {_vec(v.origin)}", f"scene.camera.lookat.target = {_vec(v.origin + v.forward)}",
-              f"scene.camera.up = {_vec(v.up)}",
-              # each sample's time is Lerp(u, shutteropen, shutterclose), u uniform (Camera::GenerateRayTime)
-              f"scene.camera.shutteropen = {float(v.shutter[0])!r}", f"scene.camera.shutterclose = {float(v.shutter[1])!r}"]
+    return lines + [f"scene.camera.lookat.orig = {_vec(v.origin)}",
+                    f"scene.camera.lookat.target = {_vec(v.origin + v.forward)}",
+                    f"scene.camera.up = {_vec(v.up if up is None else up)}",
+                    # each sample's time is Lerp(u, shutteropen, shutterclose), u uniform (Camera::GenerateRayTime)
+                    f"scene.camera.shutteropen = {float(v.shutter[0])!r}",
+                    f"scene.camera.shutterclose = {float(v.shutter[1])!r}"]
+
+
+def probe_ups(ex: se.Export) -> list[np.ndarray]:
+    """Each probe camera's up: a roll under which LuxCore's one-row offset (see the finding above) leaves the
+    footprint's expected value unchanged (scene_export.shift_proof_ups with one pixel row, 1/PROBE_PIXELS)."""
+    return se.shift_proof_ups(ex, "LuxCore", 1.0 / se.PROBE_PIXELS)
+
+
+def probe_cameras(ex: se.Export) -> list[list[str]]:
+    """One PROBE_PIXELS² orthographic camera per radiance probe (scene_export.probe_view), rolled by probe_ups."""
+    views = se.probe_views(ex, "LuxCore", 0.0, probe_ups(ex))
+    P = se.PROBE_PIXELS
+    out = []
+    for x in views:
+        frame = np.eye(4)   # look_at's columns: left = −right, up, forward, origin
+        frame[:3, 0], frame[:3, 1], frame[:3, 2], frame[:3, 3] = -x.right, x.up, x.forward, x.origin
+        out.append(camera_lines(se.View("orthographic", frame, P, P, view_width=x.width)))
+    return out
+
+
+def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
+    """The job: LuxCore scene and config properties (text), the meshes (name → (vertices, faces)), and the
+    cameras (one for a View; one per radiance probe, `probe_cameras`)."""
+    if ex.point_lights:
+        raise NotTranslatable("point lights: not mapped to LuxCore yet (no translatable case has one with a camera)")
+    for name, m in ex.materials.items():
+        if m.model not in MATERIALS:
+            raise NotTranslatable(f"material {name!r}: {m.model}: LuxCore's own models (roughmatte, metal2 and "
+                                  "roughglass on Schlick's distribution, glass) have no expected value computed "
+                                  "yet")
+    if isinstance(ex.sensor, se.Probes):
+        cameras = probe_cameras(ex)
+        v = se.View("orthographic", np.eye(4), se.PROBE_PIXELS, se.PROBE_PIXELS, view_width=1.0)
+    else:
+        v = ex.sensor
+        cameras = [camera_lines(v)]
+    lines = []
     meshes = {}
     used = {}
     for i, sh in enumerate(ex.shapes):
@@ -262,14 +313,16 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
            "film.imagepipelines.0.0.type": '"NOP"',
            "film.outputs.0.type": '"RGB"', "film.outputs.0.filename": '"rgb.exr"',
            "film.outputs.1.type": '"SAMPLECOUNT"', "film.outputs.1.filename": '"n.exr"'}
-    return {"scene": "\n".join(lines) + "\n", "config": "\n".join(f"{k} = {x}" for k, x in cfg.items()) + "\n",
+    return {"scene": "\n".join(lines) + "\n", "cameras": ["\n".join(c) + "\n" for c in cameras],
+            "probes": isinstance(ex.sensor, se.Probes), "config": "\n".join(f"{k} = {x}" for k, x in cfg.items()) + "\n",
             "meshes": meshes, "settings": {k: x.strip('"') for k, x in cfg.items() if not k.startswith("film.outputs")}}
 
 
 def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray, float, str, float]:
-    """Render a `translate` job in the child: (RGB (H, W, 3) float64 and SAMPLECOUNT (H, W), both with rows from
-    the top as the tracer's; the render seconds; LuxCore's version; the seconds since t0 spent writing the job).
-    A failed child is a RuntimeError with the last lines of its output and LuxCore's log."""
+    """Render a `translate` job in the child: (RGB float64 and SAMPLECOUNT, rows from the top as the tracer's:
+    (H, W, 3) and (H, W) for a camera, (K, H, W, 3) and (K, H, W) for K probe cameras; the render seconds;
+    LuxCore's version; the seconds since t0 spent writing the job). A failed child is a RuntimeError with the last
+    lines of its output and LuxCore's log."""
     t0 = time.perf_counter() if t0 is None else t0
     with tempfile.TemporaryDirectory(prefix="fredholm-luxcore-") as d:
         files = {}
@@ -277,7 +330,7 @@ def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray,
             np.savez(Path(d) / f"{name}.npz", vertices=vv, faces=ff)
             files[name] = f"{name}.npz"
         (Path(d) / "job.json").write_text(json.dumps({"scene": job["scene"], "config": job["config"],
-                                                      "meshes": files}))
+                                                      "cameras": job["cameras"], "meshes": files}))
         build = time.perf_counter() - t0
         env = dict(os.environ, PYTHONNOUSERSITE="1")
         p = subprocess.run([sys.executable, str(CHILD), d], capture_output=True, text=True, timeout=TIMEOUT,
@@ -291,7 +344,10 @@ def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray,
         rgb, n, seconds = np.asarray(r["rgb"], np.float64), np.asarray(r["n"]), float(r["seconds"])
         version = str(r["version"])
     # LuxCore's film rows run from the bottom; the tracer's from the top
-    return rgb[::-1], n[::-1], seconds, version, build
+    rgb, n = rgb[:, ::-1], n[:, ::-1]
+    if job.get("probes"):
+        return rgb, n, seconds, version, build
+    return rgb[0], n[0], seconds, version, build
 
 
 def why_not(scene) -> str | None:
@@ -335,6 +391,9 @@ class LuxCoreAdapter(Adapter):
                 if case not in se.SHAPE_INDEPENDENT:
                     se.same_coverage(case, params, ex)
                 e = mod.expected_reduced(se.reduce_rgb, **params) @ srgb_to_xyz().T
+            elif isinstance(ex.sensor, se.Probes):
+                e = se.probe_expected(case, ex, lambda name, mu: albedo(ex.materials[name], mu), "LuxCore",
+                                      ups=probe_ups(ex))
             else:
                 e = se.expected(case, params, ex)
             self._ex[key] = (ex, e)
@@ -351,7 +410,11 @@ class LuxCoreAdapter(Adapter):
         import analytic_cases
 
         mod = analytic_cases.get(case)
-        how = se.mesh_note(case) or "the case's closed form (its meshes are exact)"
+        if isinstance(self._export(case, params)[0].sensor, se.Probes):
+            how = (se.PROBE_CASES[case] + "; probes as 2x2-pixel orthographic cameras, each rolled so that "
+                   "LuxCore's one-row image offset leaves its footprint's expected value unchanged")
+        else:
+            how = se.mesh_note(case) or "the case's closed form (its meshes are exact)"
         if mod.expected_reduced is not None:
             how += "; spectra reduced to linear sRGB by the tracer's rule (scene_export.to_rgb), judged in XYZ"
         return "LuxCore matte = Lambert; " + how
@@ -371,6 +434,10 @@ class LuxCoreAdapter(Adapter):
         t0 = time.perf_counter()
         job = translate(ex, self.settings, req.count, req.seed)
         rgb, n, seconds, version, build = run_job(job, t0)
+        if job["probes"]:
+            # each probe: the mean of its camera's pixel means (each unbiased for its pixel's box mean, whatever
+            # its count), over the samples of all its pixels
+            rgb, n = rgb.mean(axis=(1, 2))[None], n.sum(axis=(1, 2))[None]
         if mod.spectral:   # judged in XYZ (the case's channels)
             rgb = rgb @ srgb_to_xyz().T
         nn = np.repeat(n[..., None], 3, -1).astype(np.uint64)

@@ -3,9 +3,9 @@
 It imports numpy and pyluxcore only, never fredholm or scipy: pyluxcore's bundled TBB malloc proxy makes a later
 import of scipy's extension modules abort the process ("free(): invalid pointer", measured with pyluxcore
 2.11.2), and a Python log handler has crashed the interpreter at exit. The job directory holds job.json (the
-scene and render-configuration properties as LuxCore's text syntax, the meshes' files and the sample target);
-the child writes out.npz (the RGB film output, the SAMPLECOUNT output, the render seconds, the engine's own
-sample count) and leaves through os._exit so that no library tears down at exit.
+scene, camera and render-configuration properties as LuxCore's text syntax, one render per camera, the meshes'
+files and the sample target); the child writes out.npz (per camera the RGB film output and the SAMPLECOUNT
+output; the render seconds) and leaves through os._exit so that no library tears down at exit.
 """
 
 import json
@@ -29,29 +29,36 @@ def main(job_dir: str) -> None:
         scene.DefineMesh(name, [tuple(map(float, x)) for x in v], [tuple(map(int, x)) for x in f],
                          None, None, None, None)
     sp = pyluxcore.Properties()
-    sp.SetFromString(job["scene"])
+    sp.SetFromString(job["scene"] + job["cameras"][0])
     scene.Parse(sp)
-    cp = pyluxcore.Properties()
-    cp.SetFromString(job["config"])
-    session = pyluxcore.RenderSession(pyluxcore.RenderConfig(cp, scene))
-    t0 = time.perf_counter()
-    session.Start()
-    # the halt condition (batch.haltspp) is checked by UpdateStats
-    while not session.HasDone():
-        time.sleep(0.005)
-        session.UpdateStats()
-    seconds = time.perf_counter() - t0
-    stats = session.GetStats()
-    total = float(stats.Get("stats.renderengine.pass").GetFloat())
-    session.Stop()
-    film = session.GetFilm()
-    w, h = film.GetWidth(), film.GetHeight()
-    rgb = np.zeros(w * h * 3, np.float32)
-    film.GetOutputFloat(pyluxcore.FilmOutputType.RGB, rgb)
-    n = np.zeros(w * h, np.uint32)
-    film.GetOutputUInt(pyluxcore.FilmOutputType.SAMPLECOUNT, n)
-    np.savez(os.path.join(job_dir, "out.npz"), rgb=rgb.reshape(h, w, 3), n=n.reshape(h, w),
-             seconds=seconds, passes=total, version=pyluxcore.Version())
+    rgbs, ns, seconds = [], [], 0.0
+    for k, cam in enumerate(job["cameras"]):
+        if k:   # the next probe camera on the same scene (meshes, materials and lights kept)
+            cam_props = pyluxcore.Properties()
+            cam_props.SetFromString(cam)
+            scene.Parse(cam_props)
+        cp = pyluxcore.Properties()
+        cp.SetFromString(job["config"])
+        session = pyluxcore.RenderSession(pyluxcore.RenderConfig(cp, scene))
+        t0 = time.perf_counter()
+        session.Start()
+        # the halt condition (batch.haltspp) is checked by UpdateStats
+        while not session.HasDone():
+            time.sleep(0.002)
+            session.UpdateStats()
+        seconds += time.perf_counter() - t0
+        session.Stop()
+        film = session.GetFilm()
+        w, h = film.GetWidth(), film.GetHeight()
+        rgb = np.zeros(w * h * 3, np.float32)
+        film.GetOutputFloat(pyluxcore.FilmOutputType.RGB, rgb)
+        n = np.zeros(w * h, np.uint32)
+        film.GetOutputUInt(pyluxcore.FilmOutputType.SAMPLECOUNT, n)
+        rgbs.append(rgb.reshape(h, w, 3))
+        ns.append(n.reshape(h, w))
+        del film, session
+    np.savez(os.path.join(job_dir, "out.npz"), rgb=np.stack(rgbs), n=np.stack(ns), seconds=seconds,
+             version=pyluxcore.Version())
     log.flush()
     sys.stdout.flush()
     os._exit(0)

@@ -225,7 +225,7 @@ def test_metallic_ggx_is_blenders_definition_to_the_error_bound():
     assert node["roughness"] == float(np.float32(np.sqrt(0.3))) and node["weight"] == 0.8
     assert node["ior"] == [1.5] * 3 and node["extinction"] == [0.0] * 3 and node["thin_film"] == 0.0
     ex = adapters.get("cycles").export("bsdf_furnace", p)
-    mus = [mu for v in cy.probe_views(ex) for _, _, mu in v["faces"]]
+    mus = [mu for v in cy.probe_views(ex) for _, _, mu in v.faces]
     hardest = min(mus)
     alpha = cm.metallic_alpha(node["roughness"])
     assert abs(alpha - 0.3) < 1e-7

@@ -44,7 +44,7 @@ def main(job_dir: str) -> None:
         session.Start()
         # the halt condition (batch.haltspp) is checked by UpdateStats
         while not session.HasDone():
-            time.sleep(0.002)
+            time.sleep(0.005)
             session.UpdateStats()
         seconds += time.perf_counter() - t0
         session.Stop()

@@ -185,8 +185,13 @@ def cell(r) -> str:
     v = r.verdict
     if v == "biased":
         t = f"biased {_pct(s['rel_bias'], '+.3f')} ± {_pct(s['stderr'])}"
-        if r.gate and r.gate["p_value"] >= r.gate["level"]:
-            t = f"biased locally ({r.gate['pixel_failures']} of {r.gate['pixel_tests']} tiles)"
+        g = r.gate
+        if g and g["p_value"] >= g["level"]:
+            if g["pixel_failures"]:
+                t = f"biased locally ({g['pixel_failures']} of {g['pixel_tests']} tiles)"
+            else:   # neither test rejects: the colour-difference check did (colorchecker_furnace's ΔE2000)
+                de, bound = _fmt(g.get("delta_e"), ".3g"), _fmt(g.get("delta_e_bound"), ".3g")
+                t = f"biased: ΔE2000 {de} above its bound {bound}"
     elif v == "no bias detected":
         t = f"no bias detected; detects {_pct(s['min_detectable_bias'])}"
     elif v == "heavy-tailed":

@@ -370,3 +370,22 @@ def test_renders_wait_for_mitsubas_thread_pool(monkeypatch):
     monkeypatch.setattr(mitsuba, "_LAST_END", time.perf_counter())
     mitsuba.settle()
     assert time.perf_counter() - mitsuba._LAST_END >= mitsuba.SETTLE_SECONDS
+
+
+def test_matrix_cell_names_the_test_that_rejected():
+    """A biased cell says which test rejected: the whole image (bias ± s.e.), only the per-pixel tiles, or only
+    the ΔE2000 check of colorchecker_furnace (before, the last read 'biased locally (0 of 0 tiles)')."""
+    from fredholm import report
+
+    row = compare.plan(["colorchecker_furnace"])[0]
+    gate = {"expected_mean": 1.0, "measured_mean": 1.0, "stderr": 1e-4, "z": 0.1, "p_value": 0.9, "level": 1e-5,
+            "min_detectable_bias": 1e-3, "spp": 64, "pixel_failures": 0, "pixel_tests": 0, "delta_e": 23.4,
+            "delta_e_bound": 0.0037}
+    run_ = compare.Run("cycles", row, gate=gate, verdict="biased")
+    assert report.cell(run_) == "biased: ΔE2000 23.4 above its bound 0.0037"
+    run_.gate = {**gate, "pixel_failures": 2, "pixel_tests": 16, "delta_e": None, "delta_e_bound": None}
+    assert report.cell(run_) == "biased locally (2 of 16 tiles)"
+    run_.gate = {**gate, "measured_mean": 1.01, "p_value": 1e-9}
+    assert report.cell(run_) == "biased +1.000 % ± 0.010 %"
+    head, rows = report.matrix({"renderers": ["cycles"], "rows": [row.label], "runs": [run_]})
+    assert head == ["row", "cycles"] and rows == [[(row.label, ""), ("biased +1.000 % ± 0.010 %", "biased")]]

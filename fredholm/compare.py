@@ -44,7 +44,7 @@ from reference_renderer.errors import InputError
 
 from . import adapters, calibration, cluster, metrics, replicas, tails
 from .options import parse_value
-from .gate import Check, judge, tests_per_case
+from .gate import Check, check_seed, judge, tests_per_case
 from .stats import ROUNDING, detection_floor, power_at, sidak_level
 
 
@@ -315,10 +315,6 @@ def parse_renderers(text: str) -> list[adapters.Adapter]:
 DEFAULT_MODEL = "fredholm closed form"
 
 
-def _seed(seed: int, i: int, j: int) -> int:
-    return (seed * 7919 + 104729 * i + 15485863 * j) % 2 ** 32
-
-
 @dataclass
 class Run:
     """One renderer on one row: its series, the test on the largest count and the verdict."""
@@ -483,7 +479,7 @@ def _failure_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text}"[:300]
 
 
-def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: int, progress=None,
+def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=None,
             image_metrics: bool = True, others=(), detect: float | None = None,
             max_seconds: float | None = None) -> Run:
     """One renderer on one row: the series (row.counts, or with `detect` a pilot and the budget it gives),
@@ -509,7 +505,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, row_index: 
     j = 0
     while j < len(counts):
         n = counts[j]
-        s = _seed(seed, row_index, j)
+        s = check_seed(seed, row.label, j)   # the j-th count of the row: its own samples
         req = adapters.Request(row.case, dict(row.params), row.label, n, None, s, row.precision, settings)
         try:
             if j == 0:
@@ -592,9 +588,9 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
     m = (sum(tests_per_case(r.case, r.params) for r in rows) + 1) * len(renderers)
     level = sidak_level(alpha, m)
     runs = []
-    for i, row in enumerate(rows):
+    for row in rows:
         for ad in renderers:
-            runs.append(run_one(ad, row, seed, level, i, progress, image_metrics, renderers, detect, max_seconds))
+            runs.append(run_one(ad, row, seed, level, progress, image_metrics, renderers, detect, max_seconds))
     ref = next((a.name for a in renderers if a.name.startswith("reference")), None)
     for r in runs:
         if r.status != "ok" or ref is None:

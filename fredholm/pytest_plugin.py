@@ -19,8 +19,9 @@ Options (each also an ini key, `fredholm_renderer = reference` in pytest.ini / [
     --fredholm-cases LIST      comma-separated case names or check labels (default: every case of the plan)
     --fredholm-mode quick|full the gate's plan (default quick)
     --fredholm-alpha A         one family-wise false-alarm budget over all the selected fredholm tests (1e-3)
-    --fredholm-seed S          the run's seed (default 1); a check's seed depends only on S and its place in
-                               the plan, so selecting fewer checks does not change the others' images
+    --fredholm-seed S          the run's seed (default 1); a check's seed depends only on S and its label
+                               (fredholm.gate.check_seed), so selecting fewer checks, or a row added to the
+                               plan, does not change the others' images
     --fredholm-brdfs LIST      run the BRDF property suite on these models (`all`, or comma-separated names)
     --fredholm-only            run only fredholm's tests, deselecting the project's own
     --fredholm-bsdf-source F   (repeatable) your own OpenCL version of a model file, replacing fredholm's file
@@ -47,7 +48,6 @@ The BRDF suite runs once, during collection (its test ids come from its results)
 from __future__ import annotations
 
 import importlib
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -153,7 +153,7 @@ def _split(text: str | None) -> list[str]:
 
 
 def _selected_checks(config, mode: str):
-    """(index in the plan, Check) for the --fredholm-cases selection (case names or check labels)."""
+    """The checks of the plan in the --fredholm-cases selection (case names or check labels)."""
     import analytic_cases
 
     from . import gate
@@ -165,7 +165,7 @@ def _selected_checks(config, mode: str):
     if bad:
         raise _usage("--fredholm-cases", f"unknown case or check {bad[0]!r}",
                      "use case names (" + ", ".join(analytic_cases.CASES) + ") or check labels of `fredholm check`")
-    return [(i, c) for i, c in enumerate(full) if not want or c.case in want or c.label in want]
+    return [c for c in full if not want or c.case in want or c.label in want]
 
 
 @pytest.hookimpl(tryfirst=True)  # before -k / -m deselection, which then applies to fredholm's tests too
@@ -197,9 +197,9 @@ def pytest_collection_modifyitems(session, config, items):
     if spec:
         st.adapter = resolve_adapter(config, spec)
         by_case: dict[str, CaseCollector] = {}
-        for i, c in _selected_checks(config, mode):
+        for c in _selected_checks(config, mode):
             col = by_case.get(c.case) or by_case.setdefault(c.case, CaseCollector.from_parent(root, name=c.case))
-            new.append(CheckItem.from_parent(col, name=c.label, check=c, index=i))
+            new.append(CheckItem.from_parent(col, name=c.label, check=c))
         if "interior_sphere" in by_case:
             new.append(ConvergenceItem.from_parent(by_case["interior_sphere"], name="convergence_slope"))
         if by_case:  # after the checks, whose terms it pools
@@ -260,8 +260,8 @@ def pytest_configure(config):
 
 class _Order:
     """After every other plugin's reordering (pytest-randomly shuffles the items): the variance calibration
-    moves behind the checks whose terms it pools, and the checks keep their seeds (a check's seed depends on
-    its place in the plan, not in the run)."""
+    moves behind the checks whose terms it pools; the checks keep their seeds (a check's seed depends on its
+    label, not on its place in the run)."""
 
     @pytest.hookimpl(trylast=True)
     def pytest_collection_modifyitems(self, session, config, items):
@@ -409,9 +409,9 @@ class _Item(pytest.Item):
 class CheckItem(_Item):
     """One check of the gate's plan, judged by fredholm.gate.judge at the run's Šidák level."""
 
-    def __init__(self, *, check, index, **kw):
+    def __init__(self, *, check, **kw):
         super().__init__(**kw)
-        self.check, self.index = check, index
+        self.check = check
         self.add_marker(pytest.mark.fredholm_case(check.case))
 
     def runtest(self):
@@ -419,7 +419,7 @@ class CheckItem(_Item):
 
         st = self.config.stash[STATE]
         c = self.check
-        seed = (st.seed * 7919 + 104729 * self.index) % 2 ** 32
+        seed = gate.check_seed(st.seed, c.label)
         r, secs = self._render(c.case, c.params, c.spp, seed, c.precision, label=c.label)
         info = r.info or {}
         # without per-pixel variances (images with no var.* channels) the whole-image test takes its standard
@@ -492,28 +492,20 @@ class CalibrationItem(_Item):
 
 
 class ConvergenceItem(_Item):
-    """log RMSE against log N for the interior sphere (ρ = 0.7, NEE) over independent seeds: slope −½ for an
-    unbiased estimator; a plateau (slope above −0.4) means bias."""
-
-    COUNTS = (16, 64, 256, 1024)
-    PARAMS = {"rho": 0.7, "nee": True, "width": 32, "height": 32}
+    """The gate's convergence check (fredholm.gate.convergence_slope) on the renderer: log RMSE against log N
+    for the interior sphere (ρ = 0.7, NEE) over independent seeds, slope −½ for an unbiased estimator; a plateau
+    (slope above −0.4) means bias."""
 
     def runtest(self):
-        import numpy as np
-
-        import analytic_cases
+        from . import gate
 
         st = self.config.stash[STATE]
-        e = analytic_cases.get("interior_sphere").expected(**self.PARAMS)[..., 1]
-        rmse = []
-        for i, n in enumerate(self.COUNTS):
-            r, _ = self._render("interior_sphere", self.PARAMS, n, (st.seed * 1000003 + 17 * i + 5) % 2 ** 32, "f32")
-            rmse.append(float(np.sqrt(np.mean((r.moments.mean[..., 1] - e) ** 2))))
-        slope = float(np.polyfit(np.log(self.COUNTS), np.log(rmse), 1)[0])
-        self.user_properties.append(("slope", slope))
-        if not (math.isfinite(slope) and -0.6 <= slope <= -0.4):
-            raise FredholmFailure(f"log RMSE against log N over N = {list(self.COUNTS)}: slope {slope:+.3f}, "
-                                  f"expected −0.5 (pass in [−0.6, −0.4]); RMSE {rmse}")
+        cv = gate.convergence_slope(lambda n, seed: self._render(gate.CONVERGENCE_CASE, gate.CONVERGENCE_PARAMS, n,
+                                                                 seed, "f32")[0].moments.mean, st.seed)
+        self.user_properties.append(("slope", cv["slope"]))
+        if not cv["passed"]:
+            raise FredholmFailure(f"log RMSE against log N over N = {cv['counts']}: slope {cv['slope']:+.3f}, "
+                                  f"expected −0.5 (pass in [−0.6, −0.4]); RMSE {cv['rmse']}")
 
 
 class BrdfItem(_Item):

@@ -47,7 +47,8 @@ def test_check_passes_exit_0_with_junit_json_and_a_readable_log(tmp_path):
 
 def test_check_fails_exit_1_naming_the_check(tmp_path, monkeypatch, capsys):
     # a planted tracer bug (NaN BSDF weights on 1 % of the samples) through the command line the CI job runs
-    monkeypatch.setattr(gate, "run", functools.partial(gate.run, mutant="nan_weight"))
+    # `fredholm check` calls the runners' run (fredholm/gate/runners.py)
+    monkeypatch.setattr(gate.runners, "run", functools.partial(gate.run, mutant="nan_weight"))
     rc = cli.main(["check", "convex_furnace", "--out", str(tmp_path), "--junit", str(tmp_path / "j.xml")])
     out = capsys.readouterr().out
     assert rc == 1 and "verdict: FAIL (4 checks, 4 failed)" in out

@@ -113,6 +113,40 @@ def test_holm_sidak():
     assert gate.holm_sidak(np.array([1e-9, 1e-9, 1e-9]), 0.05) == 3
 
 
+def test_check_seeds_follow_labels_not_places():
+    """A check's seed is a function of the run's seed and its label: a row inserted at the front of the plan, or
+    a selection of cases, leaves every other check's seed; distinct labels, runs and series get distinct seeds."""
+    full = gate.plan("quick")
+    seeds = {c.label: gate.check_seed(1, c.label) for c in full}
+    assert len(set(seeds.values())) == len(full) and all(0 <= s < 2 ** 32 for s in seeds.values())
+    assert len({c.label for c in full + gate.FULL_EXTRA}) == len(full) + len(gate.FULL_EXTRA)   # labels unique
+    inserted = [gate.Check("new_row", "convex_furnace", {}, "f32", 16)] + full
+    assert {c.label: gate.check_seed(1, c.label) for c in inserted[1:]} == seeds
+    assert all(gate.check_seed(1, c.label) == seeds[c.label] for c in gate.plan("quick", ["closed_box"]))
+    assert gate.check_seed(2, "cap") != seeds["cap"] and gate.check_seed(1, "cap", 1) != seeds["cap"]
+    assert gate.CONVERGENCE not in seeds   # the convergence series has its own seeds
+    # the function itself is fixed (SHA-256 of "seed/label/series"): the same images on every platform
+    assert gate.check_seed(1, "cap") == 3419380402
+
+
+def test_the_runs_render_at_check_seed(monkeypatch):
+    """The convergence series (the gate's and the pytest plugin's, through convergence_slope) renders its i-th
+    count at check_seed(seed, CONVERGENCE, i), the seed the one formula gives, whatever that formula is."""
+    import numpy as np
+
+    asked = []
+
+    def spy(seed, label, series=0):
+        asked.append((seed, label, series))
+        return 12345
+
+    monkeypatch.setattr(gate.checks, "check_seed", spy)
+    seen = []
+    cv = gate.convergence_slope(lambda n, s: seen.append(s) or np.zeros((32, 32, 3)), 7)
+    assert seen == [12345] * 4 and asked == [(7, gate.CONVERGENCE, i) for i in range(4)]
+    assert cv["name"] == gate.CONVERGENCE
+
+
 @pytest.mark.slow
 def test_gate_false_alarm_rate_over_50_seeds(dev):
     """With α = 1e-3 per run, 50 runs of the quick gate raise any false alarm with probability ≤ 5 %."""

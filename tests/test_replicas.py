@@ -57,7 +57,7 @@ def test_between_replica_variance_is_unbiased_for_uneven_counts():
 
 def _verdicts(ad, seeds, level, detect=None, counts=(70000,)):
     row = compare.Row("planted", CASE, PARAMS, counts)
-    return [compare.run_one(ad, row, s, level, 0, image_metrics=False, detect=detect) for s in seeds]
+    return [compare.run_one(ad, row, s, level, image_metrics=False, detect=detect) for s in seeds]
 
 
 def test_false_alarm_rate_holds_with_the_t_reference_and_not_with_the_normal():
@@ -109,7 +109,7 @@ class HiddenReference(adapters.ReferenceAdapter):
 def test_hidden_variance_reference_through_compare(bias, expect):
     level = sidak_level(1e-3, 3)
     row = compare.Row("hidden", CASE, {"rho": 0.5, "width": 32, "height": 32}, (16,))
-    r = compare.run_one(HiddenReference(16, bias), row, 3, level, 0, image_metrics=False, detect=0.005)
+    r = compare.run_one(HiddenReference(16, bias), row, 3, level, image_metrics=False, detect=0.005)
     assert r.verdict == expect, r.verdict_text
     assert r.info["replicas"]["R"] == 16 and r.gate["pixel_tests"] > 0
 
@@ -120,10 +120,10 @@ def test_hidden_variance_reference_false_alarms_and_power_over_seeds():
     0.5 % biased one on at least 16 (measured power)."""
     level = sidak_level(1e-3, 3)
     row = compare.Row("hidden", CASE, {"rho": 0.5, "width": 32, "height": 32}, (16,))
-    clean = [compare.run_one(HiddenReference(16), row, s, level, 0, image_metrics=False, detect=0.005)
+    clean = [compare.run_one(HiddenReference(16), row, s, level, image_metrics=False, detect=0.005)
              for s in range(20)]
     assert sum(r.verdict == "biased" for r in clean) <= 1
-    biased = [compare.run_one(HiddenReference(16, 0.005), row, s, level, 0, image_metrics=False, detect=0.005)
+    biased = [compare.run_one(HiddenReference(16, 0.005), row, s, level, image_metrics=False, detect=0.005)
               for s in range(20)]
     assert sum(r.verdict == "biased" for r in biased) >= 16
 

@@ -1,0 +1,151 @@
+"""The gate's reports of a run (the dict `run` returns): check.md (`markdown`), the CI log's fixed-width summary
+within 120 columns (`console`) and JUnit XML (`junit`: one testcase per check, the variance calibration, the
+convergence slope and each BRDF property, named as the pytest plugin names the same tests). A --cluster run
+is described by fredholm.cluster.describe."""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+
+from .. import calibration, cluster
+from ..brdf_names import result_ids
+
+
+def _tail_text(t: dict) -> str:
+    a = (t.get("tail") or {}).get("alpha")
+    return "–" if a is None else ("∞" if a == math.inf else f"{a:.2f} ± {t['tail']['alpha_se']:.2f}")
+
+
+def calibration_short(c: dict) -> str:
+    """The console's line (fits a CI log's 120 columns): ratio, tiles, z, p, verdict."""
+    if not c.get("dof"):
+        return "variance calibration: no informative tiles"
+    stat = "S/K" if c.get("method") == "halves" else "ratio R"
+    return (f"variance calibration: {stat} {c['ratio']:.4f} over {c['dof']} tiles (1 when calibrated), "
+            f"z {c['z']:+.2f}, p {c['p_value']:.2g}: {'pass' if c['passed'] else 'FAIL (variances miscalibrated)'}")
+
+
+def markdown(rep: dict) -> str:
+    n_tests = (sum(2 * max(1, len(t.get("channels", []))) for t in rep["cases"]) + ("convergence" in rep)
+               + ("variance_calibration" in rep))
+    lines = ["# fredholm check", "",
+             f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
+             f"{n_tests} tests (Šidák level {rep['level_per_test']:.2g} "
+             f"each). Device: {rep['device'].get('platform', '?')} / {rep['device'].get('device', '?')}.", "",
+             "| check | prec | spp | expected | measured | z | p | min detectable bias (90 %) | pixel tests "
+             "(fail) | max pixel \\|z\\| | NaN | Inf | vertices/sample | s | tail index | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for t in rep["cases"]:
+        lines.append(
+            f"| {t['name']} | {t['precision']} | {t['spp']} | {t['expected_mean']:.6g} | {t['measured_mean']:.6g} | "
+            f"{t['z']:+.2f} | {t['p_value']:.3g} | {100 * t['min_detectable_bias']:.3f} % | {t['pixel_tests']} "
+            f"({t['pixel_failures']}) | {t['worst_pixel_z']:.2f} | {t['nan_count']} | {t['inf_count']} | "
+            f"{t['vertices_per_sample']:.2f} | {t['seconds']:.2f} | {_tail_text(t)} | "
+            f"{t['verdict'] if t['passed'] else '**' + t['verdict'] + '**'} |")
+    de = [t for t in rep["cases"] if "delta_e" in t]
+    if de:
+        lines += ["", "ColorChecker in D65 against colour-science (ΔE2000 of the fully covered pixels; bound = "
+                  "noise at the test's z + the fixed ASTM-E308-vs-exact gap):", "",
+                  "| check | ΔE2000 | bound | of which method gap | verdict |", "|---|---|---|---|---|"]
+        lines += [f"| {t['name']} | {t['delta_e']:.4f} | {t['delta_e_bound']:.4f} | {t['delta_e_method_gap']:.4f} | "
+                  f"{'pass' if t['delta_e'] <= t['delta_e_bound'] else '**FAIL**'} |" for t in de]
+    if rep.get("rgb_vs_spectral"):
+        lines += ["", "RGB against spectral rendering of the same scene (report, not a check):", "",
+                  "| scene | Y exact | Y spectral (rel) | Y RGB (rel) | xy exact | xy spectral | xy RGB |",
+                  "|---|---|---|---|---|---|---|"]
+        f2 = lambda v: f"({v[0]:.4f}, {v[1]:.4f})"  # noqa: E731
+        lines += [f"| {r['scene']} | {r['Y_exact']:.4f} | {r['Y_spectral']:.4f} ({100 * r['rel_Y_spectral']:+.2f} %) | "
+                  f"{r['Y_rgb']:.4f} ({100 * r['rel_Y_rgb']:+.2f} %) | {f2(r['xy_exact'])} | {f2(r['xy_spectral'])} | "
+                  f"{f2(r['xy_rgb'])} |" for r in rep["rgb_vs_spectral"]]
+    if "variance_calibration" in rep:
+        lines += ["", calibration.describe(rep["variance_calibration"], of="check")]
+    if "convergence" in rep:
+        c = rep["convergence"]
+        lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
+                  f"(expected −0.5, pass in [−0.6, −0.4]): {'pass' if c['passed'] else '**FAIL**'}."]
+    if rep.get("cluster"):
+        lines += ["", f"Rendered on a Dask cluster: {cluster.describe(rep['cluster'])}."]
+    lines += ["", f"Verdict: **{'PASS' if rep['passed'] else 'FAIL'}** in {rep['seconds']:.1f} s.", ""]
+    return "\n".join(lines)
+
+
+def console(rep: dict) -> str:
+    """The summary a CI log shows: a fixed-width table of the checks (no markdown), the failing BRDF properties,
+    and the verdict. The full tables are in check.md."""
+    head = ("check", "prec", "spp", "z", "p", "bias90", "px fail", "NaN/Inf", "s", "verdict")
+    rows = [(t["name"], t["precision"], str(t["spp"]), f"{t['z']:+.2f}", f"{t['p_value']:.2g}",
+             f"{100 * t['min_detectable_bias']:.2g}%", f"{t['pixel_failures']}/{t['pixel_tests']}",
+             f"{t['nan_count']}/{t['inf_count']}", f"{t['seconds']:.1f}", "pass" if t["passed"] else "FAIL " + t["verdict"])
+            for t in rep["cases"]]
+    w = [max(len(r[i]) for r in [head] + rows) for i in range(len(head))]
+    fmt = lambda r: "  ".join(c.ljust(w[i]) if i == 0 else c.rjust(w[i]) for i, c in enumerate(r))  # noqa: E731
+    dev = rep.get("device") or {}
+    lines = [f"fredholm check: {rep['mode']}, seed {rep['seed']}, family-wise alpha "
+             f"{rep.get('alpha_run', rep['alpha']):g}, Sidak level {rep['level_per_test']:.2g} per test",
+             f"device: {dev.get('platform', '?')} / {dev.get('device', '?')}"]
+    if rep.get("cluster"):
+        lines.append(f"cluster: {cluster.describe(rep['cluster'])}")
+    lines += ["bias90: the smallest relative bias each check detects with probability 0.9", fmt(head),
+              fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
+    if "variance_calibration" in rep:
+        lines.append(calibration_short(rep["variance_calibration"]))
+    if "convergence" in rep:
+        c = rep["convergence"]
+        lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")
+    if "brdfs" in rep:
+        b = rep["brdfs"]
+        res = b["results"]
+        bad = [(i, r) for i, r in zip(result_ids(res), res) if not r["passed"]]
+        lines.append(f"BRDF property suite: {len(res)} properties, {len(bad)} failed, {b['seconds']:.1f} s")
+        for (model, prop), r in bad:
+            lines.append(f"  FAIL {model}::{prop}: statistic {r['statistic']:.4g}, p {r['p_value']}, {r['worst']}")
+    n_fail = sum(not t["passed"] for t in rep["cases"])
+    tail = ""
+    if "brdfs" in rep:
+        tail = f"; {len(rep['brdfs']['results'])} BRDF properties, " \
+               f"{sum(not r['passed'] for r in rep['brdfs']['results'])} failed"
+    lines.append(f"verdict: {'PASS' if rep['passed'] else 'FAIL'} ({len(rep['cases'])} checks, {n_fail} failed{tail})")
+    return "\n".join(lines)
+
+
+def junit(rep: dict) -> str:
+    suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)),
+                       failures=str(sum(not t["passed"] for t in rep["cases"])
+                                    + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)),
+                       time=f"{rep['seconds'] + rep.get('brdfs', {}).get('seconds', 0.0):.3f}")
+    props = ET.SubElement(suite, "properties")
+    dev = rep.get("device") or {}
+    for k, v in (("mode", rep["mode"]), ("seed", rep["seed"]), ("alpha", rep.get("alpha_run", rep["alpha"])),
+                 ("device", f"{dev.get('platform', '?')} / {dev.get('device', '?')}")):
+        ET.SubElement(props, "property", name=k, value=str(v))
+    for t in rep["cases"]:
+        tc = ET.SubElement(suite, "testcase", classname=f"fredholm.{t['case']}", name=t["name"],
+                           time=f"{t['seconds']:.3f}")
+        if not t["passed"]:
+            f = ET.SubElement(tc, "failure", message=f"{t['verdict']}: z = {t['z']:+.2f}, p = {t['p_value']:.3g}, "
+                              f"pixel failures {t['pixel_failures']}, NaN {t['nan_count']}, Inf {t['inf_count']}")
+            f.text = json.dumps(t, indent=1)
+    if "variance_calibration" in rep:
+        c = rep["variance_calibration"]
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="variance_calibration",
+                           time="0.000")   # computed from the checks' renders: no time of its own
+        if not c["passed"]:
+            ET.SubElement(tc, "failure", message=calibration.describe(c, of="check"))
+    if "convergence" in rep:
+        c = rep["convergence"]
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.interior_sphere", name="convergence_slope",
+                           time=f"{c['seconds']:.3f}")
+        if not c["passed"]:
+            ET.SubElement(tc, "failure", message=f"slope {c['slope']:+.3f}")
+    rows = rep.get("brdfs", {}).get("results", [])
+    for r, (model, prop) in zip(rows, result_ids(rows)):
+        # the name is the pytest plugin's test id of the same property: MODEL[params]::PROPERTY[qualifier]
+        tc = ET.SubElement(suite, "testcase", classname=f"fredholm.brdfs.{r['brdf']}", name=f"{model}::{prop}")
+        if not r["passed"]:
+            ET.SubElement(tc, "failure", message=f"statistic {r['statistic']:.4g}, p {r['p_value']}, {r['worst']}")
+    n = len(suite.findall("testcase"))
+    suite.set("tests", str(n))
+    suite.set("failures", str(len(suite.findall("testcase/failure"))))
+    return ET.tostring(suite, encoding="unicode")

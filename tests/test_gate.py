@@ -54,13 +54,20 @@ def test_gate_catches_mutant(dev, mutant):
     # A variance mutant moves no mean, so no check fails and the whole plan would run to its end: the
     # calibration pools whatever checks run, and the interior sphere's ten (5504 tiles) read S/K ≈ 0.5 or 2 as
     # clearly as the plan's 8456 (docs/statistics.md)
-    cases = list(BY_NAME[mutant].cases) or (["interior_sphere"] if CAUGHT_BY[mutant][0] == "variance_calibration"
-                                            else None)
-    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=True)
+    variance = CAUGHT_BY[mutant][0] == "variance_calibration"
+    cases = list(BY_NAME[mutant].cases) or (["interior_sphere"] if variance else None)
+    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=not variance)
     assert not rep["passed"], mutant
     failed = [(t["name"], t["verdict"]) for t in rep["cases"] if not t["passed"]]
-    if not failed and not rep["variance_calibration"]["passed"]:
-        failed = [("variance_calibration", "miscalibrated")]
+    if variance:
+        # the calibration rejects with the ratio the mutant sets (S/K ≈ ½ for M2 doubled, ≈ 2 for M2 halved) over
+        # every check; doubled variances shrink each z by √2, so no check may fail, while halved ones inflate it
+        # by √2, so a check may also read biased (at seed 11, sphere_rho0.8_nee's tiles do)
+        cal = rep["variance_calibration"]
+        assert not cal["passed"] and len(rep["cases"]) == len(gate.plan("quick", cases)), (mutant, cal)
+        assert (cal["ratio"] < 0.6 if mutant == "variance_x2" else cal["ratio"] > 1.8), (mutant, cal["ratio"])
+        assert not failed or mutant == "variance_x0.5", (mutant, failed)
+        return
     assert failed[:1] == [CAUGHT_BY[mutant]], (mutant, failed[:3])
 
 

@@ -14,7 +14,8 @@ and may declare, each with the default `Case` gives it:
   σ from the spread between probes instead of per-pixel variances;
 - ``CHANNELS`` ((1,): G alone, a grey case) — the film channels judged; (0, 1, 2) on a spectral film are X, Y, Z;
   or ``channels(**p)`` where the judged channels depend on the parameters (distinct RGB albedos);
-- ``delta_e(moments, z, **p)`` (none) — an extra colour-difference check (ΔE2000 and its bound);
+- ``delta_e(moments, z, expected, **p)`` (none) — an extra colour-difference check (ΔE2000 and its bound) of the
+  render against `expected`, an outside renderer's own expected image where it has one (None: the closed form);
 - ``expected_reduced(reduce, **p)`` (none) — the closed form per RGB channel after an outside renderer's own
   reduction of the case's spectra to RGB (fredholm/adapters/mitsuba.py);
 - ``REPORTED_ONLY`` ({}) — parameter → values whose expected image is by design not the render's closed form

@@ -109,8 +109,10 @@ def reference(patch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return xyz, np.asarray(c.XYZ_to_Lab(xyz, wxy)), wxy
 
 
-def delta_e(moments, z: float, **o) -> dict:
-    """ΔE2000 of the render's fully covered pixels against colour-science, and its noise bound (docstring)."""
+def delta_e(moments, z: float, expected=None, **o) -> dict:
+    """ΔE2000 of the render's fully covered pixels against colour-science, and its noise bound (docstring).
+    ``expected`` is the image the render is judged against: the closed form, or an outside renderer's own
+    (an RGB renderer's reduction of the spectra), whose own ΔE2000 from colour-science is the method gap."""
     p = params(**o)
     c = _colour()
     inside = coverage(p["width"], p["view"], 1.0) >= 1.0
@@ -129,7 +131,7 @@ def delta_e(moments, z: float, **o) -> dict:
     xyz_ref, lab_ref, wxy = reference(p["patch"])
     lab = lambda x: np.asarray(c.XYZ_to_Lab(x, wxy))  # noqa: E731
     de = float(c.delta_E(lab(m.mean(0)), lab_ref, method="CIE 2000"))
-    exact = _xyz_pair(p["patch"])[1]
+    exact = _xyz_pair(p["patch"])[1] if expected is None else np.asarray(expected)[..., :3][inside].mean(0)
     gap = float(c.delta_E(lab(exact), lab_ref, method="CIE 2000"))
     noise = sum(float(c.delta_E(lab(xyz_ref + z * se[k] * np.eye(3)[k]), lab_ref, method="CIE 2000"))
                 for k in range(3))

@@ -97,7 +97,21 @@ def test_spectra_are_sent_reduced_without_negative_channels():
     assert j["materials"]["wall"]["color"][0] == 0.0 and np.allclose(j["materials"]["wall"]["color"][1:], raw[1:])
     e = adapters.get("cycles").expected("spectral_sphere", {})
     p = {"max_depth": 1025}
-    assert np.array_equal(e, mod.expected_reduced(cy.reduce_rgb, **p))
+    assert np.array_equal(e, mod.expected_reduced(cy.reduce_rgb, **p) @ cy.scene_export.srgb_to_xyz().T)
+
+
+def test_spectral_rows_are_judged_in_xyz():
+    """A spectral case's channels are X, Y, Z (its ΔE2000 check reads them so): Cycles' expected image is the
+    reduced closed form in XYZ, close to the case's own XYZ where the reduction loses little (the ColorChecker
+    patch lies inside sRGB), and far from it read as linear sRGB."""
+    import analytic_cases
+    from reference_renderer.spectra import xyz_to_srgb_matrix
+
+    e = adapters.get("cycles").expected("colorchecker_furnace", {})
+    own = analytic_cases.get("colorchecker_furnace").expected()
+    assert np.allclose(e.mean(axis=(0, 1)), own.mean(axis=(0, 1)), rtol=0.03)
+    rgb = e @ np.asarray(xyz_to_srgb_matrix()).T
+    assert not np.allclose(rgb.mean(axis=(0, 1)), own.mean(axis=(0, 1)), rtol=0.03)
 
 
 def test_not_translatable_reasons():

@@ -100,7 +100,7 @@ def test_spectra_are_sent_clamped_and_judged_with_the_same_reduction():
     assert kd[0] == 0.0 and min(kd) >= 0 and min(se.to_rgb(
         analytic_cases.get("spectral_sphere").scene(**p).materials["wall"].albedo)) < 0
     mod = analytic_cases.get("spectral_sphere")
-    want = mod.expected_reduced(se.reduce_rgb, **p) @ luxcore.srgb_to_xyz().T
+    want = mod.expected_reduced(se.reduce_rgb, **p) @ se.srgb_to_xyz().T
     assert np.allclose(ad.expected("spectral_sphere", p), want, rtol=1e-12, atol=0)
 
 

@@ -450,7 +450,9 @@ class CyclesAdapter(Adapter):
                                   "(expected_reduced)")
         if case not in scene_export.SHAPE_INDEPENDENT:
             same_coverage(case, p, ex)
-        return mod.expected_reduced(reduce_rgb, **p)
+        # judged in XYZ, the spectral case's channels (its ΔE2000 check reads them so): Cycles' linear sRGB
+        # image and this closed form both go through the inverse of the tracer's XYZ → sRGB matrix
+        return mod.expected_reduced(reduce_rgb, **p) @ scene_export.srgb_to_xyz().T
 
     def model_definition(self, case: str, params: dict) -> str:
         ex = self.export(case, params)
@@ -512,7 +514,12 @@ class CyclesAdapter(Adapter):
         build = (t_build + float(res["build_seconds"])) / len(seeds)   # shared by the renders
         out = []
         per = spp * PROBE_PIXELS ** 2 if job.get("probe_cameras") else spp   # samples behind one value
+        import analytic_cases
+
+        spectral = analytic_cases.get(request.case).scene(**request.params).spectral
         for rgb, sec, seed in zip(rgbs, res["render_seconds"], seeds):
+            if spectral:   # the case's channels are X, Y, Z (see expected)
+                rgb = rgb @ scene_export.srgb_to_xyz().T
             shape = rgb.shape
             nan = np.isnan(rgb).astype(np.uint64)
             inf = np.isinf(rgb).astype(np.uint64)

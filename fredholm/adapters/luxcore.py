@@ -144,13 +144,6 @@ def parse_settings(arg: str | None) -> dict:
     return out
 
 
-def srgb_to_xyz() -> np.ndarray:
-    """The inverse of the tracer's XYZ → linear sRGB matrix (spectra.xyz_to_srgb_matrix, colour-science's)."""
-    from reference_renderer import spectra
-
-    return np.linalg.inv(spectra.xyz_to_srgb_matrix())
-
-
 def _vec(v) -> str:
     return " ".join(repr(float(x)) for x in v)
 
@@ -390,7 +383,7 @@ class LuxCoreAdapter(Adapter):
                                           "(expected_reduced)")
                 if case not in se.SHAPE_INDEPENDENT:
                     se.same_coverage(case, params, ex)
-                e = mod.expected_reduced(se.reduce_rgb, **params) @ srgb_to_xyz().T
+                e = mod.expected_reduced(se.reduce_rgb, **params) @ se.srgb_to_xyz().T
             elif isinstance(ex.sensor, se.Probes):
                 e = se.probe_expected(case, ex, lambda name, mu: albedo(ex.materials[name], mu), "LuxCore",
                                       ups=probe_ups(ex))
@@ -439,7 +432,7 @@ class LuxCoreAdapter(Adapter):
             # its count), over the samples of all its pixels
             rgb, n = rgb.mean(axis=(1, 2))[None], n.sum(axis=(1, 2))[None]
         if mod.spectral:   # judged in XYZ (the case's channels)
-            rgb = rgb @ srgb_to_xyz().T
+            rgb = rgb @ se.srgb_to_xyz().T
         nn = np.repeat(n[..., None], 3, -1).astype(np.uint64)
         nan = np.isnan(rgb).astype(np.uint64)
         inf = np.isinf(rgb).astype(np.uint64)

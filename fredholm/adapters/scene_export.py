@@ -120,6 +120,14 @@ def to_rgb(value, role: str = "reflectance") -> tuple[float, float, float]:
     return tuple(float(x) for x in value)
 
 
+def srgb_to_xyz() -> np.ndarray:
+    """The inverse of the tracer's XYZ → linear sRGB matrix (spectra.xyz_to_srgb_matrix, colour-science's): an RGB
+    renderer's image and its reduced closed form are judged in XYZ, the spectral cases' channels."""
+    from reference_renderer import spectra
+
+    return np.linalg.inv(spectra.xyz_to_srgb_matrix())
+
+
 def reduce_rgb(value, role: str) -> np.ndarray:
     """The linear sRGB (Rec.709) that a spectrum, grey or RGB value is sent to an RGB renderer as (Cycles,
     LuxCore): the tracer's own RGB-mode reduction (to_rgb) with negative channels set to 0, the `reduce` of the

@@ -140,7 +140,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
     w = min(per, key=lambda r: r["p"])
     extra = {}
     if case.delta_e is not None:
-        extra = case.delta_e(moments, z_critical(level), **check.params)
+        extra = case.delta_e(moments, z_critical(level), None if expected is None else exp, **check.params)
     cc = chans[len(chans) // 2]   # one channel (G or Y): a pixel's channels share its paths
     if halves is not None:
         cal = calibration.halves(*halves, cc)

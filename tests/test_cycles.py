@@ -252,6 +252,67 @@ def test_metallic_ggx_is_blenders_definition_to_the_error_bound():
     assert np.all(np.abs(wrong / cm.albedo(node, hardest) - 1) > 0.1)
 
 
+def _blender_oren_nayar_albedo(color, sigma, mu, nodes=400):
+    """a(μ) of Cycles' Oren–Nayar transcribed from Blender 5.0's source (closure/bsdf_oren_nayar.h:
+    bsdf_oren_nayar_get_intensity and bsdf_oren_nayar_param; svm/closure.h: weight = Color), integrated directly
+    over light directions: tensor Gauss–Legendre in (cos θ_l, φ) on the pieces where the integrand is smooth
+    (cos θ_l split at μ, where t = max(μ_l, μ_v) switches; φ split at ±π/2, where s changes sign)."""
+    a = 1 / (np.pi + sigma * (np.pi / 2 - 2 / 3))
+    b = sigma * a
+
+    def G(c):
+        s = np.sqrt(1 - c * c)
+        th = np.arccos(c)
+        return s * (th - 2 / 3 - s * c) + 2 / 3 * (s / c) * (1 - s ** 3)
+
+    Eavg = a * np.pi + (2 * np.pi - 5.6) / 3 * b
+    Ems = color ** 2 * (Eavg / (1 - Eavg)) / (1 - color * (1 - Eavg)) / np.pi
+    ms = Ems * (1 - (a * np.pi + b * G(mu)))
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    total = 0.0
+    for c0, c1 in ((0.0, mu), (mu, 1.0)):
+        for p0, p1 in ((-np.pi / 2, np.pi / 2), (np.pi / 2, 3 * np.pi / 2)):
+            C, P = np.meshgrid(c0 + (c1 - c0) * (x + 1) / 2, p0 + (p1 - p0) * (x + 1) / 2, indexing="ij")
+            W = np.outer(w * (c1 - c0) / 2, w * (p1 - p0) / 2)
+            s = np.sqrt(1 - C * C) * np.sqrt(1 - mu * mu) * np.cos(P)   # ω_l·ω_v − μ_l μ_v
+            t = np.where(s > 0, s / np.maximum(C, mu), s)
+            f_cos = C * (a + b * t + ms * (1 - (a * np.pi + b * G(C))))
+            total += np.sum(color * f_cos * W)
+    return float(total)
+
+
+def test_oren_nayar_is_blenders_definition_in_closed_form():
+    """bsdf_furnace with Oren–Nayar becomes Cycles' Diffuse BSDF with Roughness σ. cycles_models' closed form
+    a(μ) = c [E(μ) + c² Ē (1 − E(μ))/(1 − c(1 − Ē))] matches Blender's eval transcribed and integrated directly
+    (2-D quadrature) to 1e-9 at grazing, middle and normal μ; Blender's Ē = aπ + b(2π − 5.6)/3 is the exact
+    cosine-weighted mean 2∫E(μ)μ dμ (a 1-D Gauss–Legendre rule in θ, smooth there, agrees to 1e-14). The
+    planted definitions — fredholm's own Oren–Nayar (no multiple-scattering lobe) and the lobe with c² instead
+    of c³ — are far from it."""
+    from fredholm.adapters import cycles_models as cm
+    from brdfs import oren_nayar
+
+    p = {"bsdf": "oren_nayar", "roughness": 1.0}
+    (node,) = job("bsdf_furnace", **p)["materials"].values()
+    assert node == dict(node, node="diffuse", color=[0.8] * 3, roughness=1.0)
+    for sigma in (0.3, 1.0):
+        a, b = cm.oren_nayar_AB(sigma)
+        x, w = np.polynomial.legendre.leggauss(64)
+        th = np.pi / 4 * (x + 1)
+        quad = 2 * np.sum(w * np.pi / 4 * (a * np.pi + b * oren_nayar.G(np.cos(th))) * np.cos(th) * np.sin(th))
+        assert abs(quad - cm.oren_nayar_mean_albedo(sigma)) < 1e-14
+        for mu in (0.02, 0.5, 1.0):
+            for c in (0.8, 1.0):
+                got = cm.albedo(dict(node, color=[c] * 3, roughness=sigma), mu)
+                ref = _blender_oren_nayar_albedo(c, sigma, mu)
+                assert np.all(np.abs(got - ref) < 1e-9), (sigma, mu, c, got, ref)
+    assert np.allclose(cm.albedo(dict(node, color=[1.0] * 3), 0.3), 1.0, rtol=0, atol=1e-15)   # energy kept
+    own = float(np.ravel(oren_nayar.albedo(0.8, [1.0], 1.0))[0])
+    got = cm.albedo(node, 1.0)[0]
+    assert got - own > 0.1 and got - float(cm.oren_nayar_albedo(0.8, 1.0, 1.0, power=2)) < -0.02
+    # roughness 0 (below Blender's 1e-5) is Lambert
+    assert job("bsdf_furnace", bsdf="oren_nayar", roughness=0.0)["materials"]["m"]["roughness"] == 0.0
+
+
 def test_metallic_refusals_name_the_reason():
     ad = adapters.get("cycles")
     with pytest.raises(NotTranslatable, match="Beckmann"):
@@ -418,3 +479,30 @@ def test_replicas_give_per_pixel_tests_that_find_a_depth_off_by_one_and_a_half_p
     for wrong in (deeper, 1.005 * e):
         bad = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=wrong)
         assert bad.verdict == "biased" and bad.pixel_failures > 0, bad.as_dict()
+
+
+def test_probe_furnace_oren_nayar_and_the_multiscatter_reading(monkeypatch):
+    """bsdf_furnace with Oren–Nayar σ = 1, ρ = 0.8 through Cycles' Diffuse BSDF, 16 × 32 spp on 8 probes: no bias
+    detected against Blender's closed form with the multiple-scattering lobe carrying c³ (c² in the lobe times
+    the closure weight c: the source read literally); the same render judged against the lobe with c² (EON's
+    own ρ_ms, 1–4 % lower) or against fredholm's Oren–Nayar without the lobe is biased (measured z = −1.1 and
+    −44 at seed 2; seeds 1 and 3: −1.4 / −39, +1.0 / −32)."""
+    from fredholm import replicas
+    from fredholm.adapters import cycles_models as cm
+    import analytic_cases
+
+    ad = _cycles()
+    p = {"bsdf": "oren_nayar", "roughness": 1.0, "probes": 8}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+
+    def verdict(e=None):
+        e = ad.expected("bsdf_furnace", p) if e is None else e
+        return judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=e).verdict
+
+    assert verdict() == "no bias detected"
+    with monkeypatch.context() as m:
+        m.setattr(cm, "OREN_NAYAR_MS_POWER", 2)
+        assert verdict() == "biased"
+    assert verdict(analytic_cases.get("bsdf_furnace").expected(**p)) == "biased"
+    assert verdict() == "no bias detected"

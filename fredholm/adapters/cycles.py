@@ -19,6 +19,7 @@ Translation:
 | irradiance probe | not translated (no cosine-weighted point sensor) |
 | shapes | flat-shaded triangle meshes (scene_export: icosphere, disk polygon, exact rectangles and meshes) |
 | lambert ρ | Diffuse BSDF, colour ρ, roughness 0 (Lambert ρ/π: Blender manual, "Diffuse BSDF") |
+| oren_nayar ρ, σ | Diffuse BSDF, colour ρ, Roughness σ: Fujii's lobe (ours) plus Blender's multiple-scattering lobe (EON's); expected: Blender's closed form (cycles_models) |
 | conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
@@ -215,9 +216,26 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
     if m.model == "lambert":
         return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
                 "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
+    if m.model == "oren_nayar":
+        return _oren_nayar(name, m)
     if m.model == "conductor":
         return _metallic(name, m)
     raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
+
+
+def _oren_nayar(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our Oren–Nayar (Fujii's form, σ) as Cycles' Diffuse BSDF with Roughness σ: the same single-scattering
+    lobe plus Blender's multiple-scattering lobe, so the expected value is Blender's albedo (cycles_models)."""
+    sigma = float(np.float32(m.params["roughness"]))
+    color = reduce_rgb(m.albedo, "reflectance")
+    if sigma < cycles_models.DIFFUSE_ROUGHNESS_MIN:
+        return {"node": "diffuse", "color": color.tolist(), "roughness": 0.0,
+                "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our Oren-Nayar at sigma = 0)"}
+    return {"node": "diffuse", "color": color.tolist(), "roughness": sigma,
+            "model": f"Cycles Diffuse BSDF, Roughness {sigma:g}: Blender 5.0's Oren-Nayar (Fujii's, our "
+                     "oren_nayar's lobe, plus the energy-compensating multiple-scattering lobe of OpenPBR's EON, "
+                     f"colour^{cycles_models.OREN_NAYAR_MS_POWER} with the closure weight), closed form a(mu) "
+                     "per facet"}
 
 
 def _metallic(name: str, m: scene_export.MaterialSpec) -> dict:

@@ -29,6 +29,26 @@ Blender's source:
 That is fredholm's GGX conductor (brdfs/conductor.py: the same D, Λ, G₂ and Fresnel) at α = Roughness², so
 a(μ) = tint · E(μ) with E the single-scattering albedo of brdfs/conductor.py — the case's own quadrature
 (microfacet.single_scatter_albedo, error ≤ microfacet.ERROR_BOUND = 1e-6), evaluated at each facet's μ.
+
+Diffuse BSDF, roughness σ > 0 (intern/cycles/kernel/closure/bsdf_oren_nayar.h; svm/closure.h for the node):
+  * below Roughness 1e-5 the node sets up Lambert (diffuse_roughness_is_almost_zero), above it Oren–Nayar with
+    σ = saturate(Roughness) and the closure's weight w = the Color input (the node's closure weight), the colour
+    c = saturate(Color) passed to the closure as well;
+  * f cos θ_l = w cos θ_l [a + b s/t + M (1 − E(μ_v))(1 − E(μ_l))] (bsdf_oren_nayar_get_intensity): Fujii's
+    improved Oren–Nayar, a = 1/(π + σ(π/2 − 2/3)), b = σa, s = ω_l·ω_v − μ_l μ_v, t = max(μ_l, μ_v) where
+    s > 0 and 1 elsewhere — fredholm's oren_nayar (brdfs/oren_nayar.py) with A = a, B = b, so its closed form
+    E(μ) = aπ + b G(μ) (bsdf_oren_nayar_G is the same G) is the single-scattering albedo;
+  * plus a multiple-scattering lobe after OpenPBR's energy-preserving Oren–Nayar (EON: Portsmouth, Kutz & Hill,
+    JCGT 2025): M = (1/π) c² Ē/(1 − Ē)/(1 − c(1 − Ē)), with Blender's Ē = aπ + b(2π − 5.6)/3
+    (bsdf_oren_nayar_param), not in fredholm's oren_nayar.
+Blender's Ē is exact: 2∫₀¹ G(μ) μ dμ = 2π/3 − 28/15 = (2π − 5.6)/3 (G's four terms integrate elementarily over
+θ: π/6 − 2/9, −2/15, (2/3)(π/4 − 8/15), −2/9; tests/test_cycles.py checks it by quadrature), so
+Ē = 2∫₀¹ E(μ) μ dμ, the cosine-weighted mean of E, and the lobe integrates over ω_l to
+∫ M (1 − E(μ_v))(1 − E(μ_l)) μ_l dω_l = π M (1 − E(μ_v))(1 − Ē). The directional albedo in closed form:
+    a(μ) = w [E(μ) + c² Ē (1 − E(μ))/(1 − c(1 − Ē))]
+(at c = w = 1 exactly 1: the lobe's whole purpose). Read literally the lobe carries c² inside M and the weight w
+= c outside it, c³ in all, where EON's own lobe carries c² (ρ_ms of the paper): the render decides between the
+two readings (tests/test_cycles.py), and `oren_nayar_albedo` takes the lobe's power of c.
 """
 
 from __future__ import annotations
@@ -37,12 +57,47 @@ import functools
 
 import numpy as np
 
-from brdfs import conductor, microfacet
+from brdfs import conductor, microfacet, oren_nayar
 
 from .base import NotTranslatable
 
 # the quadrature's error bound on a(μ) (brdfs/microfacet.py; asserted at the hardest μ in tests/test_cycles.py)
 ERROR_BOUND = microfacet.ERROR_BOUND
+
+
+# Blender's diffuse_roughness_is_almost_zero: below this Roughness the Diffuse node is Lambert
+DIFFUSE_ROUGHNESS_MIN = 1e-5
+# the power of the colour in the Oren–Nayar multiple-scattering lobe: c² in the lobe times the weight c
+# (Blender's source read literally; the render agrees: tests/test_cycles.py)
+OREN_NAYAR_MS_POWER = 3
+
+
+def oren_nayar_AB(sigma: float) -> tuple[float, float]:
+    """Fujii's a, b of Blender's Oren–Nayar at σ (saturated)."""
+    s = min(max(float(sigma), 0.0), 1.0)
+    a = 1.0 / (np.pi + s * (np.pi / 2 - 2.0 / 3.0))
+    return a, s * a
+
+
+def oren_nayar_mean_albedo(sigma: float) -> float:
+    """Ē = aπ + b(2π − 5.6)/3, Blender's constant, which is 2∫₀¹ E(μ) μ dμ exactly."""
+    a, b = oren_nayar_AB(sigma)
+    return a * np.pi + b * (2 * np.pi - 5.6) / 3
+
+
+def oren_nayar_single(sigma: float, mu: float) -> float:
+    """E(μ) = aπ + b G(μ), the single-scattering albedo (fredholm's oren_nayar closed form at A = a, B = b)."""
+    a, b = oren_nayar_AB(sigma)
+    return float(a * np.pi + b * oren_nayar.G(mu))
+
+
+def oren_nayar_albedo(color, sigma: float, mu: float, power: int | None = None) -> np.ndarray:
+    """a(μ) per channel of Blender's Oren–Nayar (module docstring): w [E(μ) + c^(power−1) Ē (1 − E(μ))/(1 −
+    c(1 − Ē))] with w = c = the saturated colour; power 3 is Blender's source read literally, 2 EON's lobe."""
+    power = OREN_NAYAR_MS_POWER if power is None else power
+    c = np.clip(np.asarray(color, np.float64), 0.0, 1.0)
+    e, m = oren_nayar_single(sigma, mu), oren_nayar_mean_albedo(sigma)
+    return c * e + c ** power * m * (1 - e) / (1 - c * (1 - m))
 
 
 def metallic_alpha(roughness: float) -> float:
@@ -69,8 +124,10 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     if not 0.0 < mu <= 1.0:
         raise NotTranslatable(f"a probe sees the back of a {node['node']} surface (cos θ_o = {mu:.3g})")
     kind = node["node"]
-    if kind == "diffuse" and node["roughness"] == 0.0:
+    if kind == "diffuse" and node["roughness"] < DIFFUSE_ROUGHNESS_MIN:
         return np.asarray(node["color"], np.float64)
+    if kind == "diffuse":
+        return oren_nayar_albedo(node["color"], node["roughness"], mu)
     if kind == "metallic" and node["distribution"] == "GGX" and node["fresnel"] == "PHYSICAL_CONDUCTOR" \
             and node.get("thin_film", 0.0) == 0.0:
         a = alpha_of(node["roughness"])

@@ -506,3 +506,45 @@ def test_probe_furnace_oren_nayar_and_the_multiscatter_reading(monkeypatch):
         assert verdict() == "biased"
     assert verdict(analytic_cases.get("bsdf_furnace").expected(**p)) == "biased"
     assert verdict() == "no bias detected"
+
+
+def test_sharp_glass_translation_and_its_closed_form():
+    """The lossless smooth dielectric becomes Cycles' Glass BSDF (Roughness 0, IOR η, white, thin film 0), sent at
+    1024 bounces; the closed icosphere is invisible (L_env at every probe, the grazing one across the silhouette
+    included); smooth glass on an open mesh has no such closed form and is refused."""
+    p = {"bsdf": "dielectric", "albedo": 1.0, "eta": 1.5, "probes": 8}
+    j = job("bsdf_furnace", **p)
+    assert j["materials"]["m"] == dict(j["materials"]["m"], node="glass", roughness=0.0, ior=1.5, color=[1.0] * 3,
+                                       thin_film=0.0)
+    assert j["cycles"]["max_bounces"] == j["cycles"]["transmission_bounces"] == 1024
+    assert np.array_equal(adapters.get("cycles").expected("bsdf_furnace", p), np.ones((1, 10, 3)))
+    ex = adapters.get("cycles").export("bsdf_furnace", p)
+    ex.shapes[0].kind = "disk"
+    with pytest.raises(NotTranslatable, match="closed mesh"):
+        cy.probe_expected("bsdf_furnace", p, ex)
+
+
+def _fresnel_dielectric(c, eta):
+    ct = np.sqrt(np.maximum(1 - (1 - c * c) / eta ** 2, 0))
+    rs, rp = (c - eta * ct) / (c + eta * ct), (eta * c - ct) / (eta * c + ct)
+    return (rs * rs + rp * rp) / 2
+
+
+def test_probe_furnace_sharp_glass_is_invisible_and_a_planted_definition():
+    """bsdf_furnace with the smooth dielectric (η = 1.5) through Cycles' Glass BSDF, 16 × 32 spp on 8 probes: no
+    bias detected against L_env (measured z = −0.77 at seed 2: every probe but the grazing one reads exactly 1,
+    each path's weight being 1); judged against each facet's Fresnel reflectance alone (the refraction lost) or
+    against L_env × 0.995 (z = +317) the same render is biased."""
+    from fredholm import replicas
+
+    ad = _cycles()
+    p = {"bsdf": "dielectric", "albedo": 1.0, "probes": 8}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+    e = ad.expected("bsdf_furnace", p)
+    verdict = lambda x: judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=x).verdict  # noqa: E731
+    assert verdict(e) == "no bias detected"
+    ex = ad.export("bsdf_furnace", p)
+    reflected = se.probe_expected("bsdf_furnace", ex, lambda name, mu: _fresnel_dielectric(mu, 1.5) * np.ones(3),
+                                  "Cycles")
+    assert verdict(reflected) == "biased" and verdict(0.995 * e) == "biased"

@@ -20,6 +20,7 @@ Translation:
 | shapes | flat-shaded triangle meshes (scene_export: icosphere, disk polygon, exact rectangles and meshes) |
 | lambert ρ | Diffuse BSDF, colour ρ, roughness 0 (Lambert ρ/π: Blender manual, "Diffuse BSDF") |
 | oren_nayar ρ, σ | Diffuse BSDF, colour ρ, Roughness σ: Fujii's lobe (ours) plus Blender's multiple-scattering lobe (EON's); expected: Blender's closed form (cycles_models) |
+| dielectric η (lossless, smooth) | Glass BSDF, Roughness 0, IOR η, colour white, thin film 0; a closed mesh of it is invisible in a furnace (cycles_models) |
 | conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
@@ -220,6 +221,8 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
         return _oren_nayar(name, m)
     if m.model == "conductor":
         return _metallic(name, m)
+    if m.model == "dielectric":
+        return _glass(name, m)
     raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
 
 
@@ -236,6 +239,20 @@ def _oren_nayar(name: str, m: scene_export.MaterialSpec) -> dict:
                      "oren_nayar's lobe, plus the energy-compensating multiple-scattering lobe of OpenPBR's EON, "
                      f"colour^{cycles_models.OREN_NAYAR_MS_POWER} with the closure weight), closed form a(mu) "
                      "per facet"}
+
+
+def _glass(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our lossless smooth dielectric as Cycles' Glass BSDF, Roughness 0 (a singular lobe), IOR η, colour white,
+    thin film 0: reflection and refraction with the exact dielectric Fresnel, R + T = 1 (cycles_models)."""
+    eta = float(m.params["eta"])
+    if not np.all(reduce_rgb(m.albedo, "reflectance") == 1.0):
+        raise NotTranslatable(f"material {name!r}: a lossy dielectric (albedo < 1): only the lossless closed "
+                              "glass has a closed form (invisible in a furnace)")
+    return {"node": "glass", "distribution": "GGX", "color": [1.0] * 3, "roughness": 0.0, "ior": eta,
+            "thin_film": 0.0,
+            "model": f"Cycles Glass BSDF, Roughness 0, IOR {eta:g}, white: Blender 5.0's sharp glass (exact "
+                     "dielectric Fresnel, reflection tint = transmission tint = colour), lossless, so the closed "
+                     "mesh is invisible in the furnace (L_env at every probe, whatever its facets)"}
 
 
 def _metallic(name: str, m: scene_export.MaterialSpec) -> dict:
@@ -367,6 +384,11 @@ def probe_expected(case: str, params: dict, ex: scene_export.Export) -> np.ndarr
     with Blender's definition of the material (cycles_models.albedo)."""
     def albedo(name, mu):
         return cycles_models.albedo(material(name, ex.materials[name]), mu)
+
+    closed = all(sh.kind == "sphere" for sh in ex.shapes)
+    if not closed and any(material(k, m)["node"] == "glass" and material(k, m)["roughness"] == 0.0
+                          for k, m in ex.materials.items()):
+        raise NotTranslatable("smooth glass: its furnace closed form (invisible) holds for a closed mesh only")
 
     return scene_export.probe_expected(case, ex, albedo, "Cycles")
 

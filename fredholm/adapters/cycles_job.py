@@ -69,8 +69,12 @@ def _bsdf(nt, m: dict):
         return _node(nt, "ShaderNodeBsdfGlossy", _distribution=m["distribution"], Color=_rgba(m["color"]),
                      Roughness=float(m["roughness"]), Anisotropy=0.0)
     if kind == "glass":
-        return _node(nt, "ShaderNodeBsdfGlass", _distribution=m["distribution"], Color=_rgba(m["color"]),
-                     Roughness=float(m["roughness"]), IOR=float(m["ior"]))
+        n = _node(nt, "ShaderNodeBsdfGlass", _distribution=m["distribution"], Color=_rgba(m["color"]),
+                  Roughness=float(m["roughness"]), IOR=float(m["ior"]))
+        n.inputs["Thin Film Thickness"].default_value = float(m.get("thin_film", 0.0))
+        if n.distribution != m["distribution"]:
+            raise ValueError(f"Glass BSDF: set {m['distribution']}; Blender holds {n.distribution}")
+        return n
     if kind == "refraction":
         return _node(nt, "ShaderNodeBsdfRefraction", _distribution=m["distribution"], Color=_rgba(m["color"]),
                      Roughness=float(m["roughness"]), IOR=float(m["ior"]))

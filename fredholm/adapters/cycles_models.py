@@ -49,6 +49,19 @@ Blender's Ē is exact: 2∫₀¹ G(μ) μ dμ = 2π/3 − 28/15 = (2π − 5.6)/
 (at c = w = 1 exactly 1: the lobe's whole purpose). Read literally the lobe carries c² inside M and the weight w
 = c outside it, c³ in all, where EON's own lobe carries c² (ρ_ms of the paper): the render decides between the
 two readings (tests/test_cycles.py), and `oren_nayar_albedo` takes the lobe's power of c.
+
+Glass BSDF, Roughness 0 (svm/closure.h, CLOSURE_BSDF_MICROFACET_GGX_GLASS_ID; closure/bsdf_microfacet.h): one
+closure of α = 0 (a singular reflection and refraction) with the generalized-Schlick Fresnel at f0 = F0(η), f90 = 1
+and exponent −η, which Cycles reads as the exact dielectric Fresnel of η (fresnel_dielectric); reflection tint =
+transmission tint = Color; IOR η from outside, 1/η on a back face. White, thin film 0: R + T = 1 at every
+interface, no radiance lost. In a furnace a closed lossless object is invisible whatever its shape (every path
+from the probe leaves to the environment of radiance L_env, with weight R or T at each event summing to 1; the
+η² radiance factor of entering cancels on leaving), so the flat-faceted icosphere sent, its edges and the probe
+footprints included, sees L_env everywhere: `albedo` returns 1 for it, the ratio of leaving radiance to L_env
+(not the facet's own directional albedo: cycles.py sends this node only on the closed mesh). Truncation at 1024
+bounces: on the sphere the internal angle is invariant, so a path with n > 1025 events has reflected internally
+1024 times with F ≤ F(μ = 0.02) = 0.89 at the grazing probe (η = 1.5): weight < 1e-50; the facets perturb
+that angle by about their size (0.06 rad), not towards a trapped path.
 """
 
 from __future__ import annotations
@@ -128,6 +141,9 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
         return np.asarray(node["color"], np.float64)
     if kind == "diffuse":
         return oren_nayar_albedo(node["color"], node["roughness"], mu)
+    if kind == "glass" and node["roughness"] == 0.0 and all(c == 1.0 for c in node["color"]) \
+            and node.get("thin_film", 0.0) == 0.0:
+        return np.ones(3)
     if kind == "metallic" and node["distribution"] == "GGX" and node["fresnel"] == "PHYSICAL_CONDUCTOR" \
             and node.get("thin_film", 0.0) == 0.0:
         a = alpha_of(node["roughness"])

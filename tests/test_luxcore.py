@@ -76,13 +76,16 @@ def test_two_sided_disk_is_two_back_to_back_copies():
 
 def test_coverage_lists_the_translatable_cases():
     """Eight at their defaults: the five matte scenes, the spectral furnaces through the shared clamped RGB
-    reduction and moving_box through LuxCore's object motion; bsdf_furnace with Lambert through the probe
-    cameras (LuxCore's other materials are not mapped yet)."""
+    reduction and moving_box through LuxCore's object motion; bsdf_furnace with Lambert, Oren–Nayar and the
+    dielectric through the probe cameras (LuxCore's roughmatte and glass; tests/test_luxcore_models.py)."""
     m = coverage.matrix(["luxcore"])
     got = m["translated_cases"]["luxcore"]
     lam = [r["cells"]["luxcore"] for r in m["rows"] if r["case"] == "bsdf_furnace" and
            r["parameters"].get("bsdf") == "lambert"]
     assert lam and lam[0]["translated"] and "footprint" in lam[0]["model_definition"], lam
+    own = {r["parameters"].get("bsdf"): r["cells"]["luxcore"]["translated"] for r in m["rows"]
+           if r["case"] == "bsdf_furnace"}
+    assert own["oren_nayar"] and own["dielectric"] and not own["rough_dielectric"], own
     assert {"interior_sphere", "convex_furnace", "mesh_furnace", "generalized_furnace", "colorchecker_furnace",
             "spectral_sphere", "narrowband_sphere", "moving_box"} <= set(got), got
     cells = {r["case"]: r["cells"]["luxcore"] for r in m["rows"] if not r["parameters"]}

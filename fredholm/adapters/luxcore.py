@@ -12,9 +12,12 @@ description of fredholm/adapters/scene_export.py (every shape a triangle mesh) m
 | radiance probe (o, d) | a 2 × 2-pixel orthographic camera at o along d over a footprint 1e-3 × scene size, rolled about d (below); the probe's value is its pixels' mean, judged against the exact coverage mix of the facets under the footprint (scene_export.probe_view, shared with Cycles; bsdf_furnace) |
 | shapes | meshes (Scene.DefineMesh), the neutral description's triangles (icospheres, polygons) |
 | lambert | `matte`, kd = ρ (LuxCore's matte is Lambertian, on both sides) |
+| oren_nayar ρ, σ | `roughmatte`, kd = ρ, sigma = σ: LuxCore's is the original Oren–Nayar model (σ in radians), not our Fujii form; judged by its own albedo (luxcore_models) |
+| dielectric η (albedo 1) | `glass`, interiorior = η, exteriorior = 1, kr = kt = 1, no cauchyb, no film: lossless (luxcore_models), the sphere invisible |
+| conductor GGX α, n, k (tint 1) | `metal2`, uroughness = vroughness = α (LuxCore's D is GGX with α = u), n, k (LuxCore clamps both to ≥ 0.001); judged by metal2's own albedo: Schlick's separable G, its approximate conductor Fresnel and its sampling pdf under MIS (luxcore_models) |
 | uniform area emission (one-sided) | the material's `emission` (LuxCore's triangle lights emit on the geometric front) |
 | two-sided emission | two back-to-back copies EMITTER_GAP · (scene size) apart, each one-sided |
-| constant environment | `constantinfinite`, color = L_env, gain 1 |
+| constant environment | `constantinfinite`, color = L_env, gain 1, visibility map cache off (uniform sphere sampling, pdf 1/(4π)) |
 | a spectrum | linear sRGB by the tracer's own reduction, negatives set to 0 (scene_export.reduce_rgb); the case's `expected_reduced` |
 | max_depth k, roulette | `path.pathdepth.total` = k + 1 (and diffuse/glossy/specular the same); k = −1: UNBOUNDED_DEPTH |
 
@@ -70,10 +73,10 @@ scene_export.export(motion=True), one LuxCore object motion key per key (local-t
 `motion_props`), the shutter as scene.camera.shutteropen/close (each sample's time uniform over it).
 
 Not translated (`why_not`): what scene_export cannot carry (L_e(t), cap emission or ports), a turn during the
-shutter, irradiance probes (no cosine-weighted sensor), probes of cases other than bsdf_furnace, point lights, and every material but lambert (LuxCore's roughmatte, metal2,
-glass and roughglass are their own models: metal2 and roughglass on Schlick's microfacet distribution, not
-fredholm's GGX/Beckmann; no expected value for them is computed yet), and closed forms that do not survive the
-tessellation (scene_export.expected).
+shutter, irradiance probes (no cosine-weighted sensor), probes of cases other than bsdf_furnace, point lights,
+the materials with no derived LuxCore expected value (rough_dielectric → roughglass, a tinted conductor or
+dielectric, Beckmann, Phong, mirror, the compensated conductor: `material_spec` says which and why), and closed
+forms that do not survive the tessellation (scene_export.expected).
 """
 
 from __future__ import annotations
@@ -92,6 +95,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
+from . import luxcore_models as lm
 from . import scene_export as se
 from .base import Adapter, NotTranslatable, Rendered, Request
 
@@ -103,7 +107,17 @@ DEFAULTS = {"sampler": "RANDOM", "rrdepth": 3, "rrcap": 0.5, "lightstrategy": "L
 # replicas per render by default (fredholm/replicas.py says why 16: DEFAULT_REPLICAS there)
 REPLICAS = 16
 SAMPLERS = ("RANDOM", "SOBOL", "METROPOLIS")
-MATERIALS = ("lambert",)
+# ours → LuxCore's (material_spec; luxcore_models derives their albedos)
+MATERIALS = {"lambert": "matte", "oren_nayar": "roughmatte", "dielectric": "glass", "conductor": "metal2"}
+# what each LuxCore material is judged against (luxcore_models' docstring has the definitions as read)
+MODEL_NOTES = {"matte": "LuxCore matte = Lambert",
+               "roughmatte": "LuxCore roughmatte = original Oren-Nayar (A, B of sigma in radians), its albedo in "
+                             "closed form (luxcore_models), not fredholm's Fujii form",
+               "glass": "LuxCore glass, kr = kt = 1, exact dielectric Fresnel: lossless, a closed mesh invisible "
+                        "in the furnace",
+               "metal2": "LuxCore metal2 = GGX D (alpha = uroughness), Schlick's separable G, its approximate "
+                         "conductor Fresnel, and its Schlick sampling (pdf D for density D cos theta_h) under MIS "
+                         "with the uniform environment pdf: a(mu) by float64 quadrature (luxcore_models)"}
 CHILD = Path(__file__).with_name("luxcore_child.py")
 TIMEOUT = 3600
 
@@ -185,14 +199,57 @@ def motion_props(name: str, motion, shutter) -> list[str]:
     return out
 
 
-def albedo(m: se.MaterialSpec, mu: float) -> np.ndarray:
-    """The directional albedo a(μ) per channel of LuxCore's material for one of ours (what a furnace probe of a
-    convex object reads, over L_env): matte kd = ρ is Lambertian, a(μ) = kd at every μ."""
-    if not 0.0 < mu <= 1.0:
-        raise NotTranslatable(f"a probe sees the back of a {m.model} surface (cos θ_o = {mu:.3g})")
+def material_spec(name: str, m: se.MaterialSpec) -> dict:
+    """The LuxCore material for one of ours: {"type": …, property: value} (the properties sent; luxcore_models
+    derives each type's albedo from LuxCore's definition). NotTranslatable, with the reason, where no LuxCore
+    material has a derived expected value for ours."""
+    what = f"material {name!r}"
+    P = m.params
     if m.model == "lambert":
-        return np.asarray(_rgb(m.albedo, "material", "reflectance"), np.float64)
-    raise NotTranslatable(f"the albedo of LuxCore's material for {m.model} is not derived")
+        return {"type": "matte", "kd": _rgb(m.albedo, what, "reflectance")}
+    if m.model == "oren_nayar":
+        # LuxCore's roughmatte is the original Oren–Nayar model, ours Fujii's: the same σ, another model, judged
+        # by roughmatte's own albedo (luxcore_models)
+        return {"type": "roughmatte", "kd": _rgb(m.albedo, what, "reflectance"), "sigma": float(P["roughness"])}
+    if m.model == "rough_dielectric":
+        raise NotTranslatable(f"{what}: rough_dielectric → LuxCore roughglass: no expected value is derived for "
+                              "roughglass (its Schlick-sampled transmission, whose reported pdf is not the "
+                              "density drawn, and its lobe weights under MIS are not reduced to the disk's two "
+                              "albedos; luxcore_models)")
+    if m.model in ("dielectric", "conductor"):
+        rgb = _rgb(m.albedo, what, "reflectance")
+        if rgb != (1.0, 1.0, 1.0):
+            raise NotTranslatable(f"{what}: a {m.model} with albedo {rgb}: LuxCore's "
+                                  f"{'metal2' if m.model == 'conductor' else 'glass'} takes no tint here (albedo 1 "
+                                  "is translated)")
+    if m.model == "dielectric":
+        # kr = kt = 1, no dispersion (cauchyb) and no thin film: lossless (luxcore_models)
+        return {"type": "glass", "kr": (1.0, 1.0, 1.0), "kt": (1.0, 1.0, 1.0), "exteriorior": 1.0,
+                "interiorior": float(P["eta"])}
+    if m.model == "conductor":
+        if int(P.get("distribution", 0)) != 0:
+            raise NotTranslatable(f"{what}: a Beckmann conductor: LuxCore's metal2 has one distribution "
+                                  "(Schlick's form of GGX)")
+        a = float(P["alpha"])
+        return {"type": "metal2", "n": (float(P["eta"]),) * 3, "k": (float(P["k"]),) * 3, "uroughness": a,
+                "vroughness": a}
+    raise NotTranslatable(f"{what}: {m.model}: no LuxCore material is mapped to it (matte, roughmatte, glass and "
+                          "metal2 are: lambert, oren_nayar, dielectric, conductor)")
+
+
+def material_lines(mat: str, spec: dict) -> list[str]:
+    lines = [f'scene.materials.{mat}.type = "{spec["type"]}"']
+    for key, value in spec.items():
+        if key != "type":
+            lines.append(f"scene.materials.{mat}.{key} = "
+                         f"{_vec(value) if isinstance(value, tuple) else repr(float(value))}")
+    return lines
+
+
+def albedo(m: se.MaterialSpec, mu: float, metal2_candidate: str = "luxcore") -> np.ndarray:
+    """The directional albedo a(μ) per channel of LuxCore's material for one of ours (what a furnace probe of a
+    convex object reads, over L_env), from LuxCore's definition (luxcore_models)."""
+    return lm.albedo(material_spec("m", m), mu, metal2_candidate)
 
 
 def depth_of(max_depth: int) -> int:
@@ -242,11 +299,7 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
     cameras (one for a View; one per radiance probe, `probe_cameras`)."""
     if ex.point_lights:
         raise NotTranslatable("point lights: not mapped to LuxCore yet (no translatable case has one with a camera)")
-    for name, m in ex.materials.items():
-        if m.model not in MATERIALS:
-            raise NotTranslatable(f"material {name!r}: {m.model}: LuxCore's own models (roughmatte, metal2 and "
-                                  "roughglass on Schlick's distribution, glass) have no expected value computed "
-                                  "yet")
+    specs = {name: material_spec(name, m) for name, m in ex.materials.items()}
     if isinstance(ex.sensor, se.Probes):
         cameras = probe_cameras(ex)
         v = se.View("orthographic", np.eye(4), se.PROBE_PIXELS, se.PROBE_PIXELS, view_width=1.0)
@@ -257,14 +310,12 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
     meshes = {}
     used = {}
     for i, sh in enumerate(ex.shapes):
-        m = ex.materials[sh.material]
         key = (sh.material, None if sh.emission is None else sh.emission.radiance)
         mat = used.get(repr(key))
         if mat is None:
             mat = f"m{len(used):03d}"
             used[repr(key)] = mat
-            lines += [f'scene.materials.{mat}.type = "matte"',
-                      f"scene.materials.{mat}.kd = {_vec(_rgb(m.albedo, f'material {sh.material!r}', 'reflectance'))}"]
+            lines += material_lines(mat, specs[sh.material])
             if sh.emission is not None:
                 le = _rgb(sh.emission.radiance, f"shapes[{i}].emission.radiance", "emission")
                 lines += [f"scene.materials.{mat}.emission = {_vec(le)}",
@@ -288,7 +339,9 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
     if ex.environment is not None:
         lines += ['scene.lights.env.type = "constantinfinite"',
                   f"scene.lights.env.color = {_vec(_rgb(ex.environment, 'environment.radiance', 'emission'))}",
-                  "scene.lights.env.gain = 1 1 1"]
+                  "scene.lights.env.gain = 1 1 1",
+                  # uniform sampling over the sphere (pdf 1/(4π), which metal2's expected value uses)
+                  "scene.lights.env.visibilitymapcache.enable = 0"]
     depth = depth_of(ex.max_depth)
     # the roulette: LuxCore's own (from rrdepth on, survival clamp(throughput, rrcap, 1)); fredholm's rr_start and
     # rr off are not mapped, since roulette keeps the expectation; with rr off and a finite depth, rrdepth is the
@@ -410,7 +463,8 @@ class LuxCoreAdapter(Adapter):
             how = se.mesh_note(case) or "the case's closed form (its meshes are exact)"
         if mod.expected_reduced is not None:
             how += "; spectra reduced to linear sRGB by the tracer's rule (scene_export.to_rgb), judged in XYZ"
-        return "LuxCore matte = Lambert; " + how
+        kinds = sorted({material_spec(n, m)["type"] for n, m in self._export(case, params)[0].materials.items()})
+        return "; ".join(MODEL_NOTES[k] for k in kinds) + "; " + how
 
     def render_request(self, req: Request) -> Rendered:
         import analytic_cases

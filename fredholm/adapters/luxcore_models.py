@@ -18,8 +18,9 @@ with probability clamp(T/(R + T), 1/4, 3/4) and divided by it (unbiased). F at �
 along any path from outside to outside: a closed glass mesh is lossless, and in a white furnace every probe sees
 L_env (a(μ) = 1 as a per-probe value: it is the closed-object argument, not single scattering). Dispersion
 (cauchyb) and thin film are off unless defined; the adapter defines neither. What does not hold exactly: the path
-is cut at path.pathdepth (the adapter sends 1024 for an unbounded case: trapped paths of a faceted sphere are lost
-beyond it, a loss far below the noise at η ≤ 2), and the roulette from depth 3 (unbiased).
+is cut at path.pathdepth (the adapter sends 1024 for an unbounded case: a path still inside then has met the
+surface a thousand times, each time leaving with probability 1 − F; not measured separately, the render of
+tests/test_luxcore_models.py shows no loss), and the roulette from depth 3 (unbiased).
 
 roughmatte (src/slg/materials/roughmatte.cpp; sigma's default 0 in parsematerials.cpp): the original Oren–Nayar
 qualitative model (Oren & Nayar, SIGGRAPH 1994), σ used as it is given (no degree conversion: a number in radians),

@@ -321,6 +321,8 @@ def test_metallic_refusals_name_the_reason():
         from fredholm.adapters import cycles_models as cm
 
         cm.albedo({"node": "metallic", "distribution": "MULTI_GGX", "fresnel": "PHYSICAL_CONDUCTOR"}, 0.5)
+    with pytest.raises(NotTranslatable, match="1/E_table"):
+        ad.translate("bsdf_furnace", {"bsdf": "compensated_conductor"})
 
 
 def test_coverage_lists_the_translated_cases():
@@ -548,3 +550,97 @@ def test_probe_furnace_sharp_glass_is_invisible_and_a_planted_definition():
     reflected = se.probe_expected("bsdf_furnace", ex, lambda name, mu: _fresnel_dielectric(mu, 1.5) * np.ones(3),
                                   "Cycles")
     assert verdict(reflected) == "biased" and verdict(0.995 * e) == "biased"
+
+
+def _blender_glass_albedo(alpha, ior, mu, valid_only=True, nodes=1000):
+    """a(μ) of Cycles' GGX Glass BSDF transcribed from Blender 5.0's source (closure/bsdf_microfacet.h
+    bsdf_microfacet_eval: reflection F D/(4 μ_v), refraction (1 − F) D ior²|h·ω_v||h·ω_l|/(μ_v |ior ω_l + ω_v|²),
+    both over 1 + Λ_v + Λ_l; bsdf_util.h fresnel_dielectric_cos), view at cos θ = μ > 0 and ior relative to its
+    side, integrated directly over light directions on both hemispheres (tensor Gauss–Legendre in cos θ and φ,
+    kinks not split: about 1e-4). valid_only keeps the refraction pairs whose microfacet faces the view and
+    not the light (Walter's); Blender's eval does not check that (a TODO in its source)."""
+    a2 = alpha * alpha
+    lam = lambda c: 0.5 * (np.sqrt(1 + a2 * np.maximum(1 / (c * c) - 1, 0)) - 1)  # noqa: E731
+
+    def fresnel(c):
+        c = np.abs(c)
+        g2 = ior * ior - 1 + c * c
+        g = np.sqrt(np.maximum(g2, 0))
+        A, B = (g - c) / (g + c), (c * (g + c) - 1) / (c * (g - c) + 1)
+        return np.where(g2 < 0, 1.0, 0.5 * A * A * (1 + B * B))
+
+    wi = np.array([np.sqrt(1 - mu * mu), 0.0, mu])
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    C, P = np.meshgrid((x + 1) / 2, np.pi * (x + 1), indexing="ij")
+    W = np.outer(w / 2, w * np.pi)
+    total = 0.0
+    for sign in (1.0, -1.0):
+        s = np.sqrt(1 - C * C)
+        wo = np.stack([s * np.cos(P), s * np.sin(P), sign * C], -1)
+        H = -(ior * wo + wi) if sign < 0 else wo + wi
+        L = np.linalg.norm(H, axis=-1)
+        H = H / L[..., None]
+        D = a2 / (np.pi * (1 + (a2 - 1) * H[..., 2] ** 2) ** 2)
+        hi, ho = H @ wi, np.sum(H * wo, -1)
+        if sign > 0:
+            val = fresnel(hi) * D / (4 * mu)
+        else:
+            val = (1 - fresnel(hi)) * D / mu * (ior / L) ** 2 * np.abs(hi * ho)
+            if valid_only:
+                m = H * np.sign(H[..., 2:3])
+                val = np.where((m @ wi > 0) & (np.sum(m * wo, -1) < 0), val, 0.0)
+        total += np.sum(val / (1 + lam(mu) + lam(C)) * W)
+    return float(total)
+
+
+def test_rough_glass_is_walters_without_the_radiance_scaling():
+    """bsdf_furnace's disk with the rough dielectric (α = 0.3, η = 1.5) becomes Cycles' Glass BSDF, GGX,
+    Roughness √α in float32, IOR η; cycles_models.albedo (rough_dielectric's power-albedo quadrature: the lobes
+    without 1/e²) matches Blender's eval transcribed and integrated directly over the valid pairs within the
+    direct rule's 1e-4, from above and below; over all pairs (Blender's eval as written) it would be 2–9 %
+    higher, and fredholm's radiance albedo (with 1/e²) is far from both. The sphere is refused."""
+    from fredholm.adapters import cycles_models as cm
+    from brdfs import rough_dielectric as rd
+
+    p = {"bsdf": "rough_dielectric", "geometry": "disk", "albedo": 1.0, "probes": 4}
+    node = job("bsdf_furnace", **p)["materials"]["m"]
+    assert node == dict(node, node="glass", distribution="GGX", ior=1.5, color=[1.0] * 3, thin_film=0.0)
+    assert node["roughness"] == float(np.float32(np.sqrt(0.3)))
+    alpha = cm.metallic_alpha(node["roughness"])
+    for mu in (1.0, 0.5, -0.5):
+        got = cm.albedo(node, mu)
+        ior = 1.5 if mu > 0 else 1 / 1.5
+        ref = _blender_glass_albedo(alpha, ior, abs(mu))
+        assert np.all(np.abs(got - ref) < 1e-4), (mu, got, ref)
+        assert _blender_glass_albedo(alpha, ior, abs(mu), valid_only=False) - ref > 0.015   # measured 0.020, 0.089, 0.028
+        assert abs(float(np.ravel(rd.albedo(1.0, [alpha, 1.5], mu))[0]) - ref) > 0.1
+    with pytest.raises(NotTranslatable, match="geometry=disk"):
+        job("bsdf_furnace", bsdf="rough_dielectric", eta=1.0, albedo=1.0)
+
+
+def test_probe_furnace_rough_glass_and_planted_definitions(monkeypatch):
+    """The disk of rough glass (α = 0.3, η = 1.5, tint 1) through Cycles' Glass BSDF GGX, 16 × 32 spp on 4 probes
+    each side: no bias detected against Blender's definition (measured z = −1.3 at seed 2); the same render judged
+    against fredholm's rough dielectric (its radiance albedo, with the 1/e² scaling) or against α = Roughness is
+    biased."""
+    from fredholm import replicas
+    from fredholm.adapters import cycles_models as cm
+    import analytic_cases
+
+    ad = _cycles()
+    p = {"bsdf": "rough_dielectric", "geometry": "disk", "albedo": 1.0, "probes": 4}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+
+    def verdict(e=None):
+        cm._glass_albedo.cache_clear()
+        e = ad.expected("bsdf_furnace", p) if e is None else e
+        return judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=e).verdict
+
+    assert verdict() == "no bias detected"
+    assert verdict(analytic_cases.get("bsdf_furnace").expected(**p)) == "biased"
+    albedo = cm.albedo
+    with monkeypatch.context() as m:
+        m.setattr(cm, "albedo", lambda node, mu: albedo(node, mu, alpha_of=lambda x: x))
+        assert verdict() == "biased"
+    assert verdict() == "no bias detected"

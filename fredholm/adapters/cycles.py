@@ -21,6 +21,7 @@ Translation:
 | lambert ρ | Diffuse BSDF, colour ρ, roughness 0 (Lambert ρ/π: Blender manual, "Diffuse BSDF") |
 | oren_nayar ρ, σ | Diffuse BSDF, colour ρ, Roughness σ: Fujii's lobe (ours) plus Blender's multiple-scattering lobe (EON's); expected: Blender's closed form (cycles_models) |
 | dielectric η (lossless, smooth) | Glass BSDF, Roughness 0, IOR η, colour white, thin film 0; a closed mesh of it is invisible in a furnace (cycles_models) |
+| rough_dielectric α, η, tint t (disk) | Glass BSDF, GGX, Roughness √α, IOR η, colour t, thin film 0: Walter's lobes without the 1/e² radiance scaling (cycles_models); expected: rough_dielectric's power-albedo quadrature, both sides |
 | conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
@@ -223,6 +224,13 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
         return _metallic(name, m)
     if m.model == "dielectric":
         return _glass(name, m)
+    if m.model == "rough_dielectric":
+        return _rough_glass(name, m)
+    if m.model == "compensated_conductor":
+        raise NotTranslatable(f"material {name!r}: Cycles' multiscatter GGX scales the GGX lobe by 1/E_table, a "
+                              "32 x 32 table of the single-scattering albedo (ggx_E, ggx_Eavg in Blender's "
+                              "shader tables) read bilinearly at (sqrt(alpha), mu): its albedo at F = 1 is "
+                              "E(mu)/E_table(mu), 1 only to the table's accuracy, which is not derived here")
     raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
 
 
@@ -253,6 +261,19 @@ def _glass(name: str, m: scene_export.MaterialSpec) -> dict:
             "model": f"Cycles Glass BSDF, Roughness 0, IOR {eta:g}, white: Blender 5.0's sharp glass (exact "
                      "dielectric Fresnel, reflection tint = transmission tint = colour), lossless, so the closed "
                      "mesh is invisible in the furnace (L_env at every probe, whatever its facets)"}
+
+
+def _rough_glass(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our rough dielectric as Cycles' Glass BSDF, distribution GGX, Roughness √α, IOR η (cycles_models says
+    where Blender's definition departs from ours)."""
+    alpha, eta = float(m.params["alpha"]), float(m.params["eta"])
+    tint = reduce_rgb(m.albedo, "reflectance")
+    return {"node": "glass", "distribution": "GGX", "color": tint.tolist(),
+            "roughness": cycles_models.roughness_of_alpha(alpha), "ior": eta, "thin_film": 0.0,
+            "model": f"Cycles Glass BSDF, GGX, Roughness = sqrt(alpha) (alpha = {alpha:g}), IOR {eta:g}, tint "
+                     f"{float(tint[0]):g}: Blender 5.0's definition is our rough dielectric's lobes without the "
+                     "1/e^2 radiance scaling of the refracted one (Cycles transports unscaled radiance), so a(mu) "
+                     "per facet is our power-albedo quadrature (reflection + refraction, each side)"}
 
 
 def _metallic(name: str, m: scene_export.MaterialSpec) -> dict:
@@ -385,10 +406,14 @@ def probe_expected(case: str, params: dict, ex: scene_export.Export) -> np.ndarr
     def albedo(name, mu):
         return cycles_models.albedo(material(name, ex.materials[name]), mu)
 
-    closed = all(sh.kind == "sphere" for sh in ex.shapes)
-    if not closed and any(material(k, m)["node"] == "glass" and material(k, m)["roughness"] == 0.0
-                          for k, m in ex.materials.items()):
-        raise NotTranslatable("smooth glass: its furnace closed form (invisible) holds for a closed mesh only")
+    kinds = {sh.kind for sh in ex.shapes}
+    for k, m in ex.materials.items():
+        node = material(k, m)
+        if node["node"] == "glass" and node["roughness"] == 0.0 and kinds != {"sphere"}:
+            raise NotTranslatable("smooth glass: its furnace closed form (invisible) holds for a closed mesh only")
+        if node["node"] == "glass" and node["roughness"] > 0.0 and kinds != {"disk"}:
+            raise NotTranslatable("rough glass: its furnace closed form is the plane's (geometry=disk), where "
+                                  "no light scatters twice")
 
     return scene_export.probe_expected(case, ex, albedo, "Cycles")
 

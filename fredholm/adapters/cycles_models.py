@@ -62,6 +62,19 @@ footprints included, sees L_env everywhere: `albedo` returns 1 for it, the ratio
 bounces: on the sphere the internal angle is invariant, so a path with n > 1025 events has reflected internally
 1024 times with F ≤ F(μ = 0.02) = 0.89 at the grazing probe (η = 1.5): weight < 1e-50; the facets perturb
 that angle by about their size (0.06 rad), not towards a trapped path.
+
+Glass BSDF, distribution GGX, Roughness > 0 (the same closure and Fresnel; closure/bsdf_microfacet.h
+bsdf_microfacet_eval): α = saturate(Roughness)², GGX D, the height-correlated G₂ with the exact Λ, F the exact
+dielectric Fresnel at ω_view·h, reflection F D G₂/(4 μ_view) and refraction (1 − F) D G₂ η²|h·ω_v||h·ω_l| /
+(μ_view |η ω_l + ω_v|²) per cos θ_l, with η relative to the view's side (1/η from a back face), reflection and
+transmission tint = Color, no energy compensation under GGX (only MULTI_GGX_GLASS applies the ggx_glass_E
+tables). That is Walter's BTDF (fredholm's rough_dielectric, brdfs/rough_dielectric.py) times e², e the light
+side's index over the view side's: Cycles transports radiance without the 1/e² scaling across the interface. Its
+directional albedo is therefore the quadrature of rough_dielectric's lobe weights without the 1/e² of the refracted
+ones — rough_dielectric.power_albedo at α = Roughness² (error ≤ 1e-6), on each side of the disk (μ < 0: from
+below), times the tint. (Blender's eval does not reject refraction pairs whose generalized half vector faces away,
+a TODO in its source; integrated over all pairs that eval would give 1.04 at μ = 0.5, α = 0.3, η = 1.5 instead of
+0.948; the render agrees with the valid pairs only: tests/test_cycles.py.)
 """
 
 from __future__ import annotations
@@ -70,7 +83,7 @@ import functools
 
 import numpy as np
 
-from brdfs import conductor, microfacet, oren_nayar
+from brdfs import conductor, microfacet, oren_nayar, rough_dielectric
 
 from .base import NotTranslatable
 
@@ -130,13 +143,22 @@ def _conductor_albedo(alpha: float, n: float, k: float, mu: float) -> float:
     return float(np.asarray(conductor.albedo(1.0, (alpha, 0.0, n, k), mu)).ravel()[0])
 
 
+@functools.lru_cache(maxsize=4096)
+def _glass_albedo(alpha: float, eta: float, mu: float) -> float:
+    return float(np.asarray(rough_dielectric.power_albedo(1.0, (alpha, eta), mu)).ravel()[0])
+
+
 def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     """a(μ) per channel of one Cycles shader node of the job (NotTranslatable where Blender's definition is
     not pinned here). ``alpha_of`` maps the node's Roughness to α (Blender's: metallic_alpha; a test plants a
     wrong one)."""
+    kind = node["node"]
+    if kind == "glass" and node["distribution"] == "GGX" and node["roughness"] > 0.0 \
+            and node.get("thin_film", 0.0) == 0.0 and 0.0 < abs(mu) <= 1.0:
+        a = alpha_of(node["roughness"])
+        return np.asarray(node["color"], np.float64) * _glass_albedo(a, float(node["ior"]), float(mu))
     if not 0.0 < mu <= 1.0:
         raise NotTranslatable(f"a probe sees the back of a {node['node']} surface (cos θ_o = {mu:.3g})")
-    kind = node["node"]
     if kind == "diffuse" and node["roughness"] < DIFFUSE_ROUGHNESS_MIN:
         return np.asarray(node["color"], np.float64)
     if kind == "diffuse":

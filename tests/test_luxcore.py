@@ -212,6 +212,9 @@ def test_radiance_probes_become_tiny_orthographic_cameras_rolled_against_the_row
         assert np.allclose([float(x) for x in s["scene.camera.up"].split()], up) and abs(up @ ray[1]) < 1e-12
         h = se.PROBE_FOOTPRINT * ex.size / 2
         assert np.allclose([float(x) for x in s["scene.camera.screenwindow"].split()], [-h, h, -h, h])
+    # each camera its own seed: with one seed the probes drew the same random numbers (mean correlation 0.47
+    # between probes over 8 renders, against −0.03 with these), which the row's pooled test takes as independent
+    assert len(set(job["seeds"])) == len(job["cameras"]) and job["seeds"][0] == int(c["renderengine.seed"])
     alb = lambda name, mu: np.full(3, mu)   # noqa: E731 - a μ-dependent albedo: every face's weight shows
     e = se.probe_expected("bsdf_furnace", ex, alb, "LuxCore", ups=ups)
     for shift in (0.5, -0.5):

@@ -359,7 +359,13 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
            "film.imagepipelines.0.0.type": '"NOP"',
            "film.outputs.0.type": '"RGB"', "film.outputs.0.filename": '"rgb.exr"',
            "film.outputs.1.type": '"SAMPLECOUNT"', "film.outputs.1.filename": '"n.exr"'}
-    return {"scene": "\n".join(lines) + "\n", "cameras": ["\n".join(c) + "\n" for c in cameras],
+    # one seed per camera: the probe cameras are separate renders of one child, and with one seed they would
+    # draw the same random numbers (correlated probes: a mean correlation of 0.47 between bsdf_furnace's Lambert
+    # probes over 8 renders, measured), which the row's pooled test takes as independent; camera 0 keeps the
+    # request's seed, the others a multiplicative hash of (seed, camera)
+    seeds = [1 + seed % (2 ** 31 - 2)] + [1 + (seed * 2654435761 + k * 40503 * 65599) % (2 ** 31 - 2)
+                                          for k in range(1, len(cameras))]
+    return {"scene": "\n".join(lines) + "\n", "cameras": ["\n".join(c) + "\n" for c in cameras], "seeds": seeds,
             "probes": isinstance(ex.sensor, se.Probes), "config": "\n".join(f"{k} = {x}" for k, x in cfg.items()) + "\n",
             "meshes": meshes, "settings": {k: x.strip('"') for k, x in cfg.items() if not k.startswith("film.outputs")}}
 
@@ -376,7 +382,8 @@ def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray,
             np.savez(Path(d) / f"{name}.npz", vertices=vv, faces=ff)
             files[name] = f"{name}.npz"
         (Path(d) / "job.json").write_text(json.dumps({"scene": job["scene"], "config": job["config"],
-                                                      "cameras": job["cameras"], "meshes": files}))
+                                                      "cameras": job["cameras"], "seeds": job["seeds"],
+                                                      "meshes": files}))
         build = time.perf_counter() - t0
         env = dict(os.environ, PYTHONNOUSERSITE="1")
         p = subprocess.run([sys.executable, str(CHILD), d], capture_output=True, text=True, timeout=TIMEOUT,

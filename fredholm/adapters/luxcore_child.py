@@ -4,8 +4,8 @@ It imports numpy and pyluxcore only, never fredholm or scipy: pyluxcore's bundle
 import of scipy's extension modules abort the process ("free(): invalid pointer", measured with pyluxcore
 2.11.2), and a Python log handler has crashed the interpreter at exit. The job directory holds job.json (the
 scene, camera and render-configuration properties as LuxCore's text syntax, one render per camera, the meshes'
-files and the sample target); the child writes out.npz (per camera the RGB film output and the SAMPLECOUNT
-output; the render seconds) and leaves through os._exit so that no library tears down at exit.
+files, the sample target and one seed per camera); the child writes out.npz (per camera the RGB film output
+and the SAMPLECOUNT output; the render seconds) and leaves through os._exit so that no library tears down at exit.
 """
 
 import json
@@ -38,7 +38,8 @@ def main(job_dir: str) -> None:
             cam_props.SetFromString(cam)
             scene.Parse(cam_props)
         cp = pyluxcore.Properties()
-        cp.SetFromString(job["config"])
+        # each camera its own seed (the job's config carries the first camera's)
+        cp.SetFromString(job["config"] + f"renderengine.seed = {int(job['seeds'][k])}\n")
         session = pyluxcore.RenderSession(pyluxcore.RenderConfig(cp, scene))
         t0 = time.perf_counter()
         session.Start()

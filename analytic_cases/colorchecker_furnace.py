@@ -25,7 +25,13 @@ Lab. The bound is set by the noise: ΔE_bound = Σ_c ΔE00(ref, ref + z σ_c e_c
 change a z-sigma error in each channel makes (summed over channels, so it holds whatever their correlation,
 to first order) with z the gate's two-sided threshold at its per-test level, the second the fixed difference
 between colour-science's ASTM E308 tables and the exact integral of the linear interpolants (≤ 0.06 for these
-24 patches; reported in each row).
+24 patches; reported in each row). A third term is the float32 floor: every renderer judged here hands back
+float32 values (the tracer's f32 film, an outside renderer's EXR), so a mean is known only to about one ulp,
+u = 2⁻²³ relative, in the channels it was stored in — XYZ for the tracer, linear sRGB for an RGB renderer whose
+image is carried into XYZ here by M = srgb→XYZ — i.e. to δ_c = u max(|XYZ_c|, Σ_j |M_cj| |RGB_j|) in XYZ; the
+floor is Σ_c ΔE00(ref, ref + δ_c e_c), about 2e-5. Without it a noise-free render (one Lambertian bounce in a
+furnace has almost no variance) whose only error is its float32 rounding reads as biased by a few 1e-7. Errors
+of a renderer's float32 arithmetic beyond its last rounding are not credited.
 """
 
 from __future__ import annotations
@@ -133,7 +139,22 @@ def delta_e(moments, z: float, expected=None, **o) -> dict:
     de = float(c.delta_E(lab(m.mean(0)), lab_ref, method="CIE 2000"))
     exact = _xyz_pair(p["patch"])[1] if expected is None else np.asarray(expected)[..., :3][inside].mean(0)
     gap = float(c.delta_E(lab(exact), lab_ref, method="CIE 2000"))
-    noise = sum(float(c.delta_E(lab(xyz_ref + z * se[k] * np.eye(3)[k]), lab_ref, method="CIE 2000"))
-                for k in range(3))
-    return {"delta_e": de, "delta_e_bound": noise + gap, "delta_e_method_gap": gap,
-            "delta_e_pixels": int(inside.sum()), "delta_e_sigma_from": sigma_from}
+    shift = lambda d: sum(float(c.delta_E(lab(xyz_ref + d[k] * np.eye(3)[k]), lab_ref, method="CIE 2000"))  # noqa: E731
+                          for k in range(3))
+    noise = shift(z * se)
+    floor = shift(float32_floor(exact))
+    return {"delta_e": de, "delta_e_bound": noise + gap + floor, "delta_e_method_gap": gap,
+            "delta_e_float32_floor": floor, "delta_e_pixels": int(inside.sum()), "delta_e_sigma_from": sigma_from}
+
+
+# one float32 ulp, relative (docstring: the float32 floor)
+FLOAT32_ULP = 2.0 ** -23
+
+
+def float32_floor(xyz) -> np.ndarray:
+    """δ_c: how far a float32-stored mean may sit from the value it stands for, per XYZ channel, whether it was
+    stored as XYZ or as linear sRGB carried into XYZ (docstring)."""
+    xyz = np.abs(np.asarray(xyz, np.float64))
+    to_rgb = spectra.xyz_to_srgb_matrix()
+    rgb = np.abs(to_rgb @ xyz)
+    return FLOAT32_ULP * np.maximum(xyz, np.abs(np.linalg.inv(to_rgb)) @ rgb)

@@ -364,3 +364,32 @@ def test_wavelength_pdf_follows_the_albedo(max_depth):
     sc = spectral_sphere.scene(max_depth=max_depth) if max_depth >= 0 else spectral_sphere.scene()
     packed = pack(sc, "f64").reals["lambda_cdf"]
     assert np.array_equal(packed, spectra.wavelength_cdf(emit, grid=2.0 ** -32, albedo=[step], max_depth=max_depth))
+
+
+def test_colorchecker_bound_credits_float32_rounding_only():
+    """A noise-free render whose only error is its float32 storage (an RGB renderer's EXR carried into XYZ, each
+    channel one ulp off) sits within the ΔE2000 bound, though above the method gap alone; an error of 1e-5 in one
+    channel, away from colour-science's value, is still found."""
+    p = colorchecker_furnace.params(patch=5)
+    exact = colorchecker_furnace.expected(**p)[..., :3]
+    to_rgb = spectra.xyz_to_srgb_matrix()
+    rgb = (exact @ to_rgb.T).astype(np.float32)
+    n = np.full(exact.shape, 4096, np.uint64)
+    zero = np.zeros(exact.shape, np.uint64)
+
+    def judged(image):
+        m = Moments(n, image, np.zeros_like(image), zero, zero)
+        return colorchecker_furnace.delta_e(m, 4.5, expected=exact, **p)
+
+    above_gap = 0
+    for direction in (np.inf, -np.inf):
+        off = np.nextafter(rgb, np.float32(direction)).astype(np.float64) @ np.linalg.inv(to_rgb).T
+        d = judged(off)
+        assert d["delta_e"] <= d["delta_e_bound"], d
+        above_gap += d["delta_e"] > d["delta_e_method_gap"]
+    assert above_gap >= 1   # the floor is what lets the rounded image pass
+    assert 0 < judged(exact)["delta_e_float32_floor"] < 1e-4
+    for k in range(3):   # (the bound is a triangle inequality: an error towards colour-science's value can
+        # pass it, so each channel is pushed both ways and the way away must fail)
+        bad = [judged(exact * (1 + s * 1e-5 * np.eye(3)[k])) for s in (1, -1)]
+        assert any(b["delta_e"] > b["delta_e_bound"] for b in bad), (k, bad)

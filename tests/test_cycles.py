@@ -189,6 +189,21 @@ def test_replicas_setting_and_the_job_of_several_seeds(tmp_path):
     j = json.loads(path.read_text())
     assert j["seeds"] == [7, 5] and j["cycles"]["samples"] == 8 and "seed" not in j["cycles"]
     assert [p.rsplit("/", 1)[-1] for p in j["outputs"]] == ["render_000.exr", "render_001.exr"]
+    assert "camera_seeds" not in j
+
+
+def test_probe_cameras_draw_their_own_random_numbers(tmp_path):
+    """Each probe camera of a replica renders with its own seed (the same 2 × 2 pixels with one seed would draw
+    the same random numbers: correlated probes); camera 0 keeps the replica's seed, and no two seeds repeat."""
+    ad = adapters.get("cycles")
+    ex = ad.export("bsdf_furnace", {"bsdf": "lambert", "probes": 6})
+    path = cy.write_job(cy.translate_export(ex), ex, tmp_path, 8, [7, 11])
+    j = json.loads(path.read_text())
+    k = len(j["probe_cameras"])
+    assert [len(s) for s in j["camera_seeds"]] == [k, k] and [s[0] for s in j["camera_seeds"]] == [7, 11]
+    flat = [s for row in j["camera_seeds"] for s in row]
+    assert len(set(flat)) == len(flat) and all(0 <= s < 2 ** 31 for s in flat)
+    assert cy.camera_seeds(7, k) == j["camera_seeds"][0]
 
 
 def test_unavailable_says_how_to_get_it(monkeypatch, tmp_path):

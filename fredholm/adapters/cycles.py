@@ -62,6 +62,7 @@ between-pixel spread of its residuals.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -418,6 +419,16 @@ def probe_expected(case: str, params: dict, ex: scene_export.Export) -> np.ndarr
     return scene_export.probe_expected(case, ex, albedo, "Cycles")
 
 
+def camera_seeds(seed: int, cameras: int) -> list[int]:
+    """Cycles' seed for each probe camera of one replica. The probe cameras are separate renders of the same
+    2 × 2 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
+    for all of them the probes would draw the same numbers, correlated, where the row's pooled test takes them as
+    independent (LuxCore's adapter measured a mean correlation of 0.47 between bsdf_furnace's Lambert probes
+    so). Camera 0 keeps the replica's seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""
+    return [int(seed) % 2 ** 31] + [int.from_bytes(hashlib.sha256(f"{int(seed)}/{j}".encode()).digest()[:4], "little")
+                                    % 2 ** 31 for j in range(1, cameras)]
+
+
 def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seeds: list[int]) -> Path:
     """The job file and the meshes (.npy) in `folder`, one render of `spp` samples per seed (render_{i}.exr);
     returns the job's path."""
@@ -425,8 +436,9 @@ def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seeds:
     job["cycles"]["samples"] = int(spp)
     job["seeds"] = [int(s) % 2 ** 31 for s in seeds]
     if job.get("probe_cameras"):   # one image per probe camera and seed
-        job["outputs"] = [[str(folder / f"render_{i:03d}_{j:03d}.exr") for j in range(len(job["probe_cameras"]))]
-                          for i in range(len(seeds))]
+        k = len(job["probe_cameras"])
+        job["outputs"] = [[str(folder / f"render_{i:03d}_{j:03d}.exr") for j in range(k)] for i in range(len(seeds))]
+        job["camera_seeds"] = [camera_seeds(s, k) for s in job["seeds"]]
     else:
         job["outputs"] = [str(folder / f"render_{i:03d}.exr") for i in range(len(seeds))]
     for i, (sj, sh) in enumerate(zip(job["shapes"], ex.shapes)):

@@ -232,19 +232,22 @@ def main(path: str) -> int:
     _set(scene.cycles, "rolling_shutter_type", "NONE", "cycles", record)
     scene.frame_set(int(job["frame"]), subframe=float(job["subframe"]))
     build = time.perf_counter() - t_start
-    # one render per seed (replicas: independent renders of the same scene, which Blender builds once); each
-    # seed is set and read back like every other setting
-    # seed (one output per camera for probes); each seed is set and read back like every other setting
+    # one render per seed (replicas: independent renders of the same scene, which Blender builds once), one
+    # output per camera for probes, each camera of a replica with its own seed (camera_seeds in cycles.py says
+    # why); each seed is set and read back like every other setting
     seconds = []
-    for seed, outputs in zip(job["seeds"], job["outputs"]):
-        _set(scene.cycles, "seed", int(seed), "cycles", {})
+    per_camera = job.get("camera_seeds") or [[s] * len(cameras) for s in job["seeds"]]
+    for seed, outputs, cam_seeds in zip(job["seeds"], job["outputs"], per_camera):
         t0 = time.perf_counter()
-        for cam, output in zip(cameras, [outputs] if isinstance(outputs, str) else outputs):
+        for cam, output, cam_seed in zip(cameras, [outputs] if isinstance(outputs, str) else outputs, cam_seeds):
+            _set(scene.cycles, "seed", int(cam_seed), "cycles", {})
             scene.camera = cam
             r.filepath = output
             bpy.ops.render.render(write_still=True)
         seconds.append(time.perf_counter() - t0)
     record["cycles.seed"] = list(job["seeds"])
+    if job.get("camera_seeds"):
+        record["cycles.camera_seeds"] = job["camera_seeds"]
     out = {"render_seconds": seconds, "build_seconds": build, "settings": record,
            "blender_version": bpy.app.version_string, "triangles": sum(len(me.polygons) for me in bpy.data.meshes)}
     print(json.dumps({"fredholm_cycles": out}), flush=True)

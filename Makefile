@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fredholm-installed
 
-.PHONY: check test test-all bench notebooks cycles luxcore clean
+.PHONY: check test test-all bench notebooks cycles luxcore renderers-report clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -47,6 +47,17 @@ $(CYCLES_VENV)/.bpy-installed:
 # LuxCoreRender (pyluxcore) for `fredholm compare --renderer luxcore`: the `luxcore` extra, into .venv
 luxcore: $(STAMP)
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[luxcore]'
+
+# The cross-renderer report, reports/renderers/ (its README.md): fredholm's tracer, Mitsuba 3 (scalar_rgb and
+# llvm_ad_rgb, which needs a system libLLVM 19), Cycles and LuxCore on every row each can express
+RENDERERS := reference,mitsuba:scalar_rgb,mitsuba:llvm_ad_rgb,cycles,luxcore
+REPORT_CASES := interior_sphere convex_furnace generalized_furnace mesh_furnace colorchecker_furnace \
+	spectral_sphere narrowband_sphere moving_box bsdf_furnace form_factors integrating_sphere interior_cap \
+	interior_point mirror_sphere
+renderers-report: $(STAMP) cycles
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[luxcore,mitsuba]'
+	$(VENV)/bin/fredholm compare --renderer $(RENDERERS) --plan reports/renderers/plan.toml $(REPORT_CASES) \
+		--detect 0.2% --max-seconds 60 --out reports/renderers
 
 clean:
 	rm -rf $(VENV) reports/latest .pytest_cache

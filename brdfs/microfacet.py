@@ -295,23 +295,42 @@ def visible_top(mu):
 ERROR_BOUND = 1e-6
 
 
-def single_scatter_albedo(dist, alpha, mu, fresnel=lambda c: np.ones_like(c), n_t=64, n_phi=32, kink=None):
+def light_cuts(mu, phi, c) -> list:
+    """The polar angles θ (nan where none) on azimuth φ of the normals whose mirror direction of ω_o has
+    cos θ_i = c: (ω_i)_z = 2(ω_o·m) m_z − μ = R cos(2θ − β) (R cos β = μ), so θ = (β ± arccos(c/R))/2, half the
+    angles of `cos_cuts`; they appear at the same azimuths (`cos_events`)."""
+    return [x / 2 for x in cos_cuts(mu, phi, c)]
+
+
+def single_scatter_albedo(dist, alpha, mu, fresnel=lambda c: np.ones_like(c), n_t=64, n_phi=32, kink=None,
+                          lam=None, light_kink=None):
     """E(μ) = ∫ f cos θ_i dω_i of the single-scattering microfacet BRDF (F = 1 unless given), integrated over
     microfacet normals: dω_i = 4 (ω_o·h) dω_h, so E = ∫ F D G₂ (ω_o·h)/cos θ_o dω_h over ω_i·z > 0, i.e. over
     θ_h < θ_v(φ)/2 (`normal_rule`; ``kink``: a cosine ω_o·h at which F has a square-root kink, e.g. a conductor
     with k = 0 and n < 1 at √(1 − n²), split there too). Error ≤ ERROR_BOUND = 1e-6 for 0 < μ ≤ 1 and
     α ∈ [1e-4, 1] (measured ≤ 1e-7 against an adaptive reference, tests/test_quadrature.py): the support's edge,
     the 45° kink at normal incidence, is a breakpoint, not a line through the grid. μ = 0 is not defined (the
-    1/cos θ_o), only its limit."""
+    1/cos θ_o), only its limit.
+
+    ``lam`` replaces the Smith Λ(ω) of `dist` in G₂ = 1/(1 + Λ(ω_i) + Λ(ω_o)) by another function of the
+    direction (an outside renderer's approximation); ``light_kink`` is a cosine θ_i at which that Λ has a kink
+    or a jump (split there: `light_cuts`). Without them the rule and its numbers are the model's own."""
     mu = float(mu)
     wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
-    cuts = (lambda phi: cos_cuts(mu, phi, kink)) if kink is not None else None
-    m, W = normal_rule(alpha, mu, reflect_top(mu), cuts, n_t, n_phi, cos_events(mu, kink) if cuts else ())
+    if light_kink is None:
+        cuts = (lambda phi: cos_cuts(mu, phi, kink)) if kink is not None else None
+        events = cos_events(mu, kink) if cuts else ()
+    else:
+        def cuts(phi):
+            return (cos_cuts(mu, phi, kink) if kink is not None else []) + light_cuts(mu, phi, light_kink)
+        events = (cos_events(mu, kink) if kink is not None else []) + cos_events(mu, light_kink)
+    m, W = normal_rule(alpha, mu, reflect_top(mu), cuts, n_t, n_phi, events)
     om = m @ wo
     wiz = 2 * om * m[:, 2] - mu
     ok = (om > 0) & (wiz > 0)
     wi = 2 * om[:, None] * m - wo
     with np.errstate(invalid="ignore", divide="ignore"):
-        g = np.where(ok, fresnel(np.clip(om, 0, 1)) * D(dist, alpha, m)
-                     * G2(dist, alpha, np.where(ok[:, None], wi, wo), wo) * om / mu, 0.0)
+        wl = np.where(ok[:, None], wi, wo)
+        g2 = G2(dist, alpha, wl, wo) if lam is None else 1 / (1 + lam(wl) + lam(wo))
+        g = np.where(ok, fresnel(np.clip(om, 0, 1)) * D(dist, alpha, m) * g2 * om / mu, 0.0)
     return float(np.sum(g * W))

@@ -267,6 +267,101 @@ def test_metallic_ggx_is_blenders_definition_to_the_error_bound():
     assert np.all(np.abs(wrong / cm.albedo(node, hardest) - 1) > 0.1)
 
 
+def _blender_beckmann_albedo(alpha, n, k, mu, nodes=400):
+    """a(μ) of Cycles' Beckmann Metallic BSDF transcribed from Blender 5.0's source (closure/bsdf_microfacet.h:
+    bsdf_D's Beckmann, bsdf_lambda_from_sqr_alpha_tan_n's rational Λ cut to 0 below α² tan²θ = 0.39, the same
+    eval as GGX; the exact conductor Fresnel in complex form), integrated directly over light directions: tensor
+    Gauss–Legendre in (cos θ, φ) with cos θ split at the cut, where G₂ has its kink (an independent rule, over
+    light directions, not brdfs/microfacet.py's over normals)."""
+    a2 = alpha * alpha
+
+    def lam(c):
+        s = a2 * np.maximum(1 / (c * c) - 1, 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = 1 / np.sqrt(s)
+            v = ((0.396 * a - 1.259) * a + 1) / ((2.181 * a + 3.535) * a)
+        return np.where(s < 0.39, 0.0, v)
+
+    def fresnel(c):
+        eta = n + 1j * k
+        s = np.sqrt(eta * eta - (1 - c * c) + 0j)
+        rs, rp = (c - s) / (c + s), (eta * eta * c - s) / (eta * eta * c + s)
+        return (abs(rs) ** 2 + abs(rp) ** 2) / 2
+
+    view = np.array([np.sqrt(1 - mu * mu), 0.0, mu])
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    cut = alpha / np.sqrt(a2 + 0.39)
+    total = 0.0
+    for c0, c1 in ((0.0, cut), (cut, 1.0)):
+        for p0, p1 in ((0.0, np.pi / 2), (np.pi / 2, np.pi)):   # φ ∈ [0, π], doubled (even in φ)
+            C, P = np.meshgrid(c0 + (c1 - c0) * (x + 1) / 2, p0 + (p1 - p0) * (x + 1) / 2, indexing="ij")
+            W = 2 * np.outer(w * (c1 - c0) / 2, w * (p1 - p0) / 2)
+            s = np.sqrt(1 - C * C)
+            h = np.stack([s * np.cos(P), s * np.sin(P), C], -1) + view
+            h /= np.linalg.norm(h, axis=-1, keepdims=True)
+            z2 = h[..., 2] ** 2
+            D = np.exp(-(1 - z2) / (z2 * a2)) / (np.pi * a2 * z2 * z2)
+            total += np.sum(fresnel(h @ view) * D / (4 * mu) / (1 + lam(mu) + lam(C)) * W)
+    return float(total)
+
+
+def test_metallic_beckmann_is_blenders_definition_to_the_error_bound():
+    """bsdf_furnace's conductor with distribution=1 becomes Cycles' Metallic BSDF, Beckmann, physical conductor,
+    Roughness √α in float32. cycles_models.albedo (our conductor's quadrature over normals with Blender's Λ and
+    the cut as a breakpoint) matches Blender's eval transcribed and integrated over light directions within
+    ERROR_BOUND at the grazing facet sent (where Λ is largest), a metal, and normal incidence (measured 4e-13).
+    The substitution leaves our own numbers alone (Λ passed as our exact Λ gives the same float, bit for bit);
+    our exact-Λ Beckmann conductor differs by 0.2 % at the grazing facet, α = Roughness or GGX by far more."""
+    from fredholm.adapters import cycles_models as cm
+    from brdfs import conductor, microfacet as mf
+
+    p = {"distribution": 1, "probes": 8}
+    node = job("bsdf_furnace", **p)["materials"]["m"]
+    assert node == dict(node, node="metallic", distribution="BECKMANN", fresnel="PHYSICAL_CONDUCTOR", weight=0.8,
+                        ior=[1.5] * 3, extinction=[0.0] * 3, thin_film=0.0)
+    assert node["roughness"] == float(np.float32(np.sqrt(0.3)))
+    ex = adapters.get("cycles").export("bsdf_furnace", p)
+    hardest = min(mu for v in cy.probe_views(ex) for _, _, mu in v.faces)
+    alpha = cm.metallic_alpha(node["roughness"])
+    for mu, n, k in ((hardest, 1.5, 0.0), (hardest, 0.2, 3.0), (1.0, 1.5, 0.0)):
+        got = cm.albedo(dict(node, ior=[n] * 3, extinction=[k] * 3, weight=1.0), mu)
+        ref = _blender_beckmann_albedo(alpha, n, k, mu)
+        assert np.all(np.abs(got - ref) < cm.ERROR_BOUND), (mu, n, k, got, ref)
+    F = lambda c: mf.fresnel_conductor(c, 1.5, 0.0)  # noqa: E731
+    own = mf.single_scatter_albedo(mf.BECKMANN, alpha, hardest, F)
+    assert mf.single_scatter_albedo(mf.BECKMANN, alpha, hardest, F, lam=lambda w: mf.lam(1, alpha, w)) == own
+    assert own == float(np.ravel(conductor.albedo(1.0, (alpha, 1, 1.5, 0.0), hardest))[0])
+    blender = cm.albedo(node, hardest)[0] / 0.8
+    assert 1e-3 < blender / own - 1 < 4e-3   # measured 2.3e-3
+    assert abs(cm.beckmann_sampled_albedo(alpha, 1.5, 0.0, hardest) / blender - 1) < 4e-3
+    for wrong in (cm.albedo(node, hardest, alpha_of=lambda r: r), cm.albedo(dict(node, distribution="GGX"), hardest)):
+        assert np.all(np.abs(wrong / cm.albedo(node, hardest) - 1) > 0.1)
+
+
+def test_mirror_becomes_the_singular_metallic_bsdf():
+    """Our mirror (tint 0.8, n = 1.5, k = 0) becomes Cycles' Metallic BSDF at Roughness 0, physical conductor:
+    a singular closure weighted by the exact conductor Fresnel, so the expected value per facet is the mirror's
+    own a(μ) = tint F(μ) (the case's closed form where the footprint lies on one facet); a coloured tint is
+    refused."""
+    from analytic_cases import bsdf_furnace
+
+    p = {"bsdf": "mirror", "probes": 8}
+    node = job("bsdf_furnace", **p)["materials"]["m"]
+    assert node == dict(node, node="metallic", fresnel="PHYSICAL_CONDUCTOR", roughness=0.0, weight=0.8,
+                        ior=[1.5] * 3, extinction=[0.0] * 3)
+    ex = adapters.get("cycles").export("bsdf_furnace", p)
+    views = cy.probe_views(ex)
+    e = adapters.get("cycles").expected("bsdf_furnace", p)[0, :, 0]
+    for j, v in enumerate(views):
+        if len(v.faces) == 1 and abs(v.faces[0][1] - 1) < 1e-12:
+            mu = v.faces[0][2]
+            assert abs(e[j] - 0.8 * _fresnel_dielectric(mu, 1.5)) < 1e-12   # k = 0: the dielectric's F
+    assert not np.allclose(e, bsdf_furnace.expected(**p)[0, :, 0], rtol=1e-3)   # the facets' μ, not the sphere's
+    ex.materials["m"].albedo = (0.8, 0.7, 0.6)
+    with pytest.raises(NotTranslatable, match="coloured mirror tint"):
+        cy.material("m", ex.materials["m"])
+
+
 def _blender_oren_nayar_albedo(color, sigma, mu, nodes=400):
     """a(μ) of Cycles' Oren–Nayar transcribed from Blender 5.0's source (closure/bsdf_oren_nayar.h:
     bsdf_oren_nayar_get_intensity and bsdf_oren_nayar_param; svm/closure.h: weight = Color), integrated directly
@@ -330,8 +425,6 @@ def test_oren_nayar_is_blenders_definition_in_closed_form():
 
 def test_metallic_refusals_name_the_reason():
     ad = adapters.get("cycles")
-    with pytest.raises(NotTranslatable, match="Beckmann"):
-        ad.translate("bsdf_furnace", {"distribution": 1})
     with pytest.raises(NotTranslatable, match="not derived"):
         from fredholm.adapters import cycles_models as cm
 
@@ -659,3 +752,57 @@ def test_probe_furnace_rough_glass_and_planted_definitions(monkeypatch):
         m.setattr(cm, "albedo", lambda node, mu: albedo(node, mu, alpha_of=lambda x: x))
         assert verdict() == "biased"
     assert verdict() == "no bias detected"
+
+
+def test_probe_furnace_beckmann_metallic_and_planted_definitions(monkeypatch):
+    """bsdf_furnace's Beckmann conductor (α = 0.3, n = 1.5, tint 0.8) through Cycles' Metallic BSDF Beckmann, 16 × 32
+    spp on 8 probes: no bias detected against Blender's definition (measured z = 1.95, 1.20, 2.64, 2.25 at seeds
+    2, 1, 3, 4: the grazing probe, whose footprint crosses the silhouette, reads 0.1–0.2 % high in every row of
+    this furnace, Lambert's included); against α = Roughness or the GGX distribution it is biased. Our exact-Λ
+    Beckmann and the sampler's reading (visible normals of the exact Λ weighted with the fitted one) differ from
+    the definition by ≤ 0.2 % and only at grazing: this row cannot tell them apart (z = 2.36 and 2.10 at seed 2)."""
+    from fredholm import replicas
+    from fredholm.adapters import cycles_models as cm
+
+    ad = _cycles()
+    p = {"distribution": 1, "probes": 8}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+
+    def verdict():
+        cm._beckmann_albedo.cache_clear()
+        return judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=ad.expected("bsdf_furnace", p)).verdict
+
+    assert verdict() == "no bias detected"
+    albedo = cm.albedo
+    for planted in (lambda node, mu: albedo(node, mu, alpha_of=lambda x: x),
+                    lambda node, mu: albedo(dict(node, distribution="GGX"), mu)):
+        with monkeypatch.context() as m:
+            m.setattr(cm, "albedo", planted)
+            assert verdict() == "biased"
+    assert verdict() == "no bias detected"
+
+
+def test_probe_furnace_mirror_and_planted_fresnel():
+    """bsdf_furnace's mirror (tint 0.8, n = 1.5) through the singular Metallic BSDF, 16 × 32 spp: no bias detected
+    against tint · F(μ) (measured z = 2.2 at seed 2; every probe but the grazing one is exact to float32); the
+    Glossy BSDF's reading F ≡ 1, Cycles' pre-4.2 approximate conductor Fresnel, or the definition × 0.99 are
+    biased."""
+    from fredholm import replicas
+
+    ad = _cycles()
+    p = {"bsdf": "mirror", "probes": 8}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+    e = ad.expected("bsdf_furnace", p)
+    verdict = lambda x: judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=x).verdict  # noqa: E731
+    assert verdict(e) == "no bias detected"
+    ex = ad.export("bsdf_furnace", p)
+
+    def approximate(c, n=1.5):
+        t = n * n * c * c
+        return ((t - 2 * n * c + 1) / (t + 2 * n * c + 1) + (n * n - 2 * n * c + c * c) / (n * n + 2 * n * c + c * c)) / 2
+
+    for a in (lambda name, mu: 0.8 * np.ones(3), lambda name, mu: 0.8 * approximate(mu) * np.ones(3)):
+        assert verdict(se.probe_expected("bsdf_furnace", ex, a, "Cycles")) == "biased"
+    assert verdict(0.99 * e) == "biased"

@@ -23,6 +23,8 @@ Translation:
 | dielectric η (lossless, smooth) | Glass BSDF, Roughness 0, IOR η, colour white, thin film 0; a closed mesh of it is invisible in a furnace (cycles_models) |
 | rough_dielectric α, η, tint t (disk) | Glass BSDF, GGX, Roughness √α, IOR η, colour t, thin film 0: Walter's lobes without the 1/e² radiance scaling (cycles_models); expected: rough_dielectric's power-albedo quadrature, both sides |
 | conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
+| conductor (Beckmann) α, n, k, grey tint t | Metallic BSDF, Beckmann, the same inputs: our Beckmann conductor with Blender's Λ (Walter's rational fit, cut to 0 at α² tan²θ < 0.39); expected: our conductor's quadrature with that Λ (cycles_models) |
+| mirror n, k, grey tint t | Metallic BSDF, Roughness 0 (singular), Physical Conductor, IOR n, Extinction k; weight t: tint · F(μ), our mirror exactly (the Glossy BSDF has no Fresnel: not translated) |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
 | max_depth k (scattering events) | max bounces and every per-type limit k − 1 (Cycles still makes the light connection at its last vertex: k − 1 bounces are k scattering events, see below); unbounded: 1024, Cycles' hard maximum |
@@ -223,6 +225,8 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
         return _oren_nayar(name, m)
     if m.model == "conductor":
         return _metallic(name, m)
+    if m.model == "mirror":
+        return _mirror(name, m)
     if m.model == "dielectric":
         return _glass(name, m)
     if m.model == "rough_dielectric":
@@ -283,21 +287,40 @@ def _metallic(name: str, m: scene_export.MaterialSpec) -> dict:
     as the closure's weight (cycles_models says why this is fredholm's conductor exactly)."""
     alpha, dist = float(m.params["alpha"]), int(m.params["distribution"])
     n, k = float(m.params["eta"]), float(m.params["k"])
-    if dist != 0:
-        raise NotTranslatable(f"material {name!r}: Beckmann conductor: Cycles' Beckmann Lambda is Walter's "
-                              "rational approximation, cut to 0 at a >= 1.6 (bsdf_lambda_from_sqr_alpha_tan_n), "
-                              "not the exact erfc form; its albedo is not derived here")
     tint = reduce_rgb(m.albedo, "reflectance")
     if not np.all(tint == tint[0]):
         raise NotTranslatable(f"material {name!r}: a coloured conductor tint (the physical conductor has no "
                               "colour input; a grey tint is sent as the closure's weight)")
-    return {"node": "metallic", "distribution": "GGX", "fresnel": "PHYSICAL_CONDUCTOR",
+    node = {"node": "metallic", "distribution": "GGX" if dist == 0 else "BECKMANN", "fresnel": "PHYSICAL_CONDUCTOR",
             "roughness": cycles_models.roughness_of_alpha(alpha), "ior": [n] * 3, "extinction": [k] * 3,
-            "thin_film": 0.0, "weight": float(tint[0]),
-            "model": f"Cycles Metallic BSDF, GGX (single scattering), physical conductor n = {n:g}, k = {k:g}, "
-                     f"Roughness = sqrt(alpha) (alpha = {alpha:g}), tint {float(tint[0]):g}: Blender 5.0's "
-                     "definition (height-correlated Smith G2, exact Fresnel) is our GGX conductor, whose "
-                     "quadrature gives a(mu) per facet"}
+            "thin_film": 0.0, "weight": float(tint[0])}
+    if dist == 0:
+        node["model"] = (f"Cycles Metallic BSDF, GGX (single scattering), physical conductor n = {n:g}, k = {k:g}, "
+                         f"Roughness = sqrt(alpha) (alpha = {alpha:g}), tint {float(tint[0]):g}: Blender 5.0's "
+                         "definition (height-correlated Smith G2, exact Fresnel) is our GGX conductor, whose "
+                         "quadrature gives a(mu) per facet")
+    else:
+        node["model"] = (f"Cycles Metallic BSDF, Beckmann, physical conductor n = {n:g}, k = {k:g}, Roughness = "
+                         f"sqrt(alpha) (alpha = {alpha:g}), tint {float(tint[0]):g}: Blender 5.0's definition is our "
+                         "Beckmann conductor with Walter's rational Lambda cut to 0 at alpha^2 tan^2 < 0.39 in G2; "
+                         "our conductor's quadrature with that Lambda gives a(mu) per facet")
+    return node
+
+
+def _mirror(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our mirror (a smooth conductor, tint · F(μ; n + ik)) as Cycles' Metallic BSDF at Roughness 0: a singular
+    closure whose sample weight is the exact conductor Fresnel (cycles_models). Blender's Glossy BSDF has no
+    Fresnel (F ≡ 1), which none of our models is."""
+    n, k = float(m.params["eta"]), float(m.params["k"])
+    tint = reduce_rgb(m.albedo, "reflectance")
+    if not np.all(tint == tint[0]):
+        raise NotTranslatable(f"material {name!r}: a coloured mirror tint (the physical conductor has no colour "
+                              "input; a grey tint is sent as the closure's weight)")
+    return {"node": "metallic", "distribution": "GGX", "fresnel": "PHYSICAL_CONDUCTOR", "roughness": 0.0,
+            "ior": [n] * 3, "extinction": [k] * 3, "thin_film": 0.0, "weight": float(tint[0]),
+            "model": f"Cycles Metallic BSDF, Roughness 0 (singular), physical conductor n = {n:g}, k = {k:g}, tint "
+                     f"{float(tint[0]):g}: the exact conductor Fresnel at the view, our mirror: a(mu) = tint F(mu) "
+                     "per facet"}
 
 
 # Time. Our time t is Blender's frame 1 + t (one time unit per frame; keyframes and the current frame may be

@@ -30,6 +30,32 @@ That is fredholm's GGX conductor (brdfs/conductor.py: the same D, Λ, G₂ and F
 a(μ) = tint · E(μ) with E the single-scattering albedo of brdfs/conductor.py — the case's own quadrature
 (microfacet.single_scatter_albedo, error ≤ microfacet.ERROR_BOUND = 1e-6), evaluated at each facet's μ.
 
+Metallic BSDF, distribution Beckmann, physical conductor: the same node, closure and Fresnel (α = Roughness²,
+no energy compensation), with the Beckmann D (bsdf_D: exp(−tan²θ_h/α²)/(π α² cos⁴θ_h), exact) and Blender's
+Beckmann Λ, which is not Smith's exact (e^(−a²)/(a√π) − erfc a)/2 but Walter et al. 2007's rational fit (their
+eq. 27 for G₁ = 1/(1 + Λ), written as Λ): with a = 1/(α tan θ),
+    Λ(a) = (1 − 1.259a + 0.396a²)/(3.535a + 2.181a²)   where α² tan²θ ≥ 0.39 (a ≤ 1.601), and 0 elsewhere
+(bsdf_lambda_from_sqr_alpha_tan_n). The cut is nearly continuous (the fit is −5.6e−5 just inside it) but a kink
+at cos θ = α/√(α² + 0.39); G₂ = 1/(1 + Λ(ω_i) + Λ(ω_o)) of that Λ. a(μ) = tint · the single-scattering quadrature
+of brdfs/microfacet.py over normals with this Λ substituted and the cut's cosine on the light side a breakpoint
+(microfacet.single_scatter_albedo's lam and light_kink; error ≤ ERROR_BOUND, checked at the grazing facet by an
+independent rule over light directions split at the cut: tests/test_cycles.py). It differs from fredholm's
+Beckmann conductor (exact Λ) by 0.2 % at μ = 0.02 (α = 0.3, n = 1.5), less elsewhere: far below a furnace row's
+resolution, so the render cannot tell the two Λ apart; it can tell Beckmann from GGX and α = Roughness² from
+α = Roughness. Sampling: with a constant world Cycles disables the background light (LightManager: no spatially
+varying background, no portal), so the furnace is pure BSDF sampling, and Blender's Beckmann sampler draws the
+visible normals of the exact Λ (Heitz & d'Eon 2014, Jakob's routine) while the weight eval/pdf uses the fitted
+one: the render's expectation is a(μ) (1 + Λ_fit(μ))/(1 + Λ_exact(μ)), 0.2 % below a(μ) at μ = 0.02 and equal
+to it where the view lies inside the cut; that too is below the row's resolution (`beckmann_sampled_albedo`
+gives it; tests/test_cycles.py judges the render against both).
+
+Metallic BSDF, Roughness 0, physical conductor (fredholm's mirror): α = 0 makes the closure singular
+(bsdf_microfacet_eval_flag below BSDF_ROUGHNESS_SQ_THRESH: no eval, only the sample H = N), whose weight is the
+Fresnel reflectance at the view's cosine, fresnel_conductor(μ, n + ik), times the tint: a(μ) = tint · F(μ), our
+mirror exactly. (The Glossy BSDF has no Fresnel, F ≡ 1 at every roughness: a(μ) = colour at Roughness 0 and the
+F = 1 single-scattering GGX albedo above it; fredholm has no model with F ≡ 1 and no compensation, since its
+conductor and mirror take n ≥ 0.01, so the Glossy BSDF is not translated.)
+
 Diffuse BSDF, roughness σ > 0 (intern/cycles/kernel/closure/bsdf_oren_nayar.h; svm/closure.h for the node):
   * below Roughness 1e-5 the node sets up Lambert (diffuse_roughness_is_almost_zero), above it Oren–Nayar with
     σ = saturate(Roughness) and the closure's weight w = the Color input (the node's closure weight), the colour
@@ -83,7 +109,7 @@ import functools
 
 import numpy as np
 
-from brdfs import conductor, microfacet, oren_nayar, rough_dielectric
+from brdfs import conductor, microfacet, mirror, oren_nayar, rough_dielectric
 
 from .base import NotTranslatable
 
@@ -143,6 +169,47 @@ def _conductor_albedo(alpha: float, n: float, k: float, mu: float) -> float:
     return float(np.asarray(conductor.albedo(1.0, (alpha, 0.0, n, k), mu)).ravel()[0])
 
 
+# Blender's Beckmann Λ is 0 where α² tan²θ < BECKMANN_LAMBDA_CUT (bsdf_lambda_from_sqr_alpha_tan_n)
+BECKMANN_LAMBDA_CUT = 0.39
+
+
+def beckmann_lambda(alpha: float):
+    """Blender's Beckmann Λ(ω) at α (Walter et al. 2007's rational fit, cut to 0: module docstring), a function
+    of directions (..., 3) in the local frame, for microfacet.single_scatter_albedo."""
+    a2 = float(alpha) ** 2
+
+    def lam(w):
+        z2 = np.asarray(w, np.float64)[..., 2] ** 2
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            s = a2 * np.maximum(1 / z2 - 1, 0.0)
+            a = 1 / np.sqrt(s)
+            v = ((0.396 * a - 1.259) * a + 1) / ((2.181 * a + 3.535) * a)
+        return np.where(s < BECKMANN_LAMBDA_CUT, 0.0, v)
+    return lam
+
+
+def beckmann_cut_cosine(alpha: float) -> float:
+    """cos θ of the cut, α² tan²θ = 0.39: the light-side kink of G₂."""
+    return float(alpha) / float(np.sqrt(float(alpha) ** 2 + BECKMANN_LAMBDA_CUT))
+
+
+@functools.lru_cache(maxsize=4096)
+def _beckmann_albedo(alpha: float, n: float, k: float, mu: float) -> float:
+    kink = float(np.sqrt(1 - n * n)) if k == 0 and 0 < n < 1 else None   # F's kink (brdfs/conductor.py)
+    return microfacet.single_scatter_albedo(microfacet.BECKMANN, alpha, mu,
+                                            lambda c: microfacet.fresnel_conductor(c, n, k), kink=kink,
+                                            lam=beckmann_lambda(alpha), light_kink=beckmann_cut_cosine(alpha))
+
+
+def beckmann_sampled_albedo(alpha: float, n: float, k: float, mu: float) -> float:
+    """The expectation of Blender's Beckmann sampling weight eval/pdf under its exact visible-normal sampler
+    (the furnace's estimator with the background light disabled): a(μ) (1 + Λ_fit(μ))/(1 + Λ_exact(μ))."""
+    wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
+    fit = float(beckmann_lambda(alpha)(wo))
+    exact = float(microfacet.lam(microfacet.BECKMANN, alpha, wo))
+    return _beckmann_albedo(alpha, n, k, mu) * (1 + fit) / (1 + exact)
+
+
 @functools.lru_cache(maxsize=4096)
 def _glass_albedo(alpha: float, eta: float, mu: float) -> float:
     return float(np.asarray(rough_dielectric.power_albedo(1.0, (alpha, eta), mu)).ravel()[0])
@@ -166,9 +233,15 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     if kind == "glass" and node["roughness"] == 0.0 and all(c == 1.0 for c in node["color"]) \
             and node.get("thin_film", 0.0) == 0.0:
         return np.ones(3)
-    if kind == "metallic" and node["distribution"] == "GGX" and node["fresnel"] == "PHYSICAL_CONDUCTOR" \
-            and node.get("thin_film", 0.0) == 0.0:
+    if kind == "metallic" and node["distribution"] in ("GGX", "BECKMANN") and node["fresnel"] == "PHYSICAL_CONDUCTOR" \
+            and node.get("thin_film", 0.0) == 0.0 and node["roughness"] == 0.0:
+        # singular: the sample H = N weighted by the exact conductor Fresnel (fredholm's mirror)
+        return node["weight"] * np.array([float(np.ravel(mirror.albedo(1.0, (float(n), float(k)), float(mu)))[0])
+                                          for n, k in zip(node["ior"], node["extinction"])])
+    if kind == "metallic" and node["distribution"] in ("GGX", "BECKMANN") \
+            and node["fresnel"] == "PHYSICAL_CONDUCTOR" and node.get("thin_film", 0.0) == 0.0:
         a = alpha_of(node["roughness"])
-        return node["weight"] * np.array([_conductor_albedo(a, float(n), float(k), float(mu))
+        one = _conductor_albedo if node["distribution"] == "GGX" else _beckmann_albedo
+        return node["weight"] * np.array([one(a, float(n), float(k), float(mu))
                                           for n, k in zip(node["ior"], node["extinction"])])
     raise NotTranslatable(f"the albedo of Cycles' {kind} node is not derived")

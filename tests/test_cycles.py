@@ -756,11 +756,12 @@ def test_probe_furnace_rough_glass_and_planted_definitions(monkeypatch):
 
 def test_probe_furnace_beckmann_metallic_and_planted_definitions(monkeypatch):
     """bsdf_furnace's Beckmann conductor (α = 0.3, n = 1.5, tint 0.8) through Cycles' Metallic BSDF Beckmann, 16 × 32
-    spp on 8 probes: no bias detected against Blender's definition (measured z = 1.95, 1.20, 2.64, 2.25 at seeds
+    spp on 8 probes: no bias detected against Blender's definition (measured z = 2.60, 1.66, 2.67, 1.86 at seeds
     2, 1, 3, 4: the grazing probe, whose footprint crosses the silhouette, reads 0.1–0.2 % high in every row of
-    this furnace, Lambert's included); against α = Roughness or the GGX distribution it is biased. Our exact-Λ
-    Beckmann and the sampler's reading (visible normals of the exact Λ weighted with the fitted one) differ from
-    the definition by ≤ 0.2 % and only at grazing: this row cannot tell them apart (z = 2.36 and 2.10 at seed 2)."""
+    this furnace, Lambert's included); against α = Roughness or the GGX distribution it is biased (z = 263, 237).
+    Our exact-Λ Beckmann and the sampler's reading (visible normals of the exact Λ weighted with the fitted one)
+    differ from the definition by ≤ 0.2 % and only at grazing: this row cannot tell them apart (z = 3.00 and 2.75
+    at seed 2)."""
     from fredholm import replicas
     from fredholm.adapters import cycles_models as cm
 

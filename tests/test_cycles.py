@@ -116,10 +116,45 @@ def test_spectral_rows_are_judged_in_xyz():
 
 def test_not_translatable_reasons():
     ad = adapters.get("cycles")
-    for case, words in (("closed_box", "point lights"), ("time_emission", "L_e"), ("interior_cap", "cap"),
-                        ("mirror_sphere", "one convex mesh seen from outside"), ("interior_point", "point lights")):
+    for case, words in (("closed_box", "irradiance probes"), ("time_emission", "L_e"), ("interior_cap", "cap"),
+                        ("mirror_sphere", "one convex mesh seen from outside"),
+                        ("interior_point", "one convex mesh seen from outside")):
         with pytest.raises(NotTranslatable, match=words):
             ad.translate(case, {})
+
+
+def _point_lit_rectangle(n=8, rho=0.5, intensity=2.0, src=(0.2, -0.1, 0.5)):
+    """A Lambertian square [−1, 1]² at z = 0 under a point source, seen orthographically from above, depth 1
+    (direct light only), and its closed form per pixel: the pixel mean of (ρ/π) I cos θ/d² = (ρ/π) I h/d³
+    (16 × 16 Gauss–Legendre per pixel; the integrand is smooth, error < 1e-12)."""
+    from reference_renderer.scene import Integrator, Material, PointLight, Rectangle, Scene
+    from reference_renderer.sensors import Camera
+
+    sc = Scene(name="point_lit", sensor=Camera(type="orthographic", position=(0, 0, 3), look_at=(0, 0, 0),
+                                               up=(0, 1, 0), width=n, height=n, view_width=2.0),
+               materials={"w": Material("lambert", albedo=rho)},
+               shapes=[Rectangle(corner=(-1, -1, 0), edge_u=(2, 0, 0), edge_v=(0, 2, 0), material="w")],
+               point_lights=[PointLight(tuple(src), intensity)], integrator=Integrator(max_depth=1)).validate()
+    x, w = np.polynomial.legendre.leggauss(16)
+    e = np.zeros((n, n))
+    for r in range(n):
+        for c in range(n):
+            X, Y = np.meshgrid(-1 + 2 * (c + (x + 1) / 2) / n, 1 - 2 * (r + (x + 1) / 2) / n)
+            d = np.sqrt((X - src[0]) ** 2 + (Y - src[1]) ** 2 + src[2] ** 2)
+            e[r, c] = np.sum(np.outer(w, w) / 4 * rho / np.pi * intensity * src[2] / d ** 3)
+    return sc, e
+
+
+def test_point_light_translation():
+    """An isotropic point source of intensity I becomes a Blender point light of radius 0 with Power 4πI (Blender's
+    strength = colour × Power; Cycles' eval_fac = 1/(4π) for a radius-0 normalized point light) and colour I/max I;
+    a scene without point lights sends none."""
+    sc, _ = _point_lit_rectangle()
+    j = cy.translate_export(se.export(sc, motion=True))
+    assert j["point_lights"] == [{"location": [0.2, -0.1, 0.5], "power": 8 * np.pi, "color": [1.0, 1.0, 1.0]}]
+    assert cy.point_light((0, 0, 0), (1.0, 2.0, 0.5)) == {"location": [0.0, 0.0, 0.0], "power": 8 * np.pi,
+                                                          "color": [0.5, 1.0, 0.25]}
+    assert job("interior_sphere")["point_lights"] == []
 
 
 def test_probe_footprint_coverage_is_exact():
@@ -807,3 +842,23 @@ def test_probe_furnace_mirror_and_planted_fresnel():
     for a in (lambda name, mu: 0.8 * np.ones(3), lambda name, mu: 0.8 * approximate(mu) * np.ones(3)):
         assert verdict(se.probe_expected("bsdf_furnace", ex, a, "Cycles")) == "biased"
     assert verdict(0.99 * e) == "biased"
+
+
+def test_point_light_power_convention(tmp_path):
+    """The point-lit square (fredholm's point source I = 2 sent as Power 4πI, radius 0, soft falloff off, normalize
+    on, all read back) at depth 1, 64 spp: the image mean lands on the closed form (measured ratio 1.0002 at 256
+    spp), far from Power = πI's reading (normalize off: 4× brighter) or from Power = I (4π× darker)."""
+    _cycles()
+    sc, e = _point_lit_rectangle()
+    ex = se.export(sc, motion=True)
+    path = cy.write_job(cy.translate_export(ex, {"threads": 2}), ex, tmp_path, 64, [3])
+    p = subprocess.run([adapters.get("cycles").python(), str(cy.JOB_SCRIPT), str(path)], capture_output=True,
+                       text=True)
+    line = next(x for x in p.stdout.splitlines() if x.startswith('{"fredholm_cycles"'))
+    got = json.loads(line)["fredholm_cycles"]["settings"]
+    assert got["point_000.use_soft_falloff"] is False and got["point_000.shadow_soft_size"] == 0.0
+    assert got["point_000.normalize"] is True
+    img = cy.read_rgb(tmp_path / "render_000.exr")
+    assert np.allclose(img[..., 0], img[..., 1]) and np.allclose(img[..., 0], img[..., 2])
+    ratio = img[..., 0] / e
+    assert abs(ratio.mean() - 1) < 3e-3 and np.all(np.abs(ratio - 1) < 0.03), (ratio.mean(), ratio.min(), ratio.max())

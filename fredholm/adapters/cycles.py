@@ -27,6 +27,7 @@ Translation:
 | mirror n, k, grey tint t | Metallic BSDF, Roughness 0 (singular), Physical Conductor, IOR n, Extinction k; weight t: tint · F(μ), our mirror exactly (the Glossy BSDF has no Fresnel: not translated) |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
+| point light, intensity I | point light, radius 0, soft falloff off, normalize on, Power 4π max(I), colour I/max(I) (Blender: I = Power/(4π) at radius 0) |
 | max_depth k (scattering events) | max bounces and every per-type limit k − 1 (Cycles still makes the light connection at its last vertex: k − 1 bounces are k scattering events, see below); unbounded: 1024, Cycles' hard maximum |
 | roulette | Cycles' own (survival min(√max throughput, 1) past min_light_bounces, always on): min_light_bounces 0 for rr = throughput, = the bounce limit for rr = off |
 | NEE on or off | Cycles' NEE with MIS either way (direct light sampling MULTIPLE_IMPORTANCE_SAMPLING): the expectation is the same |
@@ -323,6 +324,22 @@ def _mirror(name: str, m: scene_export.MaterialSpec) -> dict:
                      "per facet"}
 
 
+# Point lights. An isotropic point source of radiant intensity I (W/sr) is a Blender point light of radius 0
+# (shadow_soft_size), Power P = 4π I and colour I/max(I) per channel: Blender's sync (intern/cycles/blender/
+# light.cpp) sets the light's strength = colour × Power × 2^exposure (exposure 0, no temperature), and Cycles
+# (scene/light.cpp) gives a point light eval_fac = 1/(π · area) with area = 4 for radius 0 when `normalize` is on
+# (Blender's default, set and read back), i.e. I = strength/(4π): kernel/light/point.h then returns
+# strength · eval_fac / d² along the shadow ray (pdf = d², the radius-0 point). Soft falloff off (it only makes a
+# light of radius > 0 a sphere or a disk); a radius-0 light cannot be hit, so only NEE reaches it, as ours.
+
+def point_light(position, intensity) -> dict:
+    """The job's point light for our (position, intensity)."""
+    i = reduce_rgb(intensity, "emission")
+    peak = float(np.max(i))
+    return {"location": [float(x) for x in position], "power": 4 * np.pi * peak,
+            "color": (i / peak if peak > 0 else np.ones(3)).tolist()}
+
+
 # Time. Our time t is Blender's frame 1 + t (one time unit per frame; keyframes and the current frame may be
 # fractional). The shutter [t0, t1] opens at the current frame (motion_blur_position START) and stays open
 # motion_blur_shutter = t1 − t0 frames; Cycles' shutter curve is flat in a factory scene (checked in the job) and
@@ -384,8 +401,6 @@ def probe_views(ex: scene_export.Export) -> list[scene_export.ProbeView]:
 def translate_export(ex: scene_export.Export, options: dict | None = None) -> dict:
     """The job for cycles_job.py (without file names: `write_job` adds them) for an exported scene."""
     options = options or {}
-    if ex.point_lights:
-        raise NotTranslatable("point lights: not translated to Cycles lights yet")
     if isinstance(ex.sensor, scene_export.Probes):
         views = [_probe_camera(x, ex) for x in probe_views(ex)]
         v = scene_export.View("orthographic", np.eye(4), PROBE_PIXELS, PROBE_PIXELS, view_width=1.0)
@@ -407,12 +422,13 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
                        "emission_sampling": "NONE" if em is None else ("FRONT_BACK" if em["two_sided"] else "FRONT"),
                        "triangles": int(len(sh.faces)), "motion": motion_keys(sh.motion, v.shutter)})
     env = None if ex.environment is None else reduce_rgb(ex.environment, "emission").tolist()
+    lights = [point_light(pos, intensity) for pos, intensity in ex.point_lights]
     frame, sub = _frame_of(v.shutter[0])
     if views is not None:
         cam = None
     return {"frame": frame, "subframe": sub, "width": v.width, "height": v.height, "camera": cam,
             "probe_cameras": views,
-            "materials": mats, "shapes": shapes,
+            "materials": mats, "shapes": shapes, "point_lights": lights,
             "environment": env, "world_sampling": "AUTOMATIC" if env else "NONE",
             "cycles": cycles_settings(ex, options), "view_settings": dict(VIEW),
             "render": {"threads_mode": "FIXED", "threads": int(options.get("threads") or os.cpu_count() or 1),

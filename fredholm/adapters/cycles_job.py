@@ -202,6 +202,22 @@ def main(path: str) -> int:
     world.cycles.sampling_method = job["world_sampling"]
     record["world.sampling_method"] = world.cycles.sampling_method
     scene.world = world
+    # point lights: radius 0, soft falloff off, normalize on, exposure 0 (cycles.py says what Power means)
+    for i, pl in enumerate(job.get("point_lights") or []):
+        data = bpy.data.lights.new(f"point_{i:03d}", "POINT")
+        where = f"point_{i:03d}"
+        _set(data, "shadow_soft_size", 0.0, where, record)
+        _set(data, "use_soft_falloff", False, where, record)
+        _set(data, "normalize", True, where, record)
+        _set(data, "exposure", 0.0, where, record)
+        _set(data, "use_temperature", False, where, record)
+        _set(data, "energy", float(pl["power"]), where, record)
+        data.color = tuple(float(c) for c in pl["color"])
+        if any(abs(a - b) > 1e-6 * max(1.0, abs(b)) for a, b in zip(data.color, pl["color"])):
+            raise ValueError(f"{where}.color: set {pl['color']}, Blender holds {tuple(data.color)}")
+        ob = bpy.data.objects.new(where, data)
+        ob.location = pl["location"]
+        scene.collection.objects.link(ob)
     # a camera image, or (probes) one tiny orthographic camera per radiance probe, rendered one after another
     cameras = [_camera(bpy, mathutils, c, int(job["width"]), int(job["height"]), f"camera_{j:03d}")
                for j, c in enumerate(job.get("probe_cameras") or [job["camera"]])]

@@ -80,6 +80,8 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
+from ..options import choice, count, nonneg, on_off, parse_spec_settings, unit_interval
+
 from .base import Adapter, NotTranslatable, Rendered, Request
 from . import cycles_models, scene_export
 from .scene_export import REDUCED, reduce_rgb, same_coverage
@@ -96,61 +98,24 @@ REPLICAS = 16
 MAX_BOUNCES = 1024
 
 
-def _on_off(v: str) -> bool:
-    if v in ("on", "true", "1", "yes"):
-        return True
-    if v in ("off", "false", "0", "no"):
-        return False
-    raise ValueError("on or off")
-
-
-def _nonneg(v: str) -> float:
-    x = float(v)
-    if not x >= 0:
-        raise ValueError("a number >= 0")
-    return x
-
-
-def _unit_interval(v: str) -> float:
-    x = float(v)
-    if not 0 <= x <= 1:
-        raise ValueError("a number in [0, 1]")
-    return x
-
-
-def _count(v: str) -> int:
-    x = int(v)
-    if x < 0:
-        raise ValueError("an integer >= 0")
-    return x
-
-
-def _choice(table: dict):
-    def f(v: str) -> str:
-        if v not in table:
-            raise ValueError("one of " + ", ".join(table))
-        return table[v]
-    return f
-
-
 # spec option -> (Cycles property of scene.cycles, or a key of the adapter; parser of the option's text)
 SETTINGS = {
-    "pattern": ("sampling_pattern", _choice({"tabulated_sobol": "TABULATED_SOBOL", "blue_noise": "BLUE_NOISE",
-                                             "automatic": "AUTOMATIC"})),
-    "light_tree": ("use_light_tree", _on_off),
-    "light_threshold": ("light_sampling_threshold", _nonneg),
-    "scrambling": ("scrambling_distance", _unit_interval),
-    "clamp_direct": ("sample_clamp_direct", _nonneg),
-    "clamp_indirect": ("sample_clamp_indirect", _nonneg),
-    "blur_glossy": ("blur_glossy", _nonneg),
-    "min_light_bounces": ("min_light_bounces", _count),
-    "light_sampling": ("direct_light_sampling_type", _choice({"mis": "MULTIPLE_IMPORTANCE_SAMPLING",
-                                                             "forward": "FORWARD", "nee": "NEE"})),
-    "caustics": ("caustics", _on_off),
-    "guiding": ("use_guiding", _on_off),
-    "threads": ("threads", _count),
+    "pattern": ("sampling_pattern", choice({"tabulated_sobol": "TABULATED_SOBOL", "blue_noise": "BLUE_NOISE",
+                                            "automatic": "AUTOMATIC"})),
+    "light_tree": ("use_light_tree", on_off),
+    "light_threshold": ("light_sampling_threshold", nonneg),
+    "scrambling": ("scrambling_distance", unit_interval),
+    "clamp_direct": ("sample_clamp_direct", nonneg),
+    "clamp_indirect": ("sample_clamp_indirect", nonneg),
+    "blur_glossy": ("blur_glossy", nonneg),
+    "min_light_bounces": ("min_light_bounces", count()),
+    "light_sampling": ("direct_light_sampling_type", choice({"mis": "MULTIPLE_IMPORTANCE_SAMPLING",
+                                                            "forward": "FORWARD", "nee": "NEE"})),
+    "caustics": ("caustics", on_off),
+    "guiding": ("use_guiding", on_off),
+    "threads": ("threads", count()),
     "python": ("python", str),
-    "replicas": ("replicas", _count),
+    "replicas": ("replicas", count()),
 }
 
 # the estimator-changing settings of the default row (see the module docstring); bounce limits come from the case
@@ -168,18 +133,8 @@ VIEW = {"view_transform": "Standard", "look": "None", "exposure": 0.0, "gamma": 
 
 
 def parse_settings(arg: str | None) -> dict:
-    """`pattern=blue_noise:light_tree=off` -> {option: parsed value} (InputError naming the option)."""
-    out = {}
-    for part in [x for x in (arg or "").split(":") if x]:
-        key, eq, text = part.partition("=")
-        if not eq or key not in SETTINGS:
-            raise InputError("--renderer", f"unknown Cycles setting {part!r}",
-                             "use cycles[:KEY=VALUE...] with KEY one of " + ", ".join(SETTINGS))
-        try:
-            out[key] = SETTINGS[key][1](text)
-        except ValueError as exc:
-            raise InputError("--renderer", f"cycles setting {key}={text!r} is not valid", f"give {exc}") from None
-    return out
+    """`pattern=blue_noise:light_tree=off` -> {option: parsed value} (fredholm/options.py reads every spec)."""
+    return parse_spec_settings(arg, "Cycles", {k: parse for k, (_, parse) in SETTINGS.items()})
 
 
 def bounces(max_depth: int) -> int:

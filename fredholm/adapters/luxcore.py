@@ -95,6 +95,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
+from ..options import choice, count, open_unit_interval, parse_spec_settings
 from . import luxcore_models as lm
 from . import scene_export as se
 from .base import Adapter, NotTranslatable, Rendered, Request
@@ -131,31 +132,14 @@ def luxcore_version() -> str | None:
         return None
 
 
+# spec option -> its parser (fredholm/options.py); the keys of DEFAULTS and replicas
+SETTINGS = {"replicas": count(1), "sampler": choice(SAMPLERS, upper=True), "rrdepth": count(0),
+            "rrcap": open_unit_interval, "lightstrategy": str.upper}
+
+
 def parse_settings(arg: str | None) -> dict:
     """`replicas=16:sampler=SOBOL` → {"replicas": 16, "sampler": "SOBOL", …} over DEFAULTS."""
-    out = dict(DEFAULTS, replicas=REPLICAS)
-    fix = "write luxcore[:replicas=R][:sampler=RANDOM|SOBOL|METROPOLIS][:rrdepth=D][:rrcap=C][:lightstrategy=S]"
-    for part in [x for x in (arg or "").split(":") if x]:
-        key, eq, val = part.partition("=")
-        if not eq or key not in out:
-            raise InputError("--renderer", f"luxcore setting {part!r} is not KEY=VALUE of a known key", fix)
-        try:
-            if key in ("replicas", "rrdepth"):
-                v = int(val)
-                if v < (1 if key == "replicas" else 0):
-                    raise ValueError
-            elif key == "rrcap":
-                v = float(val)
-                if not 0 < v <= 1:
-                    raise ValueError
-            else:
-                v = val.upper()
-                if key == "sampler" and v not in SAMPLERS:
-                    raise ValueError
-        except ValueError:
-            raise InputError("--renderer", f"luxcore setting {part!r}: bad value", fix) from None
-        out[key] = v
-    return out
+    return {**DEFAULTS, "replicas": REPLICAS, **parse_spec_settings(arg, "LuxCore", SETTINGS)}
 
 
 def _vec(v) -> str:

@@ -178,7 +178,7 @@ def test_radiance_probes_become_tiny_orthographic_cameras():
     j = job("bsdf_furnace", **p)
     cams = j["probe_cameras"]
     scene = bsdf_furnace.scene(**p)
-    assert len(cams) == len(scene.sensor.rays) == 26 and (j["width"], j["height"]) == (2, 2)
+    assert len(cams) == len(scene.sensor.rays) == 26 and (j["width"], j["height"]) == (4, 4)   # Blender's minimum
     ex = adapters.get("cycles").export("bsdf_furnace", p)
     for cam, ray in zip(cams, scene.sensor.rays):
         assert cam["kind"] == "orthographic" and np.allclose(cam["origin"], ray.origin)
@@ -228,7 +228,7 @@ def test_replicas_setting_and_the_job_of_several_seeds(tmp_path):
 
 
 def test_probe_cameras_draw_their_own_random_numbers(tmp_path):
-    """Each probe camera of a replica renders with its own seed (the same 2 × 2 pixels with one seed would draw
+    """Each probe camera of a replica renders with its own seed (the same 4 × 4 pixels with one seed would draw
     the same random numbers: correlated probes); camera 0 keeps the replica's seed, and no two seeds repeat."""
     ad = adapters.get("cycles")
     ex = ad.export("bsdf_furnace", {"bsdf": "lambert", "probes": 6})
@@ -563,6 +563,35 @@ def test_probe_furnace_lambert_and_a_planted_expected_value():
 
     bad = judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=analytic_cases.get("bsdf_furnace").expected(**p))
     assert bad.verdict == "biased", bad.as_dict()
+
+
+def test_first_sample_of_every_pixel_sits_at_its_centre():
+    """Cycles' finding behind the grazing probe's excess (docs/renderers.md): the first sample of every pixel is
+    taken at the pixel's centre at every seed (Blender 5.0, kernel/integrator/init_from_camera.h: the filter's
+    random pair is (0.5, 0.5) at sample 0), so an N-sample render's pixel expects (f(centre) + (N − 1) box)/N, not
+    the box mean. A black icosphere in the white furnace reads 0 or 1 per sample: at 1 spp the grazing probe
+    reads exactly the fraction of its 16 pixel centres beside the mesh (0.75), at every seed, where the box mean
+    of its footprint is 0.7002; a jittered first sample would spread over seeds around 0.7002."""
+    ad = _cycles()
+    p = {"bsdf": "lambert", "albedo": 0.0, "probes": 4}
+    ex = ad.export("bsdf_furnace", p)
+    view = cy.probe_views(ex)[0]
+    sh = ex.shapes[0]
+    rel = sh.triangles - view.origin
+    tri = np.stack([rel @ view.right, rel @ view.up], axis=-1)[sh.face_normals @ view.forward < 0]
+    a = view.width / cy.PROBE_PIXELS
+    centres = np.array([[-view.width / 2 + (i + 0.5) * a, -view.width / 2 + (j + 0.5) * a]
+                        for i in range(cy.PROBE_PIXELS) for j in range(cy.PROBE_PIXELS)])
+
+    def inside(t):   # the centres inside one projected triangle (same side of its three edges)
+        e = [t[(k + 1) % 3] - t[k] for k in range(3)]
+        s = [e[k][0] * (centres[:, 1] - t[k][1]) - e[k][1] * (centres[:, 0] - t[k][0]) for k in range(3)]
+        return np.all(np.array(s) > 0, axis=0) | np.all(np.array(s) < 0, axis=0)
+
+    covered = np.any([inside(t) for t in tri], axis=0).mean()
+    assert covered == 0.25 and abs((1 - view.covered) - 0.7002) < 1e-4
+    rs = ad.render_replicas(adapters.Request("bsdf_furnace", p, spp=1, seed=1), 1, [1, 2, 3])
+    assert [float(r.moments.mean[0, 0, 0]) for r in rs] == [1 - covered] * 3
 
 
 def test_probe_furnace_ggx_metallic_and_planted_roughness_and_fresnel(monkeypatch):

@@ -15,7 +15,7 @@ Translation:
 | perspective camera (vertical fov) | camera PERSP, sensor_fit VERTICAL, angle_y = fov |
 | orthographic camera (view_width) | camera ORTHO, sensor_fit HORIZONTAL, ortho_scale = view_width |
 | pixel = box-filtered mean | pixel filter BOX, filter_width 1 px |
-| radiance probe (o, d) | a 2 × 2-pixel orthographic camera at o along d, footprint 1e-3 × scene size; the probe's value is its pixels' mean, judged against the exact coverage mix of the facets under the footprint (PROBE_PIXELS below; bsdf_furnace) |
+| radiance probe (o, d) | a 4 × 4-pixel orthographic camera (Blender's smallest film) at o along d, footprint 1e-3 × scene size; the probe's value is its pixels' mean, judged against the exact coverage mix of the facets under the footprint (PROBE_PIXELS below; bsdf_furnace) |
 | irradiance probe | not translated (no cosine-weighted point sensor) |
 | shapes | flat-shaded triangle meshes (scene_export: icosphere, disk polygon, exact rectangles and meshes) |
 | lambert ρ | Diffuse BSDF, colour ρ, roughness 0 (Lambert ρ/π: Blender manual, "Diffuse BSDF") |
@@ -337,7 +337,10 @@ def motion_keys(motion, shutter) -> list[dict] | None:
 
 # Probes. Cycles has no radiance sensor: each radiance probe is a tiny orthographic camera along its ray, judged
 # against the exact coverage mix of the facets under its footprint (scene_export.probe_view, shared with LuxCore).
-PROBE_PIXELS = scene_export.PROBE_PIXELS
+# Blender's film is at least 4 × 4 pixels (the hard minimum of render.resolution_x/y: a 2 × 2 request renders
+# 4 × 4), so Cycles' probe cameras are 4 × 4 over the same footprint; the probe's value, the mean of the pixels
+# that tile the footprint, has the same expected value (scene_export.probe_view) whatever their number
+PROBE_PIXELS = max(scene_export.PROBE_PIXELS, 4)
 PROBE_FOOTPRINT = scene_export.PROBE_FOOTPRINT
 PROBE_CASES = scene_export.PROBE_CASES
 
@@ -415,7 +418,7 @@ def probe_expected(case: str, params: dict, ex: scene_export.Export) -> np.ndarr
 
 def camera_seeds(seed: int, cameras: int) -> list[int]:
     """Cycles' seed for each probe camera of one replica. The probe cameras are separate renders of the same
-    2 × 2 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
+    4 × 4 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
     for all of them the probes would draw the same numbers, correlated, where the row's pooled test takes them as
     independent (LuxCore's adapter measured a mean correlation of 0.47 between bsdf_furnace's Lambert probes
     so). Camera 0 keeps the replica's seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""

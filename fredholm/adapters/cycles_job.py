@@ -186,6 +186,10 @@ def main(path: str) -> int:
         _set(scene.view_settings, key, value, "view_settings", record)
     record["colorspace.working_space"] = str(getattr(bpy.data.colorspace, "working_space", ""))
     r.resolution_x, r.resolution_y = int(job["width"]), int(job["height"])
+    if (r.resolution_x, r.resolution_y) != (int(job["width"]), int(job["height"])):   # Blender's minimum is 4
+        raise ValueError(f"render.resolution: set {job['width']} x {job['height']}, Blender holds "
+                         f"{r.resolution_x} x {r.resolution_y}")
+    record["render.resolution"] = [r.resolution_x, r.resolution_y]
     r.image_settings.file_format = "OPEN_EXR"
     r.image_settings.color_depth = "32"
     r.image_settings.exr_codec = "ZIP"

@@ -139,11 +139,13 @@ def _cuts(mu, e):
     return cuts, events
 
 
-def _lobes(params, mu, n_t=64, n_phi=32):
+def _lobes(params, mu, n_t=64, n_phi=32, masking=None):
     """Quadrature nodes over microfacet normals m for ω_o at cos θ_o = μ: the visible-normal density times dω_m,
-    and the weights of the reflected and refracted directions (0 where they leave on the wrong side). The rule
-    (`microfacet.normal_rule`) covers the visible normals, θ < θ_v(φ), split at the breakpoints of `_cuts`."""
+    and the weights G(ω, ω_o)/G₁(ω_o) of the reflected and refracted directions ω (0 where they leave on the
+    wrong side). The rule (`microfacet.normal_rule`) covers the visible normals, θ < θ_v(φ), split at the
+    breakpoints of `_cuts`. `masking` (ω, ω_o) → G replaces the height-correlated G₂ of this model (`albedo`)."""
     alpha, eta = params[0], params[1]
+    G = masking if masking is not None else (lambda w, v: mf.G2(mf.GGX, alpha, w, v))  # noqa: E731
     e = eta if mu > 0 else 1 / eta
     mu = abs(float(mu))
     wo = np.array([np.sqrt(max(0.0, 1 - mu * mu)), 0.0, mu])
@@ -159,27 +161,31 @@ def _lobes(params, mu, n_t=64, n_phi=32):
         wt = wt / np.linalg.norm(wt, axis=-1, keepdims=True)
         okr, okt = (wr[..., 2] > 0) & (om > 0), (wt[..., 2] < 0) & (om > 0) & (F < 1)
         g1 = mf.G1(mf.GGX, alpha, wo)
-        w_r = np.where(okr, mf.G2(mf.GGX, alpha, np.where(okr[..., None], wr, wo), wo) / g1, 0.0)
-        w_t = np.where(okt, mf.G2(mf.GGX, alpha, np.where(okt[..., None], wt, wo), wo) / g1, 0.0)
+        w_r = np.where(okr, G(np.where(okr[..., None], wr, wo), wo) / g1, 0.0)
+        w_t = np.where(okt, G(np.where(okt[..., None], wt, wo), wo) / g1, 0.0)
     return dvis, F, w_r, w_t, e
 
 
-def albedo(rho, params, mu):
+def albedo(rho, params, mu, masking=None):
     """The radiance albedo E[weight] = ∫ f(ω_i, ω_o) |cos θ_i| dω_i at cos θ_o = μ (μ < 0: from inside), per
     channel: ∫ D_ωo(m) [F w_r + (1 − F) w_t / e²] dω_m over normals (`_lobes`), error ≤ 1e-6 for |μ| ∈ (0, 1],
-    α ∈ [1e-3, 1] (the breakpoints make every piece analytic; tested at μ = ±1, near 1 and grazing)."""
+    α ∈ [1e-3, 1] (the breakpoints make every piece analytic; tested at μ = ±1, near 1 and grazing).
+    `masking`, a function (ω, ω_o) → G of direction arrays, gives the albedo of the same lobes with another
+    masking–shadowing term (another renderer's definition; smooth in the directions, so the breakpoints hold);
+    None is this model's height-correlated G₂."""
     if params[1] == 1.0:
         return np.asarray(rho, np.float64) * 1.0
-    dvis, F, w_r, w_t, e = _lobes(params, mu)
+    dvis, F, w_r, w_t, e = _lobes(params, mu, masking=masking)
     return np.asarray(rho, np.float64) * float(np.sum(dvis * (F * w_r + (1 - F) * w_t / (e * e))))
 
 
-def power_albedo(rho, params, mu):
+def power_albedo(rho, params, mu, masking=None):
     """The power albedo ∫ f(ω, ω') |cos θ'| dω' (ω incident at cos θ = μ): the same quadrature without the
-    1/e² of the refracted weights (by generalized reciprocity). ≤ 1; the deficit is the single-scattering loss."""
+    1/e² of the refracted weights (by generalized reciprocity). ≤ 1; the deficit is the single-scattering loss.
+    `masking` as in `albedo`."""
     if params[1] == 1.0:
         return np.asarray(rho, np.float64) * 1.0
-    dvis, F, w_r, w_t, e = _lobes(params, mu)
+    dvis, F, w_r, w_t, e = _lobes(params, mu, masking=masking)
     return np.asarray(rho, np.float64) * float(np.sum(dvis * (F * w_r + (1 - F) * w_t)))
 
 

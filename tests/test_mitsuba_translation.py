@@ -284,3 +284,106 @@ def test_mitsuba_renders_the_reduced_spectra():
     e = ad.expected("spectral_sphere", p)
     assert r.moments.mean.shape == e.shape
     assert np.allclose(r.moments.mean, e, rtol=2e-4, atol=0), (r.moments.mean[0, 0], e[0, 0])
+
+
+# The rough dielectric disk of bsdf_furnace (4 probes a side: μ_j = 0.02 … 1 above, −μ_j below).
+ROUGH_DISK = {"bsdf": "rough_dielectric", "geometry": "disk", "albedo": 1.0, "alpha": 0.3, "eta": 1.5, "probes": 4}
+
+
+def _separable(alpha):
+    from brdfs import microfacet as mf
+
+    return lambda w, v: mf.G1(mf.GGX, alpha, w) * mf.G1(mf.GGX, alpha, v)
+
+
+def _rough_disk_plants():
+    """Wrong definitions of the row, (name, expected image): fredholm's own (height-correlated G₂), and Mitsuba's
+    lobes with the refracted lobe's radiance scaling dropped (its importance mode: the power albedo) or flipped
+    (e² for 1/e²: from a = R + T/e² and the power albedo P = R + T, T = (P − a)/(1 − 1/e²), flipped = R + T e²)."""
+    from brdfs import rough_dielectric as rd
+
+    mod = analytic_cases.get("bsdf_furnace")
+    mus = [s * x for s in (1.0, -1.0) for x in mod.module.mus(mod.params(**ROUGH_DISK))]
+    a = np.array([mt.roughdielectric_albedo(0.3, 1.5, mu) for mu in mus])
+    P = np.array([float(np.ravel(rd.power_albedo(1.0, [0.3, 1.5], mu, masking=_separable(0.3)))[0]) for mu in mus])
+    e2 = np.array([1.5 ** 2 if mu > 0 else 1.5 ** -2 for mu in mus])
+    T = (P - a) / (1 - 1 / e2)
+    img = lambda v: np.repeat(np.asarray(v)[None, :, None], 3, axis=2)  # noqa: E731
+    return {"fredholm's G2": mod.expected(**ROUGH_DISK), "no radiance scaling": img(P),
+            "scaling flipped": img(a - T / e2 + T * e2)}
+
+
+def test_rough_dielectric_becomes_roughdielectric():
+    """The disk's rough dielectric becomes Mitsuba's roughdielectric (GGX, α, int_ior η over ext_ior 1, visible
+    normals; a tint on both lobes); η = 1 (the pass-through) is refused, Mitsuba refuses int_ior = ext_ior. The
+    expected image is Mitsuba's definition (separable G): equal to ours at normal incidence from above (G₁(ω_o) =
+    1 there makes G₁G₁ = G₂), 15 % below it at the grazing probe above and 10 % below, and far from the planted
+    definitions the renders are judged against."""
+    import xml.etree.ElementTree as ET
+
+    d = tr("bsdf_furnace", **ROUGH_DISK)
+    assert d["shape_000"]["type"] == "disk"
+    assert d["shape_000"]["bsdf"] == {"type": "roughdielectric", "distribution": "ggx", "alpha": 0.3,
+                                      "int_ior": 1.5, "ext_ior": 1.0, "sample_visible": True}
+    tinted = tr("bsdf_furnace", **dict(ROUGH_DISK, albedo=0.5))["shape_000"]["bsdf"]
+    assert tinted["specular_reflectance"] == tinted["specular_transmittance"] == {"type": "rgb", "value": [0.5] * 3}
+    root = ET.fromstring(mt.to_xml(d))
+    assert root.find("shape/bsdf").get("type") == "roughdielectric"
+    with pytest.raises(mt.NotTranslatable, match="int_ior = ext_ior"):
+        tr("bsdf_furnace", bsdf="rough_dielectric", eta=1.0, albedo=1.0)
+    assert "separable Smith G" in mt.model_definition("bsdf_furnace", ROUGH_DISK)
+    e = mt.expected("bsdf_furnace", ROUGH_DISK)[0, :, 1]
+    ours = analytic_cases.get("bsdf_furnace").expected(**ROUGH_DISK)[0, :, 1]
+    assert abs(e[3] - ours[3]) < 1e-12
+    assert -0.16 < e[0] / ours[0] - 1 < -0.15 and -0.11 < e[4] / ours[4] - 1 < -0.10
+    assert np.all(e <= ours + 1e-12)   # G₁G₁ = 1/((1 + Λ)(1 + Λ_o)) ≤ 1/(1 + Λ + Λ_o)
+    assert np.allclose(mt.expected("bsdf_furnace", dict(ROUGH_DISK, albedo=0.5)), 0.5 * mt.expected(
+        "bsdf_furnace", ROUGH_DISK), rtol=1e-15)
+    for name, bad in _rough_disk_plants().items():
+        assert np.max(np.abs(bad[0, :, 1] / e - 1)) > 0.09, name
+
+
+def test_roughdielectric_eval_is_the_definition():
+    """Mitsuba 3.9.1's own roughdielectric eval (scalar_rgb, radiance mode; wi the viewer, wo the light, the value
+    f |cos θ_o|) on 4000 random direction pairs, against the readings of roughdielectric.cpp: separable G with the
+    1/e² radiance scaling of the refracted lobe fits within 1e-4 on the pairs float32 conditions well
+    (rough_dielectric.well_conditioned; measured 6.5e-5); fredholm's height-correlated G₂, and the scaling
+    dropped or flipped, miss by more than 10 %. Both give the same support (zero on the same pairs)."""
+    from brdfs import microfacet as mf, rough_dielectric as rd
+
+    _, mi = _mitsuba()
+    a, eta = 0.3, 1.5
+    b = mi.load_dict(mt.to_mitsuba({"b": tr("bsdf_furnace", **ROUGH_DISK)["shape_000"]["bsdf"]})["b"])
+    ctx = mi.BSDFContext()
+    rng = np.random.default_rng(1)
+    V, L = (x / np.linalg.norm(x, axis=1, keepdims=True) for x in rng.normal(size=(2, 4000, 3)))
+    got = []
+    for v, l in zip(V, L):
+        si = mi.SurfaceInteraction3f()
+        si.wi, si.sh_frame = mi.Vector3f(*v), mi.Frame3f(mi.Vector3f(0, 0, 1))
+        got.append(float(b.eval(ctx, si, mi.Vector3f(*l))[0]))
+    got = np.array(got)
+    ours = rd.eval([1.0], [a, eta], L, V)[:, 0] * np.abs(L[:, 2])   # ours: ω_i the light, ω_o the viewer
+    sep = ours * _separable(a)(L, V) / mf.G2(mf.GGX, a, L, V)
+    e2 = np.where(L[:, 2] * V[:, 2] < 0, np.where(V[:, 2] > 0, eta, 1 / eta) ** 2, 1.0)
+    wc = rd.well_conditioned([a, eta], L, V) & (sep > 0)
+    assert np.array_equal(got > 0, sep > 0)
+    rel = lambda c: np.max(np.abs(got[wc] - c[wc]) / c[wc])  # noqa: E731
+    assert rel(sep) < 1e-4
+    for bad in (ours, sep * e2, sep * e2 * e2):
+        assert rel(bad) > 0.1
+
+
+def test_mitsuba_renders_the_rough_dielectric_disk():
+    """scalar_rgb, 16384 spp per probe (0.1–0.4 s): no bias detected against Mitsuba's definition (seed 2;
+    measured z over seeds 1–4 in docs/renderers.md); the same render judged against each planted definition
+    (fredholm's G₂; the radiance scaling dropped or flipped) is biased."""
+    from fredholm.gate import Check, judge
+
+    ad, _ = _mitsuba()
+    r = ad.render("bsdf_furnace", ROUGH_DISK, 16384, 2)
+    chk = Check("t", "bsdf_furnace", ROUGH_DISK, "f32", 16384)
+    res = judge(chk, r.moments, 1e-3, 1.0, expected=ad.expected("bsdf_furnace", ROUGH_DISK))
+    assert res.verdict == "no bias detected", res.as_dict()
+    for name, bad in _rough_disk_plants().items():
+        assert judge(chk, r.moments, 1e-3, 1.0, expected=bad).verdict == "biased", name

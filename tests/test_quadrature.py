@@ -88,11 +88,14 @@ def ref_conductor(dist, a, mu, F):
     return _adaptive(g, a)
 
 
-def ref_rough_dielectric(a, mu, eta):
-    """The radiance albedo ∫ D_ωo(m) [F G₂/G₁ (reflected) + (1 − F) G₂/(G₁ e²) (refracted)] dω_m."""
+def ref_rough_dielectric(a, mu, eta, separable=False):
+    """The radiance albedo ∫ D_ωo(m) [F G₂/G₁ (reflected) + (1 − F) G₂/(G₁ e²) (refracted)] dω_m; `separable`:
+    with G = G₁(ω)G₁(ω_o) for G₂ (Mitsuba's roughdielectric), so G/G₁(ω_o) = 1/(1 + Λ(ω))."""
     e = eta if mu > 0 else 1 / eta
     mu = abs(mu)
     so, lo = math.sqrt(max(0.0, 1 - mu * mu)), _lam(mf.GGX, a, mu)
+    # G/G₁(ω_o) of the reflected or refracted ω, from its Λ: G₂/G₁ = (1 + Λ_o)/(1 + Λ + Λ_o), or 1/(1 + Λ)
+    weight = (lambda lam: 1 / (1 + lam)) if separable else (lambda lam: (1 + lo) / (1 + lam + lo))  # noqa: E731
 
     def g(th, ph):
         st = math.sin(th)
@@ -103,14 +106,14 @@ def ref_rough_dielectric(a, mu, eta):
         F, v = _f_dielectric(om, e), 0.0
         wrz = 2 * om * mz - mu
         if wrz > 0:
-            v += F * (1 + lo) / (1 + _lam(mf.GGX, a, wrz) + lo)
+            v += F * weight(_lam(mf.GGX, a, wrz))
         ct2 = 1 - (1 - om * om) / (e * e)
         if ct2 > 0:
             k = om / e - math.sqrt(ct2)
             tx, ty, tz = -so / e + k * mx, k * my, -mu / e + k * mz
             tz /= math.sqrt(tx * tx + ty * ty + tz * tz)
             if tz < 0:
-                v += (1 - F) * (1 + lo) / (1 + _lam(mf.GGX, a, tz) + lo) / (e * e)
+                v += (1 - F) * weight(_lam(mf.GGX, a, tz)) / (e * e)
         return om * _D(mf.GGX, a, mz) / mu / (1 + lo) * st * v
     return _adaptive(g, a)
 
@@ -185,6 +188,24 @@ def test_rough_dielectric_albedo_meets_bound(alpha, mus):
     for mu in mus:
         ref = ref_rough_dielectric(alpha, mu, 1.5)
         got = float(np.ravel(rd.albedo(1.0, [alpha, 1.5], mu))[0])
+        assert abs(got - ref) <= BOUND, (mu, got, ref)
+
+
+# Mitsuba's roughdielectric (separable G; fredholm/adapters/mitsuba.py): the same rule with G₂ swapped, at the
+# disk furnace's ends (grazing from both sides, normal) and inside the window of total internal reflection
+# (μ = −0.5, slow like ours). Measured against the reference: ≤ 2e-8 at these μ, 7e-8 at μ = −0.673.
+@pytest.mark.parametrize("alpha,mus", [
+    (0.3, (1.0, 0.02, -0.02, -1.0)),
+    (1e-3, (0.02, -0.02)),
+    pytest.param(1.0, (0.02, -0.02), marks=SLOW),
+    pytest.param(0.3, (-0.5,), marks=SLOW),
+])
+def test_mitsuba_rough_dielectric_albedo_meets_bound(alpha, mus):
+    from fredholm.adapters import mitsuba as mt
+
+    for mu in mus:
+        ref = ref_rough_dielectric(alpha, mu, 1.5, separable=True)
+        got = mt.roughdielectric_albedo(alpha, 1.5, mu)
         assert abs(got - ref) <= BOUND, (mu, got, ref)
 
 

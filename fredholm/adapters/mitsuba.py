@@ -25,6 +25,7 @@ Translation of a case's scene (`translate`): a neutral description (plain dicts,
 | radiance probe | a `radiancemeter` (1×1 film), one sensor of the scene each |
 | irradiance probe | an `irradiancemeter` on a null-BSDF disk of PROBE_RADIUS at the point, one scene per probe |
 | lambert, mirror, conductor (rough), dielectric | `twosided` `diffuse`, `conductor`, `roughconductor` (GGX/Beckmann, visible normals); `dielectric` |
+| rough_dielectric α, η (η ≠ 1), tint | `roughdielectric` GGX, alpha α, int_ior η, ext_ior 1, visible normals; a tint as specular_reflectance and specular_transmittance (both lobes, as ours) |
 | uniform area emission | `area` emitter, radiance (rgb; `uniform`/`irregular` spectra in scalar_spectral, XYZ film) |
 | a spectrum in an RGB variant | Mitsuba's own RGB-mode reduction (`rgb_mode_reduction`: the sRGB its XML parser gives a `<spectrum>`), XYZ film |
 | point light, constant environment | `point` (intensity), `constant` (radiance) |
@@ -33,8 +34,9 @@ Translation of a case's scene (`translate`): a neutral description (plain dicts,
 Not translated (`why_not`, `fredholm coverage` gives the reason per case): motion blur and L_e(t) (Mitsuba 3 has
 neither), irradiance probes lit by a point light (no light connection at
 Mitsuba's sensor), Oren–Nayar, Phong and the compensated conductor (no Mitsuba 3 plugin), the rough dielectric
-(no expected value for Mitsuba's definition yet). Where Mitsuba's model is not ours (roughconductor's separable
-Smith G) `expected` gives the value for Mitsuba's definition and `model_definition` says which was judged. A
+at η = 1 (roughdielectric refuses int_ior = ext_ior). Where Mitsuba's model is not ours (the separable Smith G of
+roughconductor and roughdielectric) `expected` gives the value for Mitsuba's definition and `model_definition`
+says which was judged. A
 spectral scene in an RGB variant is judged against Mitsuba's RGB-mode reduction of its spectra (the case's
 ``expected_reduced``: its closed form per sRGB channel), not our per-wavelength answer.
 
@@ -241,8 +243,16 @@ def _bsdf(m, name: str, spectral: bool) -> dict:
             raise NotTranslatable(f"material {name!r}: a tinted dielectric (Mitsuba's tints are per lobe)")
         return {"type": "dielectric", "int_ior": float(P.get("eta", 1.5)), "ext_ior": 1.0}
     if m.type == "rough_dielectric":
-        raise NotTranslatable(f"material {name!r}: rough_dielectric: no expected value for Mitsuba's roughdielectric "
-                              "(separable Smith G) is computed yet")
+        eta = float(P.get("eta", 1.5))
+        if eta == 1.0:
+            raise NotTranslatable(f"material {name!r}: rough_dielectric at eta = 1 (the pass-through): Mitsuba's "
+                                  "roughdielectric refuses int_ior = ext_ior")
+        b = {"type": "roughdielectric", "distribution": "ggx", "alpha": float(P.get("alpha", 0.3)),
+             "int_ior": eta, "ext_ior": 1.0, "sample_visible": True}
+        if any(float(x) != 1.0 for x in m.albedo):   # our tint multiplies both lobes: Mitsuba's two tints
+            tint = _colour(m.albedo, spectral, f"material {name!r}")
+            b.update(specular_reflectance=tint, specular_transmittance=dict(tint))
+        return b
     raise NotTranslatable(f"material {name!r}: BSDF {m.type} has no Mitsuba 3 plugin (Mitsuba 3 has no "
                           f"{'Oren-Nayar' if m.type == 'oren_nayar' else m.type} model)")
 
@@ -476,6 +486,12 @@ def why_not(scene: Scene) -> str | None:
 #   G₁ = 2/(1 + √(1 + α² tan²θ)) for GGX (the same as ours), and for Beckmann Mitsuba's rational approximation
 #   G₁ = (3.535 a + 2.181 a²)/(1 + 2.276 a + 2.577 a²) for a = 1/(α tan θ) < 1.6, else 1 (Walter et al. 2007 eq. 27;
 #   < 0.35 % from the exact Beckmann G₁ by Walter's bound). D is the same GGX or Beckmann as ours.
+# - roughdielectric (src/bsdfs/roughdielectric.cpp, eval in radiance mode; wi the viewer): reflection
+#   F D G/(4|cos θ_i| |cos θ_o|) and refraction with the factor η² of Walter's eq. 21 times the scale 1/η² that
+#   it applies in radiance mode ("solid angle compression"), i.e. ours with the 1/e² radiance scaling, but with
+#   the separable G = G₁(ω_i)G₁(ω_o); G₁ checks that each direction sees the facet from its own side; F is
+#   fresnel.h's unpolarised dielectric reflectance (1 under total internal reflection); the default distribution
+#   is Beckmann, so GGX is sent. Checked against Mitsuba 3.9.1's own eval in tests/test_mitsuba_translation.py.
 # - conductor (our mirror): F is the exact unpolarised Fresnel reflectance of n + ik (fresnel_conductor, after
 #   Moeller 1988): the same function as brdfs.microfacet.fresnel_conductor, so our closed forms hold.
 # - dielectric: lossless, so a furnace stays at L_env whatever its Fresnel convention.
@@ -517,6 +533,20 @@ def roughconductor_albedo(dist: int, alpha: float, mu: float, n: float, k: float
     return float(np.sum(g * W))
 
 
+def roughdielectric_albedo(alpha: float, eta: float, mu: float) -> float:
+    """a(μ) = ∫ f(ω_i, ω_o)|cos θ_i| dω_i of Mitsuba's roughdielectric (GGX) in radiance transport, ω_o at cos θ_o
+    = μ (μ < 0: from inside, index η): rough_dielectric's radiance-albedo quadrature over microfacet normals with
+    its G₂ swapped for Mitsuba's separable G₁(ω_i)G₁(ω_o). The lobes are otherwise ours: reflection F D G/(4|cos θ_i|
+    |cos θ_o|), refraction with the 1/e² radiance scaling (roughdielectric.cpp's eval: the factor η² of its
+    refraction term times the scale 1/η² it applies in radiance mode), F the unpolarised dielectric Fresnel
+    (fresnel.h: 1 under total internal reflection); G₁ vanishes at the horizon like G₂, so the rule's breakpoints
+    and its error bound carry over (tests/test_quadrature.py checks both against an adaptive reference)."""
+    from brdfs import microfacet as mf, rough_dielectric as rd
+
+    g1 = lambda w: mf.G1(mf.GGX, alpha, w)   # noqa: E731 — GGX: 2/(1 + √(1 + α² tan²θ)), Mitsuba's smith_g1
+    return float(np.ravel(rd.albedo(1.0, [alpha, eta], mu, masking=lambda w, v: g1(w) * g1(v)))[0])
+
+
 REDUCED = ("Mitsuba RGB-mode reduction of the spectra (its <spectrum> rule in RGB variants, spectrum_list_to_srgb: "
            "reflectance D65-weighted and clamped to [0, 1], emission unweighted), then the case's closed form per sRGB "
            "channel, recorded and judged as XYZ through Mitsuba's sRGB-to-XYZ matrix")
@@ -544,6 +574,10 @@ def model_definition(case: str, params: dict | None = None, variant: str = "scal
         return ("Mitsuba roughconductor: separable Smith G = G1(wi) G1(wo)" +
                 (" with Mitsuba's rational Beckmann G1" if int(p["distribution"]) == 1 else " (GGX G1)") +
                 ", exact conductor Fresnel; E(mu) by float64 quadrature (fredholm.adapters.mitsuba)")
+    if case == "bsdf_furnace" and p.get("bsdf") == "rough_dielectric":
+        return ("Mitsuba roughdielectric (GGX, radiance mode): Walter's lobes with the 1/e^2 radiance scaling of the "
+                "refracted one (= ours) but separable Smith G = G1(wi) G1(wo); a(+-mu) by float64 quadrature "
+                "(fredholm.adapters.mitsuba)")
     if case == "mirror_sphere" or (case == "bsdf_furnace" and p.get("bsdf") == "mirror"):
         return "Mitsuba conductor: exact unpolarised Fresnel of n + ik (= ours); the case's closed form"
     return "the case's closed form (Mitsuba's model is ours here)"
@@ -566,6 +600,10 @@ def expected(case: str, params: dict | None = None, variant: str = "scalar_rgb")
             a = np.array([roughconductor_albedo(int(p["distribution"]), p["alpha"], x, p["eta"], p["k"]) for x in mu])
             v = np.concatenate([a * p["albedo"] * p["L_env"], [p["L_env"], p["L_env"]]])
             e = np.repeat(v[None, :, None], 3, axis=2)
+        if p["bsdf"] == "rough_dielectric" and p["geometry"] == "disk":   # the probes sit at exactly ±μ_j
+            mu = mod.module.mus(p)
+            a = [roughdielectric_albedo(p["alpha"], p["eta"], s * x) for s in (1.0, -1.0) for x in mu]
+            e = np.repeat((np.array(a) * p["albedo"] * p["L_env"])[None, :, None], 3, axis=2)
     return e
 
 
@@ -601,7 +639,7 @@ def to_mitsuba(desc: dict, base_dir: str | os.PathLike | None = None):
 TAGS = {"perspective": "sensor", "orthographic": "sensor", "radiancemeter": "sensor", "irradiancemeter": "sensor",
         "hdrfilm": "film", "independent": "sampler", "box": "rfilter", "sphere": "shape", "disk": "shape",
         "rectangle": "shape", "ply": "shape", "diffuse": "bsdf", "twosided": "bsdf", "conductor": "bsdf",
-        "roughconductor": "bsdf", "dielectric": "bsdf", "null": "bsdf", "area": "emitter", "point": "emitter",
+        "roughconductor": "bsdf", "dielectric": "bsdf", "roughdielectric": "bsdf", "null": "bsdf", "area": "emitter", "point": "emitter",
         "constant": "emitter", "path": "integrator", "moment": "integrator", "checkerboard": "texture"}
 # objects whose XML tag carries no name (a scene's children, a shape's one bsdf/emitter/sensor …)
 _UNNAMED = ("bsdf", "emitter", "film", "sampler", "rfilter", "sensor")

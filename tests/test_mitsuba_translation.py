@@ -1,5 +1,6 @@
 """The Mitsuba 3 translation (fredholm/adapters/mitsuba.py) without Mitsuba: the scene description each case
-becomes, the depth/roulette/emitter-sidedness mapping, Mitsuba's roughconductor definition, and `coverage`.
+becomes, the depth/roulette/emitter-sidedness mapping, Mitsuba's roughconductor and roughdielectric definitions,
+and `coverage`.
 Tests that render skip with one line where Mitsuba is absent."""
 
 import json

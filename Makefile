@@ -54,10 +54,11 @@ RENDERERS := reference,mitsuba:scalar_rgb,mitsuba:scalar_spectral,mitsuba:llvm_a
 REPORT_CASES := interior_sphere convex_furnace generalized_furnace mesh_furnace colorchecker_furnace \
 	spectral_sphere narrowband_sphere moving_box bsdf_furnace form_factors integrating_sphere interior_cap \
 	interior_point mirror_sphere
+# (compare exits 1 when it finds a renderer biased, which a report of findings expects; 2 and 3 still stop make)
 renderers-report: $(STAMP) cycles
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[luxcore,mitsuba]'
 	$(VENV)/bin/fredholm compare --renderer $(RENDERERS) --plan reports/renderers/plan.toml $(REPORT_CASES) \
-		--detect 0.2% --max-seconds 60 --out reports/renderers
+		--detect 0.2% --max-seconds 60 --out reports/renderers; rc=$$?; test $$rc -le 1
 
 clean:
 	rm -rf $(VENV) reports/latest .pytest_cache

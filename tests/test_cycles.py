@@ -458,14 +458,61 @@ def test_oren_nayar_is_blenders_definition_in_closed_form():
     assert job("bsdf_furnace", bsdf="oren_nayar", roughness=0.0)["materials"]["m"]["roughness"] == 0.0
 
 
+def test_multiscatter_ggx_is_blenders_table_definition():
+    """The compensated conductor at n = k = 0 becomes Cycles' Glossy BSDF, Multiscatter GGX, Color ρ, Roughness
+    √α. Blender's table (cycles_precompute.cpp: ggx_E, ggx_Eavg) computed from its definition: nodes computed at
+    clamp(i/31, 1e-4, 1) and read at i/31, the singular node 0 (α = 1e-8) exactly 1, Ē = 2∫E μ dμ, read with
+    lookup_table_read's linear interpolation. With the table exact, Blender's multiplicative scaling
+    ρE(1 + F_ms(1 − E)/E) is Kulla–Conty's additive albedo ρE + F_ms' (1 − E): fredholm's compensated conductor
+    to its own table's bound; Blender's albedo differs from it by its table's interpolation only."""
+    from brdfs import compensated_conductor as cc, microfacet as mf
+    from fredholm.adapters import cycles_models as cm
+
+    ad = adapters.get("cycles")
+    node = ad.translate("bsdf_furnace", {"bsdf": "compensated_conductor", "eta": 0.0, "k": 0.0, "alpha": 0.3,
+                                         "albedo": 0.6})["materials"]["m"]
+    assert (node["node"], node["distribution"], node["color"]) == ("glossy", "MULTI_GGX", [0.6] * 3)
+    assert node["roughness"] == float(np.float32(np.sqrt(0.3)))
+    assert [cm.ggx_table_coordinate(i) for i in (0, 1, 31)] == [1e-4, 1 / 31, 1.0]
+    assert cm.ggx_E_node(0, 5) == 1.0 and cm.ggx_Eavg_node(0) == 1.0
+    assert cm.ggx_E_node(17, 9) == mf.single_scatter_albedo(mf.GGX, (17 / 31) ** 2, 9 / 31)
+    # Ē by an independent rule (μ = u², 200 Gauss–Legendre nodes in u): the graded rule agrees to 1e-9
+    u, w = np.polynomial.legendre.leggauss(200)
+    u, w = (u + 1) / 2, w / 2
+    eavg = sum(wi * 2 * ui * 2 * ui ** 2 * mf.single_scatter_albedo(mf.GGX, 1.0, ui ** 2) for ui, wi in zip(u, w))
+    assert abs(cm.ggx_Eavg_node(31) - eavg) < 1e-9
+    # the lookup: node values at the nodes, linear between, saturated outside
+    assert cm.ggx_E_table(1.0, 1.0) == cm.ggx_E_node(31, 31) and abs(cm.ggx_E_table(17 / 31, 1.0) - cm.ggx_E_node(17, 31)) < 1e-7
+    t = float(np.float32(0.3)) * 31 - 9
+    mid = (1 - t) * cm.ggx_E_node(17, 9) + t * cm.ggx_E_node(17, 10)
+    assert abs(cm.ggx_E_table(17 / 31, 0.3) - mid) < 1e-6 and cm.ggx_E_table(2.0, -1) == cm.ggx_E_node(31, 0)
+    r, mus = node["roughness"], (0.02, 0.3, 0.7, 1.0)
+    for rho in (1.0, 0.6):
+        params = cc.pack(_cc_material(rho))
+        for mu in mus:
+            e = cm._conductor_albedo(r * r, 0.0, 0.0, mu)
+            exact = float(cm.multi_ggx_albedo([rho], r, mu, table=lambda r_, m_: (e, 1 - cc.table(r * r)[1]))[0])
+            ours = float(np.ravel(cc.albedo(rho, params, mu))[0])
+            assert abs(exact - ours) <= cc.bound_at(r * r, mu)
+    # Blender's albedo at ρ = 1 is E/E_t: off 1 by its table's interpolation, most at grazing
+    a = [float(cm.albedo(dict(node, color=[1.0] * 3), mu)[0]) for mu in mus]
+    assert a[0] < 0.9975 and all(abs(x - 1) < 3e-4 for x in a[1:])
+    assert abs(cm.multi_ggx_albedo([1.0], 0.1, 0.02)[0] - 1) > 0.05   # α = 0.01: −5.7 % at the grazing probe
+
+
+def _cc_material(rho):
+    from reference_renderer.scene import Material
+    return Material("compensated_conductor", albedo=rho, params={"alpha": 0.3, "eta": 0.0, "k": 0.0})
+
+
 def test_metallic_refusals_name_the_reason():
     ad = adapters.get("cycles")
     with pytest.raises(NotTranslatable, match="not derived"):
         from fredholm.adapters import cycles_models as cm
 
         cm.albedo({"node": "metallic", "distribution": "MULTI_GGX", "fresnel": "PHYSICAL_CONDUCTOR"}, 0.5)
-    with pytest.raises(NotTranslatable, match="1/E_table"):
-        ad.translate("bsdf_furnace", {"bsdf": "compensated_conductor"})
+    with pytest.raises(NotTranslatable, match="F82 fit"):
+        ad.translate("bsdf_furnace", {"bsdf": "compensated_conductor"})   # the case's default n = 1.5
 
 
 def test_coverage_lists_the_translated_cases():
@@ -845,6 +892,31 @@ def test_probe_furnace_beckmann_metallic_and_planted_definitions(monkeypatch):
         with monkeypatch.context() as m:
             m.setattr(cm, "albedo", planted)
             assert verdict() == "biased"
+    assert verdict() == "no bias detected"
+
+
+def test_probe_furnace_multiscatter_ggx_and_planted_definitions(monkeypatch):
+    """bsdf_furnace's compensated conductor at n = k = 0 (α = 0.3, tint 0.8) through Cycles' Glossy BSDF,
+    Multiscatter GGX, 16 × 32 spp on 8 probes: no bias detected against Blender's albedo scaling with its table
+    computed here (measured z = −0.005, −0.79, +0.60, +0.22 at seeds 2, 1, 3, 4); without the compensation it is
+    biased (z = +257). Our exact E in place of the table (fredholm's Kulla–Conty albedo) differs by ≤ 0.12 % per
+    probe with cancelling signs: this row does not tell it apart (z = −0.18; docs/renderers.md)."""
+    from fredholm import replicas
+    from fredholm.adapters import cycles_models as cm
+
+    ad = _cycles()
+    p = {"bsdf": "compensated_conductor", "eta": 0.0, "k": 0.0, "probes": 8}
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=2), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+
+    def verdict():
+        return judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=ad.expected("bsdf_furnace", p)).verdict
+
+    assert verdict() == "no bias detected"
+    with monkeypatch.context() as m:
+        m.setattr(cm, "albedo", lambda node, mu: np.asarray(node["color"]) * cm._conductor_albedo(
+            node["roughness"] ** 2, 0.0, 0.0, float(mu)))
+        assert verdict() == "biased"
     assert verdict() == "no bias detected"
 
 

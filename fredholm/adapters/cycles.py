@@ -24,6 +24,7 @@ Translation:
 | rough_dielectric α, η, tint t (disk) | Glass BSDF, GGX, Roughness √α, IOR η, colour t, thin film 0: Walter's lobes without the 1/e² radiance scaling (cycles_models); expected: rough_dielectric's power-albedo quadrature, both sides |
 | conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
 | conductor (Beckmann) α, n, k, grey tint t | Metallic BSDF, Beckmann, the same inputs: our Beckmann conductor with Blender's Λ (Walter's rational fit, cut to 0 at α² tan²θ < 0.39); expected: our conductor's quadrature with that Λ (cycles_models) |
+| compensated_conductor α, n = k = 0 (F ≡ 1), tint ρ | Glossy BSDF, Multiscatter GGX, Color ρ, Roughness √α: Blender's albedo scaling ρE(1 + F_ms(1 − E_t)/E_t) with E_t its 32 × 32 GGX albedo table, computed here from its definition (cycles_models); n, k ≠ 0 not translated |
 | mirror n, k, grey tint t | Metallic BSDF, Roughness 0 (singular), Physical Conductor, IOR n, Extinction k; weight t: tint · F(μ), our mirror exactly (the Glossy BSDF has no Fresnel: not translated) |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
@@ -188,11 +189,27 @@ def material(name: str, m: scene_export.MaterialSpec) -> dict:
     if m.model == "rough_dielectric":
         return _rough_glass(name, m)
     if m.model == "compensated_conductor":
-        raise NotTranslatable(f"material {name!r}: Cycles' multiscatter GGX scales the GGX lobe by 1/E_table, a "
-                              "32 x 32 table of the single-scattering albedo (ggx_E, ggx_Eavg in Blender's "
-                              "shader tables) read bilinearly at (sqrt(alpha), mu): its albedo at F = 1 is "
-                              "E(mu)/E_table(mu), 1 only to the table's accuracy, which is not derived here")
+        return _multi_ggx(name, m)
     raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
+
+
+def _multi_ggx(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our Kulla–Conty compensated conductor at n = k = 0 (F ≡ 1, tint ρ) as Cycles' Glossy BSDF, Multiscatter
+    GGX, Color ρ, Roughness √α: Blender's albedo scaling by its 32 × 32 table of the GGX albedo, which
+    cycles_models computes from the table's definition (expected: Blender's a(μ), not ours)."""
+    alpha, n, k = float(m.params["alpha"]), float(m.params["eta"]), float(m.params["k"])
+    if n != 0.0 or k != 0.0:
+        raise NotTranslatable(f"material {name!r}: a compensated conductor with n, k != 0: Cycles' multiscatter "
+                              "Metallic BSDF takes F_ss from an F82 fit of the conductor (fresnel_conductor_Fss) "
+                              "and scales E_F by 1 + F_ms (1 - E)/E, not Kulla-Conty's lobe; not derived here "
+                              "(n = k = 0, F = 1, translates)")
+    tint = reduce_rgb(m.albedo, "reflectance")
+    r = cycles_models.roughness_of_alpha(alpha)
+    return {"node": "glossy", "distribution": "MULTI_GGX", "color": tint.tolist(), "roughness": r,
+            "model": f"Cycles Glossy BSDF, Multiscatter GGX, Roughness = sqrt(alpha) (alpha = {alpha:g}), colour "
+                     f"{', '.join(f'{float(c):g}' for c in tint)}: Blender 5.0's albedo scaling, c E(mu) (1 + F_ms "
+                     "(1 - E_t)/E_t) with E_t its 32 x 32 GGX albedo table read bilinearly at (Roughness, mu), "
+                     "the table computed here from its definition; a(mu) per facet"}
 
 
 def _oren_nayar(name: str, m: scene_export.MaterialSpec) -> dict:

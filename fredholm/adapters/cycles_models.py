@@ -22,7 +22,7 @@ Blender's source:
     conductor formula ((n² + k²)cos² − 2n cos + 1)/(…) of Cycles before 4.2 (which at n = 1.5, k = 0 is 30–40 %
     off the exact one in a(μ); the render decides between them: see tests/test_cycles.py);
   * no energy compensation: distribution GGX leaves energy_scale = 1 (only MULTI_GGX, the node's default,
-    applies Kulla–Conty tables, which are not derived here: refused in cycles.py);
+    applies the albedo tables: below, for the Glossy BSDF; the Metallic BSDF's MULTI_GGX is refused);
   * thin film thickness 0 (below THINFILM_THICKNESS_CUTOFF: no iridescence); Base Color and Edge Tint are
     F82's inputs and unused by the physical conductor; a grey tint is the closure weight (a Mix Shader with a
     black emission, cycles_job.py).
@@ -55,6 +55,37 @@ Fresnel reflectance at the view's cosine, fresnel_conductor(μ, n + ik), times t
 mirror exactly. (The Glossy BSDF has no Fresnel, F ≡ 1 at every roughness: a(μ) = colour at Roughness 0 and the
 F = 1 single-scattering GGX albedo above it; fredholm has no model with F ≡ 1 and no compensation, since its
 conductor and mirror take n ≥ 0.01, so the Glossy BSDF is not translated.)
+
+Glossy BSDF, distribution Multiscatter GGX, Color c, Roughness r (svm/closure.h: the GGX closure of weight c,
+no Fresnel, then bsdf_microfacet_setup_fresnel_constant with F_ss = c; closure/bsdf_microfacet.h:
+microfacet_ggx_preserve_energy, bsdf_microfacet_ggx_eval/_sample):
+  * α = r² (saturated), the single-scattering GGX lobe above with F ≡ 1;
+  * E_t = lookup_table_read_2D(√√(α_x α_y) = r, μ_view, ggx_E, 32, 32), Ē_t = lookup_table_read(r, ggx_Eavg, 32);
+    energy_scale = 1/E_t multiplies eval and the sample's eval; where c ≠ 1 the weight is also multiplied by
+    (1 + F_ms (1 − E_t)/E_t)/energy_scale with F_ms = c Ē_t/(1 − c(1 − Ē_t)) (Kulla & Conty's appendix with one
+    F_ss cancelled). So a(μ) = c E(μ) (1 + F_ms (1 − E_t(μ))/E_t(μ)), E/E_t at c = 1 (F_ms(1) = 1: the two
+    branches agree), E our single-scattering quadrature at α;
+  * the tables (app/cycles_precompute.cpp, generated once into scene/shader.tables): ggx_E[y·32 + x] is the mean
+    of eval/pdf of bsdf_microfacet_ggx_sample (no Fresnel, energy_scale 1, a reflection below the horizon 0),
+    i.e. the F = 1 single-scattering albedo, at Roughness clamp(x/31, 1e−4, 1) (α its square) and μ =
+    clamp(y/31, 1e−4, 1), saturated to [0, 1]; ggx_Eavg[x] the mean of 2μE(μ) over μ uniform: 2∫₀¹ E μ dμ.
+    Node 0 of Roughness is α = 1e−8, α² below BSDF_ROUGHNESS_SQ_THRESH = 2e−10 (svm/types.h): the closure is
+    singular there (sample H = N, eval/pdf = F = 1), so that column is 1 (and Ē = 1);
+  * lookup_table_read (kernel/util/lookup_table.h): x saturated, scaled by 31, linear between floor and the
+    next node: node i is read at i/31, so nodes 0 (computed at 1e−4) sit at 0; the 2D read is linear in μ
+    between two rows each read linearly in r.
+Here the nodes are our quadrature at Blender's nodes (`ggx_E_node`, `ggx_Eavg_node`: error ≤ ERROR_BOUND = 1e−6;
+Ē by Gauss–Legendre on μ pieces graded towards 0, converged to 1e−15), read as Blender reads them
+(`ggx_E_table`, `ggx_Eavg_table`), in `multi_ggx_albedo`. Measured once against Blender 5.0's compiled-in table
+(its numbers are not in this repository): |ours − Blender's| ≤ 9.9e−7 over the 1024 E nodes (rms 3.7e−7), ≤ 6e−7
+over the 32 Ē nodes — the table's own 6-decimal printing, so Blender's interpolated E_t is ours to 1e−6 (1.7e−6 relative) and
+a(μ) to 4e−6 relative: that bounds what a render can say about this reading. With the table exact the
+multiplicative form is Kulla–Conty's additive albedo, c E + c² Ē (1 − E)/(1 − c(1 − Ē)): fredholm's
+compensated_conductor at n = k = 0 with tint c (brdfs/compensated_conductor.py, to its own table's bound). Blender
+differs from it by its table's interpolation only: at c = 1, a = E/E_t is 1 − 0.3 % at μ = 0.02 for α = 0.3 (and
+−5.7 % at α = 0.01), within 3e−4 of 1 for μ ≥ 0.3; mixed over a probe's facets (bsdf_furnace's icosphere) the
+difference from the exact-E reading is ≤ 0.12 % and changes sign between probes. The Metallic BSDF's MULTI_GGX
+(F_ss from an F82 fit of the conductor, fresnel_conductor_Fss) is not derived here.
 
 Diffuse BSDF, roughness σ > 0 (intern/cycles/kernel/closure/bsdf_oren_nayar.h; svm/closure.h for the node):
   * below Roughness 1e-5 the node sets up Lambert (diffuse_roughness_is_almost_zero), above it Oren–Nayar with
@@ -220,6 +251,8 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     not pinned here). ``alpha_of`` maps the node's Roughness to α (Blender's: metallic_alpha; a test plants a
     wrong one)."""
     kind = node["node"]
+    if kind == "glossy" and node["distribution"] == "MULTI_GGX" and 0.0 < mu <= 1.0:
+        return multi_ggx_albedo(node["color"], node["roughness"], float(mu))
     if kind == "glass" and node["distribution"] == "GGX" and node["roughness"] > 0.0 \
             and node.get("thin_film", 0.0) == 0.0 and 0.0 < abs(mu) <= 1.0:
         a = alpha_of(node["roughness"])
@@ -245,3 +278,85 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
         return node["weight"] * np.array([one(a, float(n), float(k), float(mu))
                                           for n, k in zip(node["ior"], node["extinction"])])
     raise NotTranslatable(f"the albedo of Cycles' {kind} node is not derived")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Multiscatter GGX (distribution MULTI_GGX): Blender's albedo tables computed here from their definition
+# (module docstring, "Glossy BSDF, distribution Multiscatter GGX"). Blender's own numbers are not used.
+
+# the table's size along each axis (Roughness and μ), its clamp of the nodes (cycles_precompute.cpp)
+GGX_TABLE_SIZE = 32
+GGX_TABLE_MIN = 1e-4
+# BSDF_ROUGHNESS_SQ_THRESH (svm/types.h): below α_x α_y = 2e-10 the closure is singular (sample H = N, weight F)
+ROUGHNESS_SQ_THRESH = 2e-10
+# 2∫₀¹ E(μ) μ dμ: Gauss–Legendre on pieces of μ graded towards 0, where E of a rough GGX rises steeply
+_EAVG_BREAKS = (0.0, 1e-3, 1e-2, 0.05, 0.2, 0.5, 1.0)
+_EAVG_NODES = 16
+
+
+def ggx_table_coordinate(i: int) -> float:
+    """The value (Roughness or μ) at which Blender computes node i: clamp(i/31, 1e-4, 1). The lookup places node
+    i at i/31, so node 0 is computed at 1e-4 and read at 0."""
+    return min(max(i / (GGX_TABLE_SIZE - 1), GGX_TABLE_MIN), 1.0)
+
+
+def _singular(rough: float) -> bool:
+    return (rough * rough) ** 2 <= ROUGHNESS_SQ_THRESH
+
+
+@functools.lru_cache(maxsize=2048)
+def ggx_E_node(i: int, j: int) -> float:
+    """ggx_E at Roughness node i, μ node j: the F = 1 single-scattering GGX albedo at α = r_i², μ_j (our
+    quadrature, error ≤ ERROR_BOUND), saturated to [0, 1]; 1 where α is singular (node 0: α = 1e-8)."""
+    r, mu = ggx_table_coordinate(i), ggx_table_coordinate(j)
+    if _singular(r):
+        return 1.0
+    return min(max(microfacet.single_scatter_albedo(microfacet.GGX, r * r, mu), 0.0), 1.0)
+
+
+@functools.lru_cache(maxsize=64)
+def ggx_Eavg_node(i: int) -> float:
+    """ggx_Eavg at Roughness node i: 2∫₀¹ E(μ) μ dμ of the same albedo (μ uniform in Blender's precomputation),
+    saturated; 1 where singular."""
+    r = ggx_table_coordinate(i)
+    if _singular(r):
+        return 1.0
+    x, w = np.polynomial.legendre.leggauss(_EAVG_NODES)
+    tot = 0.0
+    for a, b in zip(_EAVG_BREAKS[:-1], _EAVG_BREAKS[1:]):
+        for xi, wi in zip(x, w):
+            mu = a + (b - a) * (xi + 1) / 2
+            tot += (b - a) / 2 * wi * 2 * mu * microfacet.single_scatter_albedo(microfacet.GGX, r * r, mu)
+    return min(max(tot, 0.0), 1.0)
+
+
+def lookup_table_read(x: float, node) -> float:
+    """Blender's lookup_table_read (kernel/util/lookup_table.h) over node(index): x saturated and scaled to
+    [0, 31], linear between floor(x) and the next node (clamped at the last)."""
+    x = min(max(float(np.float32(x)), 0.0), 1.0) * (GGX_TABLE_SIZE - 1)
+    i = min(int(x), GGX_TABLE_SIZE - 1)
+    t = x - i
+    d0 = node(i)
+    return d0 if t == 0.0 else (1 - t) * d0 + t * node(min(i + 1, GGX_TABLE_SIZE - 1))
+
+
+def ggx_E_table(rough: float, mu: float) -> float:
+    """E as Cycles reads it: lookup_table_read_2D(rough, μ), linear in μ between rows of linear-in-rough reads."""
+    return lookup_table_read(mu, lambda j: lookup_table_read(rough, lambda i: ggx_E_node(i, j)))
+
+
+def ggx_Eavg_table(rough: float) -> float:
+    return lookup_table_read(rough, ggx_Eavg_node)
+
+
+def multi_ggx_albedo(color, roughness: float, mu: float, table=None) -> np.ndarray:
+    """a(μ) per channel of Cycles' Glossy BSDF, Multiscatter GGX, Color c, at Roughness r (module docstring):
+    c E(μ) (1 + F_ms (1 − E_t)/E_t), E the single-scattering albedo at α = r², E_t = the table read at (r, μ),
+    F_ms = c Ē_t/(1 − c(1 − Ē_t)). ``table`` = (E_t(r, μ), Ē_t(r)) replaces Blender's reading (a test plants
+    the exact E there)."""
+    c = np.maximum(np.asarray(color, np.float64), 0.0)
+    r = min(max(float(roughness), 0.0), 1.0)
+    e = 1.0 if _singular(r) else float(_conductor_albedo(r * r, 0.0, 0.0, float(mu)))
+    et, eavg = (ggx_E_table(r, mu), ggx_Eavg_table(r)) if table is None else table(r, mu)
+    fms = c * eavg / (1 - c * (1 - eavg))
+    return c * e * (1 + fms * (1 - et) / et)

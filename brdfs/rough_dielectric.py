@@ -189,6 +189,15 @@ def power_albedo(rho, params, mu, masking=None):
     return np.asarray(rho, np.float64) * float(np.sum(dvis * (F * w_r + (1 - F) * w_t)))
 
 
+def transmission_albedo(rho, params, mu, fresnel=True, masking=None):
+    """The refracted lobe's part of `power_albedo` alone: ∫ D_ωo(m) (1 − F) w_t dω_m, or with ``fresnel=False``
+    ∫ D_ωo(m) w_t dω_m over the normals that refract (F < 1: no total internal reflection), the power albedo of
+    Walter's transmission lobe without its Fresnel factor (another renderer's refraction-only closure). The
+    same rule and breakpoints (the TIR kink is one), so the same error bound. `masking` as in `albedo`."""
+    dvis, F, w_r, w_t, e = _lobes(params, mu, masking=masking)
+    return np.asarray(rho, np.float64) * float(np.sum(dvis * ((1 - F) if fresnel else 1.0) * w_t))
+
+
 ROUGH_MUS = (1.0, 0.5, 0.05, -0.5, -0.9)   # cos θ_o of the suite's tests; < 0: from inside
 
 

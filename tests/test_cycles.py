@@ -247,7 +247,7 @@ def test_unavailable_says_how_to_get_it(monkeypatch, tmp_path):
     assert not ok and "make cycles" in why
 
 
-def _blender_ggx_albedo(alpha, n, k, mu, nodes=1200):
+def _blender_ggx_albedo(alpha, n, k, mu, nodes=1200, F=None):
     """a(μ) of Cycles' GGX Metallic BSDF transcribed from Blender 5.0's source (closure/bsdf_microfacet.h:
     eval = F(ω_view·h) D/(4 cos θ_view) / (1 + Λ_view + Λ_light), bsdf_D, bsdf_lambda; closure/bsdf_util.h:
     fresnel_conductor_polarized's u, v form), integrated directly over light directions (a tensor Gauss–Legendre
@@ -273,6 +273,7 @@ def _blender_ggx_albedo(alpha, n, k, mu, nodes=1200):
     h = light + view
     h /= np.linalg.norm(h, axis=-1, keepdims=True)
     D = a2 / (np.pi * (1 - h[..., 2] ** 2 + a2 * h[..., 2] ** 2) ** 2)
+    fresnel = fresnel if F is None else F
     return float(np.sum(fresnel(h @ view) * D / (4 * mu) / (1 + lam(mu) + lam(C)) * W))
 
 
@@ -302,7 +303,7 @@ def test_metallic_ggx_is_blenders_definition_to_the_error_bound():
     assert np.all(np.abs(wrong / cm.albedo(node, hardest) - 1) > 0.1)
 
 
-def _blender_beckmann_albedo(alpha, n, k, mu, nodes=400):
+def _blender_beckmann_albedo(alpha, n, k, mu, nodes=400, F=None):
     """a(μ) of Cycles' Beckmann Metallic BSDF transcribed from Blender 5.0's source (closure/bsdf_microfacet.h:
     bsdf_D's Beckmann, bsdf_lambda_from_sqr_alpha_tan_n's rational Λ cut to 0 below α² tan²θ = 0.39, the same
     eval as GGX; the exact conductor Fresnel in complex form), integrated directly over light directions: tensor
@@ -323,6 +324,7 @@ def _blender_beckmann_albedo(alpha, n, k, mu, nodes=400):
         rs, rp = (c - s) / (c + s), (eta * eta * c - s) / (eta * eta * c + s)
         return (abs(rs) ** 2 + abs(rp) ** 2) / 2
 
+    fresnel = fresnel if F is None else F
     view = np.array([np.sqrt(1 - mu * mu), 0.0, mu])
     x, w = np.polynomial.legendre.leggauss(nodes)
     cut = alpha / np.sqrt(a2 + 0.39)
@@ -521,6 +523,123 @@ def test_coverage_lists_the_translated_cases():
     cases = json.loads(p.stdout)["translated_cases"]["cycles"]
     assert {"interior_sphere", "convex_furnace", "generalized_furnace", "mesh_furnace", "spectral_sphere",
             "narrowband_sphere", "colorchecker_furnace", "moving_box", "bsdf_furnace"} <= set(cases)
+
+
+def test_node_settings_parse_and_stay_out_of_the_integrator():
+    """conductor_node and glass_node choose the node a row is sent as: parsed by options.parse_spec_settings like
+    every setting, never sent as a scene.cycles property, named in the adapter (so in the report); a bad value
+    names the choices; a row whose BSDF the setting does not fit, or a plan row's table that sets one (it would
+    reach the render and not the expected value), is refused with the reason."""
+    ad = adapters.get("cycles:conductor_node=glossy:glass_node=mix")
+    assert ad.options == {"conductor_node": "glossy", "glass_node": "mix"}
+    assert ad.name == "cycles:conductor_node=glossy:glass_node=mix"
+    j = ad.translate("bsdf_furnace", {"probes": 4})
+    assert "conductor_node" not in j["cycles"] and "glass_node" not in j["cycles"]
+    assert j["cycles"] == job("bsdf_furnace", probes=4)["cycles"]
+    with pytest.raises(InputError, match="conductor_node=.*give one of metallic, glossy"):
+        adapters.get("cycles:conductor_node=rough")
+    with pytest.raises(InputError, match="glass_node=.*give one of glass, mix, refraction"):
+        adapters.get("cycles:glass_node=fresnel")
+    with pytest.raises(NotTranslatable, match="glass_node=refraction is defined for the rough dielectric"):
+        job("bsdf_furnace", "cycles:glass_node=refraction", bsdf="dielectric", albedo=1.0)
+    with pytest.raises(NotTranslatable, match="glass_node=mix is defined for the smooth dielectric"):
+        job("bsdf_furnace", "cycles:glass_node=mix", bsdf="rough_dielectric", geometry="disk", albedo=1.0)
+    req = adapters.Request("bsdf_furnace", {}, spp=4, seed=1, settings={"conductor_node": "glossy"})
+    with pytest.raises(InputError, match="renderer spec instead: --renderer cycles:conductor_node=glossy"):
+        adapters.get("cycles").render_replicas(req, 4, [1])
+
+
+def test_glossy_conductor_row_is_blenders_glossy_definition():
+    """cycles:conductor_node=glossy sends bsdf_furnace's conductor (α = 0.3, tint 0.8) as the Glossy BSDF: the
+    row's distribution, Roughness √α in float32, colour = the tint. Blender's Glossy has no Fresnel (closure.h:
+    bsdf_microfacet_ggx/beckmann_setup leave MicrofacetFresnel::NONE, reflectance 1), so a(μ) is the tint times
+    the F ≡ 1 single-scattering albedo: within ERROR_BOUND of Blender's eval with F = 1 integrated directly over
+    light directions at the grazing facet and at normal incidence, GGX (exact Λ) and Beckmann (the fitted Λ).
+    The row's n and k play no part (the model text says so); the Metallic BSDF's value (with F) is far off."""
+    from fredholm.adapters import cycles_models as cm
+
+    one = lambda c: np.ones_like(c)  # noqa: E731
+    for dist, name, direct in ((0, "GGX", _blender_ggx_albedo), (1, "BECKMANN", _blender_beckmann_albedo)):
+        p = {"distribution": dist, "probes": 8}
+        ad = adapters.get("cycles:conductor_node=glossy")
+        node = ad.translate("bsdf_furnace", p)["materials"]["m"]
+        assert node == dict(node, node="glossy", distribution=name, color=[0.8] * 3,
+                            roughness=float(np.float32(np.sqrt(0.3))))
+        assert "n and k are ignored" in ad.model_definition("bsdf_furnace", p)
+        ex = ad.export("bsdf_furnace", p)
+        hardest = min(mu for v in cy.probe_views(ex) for _, _, mu in v.faces)
+        alpha = cm.metallic_alpha(node["roughness"])
+        for mu in (hardest, 1.0):
+            got = cm.albedo(node, mu) / 0.8
+            ref = direct(alpha, 1.5, 0.0, mu, F=one)
+            assert np.all(np.abs(got - ref) < cm.ERROR_BOUND), (name, mu, got, ref)
+        metallic = adapters.get("cycles").expected("bsdf_furnace", p)
+        assert np.all(ad.expected("bsdf_furnace", dict(p, eta=3.0, k=2.0)) == ad.expected("bsdf_furnace", p))
+        assert np.max(np.abs(metallic / ad.expected("bsdf_furnace", p) - 1)) > 0.5
+
+
+def test_glossy_mirror_row_is_the_colour():
+    """The mirror row under conductor_node=glossy: the Glossy BSDF at Roughness 0 (singular, F ≡ 1), a(μ) =
+    colour at every facet."""
+    ad = adapters.get("cycles:conductor_node=glossy")
+    p = {"bsdf": "mirror", "probes": 8}
+    node = ad.translate("bsdf_furnace", p)["materials"]["m"]
+    assert node == dict(node, node="glossy", roughness=0.0, color=[0.8] * 3)
+    ex = ad.export("bsdf_furnace", p)
+    e = ad.expected("bsdf_furnace", p)[0, :, 0]
+    for j, v in enumerate(cy.probe_views(ex)):
+        if all(mu > 0 for _, _, mu in v.faces) and abs(sum(c for _, c, _ in v.faces) - 1) < 1e-12:
+            assert abs(e[j] - 0.8) < 1e-12
+
+
+def test_fresnel_mix_glass_translation_and_its_closed_form():
+    """cycles:glass_node=mix sends the lossless smooth dielectric as a Mix Shader (Fac = Fresnel node, IOR η) of
+    a Refraction BSDF and a Glossy BSDF, both Roughness 0: Blender's Fresnel node (svm/fresnel.h) is
+    fresnel_dielectric_cos(ω_i·N, η), with 1/η on a back face and N the shading normal turned towards the
+    viewer, the exact dielectric F on both sides (1 at total internal reflection, where the Refraction closure is
+    0); the sharp Refraction BSDF has no Fresnel of its own and the Glossy F ≡ 1, so each event has weights F
+    and 1 − F: the lossless glass, the closed icosphere invisible. On a disk it is refused, as the Glass BSDF."""
+    ad = adapters.get("cycles:glass_node=mix")
+    p = {"bsdf": "dielectric", "albedo": 1.0, "eta": 1.5, "probes": 8}
+    j = ad.translate("bsdf_furnace", p)
+    assert j["materials"]["m"] == dict(j["materials"]["m"], node="fresnel_mix", roughness=0.0, ior=1.5)
+    assert j["cycles"]["max_bounces"] == 1024
+    assert np.array_equal(ad.expected("bsdf_furnace", p), np.ones((1, 10, 3)))
+    ex = ad.export("bsdf_furnace", p)
+    ex.shapes[0].kind = "disk"
+    with pytest.raises(NotTranslatable, match="closed mesh"):
+        cy.probe_expected("bsdf_furnace", p, ex, ad.options)
+
+
+def test_refraction_bsdf_is_walters_transmission_without_fresnel():
+    """cycles:glass_node=refraction sends the rough dielectric disk (α = 0.3, η = 1.5) as the Refraction BSDF
+    alone (GGX, Roughness √α, IOR η): Blender's closure has MicrofacetFresnel::NONE (transmittance 1, 0 where
+    the microfacet reflects totally) and no reflection lobe, so a(±μ) is rough_dielectric's refracted lobe
+    without (1 − F) and without 1/e² (transmission_albedo(fresnel=False)): within 1e-4 (the direct rule's
+    accuracy) of Blender's eval integrated directly over the valid pairs, from above and below. With the
+    Fresnel factor it is 4-10 % lower; the full Glass albedo is far from it at grazing."""
+    from fredholm.adapters import cycles_models as cm
+    from brdfs import rough_dielectric as rd
+
+    ad = adapters.get("cycles:glass_node=refraction")
+    p = {"bsdf": "rough_dielectric", "geometry": "disk", "albedo": 1.0, "probes": 4}
+    node = ad.translate("bsdf_furnace", p)["materials"]["m"]
+    assert node == dict(node, node="refraction", distribution="GGX", ior=1.5, color=[1.0] * 3,
+                        roughness=float(np.float32(np.sqrt(0.3))))
+    alpha = cm.metallic_alpha(node["roughness"])
+    for mu in (1.0, 0.5, -0.5):
+        got = cm.albedo(node, mu)
+        ref = _blender_glass_albedo(alpha, 1.5 if mu > 0 else 1 / 1.5, abs(mu), refraction_only=True)
+        assert np.all(np.abs(got - ref) < 1e-4), (mu, got, ref)
+        with_fresnel = float(np.ravel(rd.transmission_albedo(1.0, (alpha, 1.5), mu))[0])
+        ref_f = _blender_glass_albedo(alpha, 1.5 if mu > 0 else 1 / 1.5, abs(mu), refraction_only=True,
+                                      fresnel_t=True)
+        assert abs(with_fresnel - ref_f) < 1e-4, (mu, with_fresnel, ref_f)
+        assert 0.03 < 1 - with_fresnel / ref < 0.2, (mu, with_fresnel, ref)   # measured 0.047, 0.094, 0.070
+    parts = [float(np.ravel(f(1.0, (alpha, 1.5), 0.5))[0]) for f in (rd.transmission_albedo, rd.power_albedo)]
+    assert 0 < parts[0] < parts[1] < 1   # the refracted part of the power albedo, a reflection added
+    with pytest.raises(NotTranslatable, match="singular pass-through"):   # the sphere's only closed form, η = 1
+        job("bsdf_furnace", "cycles:glass_node=refraction", bsdf="rough_dielectric", eta=1.0, albedo=1.0)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -771,13 +890,15 @@ def test_probe_furnace_sharp_glass_is_invisible_and_a_planted_definition():
     assert verdict(reflected) == "biased" and verdict(0.995 * e) == "biased"
 
 
-def _blender_glass_albedo(alpha, ior, mu, valid_only=True, nodes=1000):
+def _blender_glass_albedo(alpha, ior, mu, valid_only=True, nodes=1000, refraction_only=False, fresnel_t=False):
     """a(μ) of Cycles' GGX Glass BSDF transcribed from Blender 5.0's source (closure/bsdf_microfacet.h
     bsdf_microfacet_eval: reflection F D/(4 μ_v), refraction (1 − F) D ior²|h·ω_v||h·ω_l|/(μ_v |ior ω_l + ω_v|²),
     both over 1 + Λ_v + Λ_l; bsdf_util.h fresnel_dielectric_cos), view at cos θ = μ > 0 and ior relative to its
     side, integrated directly over light directions on both hemispheres (tensor Gauss–Legendre in cos θ and φ,
     kinks not split: about 1e-4). valid_only keeps the refraction pairs whose microfacet faces the view and
-    not the light (Walter's); Blender's eval does not check that (a TODO in its source)."""
+    not the light (Walter's); Blender's eval does not check that (a TODO in its source). refraction_only: the
+    Refraction BSDF's eval instead (microfacet_fresnel's NONE case: transmittance 1, 0 where the microfacet
+    reflects totally; no reflection lobe); with fresnel_t the glass's refracted lobe alone (1 − F)."""
     a2 = alpha * alpha
     lam = lambda c: 0.5 * (np.sqrt(1 + a2 * np.maximum(1 / (c * c) - 1, 0)) - 1)  # noqa: E731
 
@@ -793,7 +914,7 @@ def _blender_glass_albedo(alpha, ior, mu, valid_only=True, nodes=1000):
     C, P = np.meshgrid((x + 1) / 2, np.pi * (x + 1), indexing="ij")
     W = np.outer(w / 2, w * np.pi)
     total = 0.0
-    for sign in (1.0, -1.0):
+    for sign in ((-1.0,) if refraction_only else (1.0, -1.0)):
         s = np.sqrt(1 - C * C)
         wo = np.stack([s * np.cos(P), s * np.sin(P), sign * C], -1)
         H = -(ior * wo + wi) if sign < 0 else wo + wi
@@ -804,7 +925,8 @@ def _blender_glass_albedo(alpha, ior, mu, valid_only=True, nodes=1000):
         if sign > 0:
             val = fresnel(hi) * D / (4 * mu)
         else:
-            val = (1 - fresnel(hi)) * D / mu * (ior / L) ** 2 * np.abs(hi * ho)
+            T = np.where(fresnel(hi) == 1.0, 0.0, 1.0) if refraction_only and not fresnel_t else 1 - fresnel(hi)
+            val = T * D / mu * (ior / L) ** 2 * np.abs(hi * ho)
             if valid_only:
                 m = H * np.sign(H[..., 2:3])
                 val = np.where((m @ wi > 0) & (np.sum(m * wo, -1) < 0), val, 0.0)
@@ -963,3 +1085,104 @@ def test_point_light_power_convention(tmp_path):
     assert np.allclose(img[..., 0], img[..., 1]) and np.allclose(img[..., 0], img[..., 2])
     ratio = img[..., 0] / e
     assert abs(ratio.mean() - 1) < 3e-3 and np.all(np.abs(ratio - 1) < 0.03), (ratio.mean(), ratio.min(), ratio.max())
+
+
+def _furnace(ad, p, seed=2):
+    from fredholm import replicas
+
+    r = replicas.render(ad, adapters.Request("bsdf_furnace", p, spp=512, seed=seed), ad.replicas)
+    chk = Check("t", "bsdf_furnace", p, "f32", 512)
+    return lambda e: judge(chk, r.moments, 1e-3, 1.0, dof=r.dof, expected=e).verdict
+
+
+def test_probe_furnace_glossy_conductor_and_planted_definitions(monkeypatch):
+    """bsdf_furnace's conductor row as the Glossy BSDF (cycles:conductor_node=glossy), 16 × 32 spp on 8 probes:
+    no bias detected against Blender's Glossy definition (F ≡ 1; measured z = +0.05 for GGX, −0.31 for Beckmann
+    at seed 2); the same render judged against the Metallic BSDF's definition (the row's n = 1.5 Fresnel), or
+    against α = Roughness, or (Beckmann) against the GGX distribution, is biased."""
+    from fredholm.adapters import cycles_models as cm
+
+    base = _cycles()
+    ad = adapters.get("cycles:conductor_node=glossy")
+    albedo = cm.albedo
+    for p in ({"probes": 8}, {"distribution": 1, "probes": 8}):
+        verdict = _furnace(ad, p)
+        e = ad.expected("bsdf_furnace", p)
+        assert verdict(e) == "no bias detected"
+        assert verdict(base.expected("bsdf_furnace", p)) == "biased"
+        planted = [lambda node, mu: albedo(node, mu, alpha_of=lambda x: x)]
+        if p.get("distribution"):
+            planted.append(lambda node, mu: albedo(dict(node, distribution="GGX"), mu))
+        for wrong in planted:
+            with monkeypatch.context() as m:
+                m.setattr(cm, "albedo", wrong)
+                assert verdict(ad.expected("bsdf_furnace", p)) == "biased"
+        assert verdict(ad.expected("bsdf_furnace", p)) == "no bias detected"
+
+
+def test_probe_furnace_glossy_mirror_and_the_metallic_reading():
+    """The mirror row as the Glossy BSDF at Roughness 0, 16 × 32 spp: no bias detected against the colour
+    (measured z = +1.79 at seed 2: every probe but the grazing one reads 0.8 to float32); judged against the
+    Metallic reading tint · F(μ) or against 0.99 × the colour it is biased."""
+    _cycles()
+    ad = adapters.get("cycles:conductor_node=glossy")
+    p = {"bsdf": "mirror", "probes": 8}
+    verdict = _furnace(ad, p)
+    e = ad.expected("bsdf_furnace", p)
+    assert verdict(e) == "no bias detected"
+    assert verdict(adapters.get("cycles").expected("bsdf_furnace", p)) == "biased"
+    assert verdict(0.99 * e) == "biased"
+
+
+def test_probe_furnace_fresnel_mix_glass_is_invisible_and_a_refraction_with_fresnel_is_not():
+    """The smooth dielectric as Mix(Fresnel; Refraction, Glossy) (cycles:glass_node=mix), 16 × 32 spp on 8 probes:
+    no bias detected against L_env (measured z = −2.03, −0.77, −1.29, −0.77 at seeds 2, 1, 3, 4; the Glass BSDF
+    row −0.77, −0.77, 0.00, −0.77: only the grazing probe varies). A furnace reads R + T at each event, not F
+    itself (any factor in [0, 1] mixes to 1 where the light refracts, and a sphere's internal angle never
+    reaches total internal reflection), so what this row tests is that the two closures add to a lossless
+    interface: the reading where the Refraction BSDF carries its own 1 − F (then (1 − F)² + F per crossing, the
+    sphere reading F + (1 − F)³ per facet, approximately for the facets) and L_env × 0.995 are biased."""
+    _cycles()
+    ad = adapters.get("cycles:glass_node=mix")
+    p = {"bsdf": "dielectric", "albedo": 1.0, "probes": 8}
+    verdict = _furnace(ad, p)
+    e = ad.expected("bsdf_furnace", p)
+    assert verdict(e) == "no bias detected"
+    ex = ad.export("bsdf_furnace", p)
+
+    def double_fresnel(name, mu):
+        F = _fresnel_dielectric(mu, 1.5)
+        return (F + (1 - F) ** 3) * np.ones(3)
+
+    assert verdict(se.probe_expected("bsdf_furnace", ex, double_fresnel, "Cycles")) == "biased"
+    assert verdict(0.995 * e) == "biased"
+
+
+def test_probe_furnace_refraction_bsdf_and_planted_definitions(monkeypatch):
+    """The rough dielectric disk as the Refraction BSDF alone (cycles:glass_node=refraction), 16 × 32 spp on 4
+    probes each side: no bias detected against Blender's definition (measured z = −0.05 at seed 2); judged
+    against Walter's transmission lobe with its Fresnel factor (1 − F), against the Glass BSDF's albedo, or
+    against α = Roughness, it is biased."""
+    from fredholm.adapters import cycles_models as cm
+    from brdfs import rough_dielectric as rd
+
+    _cycles()
+    ad = adapters.get("cycles:glass_node=refraction")
+    p = {"bsdf": "rough_dielectric", "geometry": "disk", "albedo": 1.0, "probes": 4}
+    verdict = _furnace(ad, p)
+
+    def expected():
+        cm._refraction_albedo.cache_clear()
+        return ad.expected("bsdf_furnace", p)
+
+    assert verdict(expected()) == "no bias detected"
+    ex = ad.export("bsdf_furnace", p)
+    alpha = cm.metallic_alpha(cy.material("m", ex.materials["m"], ad.options)["roughness"])
+    with_fresnel = lambda name, mu: np.ravel(rd.transmission_albedo(1.0, (alpha, 1.5), mu)) * np.ones(3)  # noqa: E731
+    assert verdict(se.probe_expected("bsdf_furnace", ex, with_fresnel, "Cycles")) == "biased"
+    assert verdict(adapters.get("cycles").expected("bsdf_furnace", p)) == "biased"
+    albedo = cm.albedo
+    with monkeypatch.context() as m:
+        m.setattr(cm, "albedo", lambda node, mu: albedo(node, mu, alpha_of=lambda x: x))
+        assert verdict(expected()) == "biased"
+    assert verdict(expected()) == "no bias detected"

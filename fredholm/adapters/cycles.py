@@ -25,7 +25,11 @@ Translation:
 | conductor (GGX) α, n, k, grey tint t | Metallic BSDF, GGX, Physical Conductor, IOR n, Extinction k, Roughness √α, thin film 0; weight t (a Mix Shader with a black emission): cycles_models says why it is our model exactly |
 | conductor (Beckmann) α, n, k, grey tint t | Metallic BSDF, Beckmann, the same inputs: our Beckmann conductor with Blender's Λ (Walter's rational fit, cut to 0 at α² tan²θ < 0.39); expected: our conductor's quadrature with that Λ (cycles_models) |
 | compensated_conductor α, n = k = 0 (F ≡ 1), tint ρ | Glossy BSDF, Multiscatter GGX, Color ρ, Roughness √α: Blender's albedo scaling ρE(1 + F_ms(1 − E_t)/E_t) with E_t its 32 × 32 GGX albedo table, computed here from its definition (cycles_models); n, k ≠ 0 not translated |
-| mirror n, k, grey tint t | Metallic BSDF, Roughness 0 (singular), Physical Conductor, IOR n, Extinction k; weight t: tint · F(μ), our mirror exactly (the Glossy BSDF has no Fresnel: not translated) |
+| mirror n, k, grey tint t | Metallic BSDF, Roughness 0 (singular), Physical Conductor, IOR n, Extinction k; weight t: tint · F(μ), our mirror exactly |
+| conductor α (GGX or Beckmann), tint t, with `conductor_node=glossy` | Glossy BSDF, the row's distribution, Roughness √α, colour t: no Fresnel (F ≡ 1); expected: Blender's Glossy definition, the single-scattering quadrature with F = 1 (the row's n, k ignored) |
+| mirror, tint t, with `conductor_node=glossy` | Glossy BSDF, Roughness 0 (singular): a(μ) = t |
+| dielectric η (lossless, smooth), with `glass_node=mix` | Mix Shader, Fac = Fresnel node (IOR η), of a Refraction BSDF (Roughness 0, IOR η) and a Glossy BSDF (Roughness 0), white: weights F and 1 − F, the lossless glass (invisible in a furnace) |
+| rough_dielectric α, η, tint t (disk), with `glass_node=refraction` | Refraction BSDF, GGX, Roughness √α, IOR η, colour t: Walter's transmission lobe without Fresnel and without 1/e²; expected: its power-albedo quadrature, both sides |
 | uniform area emission L_e | Emission, colour L_e, strength 1, added to the BSDF; one-sided: × (1 − Backfacing) and emission sampling FRONT; two-sided: FRONT_BACK |
 | constant environment | world Background, colour L_env, strength 1 |
 | point light, intensity I | point light, radius 0, soft falloff off, normalize on, Power 4π max(I), colour I/max(I) (Blender: I = Power/(4π) at radius 0) |
@@ -51,7 +55,8 @@ EXR is scene-linear whatever the view transform; set so that nothing depends on 
 and recorded: light tree on, light_sampling_threshold 0.01 (an unbiased roulette on shadow rays), sampling
 pattern TABULATED_SOBOL, scrambling distance 1, min_light_bounces 0, caustics on, path guiding off, seed (the
 request's). Variants are spec options, e.g. ``cycles:pattern=blue_noise``, ``cycles:light_tree=off``,
-``cycles:clamp_indirect=10``, ``cycles:replicas=8`` (SETTINGS below; a plan row's ``[renderer.cycles]`` table takes the same keys).
+``cycles:clamp_indirect=10``, ``cycles:replicas=8`` (SETTINGS below; a plan row's ``[renderer.cycles]`` table takes the same keys,
+except the node choices ``conductor_node`` and ``glass_node``, which change the expected value and so are spec settings only).
 
 Variance. Cycles writes no per-pixel variance. By default (``replicas=16``, REPLICAS) a request of n samples
 is R = 16 independent renders of ⌈n/R⌉ samples with distinct seeds (fredholm/replicas.py: pooled mean,
@@ -117,7 +122,13 @@ SETTINGS = {
     "threads": ("threads", count()),
     "python": ("python", str),
     "replicas": ("replicas", count()),
+    # which Cycles node a row's BSDF is sent as (MATERIAL_SETTINGS: the node, not the integrator)
+    "conductor_node": ("conductor_node", choice(("metallic", "glossy"))),
+    "glass_node": ("glass_node", choice(("glass", "mix", "refraction"))),
 }
+# settings that choose the node a material is sent as: the expected value depends on them, so they are spec
+# settings only (a plan row's [renderer.cycles] table reaches the render, not `expected`)
+MATERIAL_SETTINGS = ("conductor_node", "glass_node")
 
 # the estimator-changing settings of the default row (see the module docstring); bounce limits come from the case
 DEFAULTS = {
@@ -168,13 +179,25 @@ def cycles_settings(ex: scene_export.Export, options: dict) -> dict:
         prop = SETTINGS[key][0]
         if prop == "caustics":
             s["caustics_reflective"] = s["caustics_refractive"] = value
-        elif prop not in ("threads", "python", "replicas"):
+        elif prop not in ("threads", "python", "replicas", *MATERIAL_SETTINGS):
             s[prop] = value
     return s
 
 
-def material(name: str, m: scene_export.MaterialSpec) -> dict:
-    """The Cycles shader node of one of our materials, and its model definition."""
+def material(name: str, m: scene_export.MaterialSpec, options: dict | None = None) -> dict:
+    """The Cycles shader node of one of our materials, and its model definition; ``options`` (the spec's
+    settings) may choose another node (conductor_node, glass_node: see the table above)."""
+    options = options or {}
+    if m.model in ("conductor", "mirror") and options.get("conductor_node") == "glossy":
+        return _glossy(name, m)
+    if m.model == "dielectric" and options.get("glass_node") == "mix":
+        return _fresnel_mix(name, m)
+    if m.model == "rough_dielectric" and options.get("glass_node") == "refraction":
+        return _refraction(name, m)
+    if m.model in ("dielectric", "rough_dielectric") and options.get("glass_node", "glass") != "glass":
+        raise NotTranslatable(f"material {name!r}: glass_node={options['glass_node']} is defined for the "
+                              + ("smooth dielectric (mix)" if m.model == "rough_dielectric" else
+                                 "rough dielectric on the disk (refraction)"))
     if m.model == "lambert":
         return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
                 "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
@@ -296,6 +319,57 @@ def _mirror(name: str, m: scene_export.MaterialSpec) -> dict:
                      "per facet"}
 
 
+def _glossy(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our conductor (or mirror) row sent as Cycles' Glossy BSDF (conductor_node=glossy): the same microfacet
+    lobe, distribution and Roughness √α (0 for the mirror), colour = the tint, but no Fresnel (F ≡ 1), so the
+    expected value is Blender's Glossy definition, not our conductor's: the row's n and k play no part."""
+    tint = reduce_rgb(m.albedo, "reflectance")
+    if m.model == "mirror":
+        return {"node": "glossy", "distribution": "GGX", "color": tint.tolist(), "roughness": 0.0,
+                "model": f"Cycles Glossy BSDF, Roughness 0 (singular), colour {float(tint[0]):g}: no Fresnel "
+                         "(F = 1), a(mu) = colour per facet; the mirror row's n and k are ignored"}
+    alpha, dist = float(m.params["alpha"]), "GGX" if int(m.params["distribution"]) == 0 else "BECKMANN"
+    lam = "the exact Lambda" if dist == "GGX" else "Walter's rational Lambda cut to 0 at alpha^2 tan^2 < 0.39"
+    return {"node": "glossy", "distribution": dist, "color": tint.tolist(),
+            "roughness": cycles_models.roughness_of_alpha(alpha),
+            "model": f"Cycles Glossy BSDF, {dist} (single scattering), Roughness = sqrt(alpha) (alpha = {alpha:g}), "
+                     f"colour {float(tint[0]):g}: Blender 5.0's definition has no Fresnel (F = 1), G2 with {lam}; "
+                     "a(mu) per facet is the single-scattering quadrature with F = 1; the conductor row's n and k "
+                     "are ignored"}
+
+
+def _fresnel_mix(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our lossless smooth dielectric sent as the node setup many Blender users build for glass (glass_node=mix):
+    a Mix Shader of a Refraction BSDF (input 1) and a Glossy BSDF (input 2), both Roughness 0 and white, whose
+    factor is a Fresnel node of IOR η (cycles_models says why it is the lossless glass)."""
+    eta = float(m.params["eta"])
+    if not np.all(reduce_rgb(m.albedo, "reflectance") == 1.0):
+        raise NotTranslatable(f"material {name!r}: a lossy dielectric (albedo < 1): only the lossless closed "
+                              "glass has a closed form (invisible in a furnace)")
+    return {"node": "fresnel_mix", "roughness": 0.0, "ior": eta,
+            "model": f"Cycles Mix Shader (Fac = Fresnel node, IOR {eta:g}) of a Refraction BSDF (Roughness 0, IOR "
+                     f"{eta:g}, no Fresnel of its own) and a Glossy BSDF (Roughness 0, F = 1), white: weights F and "
+                     "1 - F at every event (the Fresnel node's F is the exact dielectric one, 1/IOR on back faces), "
+                     "lossless, so the closed mesh is invisible in the furnace (L_env at every probe)"}
+
+
+def _refraction(name: str, m: scene_export.MaterialSpec) -> dict:
+    """Our rough dielectric disk sent as Cycles' Refraction BSDF alone (glass_node=refraction): GGX, Roughness
+    √α, IOR η, colour = the tint; Walter's transmission lobe with no Fresnel factor (cycles_models)."""
+    alpha, eta = float(m.params["alpha"]), float(m.params["eta"])
+    if abs(eta - 1.0) < 1e-4:
+        raise NotTranslatable(f"material {name!r}: IOR {eta:g}: Cycles samples a refraction this close to 1 as "
+                              "a singular pass-through")
+    tint = reduce_rgb(m.albedo, "reflectance")
+    return {"node": "refraction", "distribution": "GGX", "color": tint.tolist(),
+            "roughness": cycles_models.roughness_of_alpha(alpha), "ior": eta,
+            "model": f"Cycles Refraction BSDF, GGX, Roughness = sqrt(alpha) (alpha = {alpha:g}), IOR {eta:g}, colour "
+                     f"{float(tint[0]):g}: Blender 5.0's definition is Walter's transmission lobe without Fresnel "
+                     "(weight 1 where the microfacet refracts, 0 at total internal reflection) and without the "
+                     "1/e^2 radiance scaling, no reflection; a(mu) per facet is that lobe's power-albedo quadrature "
+                     "(each side)"}
+
+
 # Point lights. An isotropic point source of radiant intensity I (W/sr) is a Blender point light of radius 0
 # (shadow_soft_size), Power P = 4π I and colour I/max(I) per channel: Blender's sync (intern/cycles/blender/
 # light.cpp) sets the light's strength = colour × Power × 2^exposure (exposure 0, no temperature), and Cycles
@@ -386,7 +460,7 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
     cam = {"kind": v.kind, "right": v.right.tolist(), "up": v.up.tolist(), "forward": v.forward.tolist(),
            "origin": v.origin.tolist(), "fov_y": v.fov_y, "view_width": v.view_width,
            "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
-    mats = {k: material(k, m) for k, m in ex.materials.items()}
+    mats = {k: material(k, m, options) for k, m in ex.materials.items()}
     shapes = []
     for sh in ex.shapes:
         em = None
@@ -415,18 +489,18 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
                        "use_persistent_data": views is not None}}
 
 
-def probe_expected(case: str, params: dict, ex: scene_export.Export) -> np.ndarray:
+def probe_expected(case: str, params: dict, ex: scene_export.Export, options: dict | None = None) -> np.ndarray:
     """The expected probe values (1, N, 3) for the tessellation sent and the certified footprints (PROBE_CASES),
-    with Blender's definition of the material (cycles_models.albedo)."""
+    with Blender's definition of the material (cycles_models.albedo) for the nodes the options choose."""
     def albedo(name, mu):
-        return cycles_models.albedo(material(name, ex.materials[name]), mu)
+        return cycles_models.albedo(material(name, ex.materials[name], options), mu)
 
     kinds = {sh.kind for sh in ex.shapes}
     for k, m in ex.materials.items():
-        node = material(k, m)
-        if node["node"] == "glass" and node["roughness"] == 0.0 and kinds != {"sphere"}:
+        node = material(k, m, options)
+        if node["node"] in ("glass", "fresnel_mix") and node["roughness"] == 0.0 and kinds != {"sphere"}:
             raise NotTranslatable("smooth glass: its furnace closed form (invisible) holds for a closed mesh only")
-        if node["node"] == "glass" and node["roughness"] > 0.0 and kinds != {"disk"}:
+        if node["node"] in ("glass", "refraction") and node["roughness"] > 0.0 and kinds != {"disk"}:
             raise NotTranslatable("rough glass: its furnace closed form is the plane's (geometry=disk), where "
                                   "no light scatters twice")
 
@@ -530,7 +604,7 @@ class CyclesAdapter(Adapter):
         mod = analytic_cases.get(case)
         ex = ex or self.export(case, params)
         if isinstance(ex.sensor, scene_export.Probes):
-            return probe_expected(case, params, ex)
+            return probe_expected(case, params, ex, self.options)
         p = dict(params)
         if "max_depth" in mod.PARAMETERS and ex.max_depth != 0:
             p["max_depth"] = effective_depth(ex.max_depth)
@@ -547,7 +621,7 @@ class CyclesAdapter(Adapter):
 
     def model_definition(self, case: str, params: dict) -> str:
         ex = self.export(case, params)
-        mats = "; ".join(material(k, m)["model"] for k, m in ex.materials.items())
+        mats = "; ".join(material(k, m, self.options)["model"] for k, m in ex.materials.items())
         import analytic_cases
 
         note = scene_export.mesh_note(case) or (
@@ -570,6 +644,11 @@ class CyclesAdapter(Adapter):
     def render_replicas(self, request: Request, spp: int, seeds: list[int]) -> list[Rendered]:
         """One render of `spp` samples per seed, all in one Blender process (the scene is built once; each
         render is a fresh Cycles session with its seed). fredholm/replicas.py calls this for the replicas."""
+        for k, v in (request.settings or {}).items():
+            if k in MATERIAL_SETTINGS:
+                raise InputError("--plan", f"cycles setting {k} in a row's [renderer.cycles] table: it chooses "
+                                 "the node, and so the expected value, which a row's table does not reach",
+                                 f"give it in the renderer spec instead: --renderer cycles:{k}={v}")
         ok, why = self.available()
         if not ok:
             raise NotTranslatable(why)

@@ -40,6 +40,13 @@ def _rgba(c) -> tuple:
     return (float(c[0]), float(c[1]), float(c[2]), 1.0)
 
 
+def _check(n, what: str, m: dict):
+    """A node's distribution and Roughness as Blender holds them (a refused value is an error, not a render)."""
+    got = (n.distribution, n.inputs["Roughness"].default_value)
+    if got[0] != m["distribution"] or abs(got[1] - float(m["roughness"])) > 1e-7:
+        raise ValueError(f"{what}: set {m['distribution']}, {m['roughness']}; Blender holds {got}")
+
+
 def _bsdf(nt, m: dict):
     """The shader node of one material of the job (cycles.py `material` writes these)."""
     kind = m["node"]
@@ -66,8 +73,23 @@ def _bsdf(nt, m: dict):
             return mix
         return n
     if kind == "glossy":
-        return _node(nt, "ShaderNodeBsdfGlossy", _distribution=m["distribution"], Color=_rgba(m["color"]),
-                     Roughness=float(m["roughness"]), Anisotropy=0.0)
+        n = _node(nt, "ShaderNodeBsdfGlossy", _distribution=m["distribution"], Color=_rgba(m["color"]),
+                  Roughness=float(m["roughness"]), Anisotropy=0.0)
+        _check(n, "Glossy BSDF", m)
+        return n
+    if kind == "fresnel_mix":   # (1 − F) Refraction + F Glossy, F from a Fresnel node of the same IOR
+        fresnel = _node(nt, "ShaderNodeFresnel", IOR=float(m["ior"]))
+        refr = _node(nt, "ShaderNodeBsdfRefraction", _distribution="GGX", Color=(1.0, 1.0, 1.0, 1.0),
+                     Roughness=0.0, IOR=float(m["ior"]))
+        gloss = _node(nt, "ShaderNodeBsdfGlossy", _distribution="GGX", Color=(1.0, 1.0, 1.0, 1.0), Roughness=0.0,
+                      Anisotropy=0.0)
+        _check(refr, "Refraction BSDF", dict(m, distribution="GGX"))
+        _check(gloss, "Glossy BSDF", dict(m, distribution="GGX"))
+        mix = nt.nodes.new("ShaderNodeMixShader")
+        nt.links.new(fresnel.outputs["Fac"], mix.inputs["Fac"])
+        nt.links.new(refr.outputs[0], mix.inputs[1])
+        nt.links.new(gloss.outputs[0], mix.inputs[2])
+        return mix
     if kind == "glass":
         n = _node(nt, "ShaderNodeBsdfGlass", _distribution=m["distribution"], Color=_rgba(m["color"]),
                   Roughness=float(m["roughness"]), IOR=float(m["ior"]))
@@ -76,8 +98,10 @@ def _bsdf(nt, m: dict):
             raise ValueError(f"Glass BSDF: set {m['distribution']}; Blender holds {n.distribution}")
         return n
     if kind == "refraction":
-        return _node(nt, "ShaderNodeBsdfRefraction", _distribution=m["distribution"], Color=_rgba(m["color"]),
-                     Roughness=float(m["roughness"]), IOR=float(m["ior"]))
+        n = _node(nt, "ShaderNodeBsdfRefraction", _distribution=m["distribution"], Color=_rgba(m["color"]),
+                  Roughness=float(m["roughness"]), IOR=float(m["ior"]))
+        _check(n, "Refraction BSDF", m)
+        return n
     raise ValueError(f"unknown node {kind!r}")
 
 

@@ -52,9 +52,40 @@ gives it; at 16 × 32 spp the render reads both as no bias: docs/renderers.md).
 Metallic BSDF, Roughness 0, physical conductor (fredholm's mirror): α = 0 makes the closure singular
 (bsdf_microfacet_eval_flag below BSDF_ROUGHNESS_SQ_THRESH: no eval, only the sample H = N), whose weight is the
 Fresnel reflectance at the view's cosine, fresnel_conductor(μ, n + ik), times the tint: a(μ) = tint · F(μ), our
-mirror exactly. (The Glossy BSDF has no Fresnel, F ≡ 1 at every roughness: a(μ) = colour at Roughness 0 and the
-F = 1 single-scattering GGX albedo above it; fredholm has no model with F ≡ 1 and no compensation, since its
-conductor and mirror take n ≥ 0.01, so the Glossy BSDF is not translated.)
+mirror exactly.
+
+Glossy BSDF, distribution GGX or Beckmann (svm/closure.h, the CLOSURE_BSDF_MICROFACET_GGX_ID/BECKMANN_ID case;
+closure/bsdf_microfacet.h): α = saturate(Roughness)², the closure's weight the Color input, and the setup
+(bsdf_microfacet_ggx_setup, …_beckmann_setup) leaves MicrofacetFresnel::NONE, whose microfacet_fresnel returns
+reflectance 1: the same D, Λ (the exact GGX one; for Beckmann the fitted, cut Λ above) and G₂ as the Metallic
+BSDF with F ≡ 1, energy_scale 1 (only MULTI_GGX compensates). No fredholm model has F ≡ 1 (its conductor and
+mirror take n ≥ 0.01), so the Glossy BSDF is a settings variant of the conductor and mirror rows
+(cycles.py, conductor_node=glossy) judged against this definition: a(μ) = colour · E₁(μ), E₁ the
+single-scattering quadrature of brdfs/microfacet.py with F = 1 (error ≤ ERROR_BOUND; Beckmann with Blender's Λ
+and its cut a light-side breakpoint), and a(μ) = colour at Roughness 0 (singular: the sample H = N of weight 1).
+The row's n and k play no part.
+
+Refraction BSDF, GGX (the CLOSURE_BSDF_MICROFACET_GGX_REFRACTION_ID case; bsdf_microfacet_ggx_refraction_setup):
+α = Roughness², IOR η from outside and 1/η on a back face, the weight the Color input, MicrofacetFresnel::NONE:
+transmittance 1 except where the microfacet reflects totally (fresnel_dielectric = 1: transmittance 0), and no
+reflection lobe (eval and sample refuse pairs on the view's side). The eval is the Glass BSDF's refraction term
+above with (1 − F) replaced by that 0/1 factor: Walter's transmission lobe without its Fresnel and without the
+1/e² radiance scaling, so a(±μ) = colour · rough_dielectric.transmission_albedo(fresnel=False), the refracted
+part of power_albedo's quadrature with F ≡ 1 over the normals that refract (error ≤ 1e-6: the same rule and
+breakpoints, the TIR kink among them). Judged on the disk (cycles.py, glass_node=refraction). Roughness 0 is
+the singular refraction H = N of weight 1 (0 at total internal reflection).
+
+Fresnel node (svm/fresnel.h, svm_node_fresnel): Fac = fresnel_dielectric_cos(ω_i·N, η) with η = max(IOR, 1e-5),
+1/η on a back face (SD_BACKFACING), N the shading normal, which Cycles turns towards the viewer on a back face
+(flat shading: the facet's normal): the exact unpolarized dielectric Fresnel of the interface seen from the
+viewer's side, from outside and from inside alike, and 1 at total internal reflection. The glass many users
+build, Mix Shader(Fac = Fresnel(η); Refraction BSDF(η), Glossy BSDF), both Roughness 0 and white
+(glass_node=mix), is then F δ_reflect + (1 − F) δ_refract at every event (the Mix Shader scales the closures'
+weights by 1 − Fac and Fac): R + T = 1, the lossless glass, and `albedo` returns 1 (the closed icosphere is
+invisible) as for the Glass BSDF. (A furnace reads R + T only: any factor in [0, 1] mixes to 1 wherever the
+light refracts, and on a sphere the internal angle never reaches total internal reflection, so the row tests
+that the two closures add to a lossless interface, e.g. that the Refraction BSDF carries no 1 − F of its own,
+not the Fresnel node's value itself.)
 
 Glossy BSDF, distribution Multiscatter GGX, Color c, Roughness r (svm/closure.h: the GGX closure of weight c,
 no Fresnel, then bsdf_microfacet_setup_fresnel_constant with F_ss = c; closure/bsdf_microfacet.h:
@@ -246,6 +277,21 @@ def _glass_albedo(alpha: float, eta: float, mu: float) -> float:
     return float(np.asarray(rough_dielectric.power_albedo(1.0, (alpha, eta), mu)).ravel()[0])
 
 
+@functools.lru_cache(maxsize=4096)
+def _glossy_albedo(distribution: str, alpha: float, mu: float) -> float:
+    """The single-scattering albedo with F ≡ 1 (Blender's Glossy BSDF): GGX with the exact Λ, Beckmann with
+    Blender's fitted Λ and its cut as a light-side breakpoint."""
+    if distribution == "GGX":
+        return microfacet.single_scatter_albedo(microfacet.GGX, alpha, mu)
+    return microfacet.single_scatter_albedo(microfacet.BECKMANN, alpha, mu, lam=beckmann_lambda(alpha),
+                                            light_kink=beckmann_cut_cosine(alpha))
+
+
+@functools.lru_cache(maxsize=4096)
+def _refraction_albedo(alpha: float, eta: float, mu: float) -> float:
+    return float(np.asarray(rough_dielectric.transmission_albedo(1.0, (alpha, eta), mu, fresnel=False)).ravel()[0])
+
+
 def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     """a(μ) per channel of one Cycles shader node of the job (NotTranslatable where Blender's definition is
     not pinned here). ``alpha_of`` maps the node's Roughness to α (Blender's: metallic_alpha; a test plants a
@@ -253,6 +299,9 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     kind = node["node"]
     if kind == "glossy" and node["distribution"] == "MULTI_GGX" and 0.0 < mu <= 1.0:
         return multi_ggx_albedo(node["color"], node["roughness"], float(mu))
+    if kind == "refraction" and node["distribution"] == "GGX" and node["roughness"] > 0.0 and 0.0 < abs(mu) <= 1.0:
+        a = alpha_of(node["roughness"])
+        return np.asarray(node["color"], np.float64) * _refraction_albedo(a, float(node["ior"]), float(mu))
     if kind == "glass" and node["distribution"] == "GGX" and node["roughness"] > 0.0 \
             and node.get("thin_film", 0.0) == 0.0 and 0.0 < abs(mu) <= 1.0:
         a = alpha_of(node["roughness"])
@@ -266,6 +315,14 @@ def albedo(node: dict, mu: float, alpha_of=metallic_alpha) -> np.ndarray:
     if kind == "glass" and node["roughness"] == 0.0 and all(c == 1.0 for c in node["color"]) \
             and node.get("thin_film", 0.0) == 0.0:
         return np.ones(3)
+    if kind == "fresnel_mix" and node["roughness"] == 0.0:
+        # F δ_reflect + (1 − F) δ_refract, weights summing to 1 at every event: the lossless glass
+        return np.ones(3)
+    if kind == "glossy" and node["distribution"] in ("GGX", "BECKMANN") and node["roughness"] == 0.0:
+        return np.asarray(node["color"], np.float64)   # singular, F ≡ 1: the sample H = N of weight 1
+    if kind == "glossy" and node["distribution"] in ("GGX", "BECKMANN"):
+        a = alpha_of(node["roughness"])
+        return np.asarray(node["color"], np.float64) * _glossy_albedo(node["distribution"], a, float(mu))
     if kind == "metallic" and node["distribution"] in ("GGX", "BECKMANN") and node["fresnel"] == "PHYSICAL_CONDUCTOR" \
             and node.get("thin_film", 0.0) == 0.0 and node["roughness"] == 0.0:
         # singular: the sample H = N weighted by the exact conductor Fresnel (fredholm's mirror)

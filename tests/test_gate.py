@@ -71,10 +71,13 @@ def test_gate_catches_mutant(dev, mutant):
     assert failed[:1] == [CAUGHT_BY[mutant]], (mutant, failed[:3])
 
 
-def test_gate_passes_correct_code(dev):
-    for seed in range(100, 103):
-        rep = gate.run(seed=seed, device=dev)
-        assert rep["passed"], [(t["name"], t["z"], t["pixel_failures"]) for t in rep["cases"] if not t["passed"]]
+@pytest.mark.parametrize("seed", [100, pytest.param(101, marks=pytest.mark.slow),
+                                  pytest.param(102, marks=pytest.mark.slow)])
+def test_gate_passes_correct_code(dev, seed):
+    """The whole quick gate passes on correct code: one seed in the default run (25 s), three with the slow
+    tests; the false-alarm rate over 50 seeds is test_gate_false_alarm_rate_over_50_seeds (slow)."""
+    rep = gate.run(seed=seed, device=dev)
+    assert rep["passed"], [(t["name"], t["z"], t["pixel_failures"]) for t in rep["cases"] if not t["passed"]]
 
 
 def test_rgb_checks_judge_three_channels():

@@ -77,7 +77,8 @@ def test_two_sided_disk_is_two_back_to_back_copies():
 def test_coverage_lists_the_translatable_cases():
     """Eight at their defaults: the five matte scenes, the spectral furnaces through the shared clamped RGB
     reduction and moving_box through LuxCore's object motion; bsdf_furnace with Lambert, Oren–Nayar and the
-    dielectric through the probe cameras (LuxCore's roughmatte and glass; tests/test_luxcore_models.py)."""
+    dielectric through the probe cameras (LuxCore's roughmatte and glass; tests/test_luxcore_models.py), and the
+    rough dielectric's disk row (roughglass)."""
     m = coverage.matrix(["luxcore"])
     got = m["translated_cases"]["luxcore"]
     lam = [r["cells"]["luxcore"] for r in m["rows"] if r["case"] == "bsdf_furnace" and
@@ -85,7 +86,7 @@ def test_coverage_lists_the_translatable_cases():
     assert lam and lam[0]["translated"] and "footprint" in lam[0]["model_definition"], lam
     own = {r["parameters"].get("bsdf"): r["cells"]["luxcore"]["translated"] for r in m["rows"]
            if r["case"] == "bsdf_furnace"}
-    assert own["oren_nayar"] and own["dielectric"] and not own["rough_dielectric"], own
+    assert own["oren_nayar"] and own["dielectric"] and own["rough_dielectric"], own
     assert {"interior_sphere", "convex_furnace", "mesh_furnace", "generalized_furnace", "colorchecker_furnace",
             "spectral_sphere", "narrowband_sphere", "moving_box"} <= set(got), got
     cells = {r["case"]: r["cells"]["luxcore"] for r in m["rows"] if not r["parameters"]}
@@ -185,7 +186,9 @@ def test_finding_luxcore_image_lies_one_pixel_row_low():
     screen[3:7, 4:8] = 0.0
     one_row_low = np.vstack([np.ones((1, w)), screen[:-1]])
     assert n.min() >= 1
-    assert np.array_equal(rgb[..., 1], one_row_low), "LuxCore's image no longer lies one row low: " \
+    # 0 or L_env up to the float32 film's rounding of its mean (0.99999994 in some runs: LuxCore's threads split
+    # the samples differently from run to run); a row off differs by 1
+    assert np.allclose(rgb[..., 1], one_row_low, rtol=0.0, atol=1e-6), "LuxCore's image no longer lies one row low: " \
         f"dark rows {sorted(set(np.nonzero(rgb[..., 1] < 0.5)[0]))} (the screen window's: 3..6)"
 
 

@@ -15,6 +15,7 @@ description of fredholm/adapters/scene_export.py (every shape a triangle mesh) m
 | oren_nayar ρ, σ | `roughmatte`, kd = ρ, sigma = σ: LuxCore's is the original Oren–Nayar model (σ in radians), not our Fujii form; judged by its own albedo (luxcore_models) |
 | dielectric η (albedo 1) | `glass`, interiorior = η, exteriorior = 1, kr = kt = 1, no cauchyb, no film: lossless (luxcore_models), the sphere invisible |
 | conductor GGX α, n, k (tint 1) | `metal2`, uroughness = vroughness = α (LuxCore's D is GGX with α = u), n, k (LuxCore clamps both to ≥ 0.001); judged by metal2's own albedo: Schlick's separable G, its approximate conductor Fresnel and its sampling pdf under MIS (luxcore_models) |
+| rough_dielectric GGX α, η, tint t (disk) | `roughglass`, uroughness = vroughness = α, interiorior = η, exteriorior = 1, kr = kt = t, no film; one single-sided mesh (exterior above the normal): judged by roughglass's own reading at ±μ: Walter's lobes with Schlick's G, the η² radiance factor in Evaluate but not in Sample, and Schlick sampling under MIS (luxcore_models); α ≥ 0.1, η ≥ 1.2, flat meshes only |
 | uniform area emission (one-sided) | the material's `emission` (LuxCore's triangle lights emit on the geometric front) |
 | two-sided emission | two back-to-back copies EMITTER_GAP · (scene size) apart, each one-sided |
 | constant environment | `constantinfinite`, color = L_env, gain 1, visibility map cache off (uniform sphere sampling, pdf 1/(4π)) |
@@ -74,8 +75,9 @@ scene_export.export(motion=True), one LuxCore object motion key per key (local-t
 
 Not translated (`why_not`): what scene_export cannot carry (L_e(t), cap emission or ports), a turn during the
 shutter, irradiance probes (no cosine-weighted sensor), probes of cases other than bsdf_furnace, point lights,
-the materials with no derived LuxCore expected value (rough_dielectric → roughglass, a tinted conductor or
-dielectric, Beckmann, Phong, mirror, the compensated conductor: `material_spec` says which and why), and closed
+the materials with no derived LuxCore expected value (roughglass below α = 0.1 or η = 1.2 or on a curved mesh, a
+tinted conductor or dielectric, Beckmann, Phong, mirror, the compensated conductor: `material_spec` says which and
+why), and closed
 forms that do not survive the tessellation (scene_export.expected).
 """
 
@@ -109,7 +111,8 @@ DEFAULTS = {"sampler": "RANDOM", "rrdepth": 3, "rrcap": 0.5, "lightstrategy": "L
 REPLICAS = 16
 SAMPLERS = ("RANDOM", "SOBOL", "METROPOLIS")
 # ours → LuxCore's (material_spec; luxcore_models derives their albedos)
-MATERIALS = {"lambert": "matte", "oren_nayar": "roughmatte", "dielectric": "glass", "conductor": "metal2"}
+MATERIALS = {"lambert": "matte", "oren_nayar": "roughmatte", "dielectric": "glass", "conductor": "metal2",
+             "rough_dielectric": "roughglass"}
 # what each LuxCore material is judged against (luxcore_models' docstring has the definitions as read)
 MODEL_NOTES = {"matte": "LuxCore matte = Lambert",
                "roughmatte": "LuxCore roughmatte = original Oren-Nayar (A, B of sigma in radians), its albedo in "
@@ -118,7 +121,11 @@ MODEL_NOTES = {"matte": "LuxCore matte = Lambert",
                         "in the furnace",
                "metal2": "LuxCore metal2 = GGX D (alpha = uroughness), Schlick's separable G, its approximate "
                          "conductor Fresnel, and its Schlick sampling (pdf D for density D cos theta_h) under MIS "
-                         "with the uniform environment pdf: a(mu) by float64 quadrature (luxcore_models)"}
+                         "with the uniform environment pdf: a(mu) by float64 quadrature (luxcore_models)",
+               "roughglass": "LuxCore roughglass = GGX D (alpha = uroughness), Schlick's separable G, Walter's "
+                             "lobes with the eta^2 radiance factor in Evaluate but not in Sample, Schlick sampling "
+                             "(pdf D for density D cos theta_h), lobe pick 1/2, under MIS with the uniform "
+                             "environment pdf: a(+-mu) of the plane by float64 quadrature (luxcore_models)"}
 CHILD = Path(__file__).with_name("luxcore_child.py")
 TIMEOUT = 3600
 
@@ -196,10 +203,20 @@ def material_spec(name: str, m: se.MaterialSpec) -> dict:
         # by roughmatte's own albedo (luxcore_models)
         return {"type": "roughmatte", "kd": _rgb(m.albedo, what, "reflectance"), "sigma": float(P["roughness"])}
     if m.model == "rough_dielectric":
-        raise NotTranslatable(f"{what}: rough_dielectric → LuxCore roughglass: no expected value is derived for "
-                              "roughglass (its Schlick-sampled transmission, whose reported pdf is not the "
-                              "density drawn, and its lobe weights under MIS are not reduced to the disk's two "
-                              "albedos; luxcore_models)")
+        # LuxCore's roughglass: GGX D with α = u, Schlick's separable G, Walter's lobes and its sampling under MIS,
+        # judged by its own furnace reading (luxcore_models); the tint on both lobes (kr = kt)
+        a = float(P["alpha"])
+        if a < lm.ROUGHGLASS_U_MIN:
+            raise NotTranslatable(f"{what}: rough_dielectric with alpha = {a:g} → LuxCore roughglass: its furnace "
+                                  f"quadrature is certified for alpha >= {lm.ROUGHGLASS_U_MIN} only "
+                                  "(luxcore_models.ROUGHGLASS_ERROR_BOUND)")
+        if float(P["eta"]) < lm.ROUGHGLASS_ETA_MIN:
+            raise NotTranslatable(f"{what}: rough_dielectric with eta = {float(P['eta']):g} → LuxCore roughglass: "
+                                  f"its furnace quadrature is certified for eta >= {lm.ROUGHGLASS_ETA_MIN} only "
+                                  "(near 1 the transmitted lobe narrows to a delta)")
+        t = _rgb(m.albedo, what, "reflectance")
+        return {"type": "roughglass", "kr": t, "kt": t, "exteriorior": 1.0, "interiorior": float(P["eta"]),
+                "uroughness": a, "vroughness": a}
     if m.model in ("dielectric", "conductor"):
         rgb = _rgb(m.albedo, what, "reflectance")
         if rgb != (1.0, 1.0, 1.0):
@@ -217,8 +234,8 @@ def material_spec(name: str, m: se.MaterialSpec) -> dict:
         a = float(P["alpha"])
         return {"type": "metal2", "n": (float(P["eta"]),) * 3, "k": (float(P["k"]),) * 3, "uroughness": a,
                 "vroughness": a}
-    raise NotTranslatable(f"{what}: {m.model}: no LuxCore material is mapped to it (matte, roughmatte, glass and "
-                          "metal2 are: lambert, oren_nayar, dielectric, conductor)")
+    raise NotTranslatable(f"{what}: {m.model}: no LuxCore material is mapped to it (matte, roughmatte, glass, "
+                          "metal2 and roughglass are: lambert, oren_nayar, dielectric, conductor, rough_dielectric)")
 
 
 def material_lines(mat: str, spec: dict) -> list[str]:
@@ -230,10 +247,11 @@ def material_lines(mat: str, spec: dict) -> list[str]:
     return lines
 
 
-def albedo(m: se.MaterialSpec, mu: float, metal2_candidate: str = "luxcore") -> np.ndarray:
+def albedo(m: se.MaterialSpec, mu: float, metal2_candidate: str = "luxcore", roughglass_candidate: str = "luxcore") \
+        -> np.ndarray:
     """The directional albedo a(μ) per channel of LuxCore's material for one of ours (what a furnace probe of a
-    convex object reads, over L_env), from LuxCore's definition (luxcore_models)."""
-    return lm.albedo(material_spec("m", m), mu, metal2_candidate)
+    convex object or of a plane reads, over L_env), from LuxCore's definition (luxcore_models)."""
+    return lm.albedo(material_spec("m", m), mu, metal2_candidate, roughglass_candidate)
 
 
 def depth_of(max_depth: int) -> int:
@@ -284,6 +302,12 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
     if ex.point_lights:
         raise NotTranslatable("point lights: not mapped to LuxCore yet (no translatable case has one with a camera)")
     specs = {name: material_spec(name, m) for name, m in ex.materials.items()}
+    for i, sh in enumerate(ex.shapes):
+        if specs[sh.material]["type"] == "roughglass" and not np.allclose(sh.face_normals, sh.face_normals[0],
+                                                                            atol=1e-9):
+            # the reading is one scattering event (luxcore_models): a plane's, which cannot see itself
+            raise NotTranslatable(f"shapes[{i}]: roughglass on a curved mesh: its expected value is derived for a "
+                                  "plane only (bsdf_furnace geometry=disk)")
     if isinstance(ex.sensor, se.Probes):
         cameras = probe_cameras(ex)
         v = se.View("orthographic", np.eye(4), se.PROBE_PIXELS, se.PROBE_PIXELS, view_width=1.0)

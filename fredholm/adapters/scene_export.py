@@ -558,10 +558,18 @@ def shift_proof_ups(ex: Export, renderer: str, shift: float) -> list[np.ndarray]
     faces with the same covered fractions (to 1e-12) as the nominal one, for both signs of the offset: the
     default frame where the footprint is uniform (inside one facet, or beside the mesh), else an `up` along an
     edge of a face under the footprint (a footprint cut by one straight edge, a facet edge or the silhouette,
-    covers the same fractions when moved along that edge). NotTranslatable where no roll does (a vertex under
-    the footprint)."""
+    covers the same fractions when moved along that edge; faces of one μ count as one). NotTranslatable where
+    no roll does (a vertex under the footprint)."""
+    def mix(v: ProbeView) -> list:
+        # the expected value sees a face only through its μ (one shape, one material): faces of equal μ (a flat
+        # mesh's, the disk's fan) are pooled, so a footprint on many coplanar faces counts as uniform
+        by_mu: dict = {}
+        for _, c, mu in v.faces:
+            by_mu[round(mu, 12)] = by_mu.get(round(mu, 12), 0.0) + c
+        return sorted(by_mu.items())
+
     def same(a: ProbeView, b: ProbeView) -> bool:
-        fa, fb = sorted((f, c) for f, c, _ in a.faces), sorted((f, c) for f, c, _ in b.faces)
+        fa, fb = mix(a), mix(b)
         return len(fa) == len(fb) and all(x == y and abs(c - e) < 1e-12 for (x, c), (y, e) in zip(fa, fb))
 
     out = []

@@ -48,8 +48,8 @@ $(CYCLES_VENV)/.bpy-installed:
 luxcore: $(STAMP)
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[luxcore]'
 
-# The cross-renderer report, reports/renderers/ (its README.md): fredholm's tracer, Mitsuba 3 (scalar_rgb, scalar_spectral and
-# llvm_ad_rgb, which needs a system libLLVM 19), Cycles and LuxCore on every row each can express
+# The cross-renderer report, reports/renderers/ (its README.md): fredholm's tracer, Mitsuba 3 (scalar_rgb,
+# scalar_spectral and llvm_ad_rgb, which needs a system libLLVM 19), Cycles and LuxCore on every row each can express
 RENDERERS := reference,mitsuba:scalar_rgb,mitsuba:scalar_spectral,mitsuba:llvm_ad_rgb,cycles,luxcore
 REPORT_CASES := interior_sphere convex_furnace generalized_furnace mesh_furnace colorchecker_furnace \
 	spectral_sphere narrowband_sphere moving_box bsdf_furnace form_factors integrating_sphere interior_cap \

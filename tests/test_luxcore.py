@@ -15,7 +15,8 @@ from fredholm.adapters import scene_export as se
 from reference_renderer.errors import InputError
 
 
-def _props(text):
+def props(text):
+    """LuxCore's `key = value` property text as a dict (also used by test_luxcore_models.py)."""
     out = {}
     for line in text.splitlines():
         if "=" in line:
@@ -39,7 +40,7 @@ def test_settings_parse_and_refuse_with_one_line():
 def test_depth_and_estimator_settings_are_explicit(max_depth, total):
     ex = se.export(analytic_cases.get("interior_sphere").scene(max_depth=max_depth, rho=0.5, width=8, height=8))
     job = luxcore.translate(ex, luxcore.parse_settings(None), 256, 7)
-    c = _props(job["config"])
+    c = props(job["config"])
     for k in ("diffuse", "glossy", "specular", "total"):
         assert c[f"path.pathdepth.{k}"] == str(total)
     assert c["renderengine.type"] == "PATHCPU" and c["sampler.type"] == "RANDOM" and c["renderengine.seed"] == "8"
@@ -52,7 +53,7 @@ def test_depth_and_estimator_settings_are_explicit(max_depth, total):
 def test_scene_mapping_interior_sphere_and_convex_furnace():
     ex = se.export(analytic_cases.get("interior_sphere").scene(rho=0.9, Le=2.0, width=8, height=8))
     job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
-    s = _props(job["scene"] + job["cameras"][0])
+    s = props(job["scene"] + job["cameras"][0])
     assert s["scene.camera.type"] == "perspective" and float(s["scene.camera.fieldofview"]) == 90.0
     assert s["scene.materials.m000.type"] == "matte" and s["scene.materials.m000.kd"] == "0.9 0.9 0.9"
     assert s["scene.materials.m000.emission"] == "2.0 2.0 2.0"
@@ -60,7 +61,7 @@ def test_scene_mapping_interior_sphere_and_convex_furnace():
     assert len(f) == 5120 and np.allclose(np.linalg.norm(v, axis=1), 1.0)
     ex = se.export(analytic_cases.get("convex_furnace").scene(width=8))
     job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
-    s = _props(job["scene"] + job["cameras"][0])
+    s = props(job["scene"] + job["cameras"][0])
     assert s["scene.camera.type"] == "orthographic" and s["scene.camera.screenwindow"] == "-1.25 1.25 -1.25 1.25"
     assert s["scene.lights.env.type"] == "constantinfinite" and s["scene.lights.env.color"] == "1.5 1.5 1.5"
 
@@ -99,7 +100,7 @@ def test_spectra_are_sent_clamped_and_judged_with_the_same_reduction():
     and the expected value is the case's expected_reduced with that same reduction, in XYZ."""
     ad = adapters.get("luxcore")
     p = {"width": 4, "height": 4}
-    s = _props(ad.translate("spectral_sphere", p)["scene"])
+    s = props(ad.translate("spectral_sphere", p)["scene"])
     kd = [float(x) for x in s["scene.materials.m000.kd"].split()]
     assert kd[0] == 0.0 and min(kd) >= 0 and min(se.to_rgb(
         analytic_cases.get("spectral_sphere").scene(**p).materials["wall"].albedo)) < 0
@@ -113,7 +114,7 @@ def test_motion_keys_and_shutter():
     (translation in elements 12–14), the shutter [t0, t1]; a turn during the shutter is refused."""
     ad = adapters.get("luxcore")
     job = ad.translate("moving_box", {"width": 8, "D": 1.1, "t0": 0.25, "t1": 0.75})
-    s = _props(job["scene"] + job["cameras"][0])
+    s = props(job["scene"] + job["cameras"][0])
     assert s["scene.camera.shutteropen"] == "0.25" and s["scene.camera.shutterclose"] == "0.75"
     assert float(s["scene.objects.s000_0.motion.0.time"]) == 0.0 and float(s["scene.objects.s000_0.motion.1.time"]) == 1.0
     m0 = np.array(s["scene.objects.s000_0.motion.0.transformation"].split(), float)
@@ -203,12 +204,12 @@ def test_radiance_probes_become_tiny_orthographic_cameras_rolled_against_the_row
     p = {"bsdf": "lambert"}
     ad = adapters.get("luxcore")
     job = ad.translate("bsdf_furnace", p)
-    c = _props(job["config"])
+    c = props(job["config"])
     assert job["probes"] and len(job["cameras"]) == 26 and (c["film.width"], c["film.height"]) == ("2", "2")
     ex = se.export(bsdf_furnace.scene(**p), motion=True)
     ups = luxcore.probe_ups(ex)
     for cam, ray, up in zip(job["cameras"], ex.sensor.rays, ups):
-        s = _props(cam)
+        s = props(cam)
         assert s["scene.camera.type"] == "orthographic"
         assert np.allclose([float(x) for x in s["scene.camera.lookat.orig"].split()], ray[0])
         assert np.allclose(np.subtract([float(x) for x in s["scene.camera.lookat.target"].split()], ray[0]), ray[1])

@@ -14,6 +14,7 @@ from fredholm.adapters import luxcore_models as lm
 from fredholm.adapters import scene_export as se
 from fredholm.adapters.base import NotTranslatable
 from fredholm.gate import Check, judge
+from test_luxcore import props
 
 GLASS = {"bsdf": "dielectric", "albedo": 1.0, "eta": 1.5, "probes": 8}
 ROUGHMATTE = {"bsdf": "oren_nayar", "albedo": 0.8, "roughness": 1.0, "probes": 8}
@@ -21,17 +22,8 @@ METAL2 = {"bsdf": "conductor", "albedo": 1.0, "alpha": 0.3, "eta": 0.2, "k": 3.0
 ROUGHGLASS = {"bsdf": "rough_dielectric", "geometry": "disk", "albedo": 1.0, "alpha": 0.3, "eta": 1.5, "probes": 4}
 
 
-def _props(text):
-    out = {}
-    for line in text.splitlines():
-        if "=" in line:
-            k, _, v = line.partition("=")
-            out[k.strip()] = v.strip().strip('"')
-    return out
-
-
 def _material(p):
-    return _props(adapters.get("luxcore").translate("bsdf_furnace", p)["scene"])
+    return props(adapters.get("luxcore").translate("bsdf_furnace", p)["scene"])
 
 
 def test_materials_are_translated_to_luxcores_own():

@@ -198,22 +198,14 @@ def material(name: str, m: scene_export.MaterialSpec, options: dict | None = Non
         raise NotTranslatable(f"material {name!r}: glass_node={options['glass_node']} is defined for the "
                               + ("smooth dielectric (mix)" if m.model == "rough_dielectric" else
                                  "rough dielectric on the disk (refraction)"))
-    if m.model == "lambert":
-        return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
-                "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
-    if m.model == "oren_nayar":
-        return _oren_nayar(name, m)
-    if m.model == "conductor":
-        return _metallic(name, m)
-    if m.model == "mirror":
-        return _mirror(name, m)
-    if m.model == "dielectric":
-        return _glass(name, m)
-    if m.model == "rough_dielectric":
-        return _rough_glass(name, m)
-    if m.model == "compensated_conductor":
-        return _multi_ggx(name, m)
-    raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
+    if m.model not in NODES:
+        raise NotTranslatable(f"material {name!r}: {m.model} is not translated to a Cycles BSDF yet")
+    return NODES[m.model](name, m)
+
+
+def _diffuse(name: str, m: scene_export.MaterialSpec) -> dict:
+    return {"node": "diffuse", "color": reduce_rgb(m.albedo, "reflectance").tolist(), "roughness": 0.0,
+            "model": "Cycles Diffuse BSDF, roughness 0: Lambert rho/pi (our model)"}
 
 
 def _multi_ggx(name: str, m: scene_export.MaterialSpec) -> dict:
@@ -317,6 +309,11 @@ def _mirror(name: str, m: scene_export.MaterialSpec) -> dict:
             "model": f"Cycles Metallic BSDF, Roughness 0 (singular), physical conductor n = {n:g}, k = {k:g}, tint "
                      f"{float(tint[0]):g}: the exact conductor Fresnel at the view, our mirror: a(mu) = tint F(mu) "
                      "per facet"}
+
+
+# our model -> the builder of its default Cycles node (material(); the options may choose another)
+NODES = {"lambert": _diffuse, "oren_nayar": _oren_nayar, "conductor": _metallic, "mirror": _mirror,
+         "dielectric": _glass, "rough_dielectric": _rough_glass, "compensated_conductor": _multi_ggx}
 
 
 def _glossy(name: str, m: scene_export.MaterialSpec) -> dict:

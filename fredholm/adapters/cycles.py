@@ -40,8 +40,8 @@ Translation:
 Depth. In Cycles a path at bounce b (b = 0 at the first surface hit from the camera) still samples a light at
 its vertex and, past the bounce limit B, traces no BSDF ray: the last light connection, at bounce B, is the
 (B + 1)-th scattering event. A default scene (max bounces 12, diffuse 4) is therefore truncated at our depth 5:
-in the interior sphere at ρ = 0.9 it lands on L_e (1 − ρ⁶)/(1 − ρ) (the issue's measurement; checked by the
-rendering tests at other depths). Unbounded depth is sent as 1024 bounces, i.e. 1025 scattering events, and
+in the interior sphere at ρ = 0.9 it lands on L_e (1 − ρ⁶)/(1 − ρ) (tests/test_cycles.py renders the mapping at
+several depths). Unbounded depth is sent as 1024 bounces, i.e. 1025 scattering events, and
 judged against the case's closed form truncated there (where the case has max_depth): ρ^1026 of the sum,
 nothing at any budget. Depth 0 (no scattering) has no Cycles equivalent unless every material is black.
 
@@ -508,8 +508,7 @@ def camera_seeds(seed: int, cameras: int) -> list[int]:
     """Cycles' seed for each probe camera of one replica. The probe cameras are separate renders of the same
     4 × 4 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
     for all of them the probes would draw the same numbers, correlated, where the row's pooled test takes them as
-    independent (LuxCore's adapter measured a mean correlation of 0.47 between bsdf_furnace's Lambert probes
-    so). Camera 0 keeps the replica's seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""
+    independent (the measured correlation: reports/renderers/evidence.md §4.2). Camera 0 keeps the replica's seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""
     return [int(seed) % 2 ** 31] + [int.from_bytes(hashlib.sha256(f"{int(seed)}/{j}".encode()).digest()[:4], "little")
                                     % 2 ** 31 for j in range(1, cameras)]
 

@@ -47,7 +47,7 @@ varying background, no portal), so the furnace is pure BSDF sampling, and Blende
 visible normals of the exact Λ (Heitz & d'Eon 2014, Jakob's routine) while the weight eval/pdf uses the fitted
 one: the render's expectation is a(μ) (1 + Λ_fit(μ))/(1 + Λ_exact(μ)), 0.2 % below a(μ) at μ = 0.02 and equal
 to it where the view lies inside the cut; that too is below the row's resolution (`beckmann_sampled_albedo`
-gives it; at 16 × 32 spp the render reads both as no bias: docs/renderers.md).
+gives it; a row of 16 × 32 spp does not tell it from a(μ): reports/renderers/evidence.md §2.2).
 
 Metallic BSDF, Roughness 0, physical conductor (fredholm's mirror): α = 0 makes the closure singular
 (bsdf_microfacet_eval_flag below BSDF_ROUGHNESS_SQ_THRESH: no eval, only the sample H = N), whose weight is the

@@ -30,23 +30,19 @@ own), `lightstrategy=…` (default LOG_POWER, LuxCore's). Every setting that cha
 explicitly and recorded in Rendered.info["settings"]: depth limits, roulette, variance clamping (off), the
 filter, the sampler, light tracing (path.hybridbackforward, off), the seed.
 
-Sample counts. LuxCore's batch.haltspp is a target checked between passes: the pixels get uneven counts (147 to
-375 for a 256-spp target, measured), so n is read per pixel from the SAMPLECOUNT output and each pixel's mean is
-the film's RGB (with a 1-pixel box every sample has weight 1). LuxCore gives no per-pixel variance.
+Sample counts. LuxCore's batch.haltspp is a target checked between passes, so the pixels get uneven counts: n
+is read per pixel from the SAMPLECOUNT output and each pixel's mean is the film's RGB (with a 1-pixel box every
+sample has weight 1). LuxCore gives no per-pixel variance.
 
-Finding: LuxCore's image lies one pixel row low (LuxCore 2.11.2, every camera; not compensated here). Its cameras
-flip the continuous film coordinate with the integer formula, Pras.y = filmHeight − filmY − 1
+LuxCore's film mapping, as read (LuxCore 2.11.2, every camera; not compensated here): its cameras flip the
+continuous film coordinate with the integer formula, Pras.y = filmHeight − filmY − 1
 (src/slg/cameras/orthographic.cpp, perspective.cpp), while PathTracer::GenerateEyeRay puts pixel j's samples at
 filmY ∈ [j, j + 1) (pixel centre j + ½, a BOX of width 0.5 being one pixel wide): row j shows raster
 (H − 2 − j, H − 1 − j] instead of [H − 1 − j, H − j), the screen window one pixel height above its own; columns
-(Pras.x = filmX) are right. It shows where an image has structure: convex_furnace's rows are biased locally
-(upper rim brighter, lower rim darker, the whole image unchanged). Evidence, convex_furnace at its defaults
-(32 × 32, ρ = 0.6, L_env = 1.5), 16 replicas × 16384 spp (RANDOM sampler, roulette depth 3 cap 0.5): against the
-exact coverage of the icosphere sent, rim pixels of rows 3–4 from the top are +0.28 bright (t in the
-millions: their expected value is L_env with no variance) and rows 27–28 −0.12 to −0.31 (t down to −439); the
-same 560 rim pixels against the expected image moved one row down give max |t| 3.6 (15 dof, min p 2.4e-3 over
-560), mean t² 1.18 (Student t₁₅: 1.15), and the whole image −0.003 %. A pixel-aligned black square renders
-exactly one row low (tests/test_luxcore.py, test_finding_luxcore_image_lies_one_pixel_row_low).
+(Pras.x = filmX) are as sent. The image therefore lies one pixel row below the expected image, which the judge
+sees wherever the image has structure (a tile with a horizontal edge) and not in a uniform one. A pixel-aligned
+black square renders exactly one row low (tests/test_luxcore.py, test_finding_luxcore_image_lies_one_pixel_row_low);
+the measurements are in reports/renderers/evidence.md (§4.3, §4.4).
 
 Probes and the row offset. A probe camera whose footprint is uniform (inside one facet, or beside the mesh) is
 not affected by the one-row offset: the square one pixel row higher sees the same constant radiance. A footprint
@@ -59,14 +55,11 @@ it or not; a probe with a vertex under its footprint is refused. Each camera is 
 scene parsed once, a new session per camera); its pixels get thousands of samples for a small spp target
 (batch.haltspp is checked between passes of a 4-pixel film), so n is the SAMPLECOUNT sum.
 
-Finding: LuxCore's default roulette loses light of a coloured throughput (LuxCore 2.11.2, PATHCPU; not
-compensated here). spectral_sphere at its defaults (albedo sent as linear sRGB (0, 0.611, 0.958), emission
-(1.205, 0.948, 0.909), unbounded depth → path.pathdepth.total 1024), 8 × 8, 4 replicas × 256 spp: with LuxCore's
-default roulette (path.russianroulette.depth 3, cap 0.5) R and G land on L_e,c/(1 − ρ_c) (1.2049, 2.4409 against
-2.4394) but B gives 14.96 against 21.574 (−31 %; X, Y, Z z = −14.8, −14.5, −14.9); the same scene with cap 1
-(survival 1: no roulette) or roulette depth 2000 gives 21.574 (4 × 4, 4 × 128 spp). Grey albedo is unaffected
-(interior_sphere at ρ = 0.9, 0.95, 0.958, 0.98: |z| < 1.9). LuxCore's survival is clamp(Filter(weight), cap, 1)
-(RenderEngine::RussianRouletteProb); where the loss comes from is not established here.
+Roulette. LuxCore's survival probability is clamp(Filter(weight), cap, 1) from path.russianroulette.depth on
+(RenderEngine::RussianRouletteProb), sent at LuxCore's defaults (depth 3, cap 0.5) and judged as it is. With a
+coloured throughput (spectral_sphere) the default roulette reads low in the channel of the highest albedo, and
+the same scene without roulette (cap 1) lands on the closed form; where the loss comes from is not established
+(measurements: reports/renderers/evidence.md §4.4).
 
 Spectra are sent through scene_export.reduce_rgb (the tracer's RGB-mode reduction, negative channels set to 0,
 shared with Cycles) and judged by the case's expected_reduced with that reduction, in XYZ. Motion (moving_box):

@@ -52,7 +52,7 @@ expected value or hide it: bounce limits raised to what the case needs, no clamp
 Cycles' default clamps indirect samples at 10), no Filter Glossy (blur_glossy 0; default 1), no denoiser, no
 adaptive sampling (its per-pixel sample counts are not reported), Box 1-px filter, view transform Standard (the
 EXR is scene-linear whatever the view transform; set so that nothing depends on it). Kept as users have them,
-and recorded: light tree on, light_sampling_threshold 0.01 (an unbiased roulette on shadow rays), sampling
+and recorded: light tree on, light_sampling_threshold 0.01 (a roulette on shadow rays, survivors reweighted), sampling
 pattern TABULATED_SOBOL, scrambling distance 1, min_light_bounces 0, caustics on, path guiding off, seed (the
 request's). Variants are spec options, e.g. ``cycles:pattern=blue_noise``, ``cycles:light_tree=off``,
 ``cycles:clamp_indirect=10``, ``cycles:replicas=8`` (SETTINGS below; a plan row's ``[renderer.cycles]`` table takes the same keys,
@@ -508,7 +508,8 @@ def camera_seeds(seed: int, cameras: int) -> list[int]:
     """Cycles' seed for each probe camera of one replica. The probe cameras are separate renders of the same
     4 × 4 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
     for all of them the probes would draw the same numbers, correlated, where the row's pooled test takes them as
-    independent (the measured correlation: reports/renderers/evidence.md §4.2). Camera 0 keeps the replica's seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""
+    independent (the measured correlation: reports/renderers/evidence.md §4.2). Camera 0 keeps the replica's
+    seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""
     return [int(seed) % 2 ** 31] + [int.from_bytes(hashlib.sha256(f"{int(seed)}/{j}".encode()).digest()[:4], "little")
                                     % 2 ** 31 for j in range(1, cameras)]
 

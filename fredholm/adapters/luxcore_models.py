@@ -13,14 +13,15 @@ glass (src/slg/materials/glass.cpp, src/slg/textures/fresnel/fresneltexture.cpp,
 BSDF. Reflection weight kr·F(cos θ), transmission kt·(1 − F(cos θ_t))·η_ratio² with F the exact unpolarized
 dielectric Fresnel reflectance (FresnelTexture::CauchyEvaluate → FrDiel2, total internal reflection 1) and η_ratio
 = n_outside/n_inside on entering, its inverse on leaving (the camera path's radiance scaling); the lobe is picked
-with probability clamp(T/(R + T), 1/4, 3/4) and divided by it (unbiased). F at θ_t from the other side equals F at
+with probability clamp(T/(R + T), 1/4, 3/4) and divided by it (no change in expectation). F at θ_t from the other side equals F at
 θ_i, so with kr = kt = 1 the two weights sum to 1 up to the η² factors, which cancel between entering and leaving
 along any path from outside to outside: a closed glass mesh is lossless, and in a white furnace every probe sees
 L_env (a(μ) = 1 as a per-probe value: it is the closed-object argument, not single scattering). Dispersion
 (cauchyb) and thin film are off unless defined; the adapter defines neither. What does not hold exactly: the path
 is cut at path.pathdepth (the adapter sends 1024 for an unbounded case: a path still inside then has met the
 surface a thousand times, each time leaving with probability 1 − F; not measured separately, the render of
-tests/test_luxcore_models.py shows no loss), and the roulette from depth 3 (unbiased).
+tests/test_luxcore_models.py shows no loss), and LuxCore's roulette from depth 3 (survival clamp(throughput,
+cap, 1), the survivor's weight divided by it).
 
 roughmatte (src/slg/materials/roughmatte.cpp; sigma's default 0 in parsematerials.cpp): the original Oren–Nayar
 qualitative model (Oren & Nayar, SIGGRAPH 1994), σ used as it is given (no degree conversion: a number in radians),

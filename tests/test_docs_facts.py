@@ -5,7 +5,7 @@ Each fact is (doc file, pattern, function of the code): every match of the patte
 whitespace-insensitive across line breaks) must read the function's value. `test_a_wrong_number_is_caught` plants
 an off-by-one in each doc's text and asserts that the fact then fails, so no fact here can pass whatever the doc
 says. The BRDF suite's property count needs the suite to run (about 30 s on an idle 2-core machine, once for both
-its tests): that fact is slow; the rest cost imports only (55 tests in about 8 s, most of it the imports).
+its tests): that fact is slow; the rest cost imports only (about 60 tests in about 10 s, most of it imports).
 """
 
 from __future__ import annotations
@@ -56,6 +56,11 @@ def report_tests() -> int:
 def heavy_tail_index() -> float:
     from fredholm import tails
     return tails.HEAVY_TAIL_INDEX
+
+
+def tail_threshold() -> tuple:
+    from fredholm import tails
+    return tails.TAIL_SAMPLES, tails.TAIL_FRACTION * 100   # the doc states the fraction in per cent
 
 
 def gate_alpha() -> float:
@@ -139,6 +144,8 @@ FACTS = [
     Fact("README.md", r"tail index is below " + N, heavy_tail_index),
     Fact("reports/README.md", r"tail index is below " + N, heavy_tail_index),
     Fact("docs/statistics.md", r"Below α = " + N, heavy_tail_index),
+    Fact("docs/statistics.md", r"A check with α < " + N, heavy_tail_index),
+    Fact("docs/statistics.md", r"on the top max\(" + N + ", " + N + r" %\)", tail_threshold),
     Fact("docs/statistics.md", r"budget α = " + N + " is split", gate_alpha),
     Fact("docs/ci.md", r"\(α = " + N + " per run", gate_alpha),
     Fact("docs/statistics.md", r"over N = " + N + "…" + N, convergence_counts),
@@ -211,3 +218,49 @@ def test_a_wrong_number_is_caught(fact):
 def test_a_reworded_doc_is_reported():
     fact = FACTS[0]
     assert "no text matches" in mismatches("verdict: PASS", fact)[0]
+
+
+# -- the defaults docs/cli.md's option tables state, against the parser's and the plugin's
+
+ROW_DEFAULT = re.compile(r"^\| `(--[\w-]+)[^`]*` \|.*?\(default (\d+(?:\.\d+)?(?:e-?\d+)?)\)", re.M)
+
+
+def cli_default_mismatches(text: str) -> tuple[int, list[str]]:
+    """(rows compared, disagreements) between the '(default N)' of each option row of docs/cli.md and the
+    default the parser (per `fredholm SUBCOMMAND` section) or the plugin's OPTIONS give. Options whose parser
+    default is None (resolved later, in the command) are not compared here."""
+    import argparse
+
+    from fredholm import cli, pytest_plugin
+    subs = next(a.choices for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    parts = re.split(r"^## (.+)$", text, flags=re.M)
+    compared, problems = 0, []
+    for title, body in zip(parts[1::2], parts[2::2]):
+        m = re.fullmatch(r"`fredholm (\w+)`", title.strip())
+        if m and m.group(1) in subs:
+            defaults = {o: a.default for a in subs[m.group(1)]._actions for o in a.option_strings}
+        elif title.strip() == "The pytest plugin":
+            defaults = {o: d for o, _, d, _ in pytest_plugin.OPTIONS}
+        else:
+            continue
+        for flag, stated in ROW_DEFAULT.findall(body):
+            code = defaults.get(flag)
+            if code is None:
+                continue
+            compared += 1
+            if float(code) != float(stated):
+                problems.append(f"{title.strip()}: {flag} documented with default {stated}, the code's is {code}")
+    return compared, problems
+
+
+def test_cli_doc_defaults_are_the_code_defaults():
+    compared, problems = cli_default_mismatches((ROOT / "docs/cli.md").read_text())
+    assert compared >= 6 and problems == []
+
+
+def test_a_wrong_cli_default_is_caught():
+    text = (ROOT / "docs/cli.md").read_text()
+    planted = text.replace("the family-wise false-alarm budget of the run (default 1e-3)",
+                           "the family-wise false-alarm budget of the run (default 1e-2)", 1)
+    assert planted != text
+    assert len(cli_default_mismatches(planted)[1]) == 1

@@ -264,3 +264,23 @@ def test_a_wrong_cli_default_is_caught():
                            "the family-wise false-alarm budget of the run (default 1e-2)", 1)
     assert planted != text
     assert len(cli_default_mismatches(planted)[1]) == 1
+
+
+# -- the word budgets of the pages a newcomer reads first (issue 25: definitions, not a lab notebook)
+
+BUDGETS = {"README.md": 2500, "docs/renderers.md": 3000}
+
+
+def over_budget(texts: dict[str, str]) -> list[str]:
+    """The pages over their budget, in words as `wc -w` counts them (runs of non-whitespace)."""
+    return [f"{doc}: {len(t.split())} words, budget {BUDGETS[doc]}: move evidence beside the run that produced it"
+            for doc, t in texts.items() if len(t.split()) > BUDGETS[doc]]
+
+
+def test_pages_keep_their_word_budgets():
+    assert over_budget({d: (ROOT / d).read_text() for d in BUDGETS}) == []
+
+
+def test_a_page_over_budget_is_caught():
+    text = (ROOT / "docs/renderers.md").read_text()
+    assert over_budget({"docs/renderers.md": text + " word" * (BUDGETS["docs/renderers.md"] + 1 - len(text.split()))})

@@ -6,7 +6,7 @@ Per case (at its default parameters, or with --set), into DIR:
 - ``meshes/<label>_mesh_NNN.obj`` — every mesh of the JSON (its own vertices, with 17 significant digits so that
   float64 positions read back exactly; written by trimesh), and ``meshes/<label>_mitsuba_NNN.ply`` for the XML
   (vertices already transformed);
-- ``<label>.xml`` — a Mitsuba 3 scene (fredholm/adapters/mitsuba.py; the `moment` integrator gives the
+- ``<label>.xml`` — a Mitsuba 3 scene (fredholm/adapters/mitsuba_xml.py; the `moment` integrator gives the
   variance), when the scene translates; otherwise the reason is in the manifest;
 - ``manifest.json`` — per label: case, parameters, resolution, the files, and the expected EXR name
   ``<label>.exr`` that `fredholm compare --renderer exr:DIR` reads back (channels: see fredholm/adapters/exr_dir.py).
@@ -97,7 +97,9 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
     """cases: (label, case name, parameters). Returns the manifest."""
     import analytic_cases
 
-    from .adapters import mitsuba as mt
+    from .adapters import NotTranslatable
+    from .adapters.mitsuba_scene import translate
+    from .adapters.mitsuba_xml import to_xml
 
     out.mkdir(parents=True, exist_ok=True)
     manifest = {}
@@ -108,10 +110,10 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
         entry = {"case": case, "parameters": analytic_cases.get(case).params(**params), "width": scene.width,
                  "height": scene.height, "json": f"{label}.json", "expected_exr": f"{label}.exr"}
         try:
-            desc = mt.translate(scene, mesh_dir=out / "meshes", mesh_prefix=f"{label}_mitsuba")
-            write_atomic(out / f"{label}.xml", mt.to_xml(desc))
+            desc = translate(scene, mesh_dir=out / "meshes", mesh_prefix=f"{label}_mitsuba")
+            write_atomic(out / f"{label}.xml", to_xml(desc))
             entry["mitsuba_xml"] = f"{label}.xml"
-        except mt.NotTranslatable as exc:
+        except NotTranslatable as exc:
             entry["mitsuba_xml"] = None
             entry["mitsuba_reason"] = str(exc)
         manifest[label] = entry

@@ -1,6 +1,6 @@
-"""The Mitsuba 3 translation (fredholm/adapters/mitsuba.py) without Mitsuba: the scene description each case
-becomes, the depth/roulette/emitter-sidedness mapping, Mitsuba's roughconductor and roughdielectric definitions,
-and `coverage`.
+"""The Mitsuba 3 translation (fredholm/adapters/mitsuba_scene.py) and Mitsuba's definitions (mitsuba_models.py)
+without Mitsuba: the scene description each case becomes, the depth/roulette/emitter-sidedness mapping, Mitsuba's
+roughconductor and roughdielectric definitions, and `coverage`.
 Tests that render skip with one line where Mitsuba is absent."""
 
 import json
@@ -10,11 +10,11 @@ import pytest
 
 import analytic_cases
 from fredholm import coverage
-from fredholm.adapters import mitsuba as mt
+from fredholm.adapters import mitsuba_models as mm, mitsuba_scene as ms, mitsuba_xml as mx
 
 
 def tr(case, variant="scalar_rgb", **p):
-    return mt.translate(analytic_cases.get(case).scene(**p), 4, variant=variant)
+    return ms.translate(analytic_cases.get(case).scene(**p), 4, variant=variant)
 
 
 def test_probes_become_sensors():
@@ -36,7 +36,7 @@ def test_cap_texture_selects_the_cap():
     """The checkerboard of a cap: Mitsuba's checkerboard is color0 where (u' mod 1 < ½) = (v' mod 1 < ½); with
     u' = ¼ that is v' < ½. The sphere's v = θ/π: v < acos(c)/π must map below ½, the rest to [½, 1)."""
     for c in (0.5, -0.9, 0.95, 0.0):
-        t = mt._cap_texture("in", "out", c)
+        t = ms.cap_texture("in", "out", c)
         M = np.asarray(t["to_uv"]["matrix3"])
         for theta in np.linspace(0, np.pi, 2001):
             u, v, _ = M @ [0.3, theta / np.pi, 1.0]
@@ -83,15 +83,15 @@ def test_bsdfs():
     assert tr("mirror_sphere")["shape_000"]["bsdf"]["bsdf"]["type"] == "conductor"
     assert tr("bsdf_furnace", bsdf="dielectric", albedo=1.0)["shape_000"]["bsdf"]["type"] == "dielectric"
     for bad in ("oren_nayar", "phong", "compensated_conductor"):
-        with pytest.raises(mt.NotTranslatable, match="no Mitsuba 3 plugin"):
+        with pytest.raises(ms.NotTranslatable, match="no Mitsuba 3 plugin"):
             tr("bsdf_furnace", bsdf=bad)
 
 
 def test_reasons():
-    assert "motion" in mt.why_not(analytic_cases.get("moving_box").scene())
-    assert "motion" in mt.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0)) or \
-        "time-varying" in mt.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0))
-    assert "point light" in mt.why_not(analytic_cases.get("closed_box").scene())
+    assert "motion" in ms.why_not(analytic_cases.get("moving_box").scene())
+    assert "motion" in ms.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0)) or \
+        "time-varying" in ms.why_not(analytic_cases.get("time_emission").scene(shift=0.0, angle=0.0))
+    assert "point light" in ms.why_not(analytic_cases.get("closed_box").scene())
     s = tr("spectral_sphere", variant="scalar_spectral")
     assert s["sensor"]["film"]["pixel_format"] == "xyz"
     assert s["shape_000"]["bsdf"]["bsdf"]["reflectance"]["type"] == "irregular"
@@ -106,18 +106,18 @@ def test_roughconductor_definition():
     from brdfs import conductor, microfacet as mf
 
     for mu in (1.0, 0.5, 0.02):
-        a = mt.roughconductor_albedo(0, 1e-4, mu, 1.5, 0.0)
+        a = mm.roughconductor_albedo(0, 1e-4, mu, 1.5, 0.0)
         assert abs(a - float(mf.fresnel_conductor(mu, 1.5, 0.0))) < 1e-3
-        e_mi = mt.roughconductor_albedo(0, 0.5, mu, 1.5, 0.0)
+        e_mi = mm.roughconductor_albedo(0, 0.5, mu, 1.5, 0.0)
         e_ours = float(np.ravel(conductor.albedo(1.0, (0.5, 0, 1.5, 0.0), mu))[0])
         assert e_mi <= e_ours + 1e-12
     # GGX: smooth integrand, < 1e-9; Beckmann: Mitsuba's G1 switches to 1 at a = 1.6, a kink the rule does not split
     # at (measured 1.07e-6 at mu = 0.02): a bound of 2e-6, far below any budget's detectable bias (~1e-3)
     for dist, bound in ((0, 1e-9), (1, 2e-6)):
-        a, b = (mt.roughconductor_albedo(dist, 0.3, 0.02, 0.2, 3.0, n, m) for n, m in ((64, 32), (128, 64)))
+        a, b = (mm.roughconductor_albedo(dist, 0.3, 0.02, 0.2, 3.0, n, m) for n, m in ((64, 32), (128, 64)))
         assert abs(a - b) < bound
-    assert mt._g1_mitsuba(1, 0.3, np.array([0.0, 0.0, 1.0])) == 1.0
-    e = mt.expected("bsdf_furnace", {})
+    assert mm._g1_mitsuba(1, 0.3, np.array([0.0, 0.0, 1.0])) == 1.0
+    e = mm.expected("bsdf_furnace", {})
     assert e.shape == analytic_cases.get("bsdf_furnace").expected().shape
     assert not np.allclose(e, analytic_cases.get("bsdf_furnace").expected())   # the definitions differ
 
@@ -126,9 +126,9 @@ def test_xml_of_new_plugins():
     import xml.etree.ElementTree as ET
 
     for case in ("integrating_sphere", "form_factors", "bsdf_furnace"):
-        root = ET.fromstring(mt.to_xml(tr(case)))
+        root = ET.fromstring(mx.to_xml(tr(case)))
         assert root.tag == "scene"
-    root = ET.fromstring(mt.to_xml(tr("integrating_sphere")))
+    root = ET.fromstring(mx.to_xml(tr("integrating_sphere")))
     assert root.find("shape/emitter/texture").get("type") == "checkerboard"
 
 
@@ -159,7 +159,7 @@ def test_mitsuba_renders_probes_and_caps():
         pytest.skip(why)
     for case in ("interior_cap", "form_factors"):
         r = ad.render(case, {}, 256, 3)
-        e = mt.expected(case, {})
+        e = mm.expected(case, {})
         m, se = r.moments.mean[..., 1], np.sqrt(r.moments.variance_of_mean[..., 1])
         assert m.shape == e[..., 1].shape and np.all(np.abs(m - e[..., 1]) < 6 * se + 1e-6), (case, m, e[..., 1])
 
@@ -178,19 +178,19 @@ def test_rgb_mode_reduction_rule():
     lines, tests below with Mitsuba); a constant reflectance stays its grey value (Mitsuba's `uniform`)."""
     from reference_renderer import spectra
 
-    e = mt.rgb_mode_reduction(spectra.constant(1.0), "emission")
+    e = mm.rgb_mode_reduction(spectra.constant(1.0), "emission")
     assert np.allclose(e, MI_E_EMISSION, rtol=5e-5, atol=0)
-    r = mt.rgb_mode_reduction(spectra.steps([550.0], [0.9, 0.1]), "reflectance")
+    r = mm.rgb_mode_reduction(spectra.steps([550.0], [0.9, 0.1]), "reflectance")
     assert r[0] == 0.0 and np.allclose(r[1:], MI_STEP_REFLECTANCE[1:], rtol=5e-5, atol=0)
-    w, v = mt._knots(spectra.constant(1.0))
-    assert np.allclose(mt._srgb_of(np.array(w), np.array(v), True), MI_GREY_D65, rtol=5e-5, atol=0)
-    assert np.all(mt.rgb_mode_reduction(spectra.constant(0.3), "reflectance") == 0.3)
+    w, v = ms.knots(spectra.constant(1.0))
+    assert np.allclose(mm._srgb_of(np.array(w), np.array(v), True), MI_GREY_D65, rtol=5e-5, atol=0)
+    assert np.all(mm.rgb_mode_reduction(spectra.constant(0.3), "reflectance") == 0.3)
     # the rule is not the exact integral: a planted "integral" reduction misses Mitsuba's values by > 1e-3
     assert np.max(np.abs(spectra.reflectance_to_rgb(spectra.constant(1.0)) - MI_GREY_D65)) > 1e-3
     # knots: jumps open by 1e-4 nm and the ends continue to 360 and 830 nm (Mitsuba's spectra are 0 outside)
-    w, v = mt._knots(spectra.colorchecker(0))
+    w, v = ms.knots(spectra.colorchecker(0))
     assert w[0] == 360.0 and w[-1] == 830.0 and np.all(np.diff(w) > 0) and v[0] == v[1] and v[-1] == v[-2]
-    w, v = mt._knots(spectra.line(550.0, 3.0, 1.0))
+    w, v = ms.knots(spectra.line(550.0, 3.0, 1.0))
     assert np.all(np.diff(w) > 0) and max(v) == 1.0
 
 
@@ -208,7 +208,7 @@ def test_spectral_cases_in_rgb_variants():
         "reflectance"
     assert sh["emitter"]["radiance"] == {"type": "srgb_of", "wavelengths": [360.0, 830.0], "values": [1.0, 1.0],
                                          "role": "emission"}
-    root = ET.fromstring(mt.to_xml(d))
+    root = ET.fromstring(mx.to_xml(d))
     spec = root.find("shape/bsdf/bsdf/spectrum")
     assert spec.get("name") == "reflectance" and spec.get("value").startswith("360.0:0.9, 550.0:0.9, 550.0001:0.1")
     assert tr("interior_sphere")["sensor"]["film"]["pixel_format"] == "rgb"   # grey scenes keep RGB
@@ -219,24 +219,24 @@ def test_spectral_cases_in_rgb_variants():
     # expected: depth 0 is the reduced emission; depth k the geometric series per sRGB channel; then XYZ
     le, rho = np.array(MI_E_EMISSION), np.array((0.0,) + MI_STEP_REFLECTANCE[1:])
     for k in (0, 1, 5):
-        e = mt.expected("spectral_sphere", {"max_depth": k, "width": 2, "height": 2})
-        want = mt.MI_SRGB_TO_XYZ @ (le * sum(rho ** j for j in range(k + 1)))
+        e = mm.expected("spectral_sphere", {"max_depth": k, "width": 2, "height": 2})
+        want = mm.MI_SRGB_TO_XYZ @ (le * sum(rho ** j for j in range(k + 1)))
         assert e.shape == (2, 2, 3) and np.allclose(e, want, rtol=1e-4, atol=0)
-    inf = mt.expected("spectral_sphere", {"width": 1, "height": 1})[0, 0]
-    assert np.allclose(inf, mt.MI_SRGB_TO_XYZ @ (le / (1 - rho)), rtol=1e-4)
+    inf = mm.expected("spectral_sphere", {"width": 1, "height": 1})[0, 0]
+    assert np.allclose(inf, mm.MI_SRGB_TO_XYZ @ (le / (1 - rho)), rtol=1e-4)
     assert not np.allclose(inf, ss.expected(width=1, height=1)[0, 0], rtol=1e-2)   # not our spectral answer
     # the narrow line: L_c = L_e,c/(1 − ρ); the ColorChecker furnace: L_c[(1 − c) + c ρ_c], c = 1 inside
     from reference_renderer import spectra
-    lb = mt.rgb_mode_reduction(spectra.line(550.0, 3.0, 1.0), "emission")
-    assert np.allclose(mt.expected("narrowband_sphere", {"width": 1, "height": 1})[0, 0],
-                       mt.MI_SRGB_TO_XYZ @ (lb / 0.5), rtol=1e-12)
-    d65 = mt.rgb_mode_reduction(spectra.illuminant("D65"), "emission")
-    p0 = mt.rgb_mode_reduction(spectra.colorchecker(0), "reflectance")
-    cc = mt.expected("colorchecker_furnace", {})
-    assert np.allclose(cc[4, 4], mt.MI_SRGB_TO_XYZ @ (d65 * p0), rtol=1e-12)
-    assert mt.model_definition("spectral_sphere", {}).startswith("Mitsuba RGB-mode reduction of the spectra")
-    assert mt.model_definition("spectral_sphere", {}, "scalar_spectral").startswith("the case's closed form")
-    assert np.array_equal(mt.expected("spectral_sphere", {}, "scalar_spectral"), ss.expected())
+    lb = mm.rgb_mode_reduction(spectra.line(550.0, 3.0, 1.0), "emission")
+    assert np.allclose(mm.expected("narrowband_sphere", {"width": 1, "height": 1})[0, 0],
+                       mm.MI_SRGB_TO_XYZ @ (lb / 0.5), rtol=1e-12)
+    d65 = mm.rgb_mode_reduction(spectra.illuminant("D65"), "emission")
+    p0 = mm.rgb_mode_reduction(spectra.colorchecker(0), "reflectance")
+    cc = mm.expected("colorchecker_furnace", {})
+    assert np.allclose(cc[4, 4], mm.MI_SRGB_TO_XYZ @ (d65 * p0), rtol=1e-12)
+    assert mm.model_definition("spectral_sphere", {}).startswith("Mitsuba RGB-mode reduction of the spectra")
+    assert mm.model_definition("spectral_sphere", {}, "scalar_spectral").startswith("the case's closed form")
+    assert np.array_equal(mm.expected("spectral_sphere", {}, "scalar_spectral"), ss.expected())
 
 
 def _mitsuba(variant="scalar_rgb"):
@@ -264,12 +264,12 @@ def test_rgb_mode_reduction_is_mitsubas():
     sp += [spectra.colorchecker(i) for i in range(24)]
     for s in sp:
         for role in ("reflectance", "emission"):
-            w, v = mt._knots(s)
+            w, v = ms.knots(s)
             refl = role == "reflectance"
             m = np.array(mi.spectrum_list_to_srgb(w, v, refl, refl), np.float64)
-            ours = mt._srgb_of(np.array(w), np.array(v), refl)
+            ours = mm._srgb_of(np.array(w), np.array(v), refl)
             assert np.all(np.abs(m - ours) <= 5e-5 * np.maximum(np.abs(m), 1e-2)), (s.source, role, m, ours)
-    xml = mt.to_xml(tr("spectral_sphere"))
+    xml = mx.to_xml(tr("spectral_sphere"))
     sc = mi.load_string(xml)
     params = mi.traverse(sc.shapes()[0].bsdf())
     refl = np.array(params[next(k for k in params.keys() if k.endswith("reflectance.value"))], np.float64)
@@ -305,7 +305,7 @@ def _rough_disk_plants():
 
     mod = analytic_cases.get("bsdf_furnace")
     mus = [s * x for s in (1.0, -1.0) for x in mod.module.mus(mod.params(**ROUGH_DISK))]
-    a = np.array([mt.roughdielectric_albedo(0.3, 1.5, mu) for mu in mus])
+    a = np.array([mm.roughdielectric_albedo(0.3, 1.5, mu) for mu in mus])
     P = np.array([float(np.ravel(rd.power_albedo(1.0, [0.3, 1.5], mu, masking=_separable(0.3)))[0]) for mu in mus])
     e2 = np.array([1.5 ** 2 if mu > 0 else 1.5 ** -2 for mu in mus])
     T = (P - a) / (1 - 1 / e2)
@@ -328,17 +328,17 @@ def test_rough_dielectric_becomes_roughdielectric():
                                       "int_ior": 1.5, "ext_ior": 1.0, "sample_visible": True}
     tinted = tr("bsdf_furnace", **dict(ROUGH_DISK, albedo=0.5))["shape_000"]["bsdf"]
     assert tinted["specular_reflectance"] == tinted["specular_transmittance"] == {"type": "rgb", "value": [0.5] * 3}
-    root = ET.fromstring(mt.to_xml(d))
+    root = ET.fromstring(mx.to_xml(d))
     assert root.find("shape/bsdf").get("type") == "roughdielectric"
-    with pytest.raises(mt.NotTranslatable, match="int_ior = ext_ior"):
+    with pytest.raises(ms.NotTranslatable, match="int_ior = ext_ior"):
         tr("bsdf_furnace", bsdf="rough_dielectric", eta=1.0, albedo=1.0)
-    assert "separable Smith G" in mt.model_definition("bsdf_furnace", ROUGH_DISK)
-    e = mt.expected("bsdf_furnace", ROUGH_DISK)[0, :, 1]
+    assert "separable Smith G" in mm.model_definition("bsdf_furnace", ROUGH_DISK)
+    e = mm.expected("bsdf_furnace", ROUGH_DISK)[0, :, 1]
     ours = analytic_cases.get("bsdf_furnace").expected(**ROUGH_DISK)[0, :, 1]
     assert abs(e[3] - ours[3]) < 1e-12
     assert -0.16 < e[0] / ours[0] - 1 < -0.15 and -0.11 < e[4] / ours[4] - 1 < -0.10
     assert np.all(e <= ours + 1e-12)   # G₁G₁ = 1/((1 + Λ)(1 + Λ_o)) ≤ 1/(1 + Λ + Λ_o)
-    assert np.allclose(mt.expected("bsdf_furnace", dict(ROUGH_DISK, albedo=0.5)), 0.5 * mt.expected(
+    assert np.allclose(mm.expected("bsdf_furnace", dict(ROUGH_DISK, albedo=0.5)), 0.5 * mm.expected(
         "bsdf_furnace", ROUGH_DISK), rtol=1e-15)
     for name, bad in _rough_disk_plants().items():
         assert np.max(np.abs(bad[0, :, 1] / e - 1)) > 0.09, name
@@ -354,7 +354,7 @@ def test_roughdielectric_eval_is_the_definition():
 
     _, mi = _mitsuba()
     a, eta = 0.3, 1.5
-    b = mi.load_dict(mt.to_mitsuba({"b": tr("bsdf_furnace", **ROUGH_DISK)["shape_000"]["bsdf"]})["b"])
+    b = mi.load_dict(mx.to_mitsuba({"b": tr("bsdf_furnace", **ROUGH_DISK)["shape_000"]["bsdf"]})["b"])
     ctx = mi.BSDFContext()
     rng = np.random.default_rng(1)
     V, L = (x / np.linalg.norm(x, axis=1, keepdims=True) for x in rng.normal(size=(2, 4000, 3)))

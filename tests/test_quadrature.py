@@ -191,7 +191,7 @@ def test_rough_dielectric_albedo_meets_bound(alpha, mus):
         assert abs(got - ref) <= BOUND, (mu, got, ref)
 
 
-# Mitsuba's roughdielectric (separable G; fredholm/adapters/mitsuba.py): the same rule with G₂ swapped, at the
+# Mitsuba's roughdielectric (separable G; fredholm/adapters/mitsuba_models.py): the same rule with G₂ swapped, at the
 # disk furnace's ends (grazing from both sides, normal) and inside the window of total internal reflection
 # (μ = −0.5, slow like ours). Measured against the reference: ≤ 2e-8 at these μ, 7e-8 at μ = −0.673.
 @pytest.mark.parametrize("alpha,mus", [
@@ -201,7 +201,7 @@ def test_rough_dielectric_albedo_meets_bound(alpha, mus):
     pytest.param(0.3, (-0.5,), marks=SLOW),
 ])
 def test_mitsuba_rough_dielectric_albedo_meets_bound(alpha, mus):
-    from fredholm.adapters import mitsuba as mt
+    from fredholm.adapters import mitsuba_models as mt
 
     for mu in mus:
         ref = ref_rough_dielectric(alpha, mu, 1.5, separable=True)

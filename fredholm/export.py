@@ -7,7 +7,10 @@ Per case (at its default parameters, or with --set), into DIR:
   float64 positions read back exactly; written by trimesh), and ``meshes/<label>_mitsuba_NNN.ply`` for the XML
   (vertices already transformed);
 - ``<label>.xml`` — a Mitsuba 3 scene (fredholm/adapters/mitsuba_xml.py; the `moment` integrator gives the
-  variance), when the scene translates; otherwise the reason is in the manifest;
+  variance), when the scene translates; otherwise the reason is in the manifest. A scene with irradiance probes
+  writes, beside it, ``<label>_<sensor id>.xml`` for each of them (the scene with that probe's disk alone:
+  mitsuba_scene.sensor_scenes); the manifest's ``mitsuba_sensors`` gives the sensor ids of each file, and a
+  probe's id ends in its pixel column;
 - ``manifest.json`` — per label: case, parameters, resolution, the files, and the expected EXR name
   ``<label>.exr`` that `fredholm compare --renderer exr:DIR` reads back (channels: see fredholm/adapters/exr_dir.py).
 
@@ -98,7 +101,7 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
     import analytic_cases
 
     from .adapters import NotTranslatable
-    from .adapters.mitsuba_scene import translate
+    from .adapters.mitsuba_scene import sensor_scenes, translate
     from .adapters.mitsuba_xml import to_xml
 
     out.mkdir(parents=True, exist_ok=True)
@@ -111,8 +114,13 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
                  "height": scene.height, "json": f"{label}.json", "expected_exr": f"{label}.exr"}
         try:
             desc = translate(scene, mesh_dir=out / "meshes", mesh_prefix=f"{label}_mitsuba")
-            write_atomic(out / f"{label}.xml", to_xml(desc))
+            files = {}   # one XML per scene Mitsuba renders sensors in: the first <label>.xml
+            for i, (part, ids) in enumerate(sensor_scenes(desc)):
+                name = f"{label}.xml" if i == 0 else f"{label}_{ids[0]}.xml"
+                write_atomic(out / name, to_xml(part))
+                files[name] = ids
             entry["mitsuba_xml"] = f"{label}.xml"
+            entry["mitsuba_sensors"] = files
         except NotTranslatable as exc:
             entry["mitsuba_xml"] = None
             entry["mitsuba_reason"] = str(exc)
@@ -162,7 +170,7 @@ def main(args) -> int:
         return 0
     man = export(rows, out)
     for label, e in man.items():
-        print(f"{out / e['json']}" + (f", {out / e['mitsuba_xml']}" if e["mitsuba_xml"] else
+        print(f"{out / e['json']}" + ("".join(f", {out / f}" for f in e["mitsuba_sensors"]) if e["mitsuba_xml"] else
                                        f" (no Mitsuba XML: {e['mitsuba_reason']})"))
     print(f"render each scene to {out}/<label>.exr, then: fredholm compare --renderer reference,exr:{out}")
     return 0

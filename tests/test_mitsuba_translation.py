@@ -122,14 +122,7 @@ def test_roughconductor_definition():
     assert not np.allclose(e, analytic_cases.get("bsdf_furnace").expected())   # the definitions differ
 
 
-def test_xml_of_new_plugins():
-    import xml.etree.ElementTree as ET
-
-    for case in ("integrating_sphere", "form_factors", "bsdf_furnace"):
-        root = ET.fromstring(mx.to_xml(tr(case)))
-        assert root.tag == "scene"
-    root = ET.fromstring(mx.to_xml(tr("integrating_sphere")))
-    assert root.find("shape/emitter/texture").get("type") == "checkerboard"
+# the XML of every exported case, its structure and its loading in Mitsuba: tests/test_mitsuba_xml.py
 
 
 def test_coverage_matrix(capsys):

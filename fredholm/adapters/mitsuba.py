@@ -20,13 +20,11 @@ The Mitsuba adapter by concept:
 - this module — `MitsubaAdapter`: availability, the render of every sensor, the moments; `settle`.
 
 A render translates the scene with its meshes in a temporary directory (`mitsuba_scene.translated`), removed as
-soon as Mitsuba has loaded them, on a failure too. The radiance probes see a scene without the irradiance probes'
-disks (a radiance probe may aim at an irradiance probe's point, as form_factors' does); each irradiance probe sees
-a scene with its own disk only: Mitsuba 3.9's load_dict refuses a second shape whose irradiancemeter has the same
-properties ("An endpoint can be only be attached to a single shape"). Sensor j (radiance probes, then irradiance
-probes, by id; a camera is sensor 0) renders with the seed `check_seed(seed, "mitsuba_sensor", j)`
-(fredholm.gate.check_seed, the project's one seed rule): Mitsuba's independent sampler seeds from (seed, pixel),
-so sensors rendered with one seed would share their random numbers.
+soon as Mitsuba has loaded them, on a failure too, and renders each sensor in its scene
+(`mitsuba_scene.sensor_scenes`: the radiance probes without the irradiance probes' disks, each irradiance probe
+alone). Sensor j (in the order of the probes; a camera is sensor 0) renders with the seed
+`check_seed(seed, "mitsuba_sensor", j)` (fredholm.gate.check_seed, the project's one seed rule): Mitsuba's
+independent sampler seeds from (seed, pixel), so sensors rendered with one seed would share their random numbers.
 
 Variance: Mitsuba's `moment` integrator writes, beside the RGB image, the first and second moments of the nested
 integrator's samples in CIE XYZ (AOVs ``nested.X…`` and ``m2_nested.X…``): moments of the radiance L the nested
@@ -51,7 +49,7 @@ from reference_renderer.moments import Moments
 
 from .base import Adapter, NotTranslatable, Rendered, Request
 from .mitsuba_models import expected, model_definition
-from .mitsuba_scene import desc_format, translate, translated
+from .mitsuba_scene import desc_format, sensor_scenes, translate, translated
 from .mitsuba_xml import to_mitsuba
 
 VARIANTS = ("scalar_rgb", "scalar_spectral", "llvm_ad_rgb")
@@ -219,16 +217,13 @@ class MitsubaAdapter(Adapter):
 
 def _sensors(mi, desc: dict, base_dir) -> list:
     """(loaded Mitsuba scene, sensor index, sensor weight W) per sensor of the description, in the order of its
-    probes (radiance, then irradiance, by id) or its one camera: the radiance probes in one scene without the
-    irradiance probes' disks, each irradiance probe in a scene of its own (the module's docstring says why). W is
+    probes (radiance, then irradiance) or its one camera, each in its scene (`mitsuba_scene.sensor_scenes`). W is
     what the sensor multiplies the nested integrator's radiance by (IRRADIANCEMETER_WEIGHT, else 1)."""
-    probes = [k for k in desc if k.startswith("probe_")]
-    base = {k: v for k, v in desc.items() if not k.startswith("probe_")}
-    parts = [(base, 1.0)] if not probes or any(k.startswith("sensor_") for k in desc) else []
-    parts += [(dict({k: v for k, v in base.items() if not k.startswith("sensor_")}, **{k: desc[k]}),
-               IRRADIANCEMETER_WEIGHT) for k in probes]
     jobs = []
-    for part, weight in parts:
+    for part, ids in sensor_scenes(desc):
         ms = mi.load_dict(to_mitsuba(part, base_dir))
-        jobs += [(ms, i, weight) for i in sorted(range(len(ms.sensors())), key=lambda i: ms.sensors()[i].id())]
+        index = {s.id(): i for i, s in enumerate(ms.sensors())}
+        for sid in ids:
+            w = IRRADIANCEMETER_WEIGHT if ms.sensors()[index[sid]].class_name() == "IrradianceMeter" else 1.0
+            jobs.append((ms, index[sid], w))
     return jobs

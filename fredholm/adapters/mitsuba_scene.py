@@ -385,6 +385,21 @@ def desc_format(desc: dict) -> str:
     return "rgb"
 
 
+def sensor_scenes(desc: dict) -> list[tuple[dict, list[str]]]:
+    """The description as the scenes Mitsuba renders its sensors in, each with the ids of its sensors in the order
+    of the probes: the camera, or the radiance probes, in one scene without the irradiance probes' disks; each
+    irradiance probe in a scene of its own. A radiance probe may aim at an irradiance probe's point (form_factors'
+    does), and Mitsuba's path integrator takes the null-BSDF disk there for an occluder of the light; Mitsuba 3.9's
+    load_dict refuses a second shape whose irradiancemeter has the same properties ("An endpoint can be only be
+    attached to a single shape"). A probe's id ends in its index among the probes (the pixel column it fills)."""
+    probes = [k for k in desc if k.startswith("probe_")]
+    radiance = [k for k in desc if k.startswith("sensor")]
+    base = {k: v for k, v in desc.items() if not k.startswith("probe_")}
+    out = [(base, [desc[k].get("id", k) for k in radiance])] if radiance or not probes else []
+    rest = {k: v for k, v in base.items() if not k.startswith("sensor")}
+    return out + [(dict(rest, **{k: desc[k]}), [desc[k]["sensor"]["id"]]) for k in probes]
+
+
 def why_not(scene: Scene) -> str | None:
     """None when the scene translates, else the reason (writes no file)."""
     try:

@@ -381,3 +381,70 @@ def test_mitsuba_renders_the_rough_dielectric_disk():
     assert res.verdict == "no bias detected", res.as_dict()
     for name, bad in _rough_disk_plants().items():
         assert judge(chk, r.moments, 1e-3, 1.0, expected=bad).verdict == "biased", name
+
+
+def _no_temporary_files(monkeypatch, path):
+    """Temporary files go to `path` (tempfile's directory and TMPDIR, for child processes too)."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(path))
+    monkeypatch.setenv("TMPDIR", str(path))
+
+
+def test_translation_leaves_no_temporary_directory(tmp_path, monkeypatch):
+    """why_not and the adapter's translate (what `coverage` runs over every case) write no file; `translated`
+    writes a mesh scene's PLY files into a temporary directory that is gone after the block, after an exception
+    in it too."""
+    from pathlib import Path
+
+    from fredholm import adapters
+
+    _no_temporary_files(monkeypatch, tmp_path)
+    for case in ("mesh_furnace", "generalized_furnace", "bsdf_furnace", "moving_box"):
+        ms.why_not(analytic_cases.get(case).scene())
+    adapters.get("mitsuba:scalar_rgb").translate("mesh_furnace", {})
+    assert list(tmp_path.iterdir()) == []
+    scene = analytic_cases.get("mesh_furnace").scene()
+    with ms.translated(scene) as (desc, base):
+        ply = [v["filename"] for v in desc.values() if isinstance(v, dict) and v.get("type") == "ply"]
+        assert ply and all((Path(base) / f).is_file() for f in ply) and Path(base).parent == tmp_path
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(RuntimeError, match="planted"):
+        with ms.translated(scene):
+            raise RuntimeError("planted: a load that fails")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_render_leaves_no_temporary_directory(tmp_path, monkeypatch):
+    """A render of a mesh scene removes its meshes' directory, when it succeeds and when Mitsuba fails (planted
+    failures of the load and of the render)."""
+    ad, mi = _mitsuba()
+    _no_temporary_files(monkeypatch, tmp_path)
+    p = {"width": 4}
+    assert ad.render("mesh_furnace", p, 4, 1).moments.mean.shape == (4, 4, 3)
+    assert list(tmp_path.glob("fredholm-*")) == []
+
+    def boom(*a, **k):
+        raise RuntimeError("planted")
+
+    for name in ("load_dict", "render"):
+        with monkeypatch.context() as m:
+            m.setattr(mi, name, boom)
+            with pytest.raises(RuntimeError, match="planted"):
+                ad.render("mesh_furnace", p, 4, 1)
+        assert list(tmp_path.glob("fredholm-*")) == [], name
+
+
+def test_irradiance_probe_variance_is_calibrated():
+    """The irradiance probe's reported variance against the spread of independent renders (form_factors, 16
+    renders of 64 samples, seeds 1-16): the ratio of the between-render variance of the probe's mean to its
+    mean reported variance of the mean is 1 up to χ²₁₅/15 (within [0.25, 2.5] with probability > 0.998). The
+    irradiancemeter weights its rays by π and the moment AOVs are of the unweighted radiance: a variance
+    without the π² (a planted factor) puts the ratio near 10."""
+    ad, _ = _mitsuba()
+    renders = [ad.render("form_factors", {}, 64, seed) for seed in range(1, 17)]
+    means = np.array([r.moments.mean[0, 1, 1] for r in renders])
+    reported = np.array([r.moments.variance_of_mean[0, 1, 1] for r in renders])
+    ratio = means.var(ddof=1) / reported.mean()
+    assert 0.25 < ratio < 2.5, ratio
+    assert not 0.25 < means.var(ddof=1) / (reported.mean() / np.pi ** 2) < 2.5

@@ -76,7 +76,8 @@ SETTLE_SECONDS = 0.2
 # Mitsuba's irradiancemeter (src/sensors/irradiancemeter.cpp) samples cosine-weighted directions over the
 # hemisphere and weights each ray by π: its pixel is π times the mean of the radiance the nested integrator
 # returns, and the `moment` integrator's AOVs are the moments of that radiance, not of the pixel's samples. The
-# cameras and the radiancemeter (box filter) weight their rays by 1.
+# cameras and the radiancemeter (box filter) weight their rays by 1. (tests/test_mitsuba_translation.py checks the
+# resulting variance against the spread of independent renders.)
 IRRADIANCEMETER_WEIGHT = math.pi
 
 

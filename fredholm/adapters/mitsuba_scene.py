@@ -12,8 +12,8 @@ or a Mitsuba 3 XML file (`to_xml`, written by `fredholm export`); fredholm/adapt
 | disk, rectangle | `disk`, `rectangle` with `to_world` from the centre/normal or corner/edges |
 | two-sided emission (disk, rectangle) | two back-to-back copies EMITTER_GAP apart, each one-sided |
 | mesh | `ply` written through trimesh (vertices already transformed), `face_normals` |
-| radiance probe | a `radiancemeter` (1×1 film), one sensor of the scene each |
-| irradiance probe | an `irradiancemeter` on a null-BSDF disk of PROBE_RADIUS at the point, one scene per probe |
+| radiance probe j | a `radiancemeter` (1×1 film, id sensor_j), all in one scene (`sensor_scenes`) |
+| irradiance probe j | an `irradiancemeter` (id irradiance_j) on a null-BSDF disk of PROBE_RADIUS at the point, a scene of its own |
 | lambert, mirror, conductor (rough), dielectric | `twosided` `diffuse`, `conductor`, `roughconductor` (GGX/Beckmann, visible normals); `dielectric` |
 | rough_dielectric α, η (η ≠ 1), tint | `roughdielectric` GGX, alpha α, int_ior η, ext_ior 1, visible normals; a tint as specular_reflectance and specular_transmittance (both lobes, as ours) |
 | uniform area emission | `area` emitter, radiance (rgb; `uniform`/`irregular` spectra in scalar_spectral, XYZ film) |

@@ -27,8 +27,9 @@ test-all: $(STAMP)
 bench: $(STAMP)
 	$(VENV)/bin/fredholm bench
 
-# The notebooks paired as .ipynb (notebooks/, not in git) and executed through a Jupyter kernel into
-# reports/notebooks/ (HTML with figures inline, index.html). NOTEBOOK_SCALE scales their sample counts.
+# The notebooks paired as .ipynb (notebooks/, not in git; JupyterLab opens the .py or the .ipynb) and executed
+# through a Jupyter kernel into reports/notebooks/ (self-contained HTML: figures inline, math as MathML; and
+# index.html). NOTEBOOK_SCALE scales their sample counts. The .py scripts are left as they are.
 NOTEBOOK_SCALE ?= 1
 notebooks: $(STAMP)
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[notebooks]'

@@ -4,10 +4,16 @@
 
 The jupytext percent scripts notebooks/NN_*.py are the source of truth. Each is read with jupytext, executed
 cell by cell by nbclient in an IPython kernel, and written to OUT/NN_*.ipynb (with its outputs) and OUT/NN_*.html
-(nbconvert's HTML, figures inline as base64 PNG: one file per notebook, nothing beside it); OUT/index.html links
-them with the scale and the time each took. `--pair` also writes notebooks/NN_*.ipynb without outputs, paired
-with the .py by jupytext (notebooks/jupytext.toml and each script's `formats: ipynb,py:percent`), so that
-`jupyter lab notebooks/` opens notebooks whose edits are saved to both files.
+(nbconvert's lab HTML, self-contained: figures inline as base64 PNG, the LaTeX of the markdown cells as MathML
+written at build time by latex2mathml, no script or style from a CDN; one file per notebook, nothing beside it);
+OUT/index.html links them with the scale and the time each took.
+
+`--pair` also writes notebooks/NN_*.ipynb without outputs, paired with the .py by jupytext (notebooks/jupytext.toml
+and each script's `formats: ipynb,py:percent`), so that `jupyter lab notebooks/` opens both files as the same
+notebook and saves edits to both. jupytext's contents manager refuses (HTTP 400, "… .ipynb is more recent than
+… .py") a pair whose .ipynb is newer than its .py unless both hold the same notebook; the pairing writes the
+.ipynb exactly as jupytext reads the .py (the kernelspec included: it is in each script's header) and gives it the
+.py's modification time, as `jupytext --use-source-timestamp` does, so both rules hold.
 
 The kernel is this interpreter (`sys.executable -m ipykernel_launcher`), from a kernelspec written to a private
 directory: a user's own `python3` kernelspec, pointing at another environment, is never picked. The kernel gets
@@ -49,12 +55,11 @@ def kernel_manager(kernel_dir: Path):
 
 
 def read(path: Path):
-    """The notebook of a percent script, with the kernelspec a reader's Jupyter shows (python3)."""
+    """The notebook of a percent script, as jupytext (and so JupyterLab) reads it: its header names the kernelspec
+    (python3, the kernel of the Jupyter that opens it)."""
     import jupytext
 
-    nb = jupytext.read(path)
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    return nb
+    return jupytext.read(path)
 
 
 def execute(path: Path, scale: float, cwd: Path, timeout: int = 600, extra_env: dict | None = None):
@@ -97,22 +102,73 @@ def title_of(nb) -> str:
     return ""
 
 
-def to_html(nb) -> str:
-    from nbconvert import HTMLExporter
+# nbconvert's lab page without what it fetches from a CDN: require.js (only the widget manager uses it), MathJax
+# (the math is MathML already), mermaid (no diagrams here) and the widget manager (the sliders are static here)
+OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{% block jupyter_widgets %}{% endblock jupyter_widgets %}
+{%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+"""
 
-    exporter = HTMLExporter(template_name="lab", embed_images=True)
-    body, _ = exporter.from_notebook_node(nb)
+
+def mathml(tex: str, display: str = "inline") -> str:
+    """A LaTeX formula as MathML (latex2mathml), which browsers draw without a script."""
+    from latex2mathml.converter import convert
+
+    return convert(tex, display=display)
+
+
+def html_exporter():
+    """nbconvert's HTMLExporter (lab template, images embedded) whose pages need nothing from the network: the
+    markdown cells' $…$, $$…$$ and \\begin{…} math become MathML as they are rendered (nbconvert's own math parser
+    finds them; only the renderer of a formula is replaced) and the template drops the CDN scripts."""
+    from jinja2 import DictLoader, pass_context
+    from nbconvert import HTMLExporter
+    from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath
+
+    class MathMLRenderer(IPythonRenderer):
+        def block_math(self, body: str) -> str:
+            return mathml(body, "block")
+
+        def inline_math(self, body: str) -> str:
+            return mathml(body)
+
+        def latex_environment(self, name: str, body: str) -> str:
+            return mathml(f"\\begin{{{name}}}{body}\\end{{{name}}}", "block")
+
+    class OfflineHTMLExporter(HTMLExporter):
+        @pass_context
+        def markdown2html(self, context, source):   # HTMLExporter.markdown2html with the MathML renderer
+            cell = context.get("cell", {})
+            renderer = MathMLRenderer(
+                escape=False, attachments=cell.get("attachments", {}), embed_images=self.embed_images,
+                path=context.get("resources", {}).get("metadata", {}).get("path", ""),
+                anchor_link_text=self.anchor_link_text, exclude_anchor_links=self.exclude_anchor_links,
+                **self.lexer_options)
+            return MarkdownWithMath(renderer=renderer).render(source)
+
+    return OfflineHTMLExporter(template_name="lab", template_file="offline.html.j2", embed_images=True,
+                               extra_loaders=[DictLoader({"offline.html.j2": OFFLINE_TEMPLATE})])
+
+
+def to_html(nb) -> str:
+    body, _ = html_exporter().from_notebook_node(nb)
     return body
 
 
-def pair() -> list[Path]:
-    """notebooks/NN_*.ipynb without outputs, paired with the scripts (jupytext --sync keeps them so)."""
+def pair(scripts: list[Path] | None = None) -> list[Path]:
+    """Write NN_*.ipynb beside each script (default: notebooks/NN_*.py), without outputs: the notebook jupytext
+    reads from the script, with the script's modification time (`jupytext --use-source-timestamp`), so that
+    jupytext's contents manager opens either file (see the module's docstring). The scripts are not touched."""
     import jupytext
 
     out = []
-    for src in sources():
+    for src in scripts or sources():
         dst = src.with_suffix(".ipynb")
-        jupytext.write(read(src), dst)
+        jupytext.write(read(src), dst, fmt="ipynb")
+        st = src.stat()
+        os.utime(dst, ns=(st.st_atime_ns, st.st_mtime_ns))
         out.append(dst)
     return out
 

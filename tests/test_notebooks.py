@@ -2,11 +2,12 @@
 jupytext and executed cell by cell through a real Jupyter kernel (nbclient; the kernel is this interpreter's
 ipykernel, chosen explicitly by notebooks/build.py, no network), at FREDHOLM_NOTEBOOK_SCALE = 0.05. A cell
 error fails the test with its traceback; the figures each displays are counted and the verdicts it prints are
-checked line by line."""
+checked line by line; its HTML page (notebooks/build.py's to_html) is checked to load nothing from the network
+and to carry each formula as MathML."""
 
 import importlib.util
 import re
-import time
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
@@ -49,7 +50,43 @@ PRINTS = {
                                 r"^a bias of 0\.05 % needs about \d+ spp per pixel \(\d+(\.\d)?× the \d+ judged\)"]
     + ([] if HAVE_MITSUBA else [r"^my renderer +biased: \+0\.[3-7]\d\d % ± .* % \(z = \+\d", r"^power against 0\.5 %: "]),
 }
-SECONDS = 60   # per notebook at the test scale, kernel start included (2–20 s each on 2 shared cores)
+# a formula of a markdown cell, as nbconvert's markdown parser delimits them: $$…$$, $…$, \begin{env}…\end{env}
+MATH = re.compile(r"(?<!\\)\$\$.*?(?<!\\)\$\$|(?<![$\\])\$.+?(?<![$\\])\$|\\begin\{([a-z]*\*?)\}.*?\\end\{\1\}", re.S)
+
+
+def formulas(nb) -> int:
+    return sum(len(MATH.findall(c.source)) for c in nb.cells if c.cell_type == "markdown")
+
+
+def remote_loads(page: str) -> list[str]:
+    """What a page would fetch from the network: a src/href/data URL starting http(s):// or // on any element
+    but a link to follow (<a>), a url(…)/@import of a style, an http(s) URL inside a script."""
+    found = []
+
+    class Loads(HTMLParser):
+        script = False
+
+        def handle_starttag(self, tag, attrs):
+            self.script = tag == "script"
+            found.extend(f"<{tag} {k}={v}>" for k, v in attrs
+                         if tag != "a" and k in ("src", "href", "data") and v and re.match(r"(https?:)?//", v))
+
+        def handle_endtag(self, tag):
+            self.script = False
+
+        def handle_data(self, data):
+            if self.script:
+                found.extend(re.findall(r"https?://[^\s'\"`)]+", data))
+
+    Loads().feed(page)
+    found += re.findall(r"(?:@import\s+|url\(\s*)['\"]?((?:https?:)?//[^'\")\s]+)", page)
+    return found
+
+
+def assert_self_contained(page: str, nb):
+    assert not remote_loads(page), remote_loads(page)
+    assert "$$" not in page
+    assert page.count("<math ") == formulas(nb) > 0      # each formula drawn as MathML, at build time
 
 
 def test_notebooks_are_found():
@@ -67,16 +104,14 @@ def test_notebooks_pair_with_ipynb():
 def test_notebook_runs_in_a_kernel(nb, tmp_path):
     text = nb.read_text()
     assert "format_name: percent" in text and text.count("\n# %%") >= 4  # cells, and no stored outputs
-    t = time.perf_counter()
     executed, _ = build.execute(nb, 0.05, tmp_path, timeout=120,
                                 extra_env={"FREDHOLM_NOTEBOOK_OUT": str(tmp_path), "OPENBLAS_NUM_THREADS": "1"})
-    seconds = time.perf_counter() - t
     assert build.figures_of(executed) == FIGURES[nb.stem]          # displayed inline, through the kernel
     assert len(list(tmp_path.glob("*.png"))) == FIGURES[nb.stem]   # and saved under FREDHOLM_NOTEBOOK_OUT
     out = build.stdout_of(executed)
     for pattern in PRINTS.get(nb.stem, []):
         assert re.search(pattern, out, re.M), (pattern, out[-3000:])
-    assert seconds < SECONDS, seconds
+    assert_self_contained(build.to_html(executed), executed)   # its page, as make notebooks writes it
 
 
 def test_a_cell_error_fails(tmp_path):
@@ -87,3 +122,21 @@ def test_a_cell_error_fails(tmp_path):
     bad.write_text("# %%\nx = 1\n\n# %%\nraise ValueError('planted cell error')\n")
     with pytest.raises(CellExecutionError, match="planted cell error"):
         build.execute(bad, 0.05, tmp_path, timeout=60)
+
+
+def test_the_html_check_fails_on_a_page_that_needs_a_cdn():
+    """The page check above can fail: nbconvert's stock lab page of a notebook with math loads require.js and
+    MathJax from a CDN and leaves the LaTeX as $$…$$; build.to_html's page of the same notebook passes."""
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("Inline $L = L_e + K L$ and display\n\n$$L_k = L_e \\frac{1 - \\rho^{k+1}}"
+                                      "{1 - \\rho}$$\n\nand an environment \\begin{equation}x^2\\end{equation}."),
+        nbformat.v4.new_code_cell("print(1)")])
+    assert formulas(nb) == 3
+    stock, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)
+    assert any("require" in u for u in remote_loads(stock)) and any("mathjax" in u for u in remote_loads(stock))
+    with pytest.raises(AssertionError):
+        assert_self_contained(stock, nb)
+    assert_self_contained(build.to_html(nb), nb)

@@ -13,7 +13,6 @@ port with a token and reads every notebook through its contents API, as JupyterL
 the server's start).
 """
 
-import importlib.util
 import json
 import os
 import shutil
@@ -34,10 +33,7 @@ import jupytext  # noqa: E402
 import nbformat  # noqa: E402
 from tornado.web import HTTPError  # noqa: E402
 
-HERE = Path(__file__).parents[1] / "notebooks"
-_spec = importlib.util.spec_from_file_location("notebooks_build", HERE / "build.py")
-build = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(build)
+from notebook_build import HERE, build  # noqa: E402
 
 NAMES = [p.stem for p in build.sources()]
 HOUR = 3600

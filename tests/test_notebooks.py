@@ -5,21 +5,13 @@ error fails the test with its traceback; the figures each displays are counted a
 checked line by line; its HTML page (notebooks/build.py's to_html) is checked to load nothing from the network
 and to carry each formula as MathML."""
 
-import importlib.util
 import re
 from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
 
-pytest.importorskip("nbclient", reason="the notebook tests need the test extra: pip install -e '.[test]'")
-pytest.importorskip("ipykernel", reason="the notebook tests need the test extra: pip install -e '.[test]'")
-pytest.importorskip("jupytext", reason="the notebook tests need the test extra: pip install -e '.[test]'")
-
-HERE = Path(__file__).parents[1] / "notebooks"
-_spec = importlib.util.spec_from_file_location("notebooks_build", HERE / "build.py")
-build = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(build)
+from notebook_build import HERE, build  # noqa: E402
 
 NOTEBOOKS = build.sources()
 FIGURES = {"01_fredholm_equation": 4, "02_furnaces_and_brdfs": 5, "03_spectral_and_time": 7,

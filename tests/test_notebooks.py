@@ -7,7 +7,6 @@ and to carry each formula as MathML."""
 
 import re
 from html.parser import HTMLParser
-from pathlib import Path
 
 import pytest
 

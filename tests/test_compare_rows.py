@@ -230,20 +230,21 @@ def test_adapter_model_definition_is_judged_and_recorded():
 
 def test_html_leads_with_the_verdict_matrix(tmp_path):
     """The HTML report opens with the matrix (rows × renderers, cells coloured by verdict, bias ± s.e. or the
-    detectable bias), then the headline table, then the error against time; the flags and metrics are folded."""
+    detectable bias, each a link to its row's detail), then the error against time; the rows' details (the
+    headline figures per renderer), the flags and metrics are folded."""
     rows = [compare.Row("cf", "convex_furnace", {"width": 8}, (16, 64)),
             compare.Row("sph", "interior_sphere", {"rho": 0.5, "width": 8, "height": 8}, (16, 64))]
     rep = compare.run([Noisy("good"), Noisy("bright", scale=1.2)], rows, seed=1)
     page = report.write(rep, tmp_path, "fredholm compare")["html"].read_text()
     i_matrix = page.index('<table class="matrix">')
     i_plot = page.index('alt="error_vs_time.png"')
-    i_fold = page.index("<details>")
+    i_fold = page.index("<details")
     i_metrics = page.index("Metrics at every sample count")
-    assert i_matrix < page.index("Verdict and power per row and renderer") < i_plot < i_fold < i_metrics
+    assert i_matrix < i_plot < i_fold < page.index("detectable bias (power 0.9)") < i_metrics
     assert page.index("Build flags") > i_fold
-    assert f'background:{report.COLOURS["biased"]}" title="biased">biased +' in page
-    assert f'background:{report.COLOURS["no bias detected"]}" title="no bias detected">no bias detected; detects' \
-        in page
+    assert f'background:{report.COLOURS["biased"]}" title="biased"><a href="#cf--bright">biased +' in page
+    assert f'background:{report.COLOURS["no bias detected"]}" title="no bias detected"><a href="#cf--good">' \
+        'no bias detected; detects' in page
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from .. import cluster
 from ..stats import sidak_level
 from . import runners
 from .checks import plan
-from .outputs import console, junit, markdown
+from .outputs import console, html, junit, markdown
 
 
 def check_run_args(args) -> Path:
@@ -62,10 +62,13 @@ def main(args) -> int:
 
     write(out / "check.json", json.dumps(rep, indent=2))
     write(out / "check.md", md)
+    plots = {Path(f).name: Path(f).read_bytes() for f in rep.get("brdfs", {}).get("plots", []) if Path(f).is_file()}
+    write(out / "report.html", html(rep, plots))
     if args.json:
         write(Path(args.json), json.dumps(rep, indent=2))
     if args.junit:
         write(Path(args.junit), junit(rep))
     print(console(rep))
-    print(f"report: {out / 'check.md'}, {out / 'check.json'}" + (f", JUnit: {args.junit}" if args.junit else ""))
+    print(f"report: {out / 'report.html'}, {out / 'check.md'}, {out / 'check.json'}"
+          + (f", JUnit: {args.junit}" if args.junit else ""))
     return 0 if rep["passed"] else 1

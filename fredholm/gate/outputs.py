@@ -1,6 +1,7 @@
-"""The gate's reports of a run (the dict `run` returns): check.md (`markdown`), the CI log's fixed-width summary
-within 120 columns (`console`) and JUnit XML (`junit`: one testcase per check, the variance calibration, the
-convergence slope and each BRDF property, named as the pytest plugin names the same tests). A --cluster run
+"""The gate's reports of a run (the dict `run` returns): check.md (`markdown`), report.html (`html`: the summary
+lines, the checks' table and the rest folded, built of the pieces compare's report uses), the CI log's
+fixed-width summary within 120 columns (`console`) and JUnit XML (`junit`: one testcase per check, the variance
+calibration, the convergence slope and each BRDF property, named as the pytest plugin names the same tests). A --cluster run
 is described by fredholm.cluster.describe."""
 
 from __future__ import annotations
@@ -10,7 +11,9 @@ import math
 import xml.etree.ElementTree as ET
 
 from .. import calibration, cluster
+from .. import report_html as H
 from ..brdf_names import result_ids
+from ..report_text import params_text
 
 
 def _tail_text(t: dict) -> str:
@@ -149,3 +152,84 @@ def junit(rep: dict) -> str:
     suite.set("tests", str(n))
     suite.set("failures", str(len(suite.findall("testcase/failure"))))
     return ET.tostring(suite, encoding="unicode")
+
+
+def _pass(ok: bool) -> str:
+    return "pass" if ok else "FAIL"
+
+
+def html(rep: dict, plots: dict[str, bytes] | None = None) -> str:
+    """report.html of a gate run, in the style of compare's report (fredholm/report_html.py): the summary lines
+    (the verdict, the checks, the variance calibration, the convergence slope, the BRDF suite), the checks'
+    table above the fold, then folded the ΔE2000 and RGB-against-spectral tables, the calibration and the BRDF
+    properties with the plots of failed χ² tests (`plots`: file name → PNG bytes)."""
+    cases = rep["cases"]
+    bad = [t for t in cases if not t["passed"]]
+    dev = rep.get("device") or {}
+    items = [("verdict", None, _pass(rep["passed"]),
+              f"{'PASS' if rep['passed'] else 'FAIL'} in {rep['seconds']:.1f} s; mode {rep['mode']}, seed "
+              f"{rep['seed']}, family-wise α = {rep.get('alpha_run', rep['alpha']):g}, Šidák level "
+              f"{rep['level_per_test']:.2g} per test; device {dev.get('platform', '?')} / {dev.get('device', '?')}"),
+             ("checks", None, _pass(not bad),
+              f"{len(cases) - len(bad)} of {len(cases)} no bias detected"
+              + (": " + ", ".join(f"{t['name']} {t['verdict']}" for t in bad) if bad else ""))]
+    if "variance_calibration" in rep:
+        c = rep["variance_calibration"]
+        items.append(("variance calibration", None, _pass(c["passed"]), calibration_short(c).split(": ", 1)[-1]))
+    if "convergence" in rep:
+        c = rep["convergence"]
+        items.append(("convergence", None, _pass(c["passed"]),
+                      f"slope of log RMSE against log N {c['slope']:+.3f} over N = {c['counts']} (pass in [−0.6, −0.4])"))
+    if "brdfs" in rep:
+        res = rep["brdfs"]["results"]
+        fails = [f"{m}::{p}" for (m, p), r in zip(result_ids(res), res) if not r["passed"]]
+        items.append(("BRDF property suite", None, _pass(not fails),
+                      f"{len(res)} properties, {len(fails)} failed" + (": " + ", ".join(fails[:8])
+                                                                         + (" …" if len(fails) > 8 else "")
+                                                                         if fails else "")))
+    if rep.get("cluster"):
+        items.append(("cluster", None, "", cluster.describe(rep["cluster"])))
+    head = ["check", "parameters", "prec", "spp", "expected", "measured", "z", "p", "min detectable bias (90 %)",
+            "pixel tests (fail)", "max pixel |z|", "NaN", "Inf", "vertices/sample", "s", "tail index", "verdict"]
+    rows = [[t["name"], params_text(t.get("parameters") or {}), t["precision"], t["spp"], f"{t['expected_mean']:.6g}",
+             f"{t['measured_mean']:.6g}", f"{t['z']:+.2f}", f"{t['p_value']:.3g}",
+             f"{100 * t['min_detectable_bias']:.3f} %", f"{t['pixel_tests']} ({t['pixel_failures']})",
+             f"{t['worst_pixel_z']:.2f}", t["nan_count"], t["inf_count"], f"{t['vertices_per_sample']:.2f}",
+             f"{t['seconds']:.2f}", _tail_text(t), t["verdict"]] for t in cases]
+    body = ["<h1>fredholm check</h1>", H.summary_list(items), "<h2>Checks</h2>",
+            H.table(head, rows, cls="checks", ids=[f"check-{t['name']}" for t in cases], verdict_col=len(head) - 1,
+                    text_cols=(1,)),
+            H.paragraph("Each check: the whole-image z-test of the mean against the closed form and the Holm–Šidák "
+                        "per-pixel tests; no bias detected comes with the smallest relative bias the check "
+                        "detects with probability 0.9 (not a proof of unbiasedness).", "note")]
+    de = [t for t in cases if "delta_e" in t]
+    if de:
+        body.append(H.details("ColorChecker in D65 against colour-science (ΔE2000)", [
+            H.paragraph("ΔE2000 of the fully covered pixels; bound = noise at the test's z + the fixed "
+                        "ASTM-E308-vs-exact gap."),
+            H.table(["check", "ΔE2000", "bound", "of which method gap", "verdict"],
+                    [[t["name"], f"{t['delta_e']:.4f}", f"{t['delta_e_bound']:.4f}", f"{t['delta_e_method_gap']:.4f}",
+                      _pass(t["delta_e"] <= t["delta_e_bound"])] for t in de], verdict_col=4)]))
+    if rep.get("rgb_vs_spectral"):
+        f2 = lambda v: f"({v[0]:.4f}, {v[1]:.4f})"  # noqa: E731
+        body.append(H.details("RGB against spectral rendering of the same scene (report, not a check)", H.table(
+            ["scene", "Y exact", "Y spectral (rel)", "Y RGB (rel)", "xy exact", "xy spectral", "xy RGB"],
+            [[r["scene"], f"{r['Y_exact']:.4f}", f"{r['Y_spectral']:.4f} ({100 * r['rel_Y_spectral']:+.2f} %)",
+              f"{r['Y_rgb']:.4f} ({100 * r['rel_Y_rgb']:+.2f} %)", f2(r["xy_exact"]), f2(r["xy_spectral"]),
+              f2(r["xy_rgb"])] for r in rep["rgb_vs_spectral"]])))
+    if "variance_calibration" in rep:
+        body.append(H.details("Variance calibration", H.paragraph(
+            calibration.describe(rep["variance_calibration"], of="check"))))
+    if "brdfs" in rep:
+        b = rep["brdfs"]
+        res = b["results"]
+        brows = [[f"{m}::{p}", "pass" if r["passed"] else "FAIL", f"{r['statistic']:.4g}",
+                  "" if r["p_value"] is None else f"{r['p_value']:.3g}", r["worst"]]
+                 for (m, p), r in zip(result_ids(res), res)]
+        brows.sort(key=lambda x: x[1] != "FAIL")   # the failures first
+        inner = [H.paragraph(f"{len(res)} properties, {sum(not r['passed'] for r in res)} failed, family-wise "
+                             f"α = {b['alpha']:g} (one Holm–Šidák step-down), {b['seconds']:.1f} s."),
+                 H.table(["property", "verdict", "statistic", "p", "worst"], brows, verdict_col=1, text_cols=(4,))]
+        inner += [f"<h3>{H.esc(name)}</h3>" + H.img(name, data) for name, data in (plots or {}).items()]
+        body.append(H.details(f"BRDF property suite ({len(res)} properties)", inner))
+    return H.page("fredholm check", body)

@@ -21,7 +21,7 @@ CSS = ("body{font-family:sans-serif;margin:1.2em 1.5em;font-size:14px;line-heigh
        "code{font-size:12px;color:#333}p.command{margin:.2em 0 .6em}"
        "table{border-collapse:collapse;margin:.5em 0}"
        "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right;vertical-align:top}th{background:#eee}"
-       "td:nth-child(-n+2),th:nth-child(-n+2){text-align:left}td.text{text-align:left}"
+       "td:nth-child(-n+2),th:nth-child(-n+2){text-align:left}td.text,th.text{text-align:left}"
        "table.matrix td{text-align:left;min-width:11em}table.matrix th{text-align:left}"
        "table.matrix a{color:inherit;text-decoration:none;display:block}table.matrix a:hover{text-decoration:underline}"
        "ul.summary{list-style:none;padding-left:0;margin:.4em 0}ul.summary li{margin:.15em 0}"
@@ -58,7 +58,8 @@ def verdict_style(verdict: str) -> str:
 def table(head, rows, cls: str = "", ids=None, verdict_col: int | None = None, text_cols=()) -> str:
     """A table; `ids` gives each body row an id (or None), `verdict_col` the column coloured by its verdict
     (COLOURS), `text_cols` the columns set left (sentences)."""
-    h = "".join(f"<th>{esc(c)}</th>" for c in head)
+    h = "".join(f'<th class="text">{esc(c)}</th>' if j in text_cols else f"<th>{esc(c)}</th>"
+                for j, c in enumerate(head))
     body = []
     for i, row in enumerate(rows):
         rid = ids[i] if ids else None

@@ -12,7 +12,8 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
 	@touch $(STAMP)
 
-# The main job: the quick validation gate and its report.
+# The main job: the quick validation gate and its report (reports/latest/: report.html, check.md, check.json,
+# junit.xml).
 check: $(STAMP)
 	$(VENV)/bin/fredholm check --out reports/latest --junit reports/latest/junit.xml
 

@@ -103,18 +103,17 @@ def swatch(colour: str) -> str:
     return f'<span class="swatch" style="background:{esc(colour)}"></span>'
 
 
-def verdict_chip(verdict: str, text: str | None = None) -> str:
-    return f'<span class="verdict" style="{verdict_style(verdict)}">{esc(text or verdict)}</span>'
+def verdict_chip(verdict: str, text: str | None = None, bold: bool = False) -> str:
+    t = esc(text or verdict)
+    return f'<span class="verdict" style="{verdict_style(verdict)}">{f"<b>{t}</b>" if bold else t}</span>'
 
 
 def summary_list(items) -> str:
     """Summary lines: each (name, colour or None, verdict or "", text): a swatch of the name's colour, the name
     in bold on the verdict's background, the text."""
-    li = []
-    for name, colour, verdict, text in items:
-        li.append("<li>" + (swatch(colour) if colour else "") + verdict_chip(verdict, name).replace(
-            esc(name), f"<b>{esc(name)}</b>") + esc(text) + "</li>")
-    return '<ul class="summary">' + "".join(li) + "</ul>"
+    return '<ul class="summary">' + "".join(
+        "<li>" + (swatch(colour) if colour else "") + verdict_chip(verdict, name, bold=True) + esc(text) + "</li>"
+        for name, colour, verdict, text in items) + "</ul>"
 
 
 def img(name: str, data: bytes) -> str:

@@ -198,7 +198,7 @@ def html(rep: dict, plots: dict[str, bytes] | None = None) -> str:
              f"{t['seconds']:.2f}", _tail_text(t), t["verdict"]] for t in cases]
     body = ["<h1>fredholm check</h1>", H.summary_list(items), "<h2>Checks</h2>",
             H.table(head, rows, cls="checks", ids=[f"check-{t['name']}" for t in cases], verdict_col=len(head) - 1,
-                    text_cols=(1,)),
+                    text_cols=(1, len(head) - 1)),
             H.paragraph("Each check: the whole-image z-test of the mean against the closed form and the Holm–Šidák "
                         "per-pixel tests; no bias detected comes with the smallest relative bias the check "
                         "detects with probability 0.9 (not a proof of unbiasedness).", "note")]

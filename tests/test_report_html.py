@@ -10,6 +10,7 @@ import os
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from fredholm import adapters, compare, report
 from reference_renderer.moments import Moments
 
 FREDHOLM = [sys.executable, "-m", "fredholm"]
+ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
 
 
@@ -152,9 +154,15 @@ def gate_report(out):
     return json.loads((out / "check.json").read_text())
 
 
-def test_check_writes_report_html(tmp_path):
-    rep = gate_report(tmp_path / "g")
-    page = (tmp_path / "g" / "report.html").read_text()
+@pytest.fixture(scope="module")
+def gate(tmp_path_factory):
+    out = tmp_path_factory.mktemp("gate")
+    return out, gate_report(out)
+
+
+def test_check_writes_report_html(gate):
+    out, rep = gate
+    page = (out / "report.html").read_text()
     i_summary, i_table = page.index('<ul class="summary">'), page.index('<table class="checks">')
     assert i_summary < i_table
     summary = page[i_summary:i_table]
@@ -162,3 +170,24 @@ def test_check_writes_report_html(tmp_path):
     for t in rep["cases"]:
         assert f'<tr id="check-{t["name"]}">' in page
     assert "<summary>Variance calibration</summary>" in page and 'src="http' not in page
+
+
+def test_check_html_names_failed_brdf_properties_and_folds_the_suite(gate):
+    """With the BRDF suite: its line names the failed properties; the table (failures first) and the plots of
+    failed χ² tests are folded."""
+    from fredholm.gate import outputs
+
+    _, rep = gate
+    ok = {"brdf": "lambert", "params": {"albedo": 0.5}, "property": "reciprocity", "passed": True,
+          "statistic": 0.1, "p_value": 0.9, "worst": "–", "detail": {}}
+    bad = {**ok, "brdf": "ggx", "params": {"alpha": 0.3}, "property": "chi2_sampling", "passed": False,
+           "p_value": 1e-9, "worst": "bin 3", "detail": {"plot": "ggx_chi2.png"}}
+    rep = {**rep, "passed": False, "brdfs": {"passed": False, "alpha": 5e-4, "seconds": 1.0, "results": [ok, bad],
+                                             "plots": ["ggx_chi2.png"]}}
+    png = (ROOT / "reports" / "example" / "error_vs_time.png").read_bytes()
+    page = outputs.html(rep, {"ggx_chi2.png": png})
+    assert "<b>verdict</b></span>FAIL in" in page
+    assert "2 properties, 1 failed: ggx[alpha=0.3]::chi2_sampling" in page
+    fold = page[page.index("<summary>BRDF property suite (2 properties)</summary>"):]
+    assert fold.index("ggx[alpha=0.3]::chi2_sampling") < fold.index("lambert[albedo=0.5]::reciprocity")
+    assert 'alt="ggx_chi2.png"' in fold

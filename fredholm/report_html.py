@@ -4,7 +4,7 @@
 A page is one self-contained file (figures embedded as base64 PNG, no outside resource): a title, the summary
 lines (one per renderer, or the gate's verdicts), the main table above the fold of a 1400 × 900 window, and the
 long tables and images folded (<details>). A link to an element inside a folded section opens the sections
-around it (the page's one script, `OPEN_TARGET`).
+around it (the browser's own, or the page's one script, `OPEN_TARGET`).
 """
 
 from __future__ import annotations
@@ -31,7 +31,8 @@ CSS = ("body{font-family:sans-serif;margin:1.2em 1.5em;font-size:14px;line-heigh
        "details.row{border-top:1px solid #ddd;padding:.1em 0}details.row>summary{font-weight:normal}"
        "tr:target td{outline:2px solid #333}img{max-width:100%;height:auto}")
 
-# opens every <details> around the target of a same-page link (on a click, on a changed #fragment and on load)
+# opens every <details> around the target of a same-page link (on a click, on a changed #fragment and on load),
+# for browsers that do not open them on a fragment's navigation themselves
 OPEN_TARGET = ("<script>function fhOpen(id){var e=document.getElementById(id);if(!e)return;"
                "for(var p=e;p;p=p.parentElement){if(p.tagName==='DETAILS')p.open=true;}e.scrollIntoView();}"
                "function fhHash(){if(location.hash.length>1)fhOpen(decodeURIComponent(location.hash.slice(1)));}"

@@ -29,7 +29,7 @@ PROBE = """<script>
 window.addEventListener('load', function () {
   var main = document.querySelector('table.matrix, table.checks');
   var first = main && main.tBodies[0] && main.tBodies[0].rows[0];
-  var out = {width: innerWidth, height: innerHeight, scrollWidth: document.documentElement.scrollWidth,
+  var out = {kind: main ? main.className : null, width: innerWidth, height: innerHeight, scrollWidth: document.documentElement.scrollWidth,
              top: main ? main.getBoundingClientRect().top : null,
              firstRowBottom: first ? first.getBoundingClientRect().bottom : null,
              images: Array.prototype.map.call(document.images, function (i) {
@@ -80,6 +80,8 @@ def problems(page: Path, tmp_path: Path) -> list[str]:
         out.append(f"{len(m['images'])} images in the DOM, {n_img} in the file")
     out += [f"image {i['alt']} did not load" for i in m["images"] if not (i["complete"] and i["naturalWidth"] > 0)]
     out += [f"link {href} has no target" for href, found in m["links"] if not found]
+    if m["kind"] == "matrix" and not m["links"]:
+        out.append("the matrix has no links to the rows' details")
     if m["links"] and not (m["opened"] and m["opened"]["after"] and m["opened"]["height"] > 0):
         out.append(f"a click on a matrix link did not open its detail: {m['opened']}")
     return out

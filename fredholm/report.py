@@ -43,10 +43,15 @@ from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic
 
 from . import report_html as H
-from .report_html import COLOURS  # noqa: F401  (the verdict colours, part of this module's interface)
-from .report_plots import error_vs_time_figure, images_figure, png, renderer_colours, tonemap, z_image  # noqa: F401
-from .report_text import (WORDS, anchor, budget_lines, cell, headline, headline_head, headline_line,  # noqa: F401
-                          matrix, params_text, renderer_summary, run_summary, tables, worst_verdict)
+from .report_html import COLOURS
+from .report_plots import error_vs_time_figure, images_figure, png, renderer_colours, tonemap, z_image
+from .report_text import (WORDS, anchor, budget_lines, cell, headline, headline_head, headline_line, matrix,
+                          params_text, renderer_summary, run_summary, tables, worst_verdict)
+
+# this module's interface: the builder, and the pieces of report_text/report_plots/report_html callers reach here
+__all__ = ["write", "rebuild", "load", "run_of", "environment", "to_json", "figures", "markdown", "html_page", "cell",
+           "matrix", "headline", "tables", "budget_lines", "renderer_summary", "params_text", "renderer_colours",
+           "tonemap", "z_image", "COLOURS"]
 
 PACKAGES = ("numpy", "scipy", "pyopencl", "pocl-binary-distribution", "OpenEXR", "trimesh", "colour-science",
             "scikit-image", "matplotlib", "flip-evaluator", "mitsuba", "drjit")

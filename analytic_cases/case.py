@@ -17,7 +17,7 @@ and may declare, each with the default `Case` gives it:
 - ``delta_e(moments, z, expected, **p)`` (none) — an extra colour-difference check (ΔE2000 and its bound) of the
   render against `expected`, an outside renderer's own expected image where it has one (None: the closed form);
 - ``expected_reduced(reduce, **p)`` (none) — the closed form per RGB channel after an outside renderer's own
-  reduction of the case's spectra to RGB (fredholm/adapters/mitsuba.py);
+  reduction of the case's spectra to RGB (fredholm/adapters/mitsuba_models.py);
 - ``REPORTED_ONLY`` ({}) — parameter → values whose expected image is by design not the render's closed form
   (a deliberately wrong solution the gate must reject, a reduction reported beside the answer): rendered and
   checked for NaN/Inf, not judged;

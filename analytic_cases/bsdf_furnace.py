@@ -12,6 +12,11 @@ pieces split at the integrands' kinks, checked against an adaptive reference at 
 tests/test_quadrature.py; far under the Monte Carlo error of the check). Probes beside the sphere see L_env.
 A lossless smooth dielectric (albedo 1, any η) makes the sphere invisible: every probe sees L_env (the
 furnace argument with the η² radiance scaling inside; with η = 1 trivially). Probe points, not pixel footprints, keep the closed form exact at every μ.
+Probe cameras (an outside renderer that renders cameras only, fredholm/adapters/probe_cameras.py: each probe a
+tiny orthographic camera over the triangle mesh sent). On a flat facet the leaving radiance is the same at every
+point (one normal, one view direction: a(μ_f) L_env) and the front faces' projections tile the silhouette without
+overlap, so a probe reading the box mean over its square footprint expects Σ_f c_f a(μ_f) L_env + (1 − Σ_f c_f)
+L_env, with c_f the exact fraction of the square that face f covers (`expected_probe_cameras`).
 Source: the white furnace test (e.g. Heitz 2014 §5 for microfacet models; pbrt-v4's furnace tests).
 
 The Kulla–Conty compensated conductor is a reflector like the others: a(μ) = ρE_F(μ) + F_ms M(μ) from its twin
@@ -57,6 +62,12 @@ PARAMETERS = {
                       choices=("sphere", "disk")),
 }
 TRANSMISSIVE = ("dielectric", "rough_dielectric")
+# what a choice needs of the other parameters to be a valid scene (the rows of `fredholm coverage`)
+CHOICE_COMPANIONS = {("bsdf", "dielectric"): {"albedo": 1.0},
+                     ("bsdf", "rough_dielectric"): {"geometry": "disk", "albedo": 1.0},
+                     ("geometry", "disk"): {"bsdf": "rough_dielectric", "albedo": 1.0}}
+PROBE_CAMERAS = ("convex furnace of one BSDF: a(mu) L_env at the mu of each facet under the probe's footprint, "
+                 "weighted by its exact covered fraction (L_env beside the mesh)")
 # parameter values whose expected() takes seconds (a float64 quadrature of the twin per probe): the parameter-
 # extremes test renders them in its slow part
 EXPENSIVE = {"bsdf": ("phong", "compensated_conductor")}
@@ -151,3 +162,16 @@ def expected(**o) -> np.ndarray:
     a = albedo(p) * p["L_env"]
     v = a if p["geometry"] == "disk" else np.concatenate([a, [p["L_env"], p["L_env"]]])
     return np.repeat(v[None, :, None], 3, axis=2)
+
+
+def expected_probe_cameras(views, albedo, env) -> np.ndarray:
+    """Σ_f c_f a(μ_f) env + (1 − Σ_f c_f) env per probe view, with a(μ) = `albedo(μ)`, the renderer's own
+    directional albedo (3 channels); a footprint inside the silhouette (covered fractions summing to 1 up to
+    rounding, 1e-15) normalised by their sum; (1, N, 3)."""
+    out = []
+    for view in views:
+        covered = view.covered
+        full = abs(covered - 1.0) < 1e-12
+        mix = sum(c * np.asarray(albedo(mu), np.float64) for _, c, mu in view.faces)
+        out.append(env * (mix / covered if full else (1.0 - covered) + mix))
+    return np.asarray(out, np.float64)[None]

@@ -17,7 +17,23 @@ and may declare, each with the default `Case` gives it:
 - ``delta_e(moments, z, expected, **p)`` (none) — an extra colour-difference check (ΔE2000 and its bound) of the
   render against `expected`, an outside renderer's own expected image where it has one (None: the closed form);
 - ``expected_reduced(reduce, **p)`` (none) — the closed form per RGB channel after an outside renderer's own
-  reduction of the case's spectra to RGB (fredholm/adapters/mitsuba.py);
+  reduction of the case's spectra to RGB (``reduce(spectrum, "reflectance" | "emission")`` → 3 channels);
+- ``TESSELLATION`` (none) — why the closed form holds for the triangle meshes an outside renderer without
+  analytic primitives is sent (fredholm/adapters/tessellate.py), in words; with it and without
+  ``tessellated`` the closed form holds as it is. Without either only exact meshes (rectangles, meshes) keep it;
+- ``tessellated(expected, ex, **p)`` (none) — the expected image for the meshes of the export `ex`
+  (fredholm/adapters/scene_export.Export: ``ex.shapes[i].vertices``, ``ex.sensor``), given `expected`, the
+  closed form for the analytic shapes (the case's own or its reduction); raises `NoClosedForm` where the
+  meshes change what no closed form here accounts for;
+- ``PROBE_CAMERAS`` (none) and ``expected_probe_cameras(views, albedo, env)`` (none) — why and what the probes
+  read when each is rendered as a tiny orthographic camera over the meshes sent (fredholm/adapters/probe_cameras.py):
+  `views[i].faces` lists (face, covered fraction, μ) under probe i's footprint and `views[i].covered` their sum,
+  `albedo(μ)` is the renderer's own directional albedo (3 channels), `env` the environment's 3 channels; → (1, N, 3);
+- ``COMPARE_BASE`` ({}) — the parameters every `fredholm compare` row of the case starts from, left out of its
+  labels; ``COMPARE_ROWS`` (()) — the parameters of its standard rows; ``COMPARE_STIFF`` (()) — those of its
+  rows under ``--stiff`` (fredholm/compare.py);
+- ``CHOICE_COMPANIONS`` ({}) — (parameter, choice) → the other parameters that choice needs to be a valid
+  scene, for the rows of `fredholm coverage`;
 - ``REPORTED_ONLY`` ({}) — parameter → values whose expected image is by design not the render's closed form
   (a deliberately wrong solution the gate must reject, a reduction reported beside the answer): rendered and
   checked for NaN/Inf, not judged;
@@ -51,9 +67,13 @@ class AnalyticCase(Protocol):
     def expected(self, **overrides: Any) -> np.ndarray: ...
 
 
-__all__ = ["AnalyticCase", "Case", "Param", "REQUIRED", "resolve"]
+__all__ = ["AnalyticCase", "Case", "NoClosedForm", "Param", "REQUIRED", "resolve"]
 
 REQUIRED = ("NAME", "PARAMETERS", "params", "scene", "expected")
+
+
+class NoClosedForm(Exception):
+    """The case's closed form does not survive what an outside renderer is sent (the message says why)."""
 
 
 @dataclass(frozen=True)
@@ -123,3 +143,35 @@ class Case:
 
     def is_reported_only(self, params: dict) -> bool:
         return any(params.get(k) in vals for k, vals in self.reported_only.items())
+
+    @property
+    def tessellation(self) -> str | None:
+        return getattr(self.module, "TESSELLATION", None)
+
+    @property
+    def tessellated(self) -> Callable | None:
+        return getattr(self.module, "tessellated", None)
+
+    @property
+    def probe_cameras(self) -> str | None:
+        return getattr(self.module, "PROBE_CAMERAS", None)
+
+    @property
+    def expected_probe_cameras(self) -> Callable | None:
+        return getattr(self.module, "expected_probe_cameras", None)
+
+    @property
+    def compare_base(self) -> dict:
+        return dict(getattr(self.module, "COMPARE_BASE", {}))
+
+    @property
+    def compare_rows(self) -> tuple[dict, ...]:
+        return tuple(dict(p) for p in getattr(self.module, "COMPARE_ROWS", ()))
+
+    @property
+    def compare_stiff(self) -> tuple[dict, ...]:
+        return tuple(dict(p) for p in getattr(self.module, "COMPARE_STIFF", ()))
+
+    @property
+    def choice_companions(self) -> dict:
+        return dict(getattr(self.module, "CHOICE_COMPANIONS", {}))

@@ -46,6 +46,8 @@ from .convex_furnace import coverage
 
 NAME = "colorchecker_furnace"
 CHANNELS = (0, 1, 2)
+TESSELLATION = ("convex furnace: the view lies inside the icosphere's silhouette (coverage 1 in every pixel, as the "
+                "sphere's)")
 PARAMETERS = {
     "patch": Param(0, int, "ColorChecker patch index (colour-science's order: 0 = dark skin)", 0, 23),
     "view": Param(1.2, float, "view width in units of R (≤ √2: every pixel inside the silhouette)", 0.0, None,
@@ -158,3 +160,18 @@ def float32_floor(xyz) -> np.ndarray:
     to_rgb = spectra.xyz_to_srgb_matrix()
     rgb = np.abs(to_rgb @ xyz)
     return FLOAT32_ULP * np.maximum(xyz, np.abs(np.linalg.inv(to_rgb)) @ rgb)
+
+
+def tessellated(expected, ex, **o) -> np.ndarray:
+    """`expected` where the icosphere's projection covers every pixel exactly as the disk does (a view inside
+    both silhouettes: c = 1 everywhere, to the clipping's rounding of 1e-15); NoClosedForm elsewhere."""
+    from .case import NoClosedForm
+    from .mesh_furnace import projected_coverage
+
+    (sh,) = ex.shapes
+    mesh = projected_coverage(sh.vertices, ex.sensor)
+    disk = coverage(ex.sensor.width, ex.sensor.view_width, 1.0)
+    if np.max(np.abs(mesh - disk)) > 1e-12:
+        raise NoClosedForm(f"{NAME}: the view reaches the silhouette, where the icosphere's coverage is not the "
+                           "sphere's (the closed form takes the sphere's)")
+    return expected

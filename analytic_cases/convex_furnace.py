@@ -14,6 +14,11 @@ Truncated depth. ``max_depth`` = k counts scattering events. The one bounce that
 taken is a scattering event, so for every k ≥ 1 (and k = −1) the pixel is L_env [1 − (1 − ρ) c]. At k = 0 the
 path ends at the sphere, which does not emit: the sphere is black and a pixel sees only the environment around
 its silhouette, L_env (1 − c).
+
+Tessellated (an outside renderer sent the inscribed icosphere, fredholm/adapters/tessellate.py). The argument
+(a convex solid cannot see itself) holds for the convex polyhedron too, but c is then the coverage of the
+polyhedron's projection, the convex hull of its projected vertices, which lies inside the disk: `tessellated`
+computes c exactly for the mesh sent (mesh_furnace.projected_coverage), never the sphere's.
 (Other BSDFs of brdfs/ follow when their albedo closed forms or quadratures are wired in.)
 """
 
@@ -35,6 +40,10 @@ PARAMETERS = {
     "max_depth": Param(-1, int, "scattering events, -1 = unbounded", -1, 100000),
     "width": Param(32, int, "image width (= height)", 1, 4096),
 }
+TESSELLATION = ("convex furnace: L_env [1 - (1 - rho) c] with c the exact coverage of the icosphere's projection "
+                "(the convex hull of its projected vertices), not the disk's")
+COMPARE_BASE = {"width": 32}
+COMPARE_ROWS = ({},)
 
 
 def params(**o) -> dict:
@@ -106,3 +115,14 @@ def expected(**o) -> np.ndarray:
     a = 0.0 if p["max_depth"] == 0 else p["rho"]   # the sphere's directional albedo; 0 at depth 0 (black)
     v = p["L_env"] * (1 - (1 - a) * c)
     return np.repeat(v[:, :, None], 3, axis=2)
+
+
+def tessellated(expected, ex, **o) -> np.ndarray:
+    """L_env [1 − (1 − ρ) c] with c the coverage of the one mesh sent (`expected`, the disk's, is not used)."""
+    from .mesh_furnace import projected_coverage
+
+    p = params(**o)
+    (sh,) = ex.shapes
+    c = projected_coverage(sh.vertices, ex.sensor)
+    a = 0.0 if p["max_depth"] == 0 else p["rho"]
+    return np.repeat((p["L_env"] * (1 - (1 - a) * c))[:, :, None], 3, axis=2)

@@ -29,6 +29,9 @@ PARAMETERS = {
     "scale": Param(1.0, float, "scene scale", 0.0, None, open_lo=True),
     "width": Param(32, int, "image width (= height)", 1, 4096),
 }
+TESSELLATION = "generalized furnace: L = L0 holds for any closed scene (icosphere and polygon sent)"
+COMPARE_BASE = {"width": 32}
+COMPARE_ROWS = ({},)
 
 
 def params(**o) -> dict:

@@ -15,7 +15,9 @@ Truncated at ``max_depth`` = k scattering events (the path stops after k bounces
     L_k = L_e (1 − ρ^{k+1}) / (1 − ρ)     (and L_e (k + 1) for ρ = 1).
 
 The result holds for any radius and any camera inside the sphere, and for every pixel: the expected image is
-constant. Russian roulette and NEE do not change the expectation. Source: the interior-sphere (integrating-
+constant. The argument needs only that every point sees the enclosure, so it holds for any closed enclosure of
+uniform L_e and ρ: the inscribed icosphere an outside renderer is sent changes nothing (``TESSELLATION``; the
+camera must still lie inside it). Russian roulette and NEE do not change the expectation. Source: the interior-sphere (integrating-
 sphere) argument is classical radiometry, e.g. Goral et al. 1984 and the furnace tests of pbrt-v4 §13.
 
 Colour. ρ and L_e may each be an RGB triple (ρ_c, L_e,c). Transport is linear and a Lambertian BRDF ρ_c/π
@@ -52,6 +54,10 @@ PARAMETERS = {
     "width": Param(64, int, "image width", 1, None),
     "height": Param(64, int, "image height", 1, None),
 }
+TESSELLATION = "interior furnace: L = L_e/(1 - rho) holds for any closed enclosure (the icosphere sent)"
+COMPARE_BASE = {"width": 32, "height": 32}
+COMPARE_ROWS = ({"rho": 0.5}, {"rho": 0.9})
+COMPARE_STIFF = ({"rho": 0.99},)
 
 
 def params(**overrides) -> dict:

@@ -196,6 +196,19 @@ def polygon_coverage(poly: np.ndarray, width: int, view: float) -> np.ndarray:
     return np.clip(cov, 0.0, 1.0)
 
 
+def projected_coverage(vertices, view) -> np.ndarray:
+    """The exact covered fraction of each pixel of a square orthographic `view` (``origin``, ``right``, ``up``,
+    ``width``, ``view_width``: fredholm/adapters/scene_export.View) by the projection of a convex mesh's
+    `vertices`: the convex hull of the projected vertices, clipped per pixel row (polygon_coverage)."""
+    from .case import NoClosedForm
+
+    if view.kind != "orthographic" or view.width != view.height:
+        raise NoClosedForm("projected coverage needs a square orthographic view")
+    rel = np.asarray(vertices, np.float64) - view.origin
+    pts = np.column_stack([rel @ view.right, rel @ view.up])
+    return polygon_coverage(convex_hull(pts), view.width, view.view_width)
+
+
 def coverage(**o) -> np.ndarray:
     p = params(**o)
     return polygon_coverage(silhouette(**o), p["width"], p["view"])

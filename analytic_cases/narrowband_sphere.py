@@ -25,6 +25,7 @@ from ._params import Param, resolve
 
 NAME = "narrowband_sphere"
 CHANNELS = (0, 1, 2)
+TESSELLATION = "interior furnace: shape-independent closed form (the icosphere sent)"
 PARAMETERS = {
     "center": Param(550.0, float, "line centre, nm", 360.0, 830.0),
     "width_nm": Param(3.0, float, "line width, nm", 0.0, 470.0, open_lo=True),

@@ -33,6 +33,7 @@ from reference_renderer.errors import InputError
 
 NAME = "spectral_sphere"
 CHANNELS = (0, 1, 2)   # judged on X, Y and Z
+TESSELLATION = "interior furnace: shape-independent closed form (the icosphere sent)"
 # parameter values whose expected image is by design not the render's closed form (reported, not judged): the
 # ρ-averaged solution, which the gate must reject, and the RGB film's sRGB reduction of the spectral answer
 REPORTED_ONLY = {"solution": ("averaged",), "film": ("rgb",)}

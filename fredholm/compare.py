@@ -43,6 +43,7 @@ import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import adapters, calibration, cluster, metrics, replicas, tails
+from .adapters.model import CLOSED_FORM, judged
 from .options import parse_value
 from .gate import Check, check_seed, judge, tests_per_case
 from .stats import ROUNDING, detection_floor, power_at, sidak_level
@@ -64,11 +65,19 @@ class Row:
         return {**self.settings.get(kind, {}), **self.settings.get(renderer, {})}
 
 
-SERIES = (16, 64, 256)
-PROBE_SERIES = (1024, 4096, 16384)
-# the parameters every row of a case starts from (compare's resolution: 32 pixels wide): left out of labels
-BASE = {"interior_sphere": {"width": 32, "height": 32}, "convex_furnace": {"width": 32},
-        "generalized_furnace": {"width": 32}}
+SERIES = (16, 64, 256)          # a case with a COMPARE_BASE (a camera at compare's resolution)
+PROBE_SERIES = (1024, 4096, 16384)   # any other case
+STIFF_SERIES = (4, 16, 64)     # the --stiff rows
+
+
+def base_of(case: str) -> dict:
+    """The parameters every row of a case starts from, left out of its labels: the case's COMPARE_BASE
+    (analytic_cases/case.py)."""
+    return analytic_cases.get(case).compare_base if case in analytic_cases.CASES else {}
+
+
+# each case's COMPARE_BASE, for callers that read them all
+BASE = {name: c.compare_base for name, c in analytic_cases.CASES.items() if c.compare_base}
 
 
 def _value_text(v) -> str:
@@ -80,11 +89,11 @@ def _value_text(v) -> str:
 
 
 def label_of(case: str, params: dict) -> str:
-    """The row's label: the case, then each parameter that differs from the case's BASE, in name order, as
+    """The row's label: the case, then each parameter that differs from the case's base (`base_of`), in name order, as
     ``_<name><value>`` (lists joined by '-', booleans true/false); characters outside [A-Za-z0-9._-] become
     '-', so that the label is a file stem (exr:DIR reads <label>.exr). interior_sphere at ρ = 0.5 is
-    ``interior_sphere_rho0.5``; the convex furnace at its BASE is ``convex_furnace``."""
-    base = BASE.get(case, {})
+    ``interior_sphere_rho0.5``; the convex furnace at its base is ``convex_furnace``."""
+    base = base_of(case)
     parts = [case] + [f"{k}{_value_text(v)}" for k, v in sorted(params.items()) if base.get(k, _MISSING) != v]
     return "".join(c if c.isalnum() or c in "._-" else "-" for c in "_".join(parts))
 
@@ -93,15 +102,15 @@ _MISSING = object()
 
 
 def _row(case: str, params: dict, counts=None, label: str | None = None, settings=None) -> Row:
-    full = {**BASE.get(case, {}), **params}
-    counts = tuple(counts) if counts else (SERIES if case in BASE else PROBE_SERIES)
+    full = {**base_of(case), **params}
+    counts = tuple(counts) if counts else (SERIES if base_of(case) else PROBE_SERIES)
     return Row(label or label_of(case, full), case, full, counts, "f32", dict(settings or {}))
 
 
-# the standard cases: camera images that every adapter (Mitsuba included) can render
-STANDARD = [_row("interior_sphere", {"rho": 0.5}), _row("interior_sphere", {"rho": 0.9}),
-            _row("convex_furnace", {}), _row("generalized_furnace", {})]
-STIFF = _row("interior_sphere", {"rho": 0.99}, (4, 16, 64))
+# the standard rows (each case's COMPARE_ROWS: camera images that every adapter, Mitsuba included, can render)
+# and those of --stiff (COMPARE_STIFF), in case order
+STANDARD = [_row(name, p) for name, c in analytic_cases.CASES.items() for p in c.compare_rows]
+STIFF = [_row(name, p, STIFF_SERIES) for name, c in analytic_cases.CASES.items() for p in c.compare_stiff]
 
 
 def _check_case(case: str, field_name: str) -> None:
@@ -261,7 +270,7 @@ def check_settings(rows: list[Row], renderers) -> None:
 
 
 def _default_rows(cases, stiff) -> list[Row]:
-    rows = list(STANDARD) + ([STIFF] if stiff else [])
+    rows = list(STANDARD) + (list(STIFF) if stiff else [])
     if cases:
         sel = [r for r in rows if r.case in cases]
         for c in cases:
@@ -312,7 +321,7 @@ def parse_renderers(text: str) -> list[adapters.Adapter]:
     return [adapters.get(s) for s in specs]
 
 
-DEFAULT_MODEL = "fredholm closed form"
+DEFAULT_MODEL = CLOSED_FORM
 
 
 @dataclass
@@ -442,16 +451,10 @@ def choose_budget(n0: int, mdb0: float, seconds0: float | None, target: float, f
 
 
 def model_of(ad, row: Row, r) -> tuple[str, np.ndarray, bool]:
-    """(the model definition judged, the expected image, whether it is the case's own closed form). An adapter
-    whose renderer defines a model differently (Mitsuba's separable Smith G) says which definition it is judged
-    against (`model_definition(case, params)`, or Rendered.info["model"]) and gives its expected image
-    (`expected(case, params)`); otherwise the case's closed form is judged."""
-    own = analytic_cases.get(row.case).expected(**row.params)
-    model = ad.model_definition(row.case, dict(row.params)) or r.info.get("model") or DEFAULT_MODEL
-    g = ad.expected(row.case, dict(row.params))
-    e = own if g is None else np.asarray(g, np.float64)
-    same = e.shape == own.shape and bool(np.array_equal(e, own))
-    return str(model), (own if same else e), same
+    """(the model definition judged, the expected image, whether it is the case's own closed form) for a row's
+    render `r`: fredholm/adapters/model.py's `judged` (the adapter's model_definition and expected, else the
+    case's closed form)."""
+    return judged(ad, row.case, row.params, r.info)
 
 
 def _recap(run: Run, counts: tuple, j: int, cap: float) -> tuple:

@@ -3,7 +3,8 @@
 The answer is derived by attempting the translation (an adapter's ``translate(case, params)``, which raises with
 the reason), never from a hand-kept list: a case that a change to the adapter starts (or stops) translating
 changes the matrix. Rows are each case at its defaults, and one row per value of the choice parameters that
-change the scene's model (``bsdf``, ``geometry``), since those translate separately. Renderers without a
+change the scene's model (``bsdf``, ``geometry``), since those translate separately, each with the other
+parameters the case says that choice needs (its ``CHOICE_COMPANIONS``). Renderers without a
 ``translate`` (the reference tracer, exr:DIR) run every case and are listed as such.
 """
 
@@ -13,12 +14,6 @@ import json
 import tempfile
 
 ROW_CHOICES = ("bsdf", "geometry")
-
-
-# what a choice needs of the case's other parameters to be a valid scene (the case says so when it refuses)
-COMPANIONS = {("bsdf_furnace", "bsdf", "dielectric"): {"albedo": 1.0},
-              ("bsdf_furnace", "bsdf", "rough_dielectric"): {"geometry": "disk", "albedo": 1.0},
-              ("bsdf_furnace", "geometry", "disk"): {"bsdf": "rough_dielectric", "albedo": 1.0}}
 
 
 def rows() -> list[tuple[str, dict]]:
@@ -33,7 +28,7 @@ def rows() -> list[tuple[str, dict]]:
             if par is None or not par.choices:
                 continue
             for v in par.choices:
-                p = {key: v, **COMPANIONS.get((name, key, v), {})}
+                p = {key: v, **mod.choice_companions.get((key, v), {})}
                 if v == par.default or (name, p) in out:
                     continue
                 try:

@@ -65,11 +65,11 @@ class OldStyle(adapters.Adapter):
 
 def test_labels_are_derived_from_case_and_parameters():
     """One function names every row: the standard rows keep their labels, a --set row is named by what differs
-    from the case's BASE, in name order; the label is a file stem."""
-    assert [r.label for r in compare.STANDARD] == ["interior_sphere_rho0.5", "interior_sphere_rho0.9",
-                                                 "convex_furnace", "generalized_furnace"]
-    assert compare.STIFF.label == "interior_sphere_rho0.99"
-    assert all(r.label == compare.label_of(r.case, r.params) for r in compare.STANDARD + [compare.STIFF])
+    from the case's COMPARE_BASE, in name order; the label is a file stem."""
+    assert [r.label for r in compare.STANDARD] == ["convex_furnace", "generalized_furnace",
+                                                 "interior_sphere_rho0.5", "interior_sphere_rho0.9"]
+    assert [r.label for r in compare.STIFF] == ["interior_sphere_rho0.99"]
+    assert all(r.label == compare.label_of(r.case, r.params) for r in compare.STANDARD + compare.STIFF)
     assert compare.label_of("interior_sphere", {"width": 32, "height": 32, "rho": 0.9, "max_depth": 1}) == \
         "interior_sphere_max_depth1_rho0.9"
     assert compare.label_of("interior_sphere", {"rho": [0.2, 0.4, 0.6], "nee": True, "width": 16}) == \

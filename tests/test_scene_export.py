@@ -1,5 +1,6 @@
 """The renderer-neutral scene export (fredholm/adapters/scene_export.py): frames, meshing, and the expected values
-for the meshes actually sent. No renderer needed."""
+for the meshes actually sent (the cases' tessellation hooks, applied by fredholm/adapters/model.py). No renderer
+needed."""
 
 import numpy as np
 import pytest
@@ -7,6 +8,7 @@ import pytest
 import analytic_cases
 from analytic_cases import convex_furnace, mesh_furnace
 from fredholm.adapters import NotTranslatable, not_translatable
+from fredholm.adapters import model
 from fredholm.adapters import scene_export as se
 from reference_renderer.scene import Camera, Emission, Material, Scene, Sphere
 
@@ -72,8 +74,9 @@ def test_interior_furnace_keeps_its_closed_form_and_the_camera_inside():
     ex = se.export(analytic_cases.get("interior_sphere").scene(**p))
     (sh,) = ex.shapes
     assert sh.kind == "sphere" and not sh.exact and sh.emission is not None and not sh.emission.two_sided
-    assert np.array_equal(se.expected("interior_sphere", p, ex), analytic_cases.get("interior_sphere").expected(**p))
-    assert "any closed enclosure" in se.mesh_note("interior_sphere")
+    assert np.array_equal(model.tessellated("interior_sphere", p, ex),
+                          analytic_cases.get("interior_sphere").expected(**p))
+    assert "any closed enclosure" in analytic_cases.get("interior_sphere").tessellation
     # a camera inside the sphere but outside its inscribed polyhedron cannot see the enclosure from inside
     d = se.unit(sh.triangles[0].mean(0))   # towards a face's centre, just inside the sphere, beyond the face
     s = Scene(sensor=Camera(position=tuple(0.9999 * d), look_at=(0, 0, 0)), materials={"w": Material()},
@@ -86,7 +89,7 @@ def test_convex_furnace_expected_is_the_icospheres_coverage():
     """The mesh's coverage, not the disk's: its total is the projected hull's area (a polygon inside the disk)."""
     p = {"width": 32}
     ex = se.export(convex_furnace.scene(**p), subdivisions=2)
-    e = se.expected("convex_furnace", p, ex)
+    e = model.tessellated("convex_furnace", p, ex)
     q = convex_furnace.params(**p)
     c = (q["L_env"] - e[..., 1]) / (q["L_env"] * (1 - q["rho"]))
     h = q["view"] / q["width"]
@@ -97,13 +100,13 @@ def test_convex_furnace_expected_is_the_icospheres_coverage():
     assert np.all(c <= disk + 1e-12) and (disk - c).max() > 1e-3   # the rim pixels lose coverage
     # finer meshes move towards the disk
     ex4 = se.export(convex_furnace.scene(**p), subdivisions=4)
-    c4 = (q["L_env"] - se.expected("convex_furnace", p, ex4)[..., 1]) / (q["L_env"] * (1 - q["rho"]))
+    c4 = (q["L_env"] - model.tessellated("convex_furnace", p, ex4)[..., 1]) / (q["L_env"] * (1 - q["rho"]))
     assert np.abs(c4 - disk).sum() < np.abs(c - disk).sum() / 10
 
 
 def test_exact_meshes_keep_the_cases_closed_form():
     ex = se.export(mesh_furnace.scene())
-    assert np.array_equal(se.expected("mesh_furnace", {}, ex), mesh_furnace.expected())
+    assert np.array_equal(model.tessellated("mesh_furnace", {}, ex), mesh_furnace.expected())
 
 
 @pytest.mark.parametrize("case,why", [("moving_box", "motion"), ("time_emission", "motion blur"),
@@ -119,7 +122,38 @@ def test_why_not_gives_the_reason(case, why):
 def test_no_closed_form_for_a_tessellated_probe_scene():
     ex = se.export(analytic_cases.get("mirror_sphere").scene())
     with pytest.raises(se.NotExportable, match="analytic sphere"):
-        se.expected("mirror_sphere", {}, ex)
+        model.tessellated("mirror_sphere", {}, ex)
+
+
+def test_the_cases_hooks_decide_what_survives_the_tessellation():
+    """No table of case names: a copy of interior_sphere without its TESSELLATION argument is not exportable,
+    with it the closed form is kept, and a `tessellated` hook's NoClosedForm is the reason given."""
+    import types
+
+    from analytic_cases.case import NoClosedForm
+    from analytic_cases import interior_sphere
+
+    mod = types.ModuleType("interior_sphere_copy", interior_sphere.__doc__)
+    mod.__dict__.update({k: getattr(interior_sphere, k) for k in ("PARAMETERS", "params", "expected")})
+    mod.NAME = "interior_sphere_copy"
+    mod.scene = interior_sphere.scene
+    analytic_cases.register(mod)
+    try:
+        p = {"width": 4, "height": 4}
+        ex = se.export(interior_sphere.scene(**p))
+        with pytest.raises(se.NotExportable, match="analytic sphere"):
+            model.tessellated("interior_sphere_copy", p, ex)
+        mod.TESSELLATION = "any enclosure"
+        assert np.array_equal(model.tessellated("interior_sphere_copy", p, ex), interior_sphere.expected(**p))
+
+        def refuse(expected, ex, **o):
+            raise NoClosedForm("the copy refuses")
+
+        mod.tessellated = refuse
+        with pytest.raises(se.NotExportable, match="the copy refuses"):
+            model.tessellated("interior_sphere_copy", p, ex)
+    finally:
+        del analytic_cases.CASES["interior_sphere_copy"]
 
 
 def test_spectra_reduce_by_the_tracers_rule():
@@ -135,7 +169,7 @@ def test_spectra_reduce_by_the_tracers_rule():
 def test_every_shape_kind_has_its_triangle_form_and_bounds():
     """The neutral description covers the shape registry: a kind added to reference_renderer.shapes.KINDS without
     an entry here fails this test instead of a render."""
-    from fredholm.adapters import scene_export
+    from fredholm.adapters import scene_export, tessellate
     from reference_renderer.shapes import KINDS
 
-    assert set(scene_export._MESHES) == set(KINDS) == set(scene_export._CORNERS)
+    assert set(tessellate.MESHES) == set(KINDS) == set(scene_export._CORNERS)

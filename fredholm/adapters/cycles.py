@@ -71,7 +71,6 @@ between-pixel spread of its residuals.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -89,8 +88,9 @@ from reference_renderer.moments import Moments
 from ..options import choice, count, nonneg, on_off, parse_spec_settings, unit_interval
 
 from .base import Adapter, NotTranslatable, Rendered, Request
-from . import cycles_models, scene_export
-from .scene_export import REDUCED, reduce_rgb, same_coverage
+from . import cycles_models, probe_cameras, scene_export
+from .colour_reduction import reduce_rgb, srgb_to_xyz
+from .model import ExportModel, judged_in_xyz
 
 BPY_VERSION = "5.0.1"
 ENV_VAR = "FREDHOLM_CYCLES_PYTHON"
@@ -424,24 +424,23 @@ def motion_keys(motion, shutter) -> list[dict] | None:
 
 
 # Probes. Cycles has no radiance sensor: each radiance probe is a tiny orthographic camera along its ray, judged
-# against the exact coverage mix of the facets under its footprint (scene_export.probe_view, shared with LuxCore).
+# against the exact coverage mix of the facets under its footprint (probe_cameras.probe_view, shared with LuxCore).
 # Blender's film is at least 4 × 4 pixels (the hard minimum of render.resolution_x/y: a 2 × 2 request renders
 # 4 × 4), so Cycles' probe cameras are 4 × 4 over the same footprint; the probe's value, the mean of the pixels
-# that tile the footprint, has the same expected value (scene_export.probe_view) whatever their number
-PROBE_PIXELS = max(scene_export.PROBE_PIXELS, 4)
-PROBE_FOOTPRINT = scene_export.PROBE_FOOTPRINT
-PROBE_CASES = scene_export.PROBE_CASES
+# that tile the footprint, has the same expected value (probe_cameras.probe_view) whatever their number
+PROBE_PIXELS = max(probe_cameras.PROBE_PIXELS, 4)
+PROBE_FOOTPRINT = probe_cameras.PROBE_FOOTPRINT
 
 
-def _probe_camera(view: scene_export.ProbeView, ex: scene_export.Export) -> dict:
+def _probe_camera(view: probe_cameras.ProbeView, ex: scene_export.Export) -> dict:
     return {"kind": "orthographic", "right": view.right.tolist(), "up": view.up.tolist(),
             "forward": view.forward.tolist(), "origin": view.origin.tolist(), "fov_y": None,
             "view_width": float(view.width), "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
 
 
-def probe_views(ex: scene_export.Export) -> list[scene_export.ProbeView]:
+def probe_views(ex: scene_export.Export) -> list[probe_cameras.ProbeView]:
     """One certified probe camera per radiance probe (irradiance probes are not translated)."""
-    return scene_export.probe_views(ex, "Cycles")
+    return probe_cameras.probe_views(ex, "Cycles")
 
 
 def translate_export(ex: scene_export.Export, options: dict | None = None) -> dict:
@@ -487,8 +486,8 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
 
 
 def probe_expected(case: str, params: dict, ex: scene_export.Export, options: dict | None = None) -> np.ndarray:
-    """The expected probe values (1, N, 3) for the tessellation sent and the certified footprints (PROBE_CASES),
-    with Blender's definition of the material (cycles_models.albedo) for the nodes the options choose."""
+    """The expected probe values (1, N, 3) for the tessellation sent and the certified footprints (the case's
+    expected_probe_cameras, probe_cameras.probe_expected), with Blender's definition of the material (cycles_models.albedo) for the nodes the options choose."""
     def albedo(name, mu):
         return cycles_models.albedo(material(name, ex.materials[name], options), mu)
 
@@ -501,17 +500,13 @@ def probe_expected(case: str, params: dict, ex: scene_export.Export, options: di
             raise NotTranslatable("rough glass: its furnace closed form is the plane's (geometry=disk), where "
                                   "no light scatters twice")
 
-    return scene_export.probe_expected(case, ex, albedo, "Cycles")
+    return probe_cameras.probe_expected(case, ex, albedo, "Cycles")
 
 
 def camera_seeds(seed: int, cameras: int) -> list[int]:
-    """Cycles' seed for each probe camera of one replica. The probe cameras are separate renders of the same
-    4 × 4 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
-    for all of them the probes would draw the same numbers, correlated, where the row's pooled test takes them as
-    independent (LuxCore's adapter measured a mean correlation of 0.47 between bsdf_furnace's Lambert probes
-    so). Camera 0 keeps the replica's seed; the others take the first 4 bytes of SHA-256 of "seed/camera"."""
-    return [int(seed) % 2 ** 31] + [int.from_bytes(hashlib.sha256(f"{int(seed)}/{j}".encode()).digest()[:4], "little")
-                                    % 2 ** 31 for j in range(1, cameras)]
+    """Cycles' seed for each probe camera of one replica: probe_cameras.camera_seeds (camera 0 the replica's
+    own) in Cycles' range [0, 2³¹)."""
+    return [s % 2 ** 31 for s in probe_cameras.camera_seeds(seed, cameras)]
 
 
 def write_job(job: dict, ex: scene_export.Export, folder: Path, spp: int, seeds: list[int]) -> Path:
@@ -544,7 +539,7 @@ def read_rgb(path: Path) -> np.ndarray:
         return np.stack([np.asarray(ch[c].pixels, np.float64) for c in "RGB"], axis=-1)
 
 
-class CyclesAdapter(Adapter):
+class CyclesAdapter(ExportModel, Adapter):
     def __init__(self, arg: str | None = None):
         self.options = parse_settings(arg)
         r = self.options.get("replicas", REPLICAS)
@@ -593,45 +588,33 @@ class CyclesAdapter(Adapter):
         self.expected(case, params, ex)   # a case whose closed form does not survive the meshing is not translatable
         return job
 
-    def expected(self, case: str, params: dict, ex: scene_export.Export | None = None) -> np.ndarray:
-        """The expected image for the meshes sent and the depth Cycles renders (effective_depth); for a scene
-        with spectra, the case's closed form for an RGB renderer (`expected_reduced`) with the reduction sent."""
+    # -- the model judged (fredholm/adapters/model.py): Blender's definitions of the nodes sent, the depth Cycles
+    # renders (effective_depth), the probes through Blender's albedo of the node
+    renderer = "Cycles"
+
+    def closed_form_params(self, case: str, params: dict, ex: scene_export.Export) -> dict:
         import analytic_cases
 
-        mod = analytic_cases.get(case)
-        ex = ex or self.export(case, params)
-        if isinstance(ex.sensor, scene_export.Probes):
-            return probe_expected(case, params, ex, self.options)
         p = dict(params)
-        if "max_depth" in mod.PARAMETERS and ex.max_depth != 0:
+        if "max_depth" in analytic_cases.get(case).PARAMETERS and ex.max_depth != 0:
             p["max_depth"] = effective_depth(ex.max_depth)
-        if not mod.scene(**params).spectral:
-            return scene_export.expected(case, p, ex)
-        if mod.expected_reduced is None:
-            raise NotTranslatable(f"{case}: a spectral scene without a closed form for an RGB renderer "
-                                  "(expected_reduced)")
-        if case not in scene_export.SHAPE_INDEPENDENT:
-            same_coverage(case, p, ex)
-        # judged in XYZ, the spectral case's channels (its ΔE2000 check reads them so): Cycles' linear sRGB
-        # image and this closed form both go through the inverse of the tracer's XYZ → sRGB matrix
-        return mod.expected_reduced(reduce_rgb, **p) @ scene_export.srgb_to_xyz().T
+        return p
 
-    def model_definition(self, case: str, params: dict) -> str:
-        ex = self.export(case, params)
-        mats = "; ".join(material(k, m, self.options)["model"] for k, m in ex.materials.items())
-        import analytic_cases
+    def expected_probes(self, case: str, params: dict, ex: scene_export.Export) -> np.ndarray:
+        return probe_expected(case, params, ex, self.options)
 
-        note = scene_export.mesh_note(case) or (
-            "convex furnace: the view lies inside the icosphere's silhouette (coverage 1 in every pixel, as the "
-            "sphere's)" if case == "colorchecker_furnace" else "every shape sent exactly")
-        if analytic_cases.get(case).scene(**params).spectral:
-            note = f"{REDUCED}; {note}"
+    def material_definitions(self, ex: scene_export.Export) -> str:
+        return "; ".join(material(k, m, self.options)["model"] for k, m in ex.materials.items())
+
+    def notes(self, case: str, params: dict, ex: scene_export.Export) -> list[str]:
+        out = []
         if any(sh.motion is not None for sh in ex.shapes):
-            note += ("; motion blur: linear object keyframes, flat shutter over [t0, t1] (Blender frames 1 + t), "
-                     "the case's closed form")
-        depth = ("" if ex.max_depth >= 0 else f"; depth {MAX_BOUNCES} bounces = {MAX_BOUNCES + 1} scattering "
-                 "events, the closed form truncated there")
-        return f"{mats}; {note}{depth}"
+            out.append("motion blur: linear object keyframes, flat shutter over [t0, t1] (Blender frames 1 + t), "
+                       "the case's closed form")
+        if ex.max_depth < 0:
+            out.append(f"depth {MAX_BOUNCES} bounces = {MAX_BOUNCES + 1} scattering events, the closed form "
+                       "truncated there")
+        return out
 
     # -- rendering
     def render_request(self, request: Request) -> Rendered:
@@ -681,12 +664,10 @@ class CyclesAdapter(Adapter):
         build = (t_build + float(res["build_seconds"])) / len(seeds)   # shared by the renders
         out = []
         per = spp * PROBE_PIXELS ** 2 if job.get("probe_cameras") else spp   # samples behind one value
-        import analytic_cases
-
-        spectral = analytic_cases.get(request.case).scene(**request.params).spectral
+        spectral = judged_in_xyz(request.case, request.params)
         for rgb, sec, seed in zip(rgbs, res["render_seconds"], seeds):
             if spectral:   # the case's channels are X, Y, Z (see expected)
-                rgb = rgb @ scene_export.srgb_to_xyz().T
+                rgb = rgb @ srgb_to_xyz().T
             shape = rgb.shape
             nan = np.isnan(rgb).astype(np.uint64)
             inf = np.isinf(rgb).astype(np.uint64)

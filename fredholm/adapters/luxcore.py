@@ -78,7 +78,7 @@ shutter, irradiance probes (no cosine-weighted sensor), probes of cases other th
 the materials with no derived LuxCore expected value (roughglass below α = 0.1 or η = 1.2 or on a curved mesh, a
 tinted conductor or dielectric, Beckmann, Phong, mirror, the compensated conductor: `material_spec` says which and
 why), and closed
-forms that do not survive the tessellation (scene_export.expected).
+forms that do not survive the tessellation (fredholm/adapters/model.py, `tessellated`).
 """
 
 from __future__ import annotations
@@ -99,7 +99,10 @@ from reference_renderer.moments import Moments
 
 from ..options import choice, count, open_unit_interval, parse_spec_settings
 from . import luxcore_models as lm
+from . import probe_cameras as pc
 from . import scene_export as se
+from .colour_reduction import reduce_rgb, srgb_to_xyz
+from .model import ExportModel, judged_in_xyz
 from .base import Adapter, NotTranslatable, Rendered, Request
 
 EXTRA_FIX = "pip install -e '.[luxcore]' (or make luxcore)"
@@ -156,7 +159,7 @@ def _vec(v) -> str:
 def _rgb(value, what: str, role: str) -> tuple[float, float, float]:
     """The colour sent: scene_export.reduce_rgb (the tracer's RGB-mode reduction, negative channels set to 0:
     LuxCore's colours are reflectances and radiances, never negative), the `reduce` the expected value uses."""
-    c = tuple(float(x) for x in se.reduce_rgb(value, role))
+    c = tuple(float(x) for x in reduce_rgb(value, role))
     if any(not math.isfinite(x) for x in c):
         raise NotTranslatable(f"{what}: its linear sRGB {c} is not finite")
     return c
@@ -281,13 +284,13 @@ def camera_lines(v: se.View, up=None) -> list[str]:
 def probe_ups(ex: se.Export) -> list[np.ndarray]:
     """Each probe camera's up: a roll under which LuxCore's one-row offset (see the finding above) leaves the
     footprint's expected value unchanged (scene_export.shift_proof_ups with one pixel row, 1/PROBE_PIXELS)."""
-    return se.shift_proof_ups(ex, "LuxCore", 1.0 / se.PROBE_PIXELS)
+    return pc.shift_proof_ups(ex, "LuxCore", 1.0 / pc.PROBE_PIXELS)
 
 
 def probe_cameras(ex: se.Export) -> list[list[str]]:
     """One PROBE_PIXELS² orthographic camera per radiance probe (scene_export.probe_view), rolled by probe_ups."""
-    views = se.probe_views(ex, "LuxCore", 0.0, probe_ups(ex))
-    P = se.PROBE_PIXELS
+    views = pc.probe_views(ex, "LuxCore", 0.0, probe_ups(ex))
+    P = pc.PROBE_PIXELS
     out = []
     for x in views:
         frame = np.eye(4)   # look_at's columns: left = −right, up, forward, origin
@@ -367,12 +370,9 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
            "film.imagepipelines.0.0.type": '"NOP"',
            "film.outputs.0.type": '"RGB"', "film.outputs.0.filename": '"rgb.exr"',
            "film.outputs.1.type": '"SAMPLECOUNT"', "film.outputs.1.filename": '"n.exr"'}
-    # one seed per camera: the probe cameras are separate renders of one child, and with one seed they would
-    # draw the same random numbers (correlated probes: a mean correlation of 0.47 between bsdf_furnace's Lambert
-    # probes over 8 renders, measured), which the row's pooled test takes as independent; camera 0 keeps the
-    # request's seed, the others a multiplicative hash of (seed, camera)
-    seeds = [1 + seed % (2 ** 31 - 2)] + [1 + (seed * 2654435761 + k * 40503 * 65599) % (2 ** 31 - 2)
-                                          for k in range(1, len(cameras))]
+    # one seed per camera (probe_cameras.camera_seeds: the probe cameras are separate renders of one child), in
+    # LuxCore's range [1, 2³¹ − 2]
+    seeds = [1 + s % (2 ** 31 - 2) for s in pc.camera_seeds(seed, len(cameras))]
     return {"scene": "\n".join(lines) + "\n", "cameras": ["\n".join(c) + "\n" for c in cameras], "seeds": seeds,
             "probes": isinstance(ex.sensor, se.Probes), "config": "\n".join(f"{k} = {x}" for k, x in cfg.items()) + "\n",
             "meshes": meshes, "settings": {k: x.strip('"') for k, x in cfg.items() if not k.startswith("film.outputs")}}
@@ -422,7 +422,7 @@ def why_not(scene) -> str | None:
     return None
 
 
-class LuxCoreAdapter(Adapter):
+class LuxCoreAdapter(ExportModel, Adapter):
     """PATHCPU in a child process; no per-pixel variance (`replicas` renders give it, fredholm/replicas.py)."""
 
     def __init__(self, arg: str | None = None):
@@ -430,60 +430,54 @@ class LuxCoreAdapter(Adapter):
         self.replicas = self.settings["replicas"] if self.settings["replicas"] > 1 else None
         self.name = "luxcore" + (f":{arg}" if arg else "")
         self._ex: dict = {}
+        self._expected: dict = {}
 
     def available(self) -> tuple[bool, str]:
         if luxcore_version() is None:
             return False, f"pyluxcore is not installed ({EXTRA_FIX})"
         return True, ""
 
-    def _export(self, case: str, params: dict) -> tuple[se.Export, np.ndarray]:
+    def export(self, case: str, params: dict) -> se.Export:
+        """The export of the case (cached), translated once so that what LuxCore cannot express is refused."""
         import analytic_cases
 
         key = (case, json.dumps(params, sort_keys=True, default=str))
         if key not in self._ex:
-            mod = analytic_cases.get(case)
-            ex = se.export(mod.scene(**params), motion=True)
+            ex = se.export(analytic_cases.get(case).scene(**params), motion=True)
             translate(ex, self.settings, 4, 1)
-            if mod.spectral:
-                # an RGB renderer's closed form with the reduction sent (clamped), judged in XYZ
-                if mod.expected_reduced is None:
-                    raise NotTranslatable(f"{case}: a spectral scene without a closed form for an RGB renderer "
-                                          "(expected_reduced)")
-                if case not in se.SHAPE_INDEPENDENT:
-                    se.same_coverage(case, params, ex)
-                e = mod.expected_reduced(se.reduce_rgb, **params) @ se.srgb_to_xyz().T
-            elif isinstance(ex.sensor, se.Probes):
-                e = se.probe_expected(case, ex, lambda name, mu: albedo(ex.materials[name], mu), "LuxCore",
-                                      ups=probe_ups(ex))
-            else:
-                e = se.expected(case, params, ex)
-            self._ex[key] = (ex, e)
+            self._ex[key] = ex
         return self._ex[key]
 
     def translate(self, case: str, params: dict) -> dict:
-        ex, _ = self._export(case, params)
-        return translate(ex, self.settings, 4, 1)
+        self.expected(case, params)   # a case whose closed form does not survive the export is not translatable
+        return translate(self.export(case, params), self.settings, 4, 1)
 
-    def expected(self, case: str, params: dict) -> np.ndarray:
-        return self._export(case, params)[1]
+    # -- the model judged (fredholm/adapters/model.py): LuxCore's definitions of the materials sent, the probes
+    # through their albedo under LuxCore's sampling (`albedo`)
+    renderer = "LuxCore"
 
-    def model_definition(self, case: str, params: dict) -> str:
-        import analytic_cases
+    def expected(self, case: str, params: dict, ex: se.Export | None = None) -> np.ndarray:
+        key = (case, json.dumps(params, sort_keys=True, default=str))
+        if key not in self._expected:
+            self._expected[key] = ExportModel.expected(self, case, params, ex or self.export(case, params))
+        return self._expected[key]
 
-        mod = analytic_cases.get(case)
-        if isinstance(self._export(case, params)[0].sensor, se.Probes):
-            how = (se.PROBE_CASES[case] + "; probes as 2x2-pixel orthographic cameras, each rolled so that "
-                   "LuxCore's one-row image offset leaves its footprint's expected value unchanged")
-        else:
-            how = se.mesh_note(case) or "the case's closed form (its meshes are exact)"
-        if mod.expected_reduced is not None:
-            how += "; spectra reduced to linear sRGB by the tracer's rule (scene_export.to_rgb), judged in XYZ"
-        kinds = sorted({material_spec(n, m)["type"] for n, m in self._export(case, params)[0].materials.items()})
-        return "; ".join(MODEL_NOTES[k] for k in kinds) + "; " + how
+    def probe_albedo(self, ex: se.Export):
+        return lambda name, mu: albedo(ex.materials[name], mu)
+
+    def probe_ups(self, ex: se.Export) -> list[np.ndarray]:
+        return probe_ups(ex)
+
+    def material_definitions(self, ex: se.Export) -> str:
+        return "; ".join(MODEL_NOTES[k] for k in sorted({material_spec(n, m)["type"] for n, m in ex.materials.items()}))
+
+    def notes(self, case: str, params: dict, ex: se.Export) -> list[str]:
+        if isinstance(ex.sensor, se.Probes):
+            return ["probes as 2x2-pixel orthographic cameras, each rolled so that LuxCore's one-row image offset "
+                    "leaves its footprint's expected value unchanged"]
+        return []
 
     def render_request(self, req: Request) -> Rendered:
-        import analytic_cases
-
         if req.samples is not None and req.samples[0] != 0:
             raise NotImplementedError(f"{self.name} renders [0, spp) only, not the sample range {req.samples}")
         if not req.count:
@@ -491,8 +485,7 @@ class LuxCoreAdapter(Adapter):
         ok, why = self.available()
         if not ok:
             raise NotTranslatable(why)
-        mod = analytic_cases.get(req.case)
-        ex, _ = self._export(req.case, dict(req.params))
+        ex = self.export(req.case, dict(req.params))
         t0 = time.perf_counter()
         job = translate(ex, self.settings, req.count, req.seed)
         rgb, n, seconds, version, build = run_job(job, t0)
@@ -500,8 +493,8 @@ class LuxCoreAdapter(Adapter):
             # each probe: the mean of its camera's pixel means (each unbiased for its pixel's box mean, whatever
             # its count), over the samples of all its pixels
             rgb, n = rgb.mean(axis=(1, 2))[None], n.sum(axis=(1, 2))[None]
-        if mod.spectral:   # judged in XYZ (the case's channels)
-            rgb = rgb @ se.srgb_to_xyz().T
+        if judged_in_xyz(req.case, req.params):   # judged in XYZ (the case's channels)
+            rgb = rgb @ srgb_to_xyz().T
         nn = np.repeat(n[..., None], 3, -1).astype(np.uint64)
         nan = np.isnan(rgb).astype(np.uint64)
         inf = np.isinf(rgb).astype(np.uint64)

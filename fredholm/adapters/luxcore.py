@@ -313,7 +313,7 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
                                   "plane only (bsdf_furnace geometry=disk)")
     if isinstance(ex.sensor, se.Probes):
         cameras = probe_cameras(ex)
-        v = se.View("orthographic", np.eye(4), se.PROBE_PIXELS, se.PROBE_PIXELS, view_width=1.0)
+        v = se.View("orthographic", np.eye(4), pc.PROBE_PIXELS, pc.PROBE_PIXELS, view_width=1.0)
     else:
         v = ex.sensor
         cameras = [camera_lines(v)]

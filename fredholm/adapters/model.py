@@ -92,7 +92,7 @@ def survival_note(case: str, ex: Export) -> str:
     """How the case's closed form survives the export, in words: its probe-camera or tessellation argument."""
     c = analytic_cases.get(case)
     if isinstance(ex.sensor, Probes):
-        return c.probe_cameras or "the case's probe closed form"
+        return c.probe_cameras or "no closed form derived for its probe cameras"
     return c.tessellation or EXACT
 
 

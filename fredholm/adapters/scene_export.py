@@ -28,10 +28,9 @@ import numpy as np
 from reference_renderer.scene import Camera, Probe, Scene
 
 from .base import NotTranslatable
-# the names adapters and tests reach through this module (each defined in its own module)
-from .colour_reduction import REDUCED, reduce_rgb, srgb_to_xyz, to_rgb  # noqa: F401
-from .probe_cameras import (PROBE_FOOTPRINT, PROBE_PIXELS, ProbeView, camera_seeds, clip_square,  # noqa: F401
-                            polygon_area, probe_expected, probe_view, probe_views, shift_proof_ups)
+# names callers reach through this module, each defined in the module of its concept
+from .colour_reduction import reduce_rgb, srgb_to_xyz, to_rgb  # noqa: F401
+from .probe_cameras import PROBE_FOOTPRINT, PROBE_PIXELS, clip_square, polygon_area, probe_expected  # noqa: F401
 from .tessellate import (DISK_SEGMENTS, MESHES, SPHERE_SUBDIVISIONS, Emitter, Shape, disk_polygon,  # noqa: F401
                          icosphere, inside_convex, tangent_frame, unit)
 

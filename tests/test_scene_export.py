@@ -173,3 +173,30 @@ def test_every_shape_kind_has_its_triangle_form_and_bounds():
     from reference_renderer.shapes import KINDS
 
     assert set(tessellate.MESHES) == set(KINDS) == set(scene_export._CORNERS)
+
+
+def _case_name_literals(source: str) -> list[str]:
+    """The string constants of `source` that are exactly a case's name (docstrings and messages that mention a
+    case in a sentence are not names)."""
+    import ast
+
+    return [n.value for n in ast.walk(ast.parse(source))
+            if isinstance(n, ast.Constant) and isinstance(n.value, str) and n.value in analytic_cases.CASES]
+
+
+def test_no_table_of_case_names_outside_the_cases():
+    """What an outside renderer is judged against, compare's rows and coverage's rows come from the cases' hooks:
+    no module of the harness's model path names a case (the adapters' own *_models.py and the Mitsuba adapter,
+    whose models are split out separately, aside). The finder itself catches a planted table."""
+    from pathlib import Path
+
+    import fredholm
+
+    root = Path(fredholm.__file__).parent
+    files = [root / "compare.py", root / "coverage.py"] + [
+        f for f in sorted((root / "adapters").glob("*.py"))
+        if not f.stem.endswith("_models") and not f.stem.startswith("mitsuba")]
+    found = {f.name: _case_name_literals(f.read_text()) for f in files}
+    assert not any(found.values()), found
+    assert _case_name_literals('NOTES = {"convex_furnace": "planted"}\n"""a docstring naming convex_furnace"""') == \
+        ["convex_furnace"]

@@ -4,20 +4,16 @@ A radiance probe (origin o, direction d: it reads L(o, −d)) becomes an orthogr
 d, PROBE_PIXELS × PROBE_PIXELS pixels over a square footprint of width w = PROBE_FOOTPRINT × the scene's size
 centred on the probe's ray. The probe's value is the mean of its P² pixels, i.e. the box mean of the radiance
 leaving along −d over the whole footprint (the pixels tile it). Its expected value is computed for the mesh
-actually sent (`probe_view`): in a scene of one convex mesh in a furnace the front-facing faces' projections
-along d tile the silhouette without overlap, and on a flat face the leaving radiance is the same at every point
-(one normal, one view direction: a(μ_f) L_env), so
-    E[probe] = Σ_f c_f a(μ_f) L_env + (1 − Σ_f c_f) L_env,
-with c_f the exact fraction of the square covered by face f's projection (Sutherland–Hodgman clipping in
-float64). A footprint inside one facet gives its a(μ_f) L_env; one on an edge (bsdf_furnace's probe at μ = 1
-lies on an edge of the icosahedron) or across the silhouette (its grazing probe) the exact mix. Each pixel's
-expectation is the box mean over its part, so their mean is unbiased for this value whatever the sampler does
-within a pixel. The variance comes from replicas (the spread of the probe's pixel mean between independent
+actually sent (`probe_view`): for one convex mesh seen from outside, the faces the probe sees and the exact
+fraction c_f of the square each covers (Sutherland–Hodgman clipping in float64), from which the case's
+``expected_probe_cameras`` gives the probe's value (bsdf_furnace's: Σ_f c_f a(μ_f) L_env + (1 − Σ_f c_f) L_env,
+a footprint inside one facet its a(μ_f) L_env, one on an edge or across the silhouette the exact mix). Each
+pixel's expectation is the box mean over its part, so their mean is unbiased for this value whatever the sampler
+does within a pixel. The variance comes from replicas (the spread of the probe's pixel mean between independent
 renders), whatever the correlation between pixels within one render.
 
-A case says how its closed form survives the probe cameras with its ``PROBE_CAMERAS`` note and its
-``expected_probe_cameras(views, albedo, env)`` hook (analytic_cases/case.py; bsdf_furnace's); `probe_expected`
-applies it to the certified footprints. `camera_seeds` is the seed of each probe camera of one render.
+`probe_expected` applies the case's hook (analytic_cases/case.py) to the certified footprints; `camera_seeds`
+is the seed of each probe camera of one render.
 """
 
 from __future__ import annotations

@@ -504,8 +504,11 @@ def probe_expected(case: str, params: dict, ex: scene_export.Export, options: di
 
 
 def camera_seeds(seed: int, cameras: int) -> list[int]:
-    """Cycles' seed for each probe camera of one replica: probe_cameras.camera_seeds (camera 0 the replica's
-    own) in Cycles' range [0, 2³¹)."""
+    """Cycles' seed for each probe camera of one replica. The probe cameras are separate renders of the same
+    4 × 4 pixels, and Cycles' random numbers are a function of the pixel, the sample and the seed: with one seed
+    for all of them the probes would draw the same numbers, correlated, where the row's pooled test takes them as
+    independent (the measured correlation: reports/renderers/evidence.md §4.2). Camera 0 keeps the replica's
+    seed; the others are probe_cameras.camera_seeds', in Cycles' range [0, 2³¹)."""
     return [s % 2 ** 31 for s in probe_cameras.camera_seeds(seed, cameras)]
 
 

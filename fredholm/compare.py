@@ -34,7 +34,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,26 +43,11 @@ import analytic_cases
 from reference_renderer.errors import InputError
 
 from . import adapters, calibration, cluster, metrics, replicas, tails
-from .adapters.model import CLOSED_FORM, judged
+from .adapters.model import judged
 from .options import parse_value
+from .runs import DEFAULT_MODEL, Row, Run  # noqa: F401 (compare.Row, compare.Run: the names callers know)
 from .gate import Check, check_seed, judge, tests_per_case
 from .stats import ROUNDING, detection_floor, power_at, sidak_level
-
-
-@dataclass(frozen=True)
-class Row:
-    label: str
-    case: str
-    params: dict
-    counts: tuple[int, ...]
-    precision: str = "f32"
-    settings: dict = field(default_factory=dict)   # renderer spec -> its settings for this row (--plan)
-
-    def settings_for(self, renderer: str) -> dict:
-        """This row's settings for a renderer: those under its exact spec, over those under its kind
-        (``mitsuba`` for ``mitsuba:scalar_rgb``)."""
-        kind = renderer.partition(":")[0]
-        return {**self.settings.get(kind, {}), **self.settings.get(renderer, {})}
 
 
 SERIES = (16, 64, 256)          # a case with a COMPARE_BASE (a camera at compare's resolution)
@@ -319,52 +304,6 @@ def parse_renderers(text: str) -> list[adapters.Adapter]:
     if not specs:
         raise InputError("--renderer", "empty", "write --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR")
     return [adapters.get(s) for s in specs]
-
-
-DEFAULT_MODEL = CLOSED_FORM
-
-
-@dataclass
-class Run:
-    """One renderer on one row: its series, the test on the largest count and the verdict."""
-
-    renderer: str
-    row: Row
-    status: str = "ok"          # ok | not translatable | failed | skipped (the renderer is not available here)
-    reason: str = ""
-    points: list = field(default_factory=list)   # per count: spp, seed, seconds, build_seconds, metrics
-    gate: dict | None = None
-    verdict: str = ""
-    verdict_text: str = ""
-    slope_spp: float = float("nan")
-    slope_time: float = float("nan")
-    has_variance: bool = True
-    flags: list = field(default_factory=list)    # run-level findings beside the verdict (variance miscalibrated)
-    info: dict = field(default_factory=dict)
-    budget: dict | None = None  # --detect: target, pilot, chosen count, the cap and what it let the row reach
-    model: str = DEFAULT_MODEL  # the model definition the expected values are of (the adapter says)
-    last: object = None         # the largest render's Rendered (images for the report; not serialised)
-
-    def summary(self) -> dict:
-        """The flat record of report.json: what was judged and what was measured."""
-        g = self.gate or {}
-        E, M = g.get("expected_mean"), g.get("measured_mean")
-        rel = rse = None
-        if g and E:
-            rel, rse = (M - E) / E, g["stderr"] / abs(E)
-        secs = self.points[-1]["render_seconds"] if self.points else None
-        return {"case": self.row.case, "parameters": self.row.params, "label": self.row.label,
-                "renderer": self.renderer, "verdict": self.verdict, "rel_bias": rel, "stderr": rse,
-                "z": g.get("z"), "p_value": g.get("p_value"), "min_detectable_bias": g.get("min_detectable_bias"),
-                "spp": g.get("spp"), "seconds": secs,
-                "total_seconds": sum(p["render_seconds"] or 0.0 for p in self.points) if self.points else None,
-                "model": self.model, "reason": self.reason or None}
-
-    def as_dict(self) -> dict:
-        return {**self.summary(), "row": self.row.label, "status": self.status, "points": self.points,
-                "gate": self.gate, "verdict_text": self.verdict_text, "budget": self.budget,
-                "convergence_slope_spp": self.slope_spp, "convergence_slope_time": self.slope_time,
-                "has_variance": self.has_variance, "flags": self.flags, "info": self.info}
 
 
 def verdict_of(g: dict, has_variance: bool) -> tuple[str, str]:

@@ -44,12 +44,13 @@ from reference_renderer.files import write_atomic
 
 from . import report_html as H
 from .report_html import COLOURS
+from .runs import Run
 from .report_plots import error_vs_time_figure, images_figure, png, renderer_colours, tonemap, z_image
 from .report_text import (WORDS, anchor, budget_lines, cell, headline, headline_head, headline_line, matrix,
                           params_text, renderer_summary, run_summary, tables, worst_verdict)
 
 # this module's interface: the builder, and the pieces of report_text/report_plots/report_html callers reach here
-__all__ = ["write", "rebuild", "load", "run_of", "environment", "to_json", "figures", "markdown", "html_page", "cell",
+__all__ = ["write", "rebuild", "load", "environment", "to_json", "figures", "markdown", "html_page", "cell",
            "matrix", "headline", "tables", "budget_lines", "renderer_summary", "params_text", "renderer_colours",
            "tonemap", "z_image", "COLOURS"]
 
@@ -233,27 +234,13 @@ def write(rep: dict, out: Path, title: str, command: str = "") -> dict:
     return _write_pages(rep, out, title, figs)
 
 
-def run_of(d: dict):
-    """A compare.Run from its report.json record (Run.as_dict), without its images (run.last is None)."""
-    from .compare import DEFAULT_MODEL, Row, Run
-
-    counts = tuple(p["spp"] for p in d.get("points") or []) or (0,)
-    row = Row(d["label"], d["case"], dict(d["parameters"] or {}), counts, (d.get("info") or {}).get("precision", "f32"))
-    return Run(d["renderer"], row, status=d["status"], reason=d.get("reason") or "", points=d.get("points") or [],
-               gate=d.get("gate"), verdict=d["verdict"], verdict_text=d.get("verdict_text", ""),
-               slope_spp=d.get("convergence_slope_spp", float("nan")),
-               slope_time=d.get("convergence_slope_time", float("nan")), has_variance=d.get("has_variance", True),
-               flags=list(d.get("flags") or []), info=dict(d.get("info") or {}), budget=d.get("budget"),
-               model=d.get("model") or DEFAULT_MODEL)
-
-
 def load(path: Path) -> dict:
     """A report.json read back into the dict compare.run returns (its runs as compare.Run), with its title,
     command and environment."""
     path = Path(path)
     try:
         d = json.loads(path.read_text())
-        return {**d, "runs": [run_of(x) for x in d["runs"]]}
+        return {**d, "runs": [Run.from_dict(x) for x in d["runs"]]}
     except FileNotFoundError:
         raise InputError("DIR", f"{path} does not exist", "give a directory that fredholm compare --out wrote")
     except (ValueError, KeyError, TypeError) as exc:

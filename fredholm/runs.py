@@ -1,0 +1,85 @@
+"""The records of a comparison: a plan row (`Row`: a case, its parameters, its sample counts and each renderer's
+settings) and one renderer's run on it (`Run`: its series, the test on its largest count, its verdict), with
+their report.json form (`Run.as_dict`, `Run.from_dict`). fredholm/compare.py makes them; fredholm/report.py
+writes and reads them back."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .adapters.model import CLOSED_FORM
+
+
+@dataclass(frozen=True)
+class Row:
+    label: str
+    case: str
+    params: dict
+    counts: tuple[int, ...]
+    precision: str = "f32"
+    settings: dict = field(default_factory=dict)   # renderer spec -> its settings for this row (--plan)
+
+    def settings_for(self, renderer: str) -> dict:
+        """This row's settings for a renderer: those under its exact spec, over those under its kind
+        (``mitsuba`` for ``mitsuba:scalar_rgb``)."""
+        kind = renderer.partition(":")[0]
+        return {**self.settings.get(kind, {}), **self.settings.get(renderer, {})}
+
+
+DEFAULT_MODEL = CLOSED_FORM
+
+
+@dataclass
+class Run:
+    """One renderer on one row: its series, the test on the largest count and the verdict."""
+
+    renderer: str
+    row: Row
+    status: str = "ok"          # ok | not translatable | failed | skipped (the renderer is not available here)
+    reason: str = ""
+    points: list = field(default_factory=list)   # per count: spp, seed, seconds, build_seconds, metrics
+    gate: dict | None = None
+    verdict: str = ""
+    verdict_text: str = ""
+    slope_spp: float = float("nan")
+    slope_time: float = float("nan")
+    has_variance: bool = True
+    flags: list = field(default_factory=list)    # run-level findings beside the verdict (variance miscalibrated)
+    info: dict = field(default_factory=dict)
+    budget: dict | None = None  # --detect: target, pilot, chosen count, the cap and what it let the row reach
+    model: str = DEFAULT_MODEL  # the model definition the expected values are of (the adapter says)
+    last: object = None         # the largest render's Rendered (images for the report; not serialised)
+
+    def summary(self) -> dict:
+        """The flat record of report.json: what was judged and what was measured."""
+        g = self.gate or {}
+        E, M = g.get("expected_mean"), g.get("measured_mean")
+        rel = rse = None
+        if g and E:
+            rel, rse = (M - E) / E, g["stderr"] / abs(E)
+        secs = self.points[-1]["render_seconds"] if self.points else None
+        return {"case": self.row.case, "parameters": self.row.params, "label": self.row.label,
+                "renderer": self.renderer, "verdict": self.verdict, "rel_bias": rel, "stderr": rse,
+                "z": g.get("z"), "p_value": g.get("p_value"), "min_detectable_bias": g.get("min_detectable_bias"),
+                "spp": g.get("spp"), "seconds": secs,
+                "total_seconds": sum(p["render_seconds"] or 0.0 for p in self.points) if self.points else None,
+                "model": self.model, "reason": self.reason or None}
+
+    def as_dict(self) -> dict:
+        return {**self.summary(), "row": self.row.label, "status": self.status, "points": self.points,
+                "gate": self.gate, "verdict_text": self.verdict_text, "budget": self.budget,
+                "convergence_slope_spp": self.slope_spp, "convergence_slope_time": self.slope_time,
+                "has_variance": self.has_variance, "flags": self.flags, "info": self.info}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Run":
+        """A Run from its report.json record (`as_dict`), without its images (`last` is None)."""
+        counts = tuple(p["spp"] for p in d.get("points") or []) or (0,)
+        row = Row(d["label"], d["case"], dict(d["parameters"] or {}), counts,
+                  (d.get("info") or {}).get("precision", "f32"))
+        return cls(d["renderer"], row, status=d["status"], reason=d.get("reason") or "",
+                   points=d.get("points") or [], gate=d.get("gate"), verdict=d["verdict"],
+                   verdict_text=d.get("verdict_text", ""), slope_spp=d.get("convergence_slope_spp", float("nan")),
+                   slope_time=d.get("convergence_slope_time", float("nan")),
+                   has_variance=d.get("has_variance", True), flags=list(d.get("flags") or []),
+                   info=dict(d.get("info") or {}), budget=d.get("budget"), model=d.get("model") or DEFAULT_MODEL)

@@ -38,6 +38,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import model
+from .colour_reduction import Reduction
 from .mitsuba_scene import has_spectra, knots
 
 MI_XYZ_TO_SRGB = np.array([[3.240479, -1.537150, -0.498535], [-0.969256, 1.875991, 0.041556],
@@ -147,8 +149,14 @@ REDUCED = ("Mitsuba RGB-mode reduction of the spectra (its <spectrum> rule in RG
            "channel, recorded and judged as XYZ through Mitsuba's sRGB-to-XYZ matrix")
 
 
+# Mitsuba's reduction in the interface every RGB renderer's reduction takes (fredholm/adapters/model.reduced)
+REDUCTION = Reduction(rgb_mode_reduction, lambda: MI_SRGB_TO_XYZ, REDUCED)
+
+
 def _reduces(case: str, params: dict | None, variant: str) -> bool:
-    """Is this an RGB-variant row of a scene with spectra (judged against Mitsuba's RGB-mode reduction)?"""
+    """Is this an RGB-variant row of a scene with spectra (judged against Mitsuba's RGB-mode reduction)? An RGB
+    variant records X, Y, Z wherever the scene has spectra, whatever its film (mitsuba_scene.translate), so
+    this is the rule here rather than model.judged_in_xyz's spectral film."""
     import analytic_cases
 
     if "spectral" in variant:
@@ -185,7 +193,7 @@ def expected(case: str, params: dict | None = None, variant: str = "scalar_rgb")
     mod = analytic_cases.get(case)
     params = dict(params or {})
     if _reduces(case, params, variant):
-        return mod.expected_reduced(rgb_mode_reduction, **params) @ MI_SRGB_TO_XYZ.T
+        return model.reduced(case, params, REDUCTION)
     e = mod.expected(**params)
     if case == "bsdf_furnace":
         p = mod.params(**params)

@@ -26,6 +26,8 @@ from reference_renderer import program
 from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic
 
+from . import progress
+
 PLAIN = program.KERNELS / "bench" / "plain_sphere.cl"
 HEADER = program.KERNELS / "real.cl"
 
@@ -146,6 +148,10 @@ def main(args) -> int:
     # 1. side by side: the yardstick and the general tracer on the rho = 0.5 sphere, alternating
     kern, lock = plain_kernel(dev), lockstep_kernel(dev)
     sphere = interior_sphere.scene(rho=0.5)
+    scenes = [(f"interior_sphere rho={rho}", interior_sphere.scene(rho=rho)) for rho in (0.5, 0.9, 0.99)]
+    scenes.append(("icosphere mesh (20480 triangles) rho=0.5", mesh_scene()))
+    # one step per side-by-side run, then per scene and precision a build and the runs
+    pb = progress.bar(args.runs + 2 * len(scenes) * (1 + args.runs), "fredholm bench", "render")
     run_plain(dev, kern, 16, 0)
     run_plain(dev, lock, 16, 0, group=LOCKSTEP_GROUP)
     render(sphere, 16, seed=0, device=dev)
@@ -166,6 +172,7 @@ def main(args) -> int:
         c3 = time.process_time()
         lock_sps.append(run_plain(dev, lock, args.spp, i + 1, group=LOCKSTEP_GROUP)[0])
         lock_cpu.append(n / (time.process_time() - c3))
+        pb.update(1)
     ratio = med(gen_sps) / med(plain_sps)
     ratio_cpu = med(gen_cpu) / med(plain_cpu)
     rows.append({"scene": "plain_sphere (yardstick)", "precision": "f32", "msamples_per_s": med(plain_sps) / 1e6,
@@ -180,19 +187,21 @@ def main(args) -> int:
                  "ratio_to_lockstep_yardstick_cpu_time": med(gen_cpu) / med(lock_cpu),
                  "msamples_per_cpu_s": med(gen_cpu) / 1e6, "yardstick_msamples_per_cpu_s": med(plain_cpu) / 1e6})
     # 2. the sphere at three albedos, fp32 and fp64; 3. the 20k-triangle mesh
-    scenes = [(f"interior_sphere rho={rho}", interior_sphere.scene(rho=rho)) for rho in (0.5, 0.9, 0.99)]
-    scenes.append(("icosphere mesh (20480 triangles) rho=0.5", mesh_scene()))
     for name, sc in scenes:
         for prec in ("f32", "f64"):
+            pb.set_description_str(f"fredholm bench {name} {prec}")
             first = render(sc, 4, seed=0, precision=prec, device=dev)  # build (or fetch) once
+            pb.update(1)
             sps, vps = [], []
             for i in range(args.runs):
                 r = render(sc, args.spp, seed=i + 1, precision=prec, device=dev)
+                pb.update(1)
                 sps.append(r.samples_per_second)
                 vps.append(r.vertices / r.render_seconds)
             rows.append({"scene": name, "precision": prec, "msamples_per_s": med(sps) / 1e6,
                          "mvertices_per_s": med(vps) / 1e6, "build_seconds": first.build.seconds,
                          "vertices_per_sample": r.vertices / (sc.width * sc.height * args.spp)})
+    pb.close()
     out = {"device": dev.describe(), "runs": args.runs, "spp": args.spp, "resolution": [64, 64], "rows": rows}
     print(f"fredholm bench: median of {args.runs} runs, {args.spp} spp at 64x64, on {out['device']['device']}")
     print(f"{'scene':45s} {'prec':4s} {'Msamples/s':>11s} {'Mvertices/s':>12s} {'build s':>8s}")
@@ -243,7 +252,9 @@ def against(spec: str, runs: int, device=None) -> dict:
     dev = select_device(device)
     rows = []
     kernels = {}
+    pb = progress.bar(len(AGAINST_CASES) * (1 + runs), f"fredholm bench --against {other.name}", "run")
     for label, case, params, spp in AGAINST_CASES:
+        pb.set_description_str(f"fredholm bench --against {other.name} {label}")
         e = analytic_cases.get(case).expected(**params)
         npix = e.shape[0] * e.shape[1]
         bound = bound_args(case, params)
@@ -254,6 +265,7 @@ def against(spec: str, runs: int, device=None) -> dict:
                 ad.render(case, params, spp, 1000 + w)
         if bound:  # PoCL builds the work-group function at the first launch
             run_bound(dev, kernels[bound[0]], case, params, 2, 999)
+        pb.update(1)
         fig = {k: {"sps": [], "eff": [], "vps": []} for k in (ref.name, other.name, "bound")}
         for i in range(runs):
             for ad in (ref, other):
@@ -268,6 +280,7 @@ def against(spec: str, runs: int, device=None) -> dict:
                 sps, mean, _ = run_bound(dev, kernels[bound[0]], case, params, spp, i + 1)
                 fig["bound"]["sps"].append(sps)
                 fig["bound"]["eff"].append(metrics.efficiency(mean.reshape(e.shape[:2]), e[..., 0], npix * spp / sps))
+            pb.update(1)
         med = {k: {q: (statistics.median(v) if v else None) for q, v in d.items()} for k, d in fig.items()}
         a, b, c = med[ref.name], med[other.name], med["bound"]
         rows.append({"case": label, "spp": spp, "resolution": [e.shape[1], e.shape[0]],
@@ -280,6 +293,7 @@ def against(spec: str, runs: int, device=None) -> dict:
                      "bound_throughput_ratio": c["sps"] / b["sps"] if bound else None,
                      "bound_efficiency_ratio": c["eff"] / b["eff"] if bound else None,
                      "reference_to_bound": a["sps"] / c["sps"] if bound else None})
+    pb.close()
     return {"against": other.name, "runs": runs, "rows": rows, "device": ref.device}
 
 

@@ -107,21 +107,6 @@ def _out_path(path: str, suffix: str = ".exr") -> Path:
     return p
 
 
-def _progress(enabled: bool, total_desc: str):
-    if not enabled:
-        return None, lambda: None
-    from tqdm import tqdm
-
-    bar = tqdm(total=1, unit="spp", desc=total_desc, leave=False, file=sys.stderr)
-
-    def cb(done, total):
-        bar.total = total
-        bar.n = done
-        bar.refresh()
-
-    return cb, bar.close
-
-
 def summary(result, scene, case=None, params=None, out=None) -> dict:
     """The JSON summary of a render (also used by bench and check)."""
     m, se = result.moments.image_mean()
@@ -237,7 +222,9 @@ def cmd_render(args) -> int:
     _check_memory(scene.width, scene.height)
     a, b = _samples(args)
     out = _out_path(args.out)
-    cb, close = _progress(sys.stderr.isatty() and not args.json, scene.name)
+    from . import progress
+
+    cb, close = progress.samples(scene.name)
     from .cluster import session_of
 
     session = session_of(args)
@@ -397,12 +384,20 @@ def _report_args(sp, renderer_default: str | None, out_default: str) -> None:
     sp.add_argument("--out", default=out_default, metavar="DIR")
     sp.add_argument("--seed", type=int, default=1)
     sp.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
-    sp.add_argument("--quiet", action="store_true", help="no progress lines")
+    _quiet_arg(sp)
     _cluster_arg(sp)
+
+
+QUIET_HELP = "no progress on stderr (progress is shown only when stderr is a terminal)"
+
+
+def _quiet_arg(sp) -> None:
+    sp.add_argument("--quiet", action="store_true", help=QUIET_HELP)
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="fredholm", description="Reference validation suite for physically based renderers.")
+    p.add_argument("--quiet", dest="quiet_all", action="store_true", help=QUIET_HELP)
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene file or a case to an EXR of per-pixel moments")
     r.add_argument("scene", metavar="SCENE.json|CASE")
@@ -417,6 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, metavar="FILE.exr")
     r.add_argument("--json", action="store_true", help="print the JSON summary")
     _cluster_arg(r)
+    _quiet_arg(r)
     r.set_defaults(func=cmd_render)
     m = sub.add_parser("merge", help="merge EXR batches of disjoint sample ranges")
     m.add_argument("inputs", nargs="+", metavar="IN.exr")
@@ -436,6 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--device")
     c.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the run")
     _cluster_arg(c)
+    _quiet_arg(c)
     c.set_defaults(func=cmd_check)
     br = sub.add_parser("brdfs", help="the BRDF property suite")
     br.add_argument("names", nargs="*", metavar="NAME", help="only these models (default: all)")
@@ -451,6 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     b.add_argument("--against", metavar="SPEC", help="instead: the reference tracer against another renderer "
                    "(e.g. mitsuba:llvm_ad_rgb), side by side: samples/s and efficiency 1/(MSE t)")
+    _quiet_arg(b)
     b.set_defaults(func=cmd_bench)
     rp = sub.add_parser("report", help="error against time, image metrics and the gate, as HTML, Markdown, JSON")
     _report_args(rp, "reference:f32,reference:f64", "reports/latest/report")
@@ -486,6 +484,10 @@ def main(argv: list[str] | None = None) -> int:
         if not getattr(args, "func", None):
             parser.print_help()
             return 2
+        from . import progress
+
+        args.quiet = bool(args.quiet_all or getattr(args, "quiet", False))
+        progress.set_quiet(args.quiet)
         return args.func(args)
     except FredholmError as exc:
         print(f"fredholm: error: {exc}", file=sys.stderr)

@@ -630,21 +630,12 @@ def run(renderers: list[adapters.Adapter], rows: list[Row], seed: int = 1, alpha
             "seconds": time.perf_counter() - t0}
 
 
-def _progress_line(run: Run, j: int) -> None:
-    import sys
-
-    p = run.points[-1]
-    t = p["render_seconds"]
-    print(f"  {run.row.label:28s} {run.renderer:28s} {p['spp']:>7d} spp  RMSE {p['metrics']['rmse']:.4g}"
-          + (f"  {t:.3g} s" if t else ""), file=sys.stderr)
-
-
 def main(args, mode: str) -> int:
     """`fredholm report` (mode "report") and `fredholm compare` (mode "compare")."""
     import shlex
     import sys
 
-    from . import report
+    from . import progress, report
     from .gate import check_run_args
 
     out = check_run_args(args)
@@ -663,8 +654,11 @@ def main(args, mode: str) -> int:
         for ad in renderers:   # the reference tracer's renders go to the cluster; outside renderers stay here
             if isinstance(ad, adapters.ReferenceAdapter):
                 ad.cluster = session
-        rep = run(renderers, rows, args.seed, args.alpha, progress=None if args.quiet else _progress_line,
-                  detect=detect, max_seconds=max_seconds)
+        cb, close = progress.runs(rows, renderers, f"fredholm {mode}")
+        try:
+            rep = run(renderers, rows, args.seed, args.alpha, progress=cb, detect=detect, max_seconds=max_seconds)
+        finally:
+            close()
         if session is not None:
             rep["cluster"] = {**session.capacity.as_dict(), "wall_seconds": rep["seconds"]}
     finally:
@@ -678,5 +672,25 @@ def main(args, mode: str) -> int:
     for name, c in rep["variance_calibration"].items():
         print(f"{name}: {c['text']}")
     print(f"report: {paths['html']}, {paths['md']}, {paths['json']}")
-    return 1 if (rep["biased_renderers"] or rep["heavy_tailed_renderers"] or rep["miscalibrated_renderers"]
-                 or rep["failed_renderers"]) else 0
+    return exit_code(rep)
+
+
+# `fredholm compare` and `report`: a renderer that did not run on some row (an error, or not available here)
+# outranks a finding, since the report then lacks that renderer's rows; docs/cli.md
+EXIT_FINDING = 1
+EXIT_RENDERER_FAILED = 4
+
+
+def did_not_run(rep: dict) -> list[str]:
+    """The renderers that failed or were not available on some row of a `run` report (a row a renderer cannot
+    express, "not translatable", is not among them)."""
+    return sorted({r.renderer for r in rep["runs"] if r.status in ("failed", "skipped")})
+
+
+def exit_code(rep: dict) -> int:
+    """4 when a renderer failed or was not available, else 1 when one is named biased, heavy-tailed or
+    non-finite or its variances fail the calibration, else 0."""
+    if did_not_run(rep):
+        return EXIT_RENDERER_FAILED
+    return EXIT_FINDING if (rep["biased_renderers"] or rep["heavy_tailed_renderers"]
+                            or rep["miscalibrated_renderers"]) else 0

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic as write
 
-from .. import cluster
+from .. import cluster, progress
 from ..stats import sidak_level
 from . import runners
 from .checks import plan
@@ -40,12 +39,15 @@ def main(args) -> int:
     with_brdfs = not args.no_brdfs and not args.cases
     # one family-wise budget for the run: α/2 (Šidák) for the analytic cases and for the BRDF suite each
     a_half = sidak_level(args.alpha, 2) if with_brdfs else args.alpha
-    session = cluster.session_of(args, progress=sys.stderr.isatty())
+    session = cluster.session_of(args, progress=progress.enabled())
+    cb, close = progress.checks(len(plan(mode, args.cases)), "fredholm check")
     try:
-        rep = runners.run(args.seed, a_half, args.device, mode=mode, cases=args.cases or None, cluster=session)
+        rep = runners.run(args.seed, a_half, args.device, mode=mode, cases=args.cases or None, cluster=session,
+                          progress=cb)
         if session is not None:
             rep["cluster"] = {**session.capacity.as_dict(), "wall_seconds": rep["seconds"]}
     finally:
+        close()
         if session is not None:
             session.close()
     rep["alpha_run"] = args.alpha

@@ -13,10 +13,18 @@ jobs:
     env:
       # where PoCL keeps compiled kernels: one directory, kept between runs by the cache step below
       FREDHOLM_CACHE_DIR: ${{ github.workspace }}/.fredholm-cache
-      # ADJUST: how to install fredholm (a pinned git URL, a wheel, or "-e ." inside fredholm's own repository)
-      FREDHOLM_SPEC: "fredholm @ git+https://example.org/your-mirror/fredholm@v0.1.0"
+      # what pip installs: fredholm's checkout below (or a wheel built from it, `pip wheel --no-deps ./fredholm -w
+      # dist`, then "dist/fredholm-0.1.0-py3-none-any.whl"; or "-e ." inside fredholm's own repository)
+      FREDHOLM_SPEC: "./fredholm"
     steps:
       - uses: actions/checkout@v4
+
+      - name: Check out fredholm beside your code
+        uses: actions/checkout@v4
+        with:
+          repository: your-org/fredholm   # ADJUST: where your copy of fredholm's repository is (owner/name)
+          ref: v0.1.0                     # a tag or commit, so that the gate changes only when you move it
+          path: fredholm
 
       - uses: actions/setup-python@v5
         with:

@@ -54,7 +54,8 @@ RENDERERS := reference,mitsuba:scalar_rgb,mitsuba:scalar_spectral,mitsuba:llvm_a
 REPORT_CASES := interior_sphere convex_furnace generalized_furnace mesh_furnace colorchecker_furnace \
 	spectral_sphere narrowband_sphere moving_box bsdf_furnace form_factors integrating_sphere interior_cap \
 	interior_point mirror_sphere
-# (compare exits 1 when it finds a renderer biased, which a report of findings expects; 2 and 3 still stop make)
+# (compare exits 1 when it finds a renderer biased, which a report of findings expects; 2, 3 and 4, a renderer that
+# failed or is not available here, still stop make: the report then lacks that renderer's rows)
 renderers-report: $(STAMP) cycles
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[luxcore,mitsuba]'
 	$(VENV)/bin/fredholm compare --renderer $(RENDERERS) --plan reports/renderers/plan.toml $(REPORT_CASES) \

@@ -16,8 +16,10 @@
 --cluster (or $FREDHOLM_CLUSTER) renders the reference tracer's samples on a Dask cluster, bit for bit the
 single-process render (fredholm/cluster.py, docs/cluster.md).
 
-Exit codes: 0 success, 1 a check failed, 2 bad input (one line naming the field and the fix), 3 no usable
-OpenCL platform, 130 interrupted. No output file is left behind on failure.
+Exit codes: 0 success, 1 a finding (a check failed; compare/report: a renderer biased, heavy-tailed, non-finite
+or miscalibrated), 2 bad input (one line naming the field and the fix), 3 no usable OpenCL platform, 4 (compare,
+report) a renderer failed or is not available here, 130 interrupted. No output file is left behind on failure.
+`fredholm --quiet ...` (or --quiet after the subcommand) turns off the progress bars, shown only on a terminal.
 """
 
 from __future__ import annotations

@@ -46,11 +46,10 @@ def test_a_terminal_shows_the_bar_and_quiet_hides_it(tmp_path):
     rc, text = _in_pty(RENDER, tmp_path)
     assert rc == 0, text
     assert BAR.search(text) and "convex_furnace" in text and "spp" in text, text
-    for quiet in (["--quiet", *RENDER], [*RENDER, "--quiet"]):
-        rc, text = _in_pty(quiet, tmp_path)
-        assert rc == 0, text
-        assert not BAR.search(text) and "\r" not in text.replace("\r\n", "\n"), repr(text)
-        assert "a.exr: 8x8, 4 spp" in text
+    rc, text = _in_pty(["--quiet", *RENDER], tmp_path)
+    assert rc == 0, text
+    assert not BAR.search(text) and "\r" not in text.replace("\r\n", "\n"), repr(text)
+    assert "a.exr: 8x8, 4 spp" in text
 
 
 def test_no_terminal_no_progress(tmp_path):
@@ -94,8 +93,10 @@ def test_check_bar_and_quiet(monkeypatch):
     cb(SimpleNamespace(check=SimpleNamespace(label="furnace")))
     close()
     assert "1/2" in terminal.getvalue() and "furnace" in terminal.getvalue()
-    assert cli.main(["--quiet", "cases"]) == 0
-    assert not progress.enabled()
+    for argv in (["--quiet", "devices"], ["bench", "--quiet", "--runs", "0"], ["check", "--quiet", "--alpha", "2"]):
+        monkeypatch.setattr(progress, "_QUIET", False)
+        cli.main(argv)      # a subcommand's --quiet as the global one (the last two exit 2 at once: bad input)
+        assert not progress.enabled(), argv
     assert progress.checks(2)[0] is None and progress.samples("x")[0] is None
     before = terminal.getvalue()
     with progress.bar(3, "x") as b:

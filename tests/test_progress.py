@@ -93,9 +93,10 @@ def test_check_bar_and_quiet(monkeypatch):
     cb(SimpleNamespace(check=SimpleNamespace(label="furnace")))
     close()
     assert "1/2" in terminal.getvalue() and "furnace" in terminal.getvalue()
-    for argv in (["--quiet", "devices"], ["bench", "--quiet", "--runs", "0"], ["check", "--quiet", "--alpha", "2"]):
+    for argv in (["--quiet", "merge", "a.exr", "--out", "b.exr"], ["bench", "--quiet", "--runs", "0"],
+                 ["check", "--quiet", "--alpha", "2"]):
         monkeypatch.setattr(progress, "_QUIET", False)
-        cli.main(argv)      # a subcommand's --quiet as the global one (the last two exit 2 at once: bad input)
+        assert cli.main(argv) == 2   # bad input, at once; --quiet global or the subcommand's
         assert not progress.enabled(), argv
     assert progress.checks(2)[0] is None and progress.samples("x")[0] is None
     before = terminal.getvalue()

@@ -10,15 +10,16 @@ instead of failing every later run. PoCL serves a garbled or empty ``program.bc`
 then aborts the process at exit, and it dlopen()s a garbled kernel library (``*.so``) at the first launch, where
 a failure aborts at once; neither can be caught once PoCL has read the file. So the files are checked before
 PoCL reads them: after each build fredholm stamps the entries it used (``fredholm.sha1``: the size, time and
-SHA-1 of ``program.bc``), and at a process's first build every entry of the cache is checked (`entry_intact`):
-``program.bc`` against its stamp (or, unstamped, for LLVM bitcode's magic number) and each kernel library for a
-whole ELF file. After each build the entries it used are checked again, and all of them count as damaged when
-the program came out with no kernels. A damaged entry is removed, the program built without it, and one line on
-stderr says so.
+SHA-1 of ``program.bc``); at a process's first build every entry's ``program.bc`` is checked against its stamp
+(or, unstamped, for LLVM bitcode's magic number), and after each build, before any launch, the entries it used
+are checked again with each kernel library for a whole ELF file (`entry_intact`); all of them count as damaged
+when the program came out with no kernels. A damaged entry is removed, the program built without it, and one
+line on stderr says so.
 """
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import os
 import shutil
@@ -63,7 +64,7 @@ def build(dev: devmod.Device, source: str, options: list[str]):
         return _PROGRAMS[key], BuildInfo(list(options), time.perf_counter() - t0, True, sha1)
     if not _SCANNED:
         _SCANNED = True
-        _remove([e for e in entries() if not entry_intact(e)])
+        _remove([e for e in entries() if not entry_intact(e, libraries=False)])
     since = time.time() - 1.0   # file times may lag the clock by a tick
     prg = _build(dev, source, options)
     used = _used_since(since)
@@ -108,7 +109,9 @@ def entries() -> list[Path]:
     """The program entries of PoCL's cache: ``<cache>/<2 letters>/<hash>/``, each with ``program.bc``, the kernel
     libraries under ``<kernel>/<work-group size>/`` and a ``last_accessed`` file PoCL touches at each use."""
     root = pocl_cache()
-    return sorted(p.parent for p in root.glob("*/*/last_accessed")) if root is not None and root.is_dir() else []
+    if root is None or not root.is_dir():
+        return []
+    return sorted(Path(p).parent for p in glob.glob(os.path.join(glob.escape(str(root)), "*", "*", "last_accessed")))
 
 
 def _used_since(since: float) -> list[Path]:
@@ -166,10 +169,11 @@ def stamp(entry: Path) -> None:
         pass
 
 
-def entry_intact(entry: Path) -> bool:
+def entry_intact(entry: Path, libraries: bool = True) -> bool:
     """True when a PoCL cache entry's ``program.bc`` matches its stamp (the same size and time, else the same
-    SHA-1), or unstamped is LLVM bitcode, and every kernel library (``*.so``) in it is a whole ELF file
-    (`elf_intact`). An entry PoCL is still writing (no ``program.bc`` yet) or removed meanwhile is not damaged."""
+    SHA-1), or unstamped is LLVM bitcode, and (with ``libraries``) every kernel library (``*.so``) in it is a
+    whole ELF file (`elf_intact`). An entry PoCL is still writing (no ``program.bc`` yet) or removed meanwhile is
+    not damaged."""
     try:
         bc = entry / "program.bc"
         if bc.exists():
@@ -180,7 +184,8 @@ def entry_intact(entry: Path) -> bool:
                 size, mtime, digest = (entry / STAMP).read_text().split()[:3]
                 if _file_id(bc) != (int(size), int(mtime)) and _sha1(bc) != digest:
                     return False
-        return all(elf_intact(so) for so in entry.rglob("*.so"))
+        libs = glob.glob(os.path.join(glob.escape(str(entry)), "*", "*", "*.so")) if libraries else []
+        return all(elf_intact(Path(so)) for so in libs)
     except FileNotFoundError:
         return True
     except ValueError:    # an unreadable stamp: it says nothing

@@ -147,12 +147,14 @@ def test_no_platform_exit_3(tmp_path, monkeypatch, capsys):
 
 
 def test_interrupt_leaves_no_file(tmp_path, monkeypatch, capsys):
-    def boom(enabled, desc):
+    from fredholm import progress
+
+    def boom(desc):
         def cb(done, total):
             raise KeyboardInterrupt
         return cb, lambda: None
 
-    monkeypatch.setattr(cli, "_progress", boom)
+    monkeypatch.setattr(progress, "samples", boom)
     rc = cli.main(["render", "interior_sphere", "--spp", "4", "--out", str(tmp_path / "x.exr")])
     assert rc == 130 and not (tmp_path / "x.exr").exists()
 

@@ -230,7 +230,8 @@ def plan(cases: list[str] | None = None, counts: tuple[int, ...] | None = None, 
                 row = _row(case, params)
                 _validate(row, f"--set {case}")
                 rows.append(row)
-        rows += _default_rows([c for c in cases or [] if c not in per], stiff) if cases else []
+        rest = [c for c in cases or [] if c not in per]   # named cases without a --set keep their standard rows
+        rows += _default_rows(rest, stiff) if rest else []
     else:
         rows = _default_rows(cases, stiff)
     if counts:

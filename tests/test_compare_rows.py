@@ -175,7 +175,7 @@ def test_reference_adapter_takes_sample_ranges():
 
 def test_not_translatable_and_failed_verdicts(tmp_path):
     """A renderer that cannot express the case is `not translatable` with its reason; one that raises is `failed`
-    with its error in one line (exit status 1 through the CLI path); report.json holds the record of each."""
+    with its error in one line (exit status 4 through the CLI path); report.json holds the record of each."""
 
     class Refuses(Noisy):
         def render_request(self, req):
@@ -324,3 +324,11 @@ def test_input_errors_are_not_failures():
 
     with pytest.raises(InputError, match="cf.exr"):
         compare.run([Missing()], [compare.Row("cf", "convex_furnace", {"width": 8}, (4,))], image_metrics=False)
+
+
+def test_a_set_for_every_named_case_runs_only_its_rows():
+    """`compare convex_furnace --set convex_furnace.width=8`: the one row of the --set, not the standard rows too."""
+    rows = compare.plan(["convex_furnace"], sets=["convex_furnace.width=8"])
+    assert [(r.case, r.params.get("width")) for r in rows] == [("convex_furnace", 8)]
+    both = compare.plan(["convex_furnace", "interior_sphere"], sets=["convex_furnace.width=8"])
+    assert {r.case for r in both} == {"convex_furnace", "interior_sphere"} and len(both) > 1

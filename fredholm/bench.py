@@ -251,14 +251,14 @@ def against(spec: str, runs: int, device=None) -> dict:
             kernels[bound[0]] = lockstep_kernel(dev, bound[0])
         for ad in (ref, other):
             for w in range(2):
-                ad.render(case, params, spp, 1000 + w)
+                ad.render_request(adapters.Request(case, dict(params), spp=spp, seed=1000 + w))
         if bound:  # PoCL builds the work-group function at the first launch
             run_bound(dev, kernels[bound[0]], case, params, 2, 999)
         fig = {k: {"sps": [], "eff": [], "vps": []} for k in (ref.name, other.name, "bound")}
         for i in range(runs):
             for ad in (ref, other):
                 settle()  # not right after a Mitsuba render, whose thread pool still spins
-                r = ad.render(case, params, spp, i + 1)
+                r = ad.render_request(adapters.Request(case, dict(params), spp=spp, seed=i + 1))
                 fig[ad.name]["sps"].append(npix * spp / r.render_seconds)
                 fig[ad.name]["eff"].append(metrics.efficiency(r.moments.mean, e, r.render_seconds))
                 if "vertices_per_sample" in r.info:

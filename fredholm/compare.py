@@ -42,10 +42,11 @@ import numpy as np
 import analytic_cases
 from reference_renderer.errors import InputError
 
-from . import adapters, calibration, cluster, metrics, replicas, tails
+from . import adapters, calibration, cluster, metrics, runner, tails
 from .options import parse_value
-from .gate import Check, check_seed, judge, tests_per_case
-from .stats import ROUNDING, detection_floor, power_at, sidak_level
+from .gate import Check, tests_per_case
+from .runner import MAX_SPP, choose_budget  # noqa: F401 (the --detect budget: fredholm/runner.py)
+from .stats import power_at, sidak_level
 
 
 @dataclass(frozen=True)
@@ -391,56 +392,6 @@ def verdict_of(g: dict, has_variance: bool) -> tuple[str, str]:
                f"probability 0.9{how}")
 
 
-STEP = 4          # geometric ratio of the error-against-time series below a --detect budget
-STEPS = 2         # counts below the budget (n/16, n/4), above the pilot
-MAX_SPP = 1 << 30
-# samples beyond the pilot's estimate: its σ has a relative error of about 1/√(2·pixels·n0) (1 % for 1024 pixels
-# at 16 spp) and more for skewed samples; 10 % more samples put the expected reach 5 % below the target
-MARGIN = 1.1
-
-
-def choose_budget(n0: int, mdb0: float, seconds0: float | None, target: float, floor: float,
-                  max_seconds: float | None) -> dict:
-    """The sample count at which a row reaches the detectable relative bias `target`, from a pilot of n0
-    samples per pixel whose detectable bias is mdb0. The judge's σ is the Monte Carlo standard error, ∝ 1/√n,
-    in quadrature with the rounding floor (floor = (z_{1−α/2} + z_{0.9})·ROUNDING, relative), so
-
-        mdb(n)² = (mdb0² − floor²)·n0/n + floor²   and   n = n0·(mdb0² − floor²)/(target² − floor²),
-
-    times MARGIN for the pilot's own error.
-
-    `max_seconds` caps the row's renders (the series n/16, n/4, n after the pilot: 1.3125 n samples) at the
-    pilot's speed seconds0/n0. Returns the count, the series, what it is expected to reach and why it stops."""
-    out = {"target": target, "pilot_spp": n0, "pilot_min_detectable_bias": mdb0, "pilot_seconds": seconds0,
-           "max_seconds": max_seconds, "capped": False, "reason": ""}
-    if not (math.isfinite(mdb0) and mdb0 > 0):
-        out.update(spp=n0, counts=[n0], projected=mdb0, reason="the pilot gave no finite standard error")
-        return out
-    var0 = max(mdb0 * mdb0 - floor * floor, 0.0)
-    if target <= floor * 1.0000001:
-        n = MAX_SPP
-        out["reason"] = f"the target is below the rounding floor {100 * floor:.3g} % of the precision"
-    elif var0 == 0.0:
-        n = n0
-    else:
-        n = max(n0, math.ceil(MARGIN * n0 * var0 / (target * target - floor * floor) - 1e-6))  # not 1 ulp up
-    n = min(n, MAX_SPP)
-    per = sum(STEP ** -k for k in range(STEPS + 1))
-    if max_seconds is not None and seconds0 and seconds0 > 0:
-        spp_per_s = n0 / seconds0
-        left = max_seconds - seconds0
-        n_cap = int(left * spp_per_s / per) if left > 0 else n0
-        if n_cap < n:
-            out["capped"] = True
-            n = max(n0, n_cap)
-    elif max_seconds is not None:
-        out["reason"] = "the pilot gave no timing: the time cap could not be applied"
-    counts = sorted({n // STEP ** k for k in range(STEPS, -1, -1) if n // STEP ** k > n0} | {n0})
-    projected = math.sqrt(var0 * n0 / n + floor * floor)
-    out.update(spp=n, counts=counts, projected=projected)
-    return out
-
-
 def model_of(ad, row: Row, r) -> tuple[str, np.ndarray, bool]:
     """(the model definition judged, the expected image, whether it is the case's own closed form). An adapter
     whose renderer defines a model differently (Mitsuba's separable Smith G) says which definition it is judged
@@ -454,112 +405,40 @@ def model_of(ad, row: Row, r) -> tuple[str, np.ndarray, bool]:
     return str(model), (own if same else e), same
 
 
-def _recap(run: Run, counts: tuple, j: int, cap: float) -> tuple:
-    """The counts after the j-th, shrunk by one factor so that they fit the time the cap leaves at the speed
-    of the j-th render (the pilot's speed, from a small render, is only a first guess: launch overheads)."""
-    used = sum(p["render_seconds"] or 0.0 for p in run.points)
-    speed = run.points[-1]["spp"] / run.points[-1]["render_seconds"]
-    rest = counts[j + 1:]
-    need = sum(rest) / speed
-    left = cap - used
-    if need <= left:
-        return counts
-    f = max(left, 0.0) / need
-    new = [int(c * f) for c in rest]
-    new = [c for c in new if c > counts[j]]
-    b = run.budget
-    b["capped"] = True
-    b["spp"] = new[-1] if new else counts[j]
-    b["counts"] = list(counts[:j + 1]) + new
-    return tuple(b["counts"])
-
-
-def _failure_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    return f"{type(exc).__name__}: {text}"[:300]
-
-
 def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=None,
             image_metrics: bool = True, others=(), detect: float | None = None,
             max_seconds: float | None = None) -> Run:
-    """One renderer on one row: the series (row.counts, or with `detect` a pilot and the budget it gives),
-    the gate's judge on the largest count, the verdict."""
+    """One renderer on one row (fredholm.runner.run): the series (row.counts, or with `detect` a pilot and the
+    budget it gives, capped by the row's max_seconds or `max_seconds`), the gate's judge on the largest count
+    against the adapter's model (`model_of`), the verdict."""
     run = Run(ad.name, row)
-    ok, why = ad.available()
-    if not ok:
-        run.status, run.reason = "skipped", why
-        run.verdict, run.verdict_text = "failed", f"failed: not available here: {why}"
-        return run
     st = row.settings_for(ad.name)
     cap = st.get("max_seconds", max_seconds)
-    fixed = adapters.is_fixed_output(ad)
-    counts = (None,) if fixed else tuple(st.get("counts") or row.counts)
-    if detect is not None and not fixed:
-        counts = (int(st.get("pilot") or counts[0]),)
-    settings = {k: v for k, v in st.items() if k not in SETTING_KEYS}
-    # a renderer without per-pixel variance that asks for replicas (its `replicas` setting): each render is R
-    # independent ones pooled, with variances of R − 1 degrees of freedom (fredholm/replicas.py)
-    n_rep = None if fixed else replicas.count_of(ad)
-    e = None
-    chk = None
-    j = 0
-    while j < len(counts):
-        n = counts[j]
-        s = check_seed(seed, row.label, j)   # the j-th count of the row: its own samples
-        req = adapters.Request(row.case, dict(row.params), row.label, n, None, s, row.precision, settings)
-        try:
-            if j == 0:
-                adapters.prepare(ad, req)
-            adapters.settle([ad, *others])  # no timed render while another renderer's threads still spin
-            r = replicas.render(ad, req, n_rep) if n_rep else adapters.render(ad, req)
-        except InputError:
-            raise
-        except Exception as exc:
-            if adapters.not_translatable(exc):
-                run.status, run.reason = "not translatable", " ".join(str(exc).split())
-                run.verdict, run.verdict_text = "not translatable", f"not translatable: {run.reason}"
-            else:
-                run.status, run.reason = "failed", _failure_line(exc)
-                run.verdict, run.verdict_text = "failed", f"failed: {run.reason}"
-            return run
-        if e is None:
-            run.model, e, own = model_of(ad, row, r)
-        spp = int(np.max(r.moments.n + r.moments.nan + r.moments.inf)) if n is None else (
-            replicas.total(n, n_rep) if n_rep else n)
-        sec = r.render_seconds if math.isfinite(r.render_seconds) else None
-        if image_metrics:
-            m = metrics.all_metrics(r.moments.mean, e, sec)
-        else:  # the verdict only (tests of the statistics): RMSE and efficiency
-            m = {"rmse": metrics.rmse(r.moments.mean, e),
-                 "efficiency": metrics.efficiency(r.moments.mean, e, sec) if sec else None}
-        run.points.append({"spp": spp, "seed": s, "render_seconds": sec, "build_seconds": r.build_seconds,
-                           "samples_per_second": (e.shape[0] * e.shape[1] * spp / sec) if sec else None,
-                           "nan_count": r.moments.nan_count, "inf_count": r.moments.inf_count, "metrics": m})
-        run.last, run.info = r, {k: v for k, v in r.info.items() if k != "integrator"}
-        prec = r.info.get("precision")
-        chk = Check(row.label, row.case, row.params, prec if prec in ("f32", "f64") else (
-            row.precision if row.precision in ("f32", "f64") else "f32"), spp)
-        if progress:
-            progress(run, j)
-        if detect is not None and not fixed and j == 0:
-            pilot = judge(chk, r.moments, level, sec or 0.0, per_pixel=None if r.has_variance else False,
-                          dof=r.dof, **({} if own else {"expected": e}))
-            floor = detection_floor(level, ROUNDING[chk.precision])
-            run.budget = choose_budget(spp, pilot.min_detectable_bias, sec, detect, floor, cap)
-            if pilot.verdict == "non-finite":
-                run.budget.update(spp=spp, counts=[spp], reason="the pilot is non-finite")
-            counts = tuple(run.budget["counts"])
-        elif run.budget is not None and cap is not None and sec and j + 1 < len(counts):
-            counts = _recap(run, counts, j, cap)
-        j += 1
-    r = run.last
+    opts = runner.Options(counts=tuple(st.get("counts") or row.counts), detect=detect, pilot=st.get("pilot"),
+                          max_seconds=cap, settings={k: v for k, v in st.items() if k not in SETTING_KEYS},
+                          metrics="all" if image_metrics else "rmse", others=tuple(others),
+                          model=model_of)
+
+    def tick(out, j):
+        run.points, run.info = out.points, {k: v for k, v in out.rendered.info.items() if k != "integrator"}
+        progress(run, j)
+
+    out = runner.run(ad, Check(row.label, row.case, row.params, row.precision, row.counts[0]), seed, level, opts,
+                     tick if progress else None)
+    run.points, run.budget, run.last, run.model = out.points, out.budget, out.rendered, out.model or DEFAULT_MODEL
+    if out.rendered is not None:
+        run.info = {k: v for k, v in out.rendered.info.items() if k != "integrator"}
+    if out.status == "skipped":
+        run.status, run.reason = "skipped", out.reason
+        run.verdict, run.verdict_text = "failed", f"failed: not available here: {out.reason}"
+        return run
+    if out.status != "ok":
+        run.status, run.reason = out.status, out.reason
+        run.verdict, run.verdict_text = out.status, f"{out.status}: {out.reason}"
+        return run
+    r = out.rendered
     run.has_variance = r.has_variance
-    # the tail histogram where the renderer counts one (the reference tracer); the variance-calibration term
-    # (residual spread) where it gives its own per-pixel variances
-    res = judge(chk, r.moments, level, run.points[-1]["render_seconds"] or 0.0, r.info.get("build_options", ()),
-                per_pixel=None if r.has_variance else False, tail=r.tail,
-                dof=r.dof, **({} if own else {"expected": e}))
-    run.gate = res.as_dict()
+    run.gate = out.result.as_dict()
     run.verdict, run.verdict_text = verdict_of(run.gate, r.has_variance)
     if run.budget is not None:
         b = run.budget

@@ -48,7 +48,6 @@ The BRDF suite runs once, during collection (its test ids come from its results)
 from __future__ import annotations
 
 import importlib
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -126,10 +125,11 @@ def resolve_adapter(config, spec: str):
                 raise _usage("--fredholm-renderer", e.problem, e.fix) from None
         elif arg:
             try:
-                obj = getattr(importlib.import_module(kind), arg)
+                obj = getattr(_import(config, kind), arg)
             except (ImportError, AttributeError) as e:
                 raise _usage("--fredholm-renderer", f"cannot load {spec!r} ({e})",
-                             "give module:Class importable from the test run (its directory on sys.path)") from None
+                             "give module:Class importable from the test run or from the directory pytest runs "
+                             "in") from None
             a = obj() if callable(obj) and not isinstance(obj, Adapter) else obj
         else:
             raise _usage("--fredholm-renderer", f"unknown renderer {spec!r}",
@@ -138,10 +138,36 @@ def resolve_adapter(config, spec: str):
     if not isinstance(a, Adapter):
         raise _usage("--fredholm-renderer", f"{spec!r} gave {type(a).__name__}, which is not an adapter",
                      "return a fredholm.adapters.Adapter (subclass it and implement render_request)")
+    if type(a).render_request is Adapter.render_request:
+        raise _usage("--fredholm-renderer", f"{spec!r} gave {type(a).__name__}, which has no render_request",
+                     "implement render_request(request) -> Rendered (docs/ci.md)")
     ok, why = a.available()
     if not ok:
         raise _usage("--fredholm-renderer", f"{spec!r} is not available here: {why}", "install it or drop the option")
     return a
+
+
+def _import(config, module: str):
+    """The module of a `module:Class` spec, found as `python -m pytest` finds it whichever way pytest was
+    started: on the test run's sys.path, else in the directory pytest was invoked from, then its rootdir (plain
+    `pytest` does not put the working directory on sys.path; `python -m pytest` does)."""
+    import sys
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as e:
+        if e.name != module.partition(".")[0]:
+            raise   # the module was found, and something it imports is missing: say that
+    for d in dict.fromkeys((config.invocation_params.dir, config.rootpath)):
+        if str(d) not in sys.path:
+            sys.path.insert(0, str(d))
+            try:
+                return importlib.import_module(module)
+            except ModuleNotFoundError as e:
+                sys.path.remove(str(d))
+                if e.name != module.partition(".")[0]:
+                    raise
+    return importlib.import_module(module)
 
 
 def _enabled(config) -> bool:
@@ -369,41 +395,15 @@ class _Item(pytest.Item):
         self.add_marker("fredholm")
 
     def reportinfo(self):
-        return self.path, None, self.nodeid
+        # the domain names the test in headlines; pytest's verbose line shows the node id itself unless the id
+        # ends with the domain, in which case it turns each '.' of the domain into '::' (a Python module path),
+        # so the domain must not be the id's tail: a check's label keeps its dots (sphere_rho0.5_rr)
+        return self.path, None, "fredholm: " + self.nodeid.removeprefix("fredholm::")
 
     def repr_failure(self, excinfo, style=None):
         if isinstance(excinfo.value, FredholmFailure):
             return str(excinfo.value)
         return super().repr_failure(excinfo, style)
-
-    def _render(self, case: str, params: dict, spp: int, seed: int, precision: str, label: str | None = None):
-        from . import adapters
-        from .adapters import Rendered
-
-        import analytic_cases
-
-        st = self.config.stash[STATE]
-        # one Request through the adapter interface (fredholm.adapters): untimed preparation, then the adapter's
-        # background work settled before the timed render; exr:DIR reads DIR/<label>.exr
-        req = adapters.Request(case, dict(params), label or "", None if st.adapter.fixed_output
-                               else spp, None, seed, precision)
-        adapters.prepare(st.adapter, req)
-        adapters.settle([st.adapter])
-        t = time.perf_counter()
-        try:
-            r = adapters.render(st.adapter, req)
-        except Exception as exc:
-            if adapters.not_translatable(exc):   # the renderer cannot express the case: say why, judge nothing
-                pytest.skip(f"not translatable: {' '.join(str(exc).split())}")
-            raise
-        secs = time.perf_counter() - t
-        if not isinstance(r, Rendered):
-            raise FredholmFailure(f"the adapter returned {type(r).__name__}, not fredholm.adapters.Rendered")
-        shape = analytic_cases.get(case).expected(**params).shape[:2]
-        if tuple(r.moments.mean.shape[:2]) != tuple(shape):
-            raise FredholmFailure(f"the adapter's image is {r.moments.mean.shape[1]}x{r.moments.mean.shape[0]}; "
-                                  f"case {case} with {params} is {shape[1]}x{shape[0]} (width x height)")
-        return r, secs
 
 
 class CheckItem(_Item):
@@ -415,25 +415,25 @@ class CheckItem(_Item):
         self.add_marker(pytest.mark.fredholm_case(check.case))
 
     def runtest(self):
-        from . import gate
+        from . import compare, runner
 
         st = self.config.stash[STATE]
-        c = self.check
-        seed = gate.check_seed(st.seed, c.label)
-        r, secs = self._render(c.case, c.params, c.spp, seed, c.precision, label=c.label)
-        info = r.info or {}
-        # without per-pixel variances (images with no var.* channels) the whole-image test takes its standard
-        # error from the between-pixel spread and no per-pixel tests run (fredholm.gate.judge, per_pixel=False)
-        # the tail histogram where the adapter's Rendered carries one (the verdict heavy-tailed)
-        # an adapter whose renderer defines the case's model differently gives its own expected image
-        # (Mitsuba's rough conductor: separable Smith G); the check is judged against that definition
-        exp = st.adapter.expected(c.case, dict(c.params))
-        model = st.adapter.model_definition(c.case, dict(c.params))
-        if model is not None:
-            self.user_properties.append(("model", model))
-        res = gate.judge(c, r.moments, st.level, secs, info.get("build_options", ()),
-                         info.get("samples_per_second", 0.0), info.get("vertices_per_sample", 0.0),
-                         per_pixel=None if r.has_variance else False, tail=r.tail, expected=exp)
+        # the runner of the gate and compare (fredholm/runner.py): one Request through the adapter interface at
+        # the check's seed, the adapter prepared and settled before the timed render, replicated where it asks
+        # (a renderer without per-pixel variances), judged by fredholm.gate.judge against the adapter's model
+        # (compare.model_of: Mitsuba's rough conductor, say) or the case's closed form; without per-pixel
+        # variances the whole-image test takes the between-pixel spread and no per-pixel tests run, and the
+        # tail histogram, where the adapter's Rendered carries one, gives the verdict heavy-tailed
+        out = runner.run(st.adapter, self.check, st.seed, st.level,
+                         runner.Options(model=compare.model_of))
+        if out.status in ("not translatable", "skipped"):   # the renderer cannot express the case: say why
+            pytest.skip(f"{out.status}: {out.reason}")
+        if isinstance(out.error, runner.BadRender):
+            raise FredholmFailure(str(out.error))
+        out.raise_error()
+        res, c, seed = out.result, out.check, out.points[-1]["seed"]
+        if out.model not in (None, compare.DEFAULT_MODEL):
+            self.user_properties.append(("model", out.model))
         st.results[c.label] = res
         d = res.as_dict()
         for k in ("verdict", "expected_mean", "measured_mean", "z", "p_value", "level", "min_detectable_bias",
@@ -497,11 +497,19 @@ class ConvergenceItem(_Item):
     (slope above −0.4) means bias."""
 
     def runtest(self):
-        from . import gate
+        from . import gate, runner
+        from .adapters import Request
 
         st = self.config.stash[STATE]
-        cv = gate.convergence_slope(lambda n, seed: self._render(gate.CONVERGENCE_CASE, gate.CONVERGENCE_PARAMS, n,
-                                                                 seed, "f32")[0].moments.mean, st.seed)
+
+        def mean(n, seed):
+            req = Request(gate.CONVERGENCE_CASE, dict(gate.CONVERGENCE_PARAMS), "", n, None, seed, "f32")
+            try:
+                return runner.render(st.adapter, req).moments.mean
+            except runner.BadRender as exc:
+                raise FredholmFailure(str(exc)) from None
+
+        cv = gate.convergence_slope(mean, st.seed)
         self.user_properties.append(("slope", cv["slope"]))
         if not cv["passed"]:
             raise FredholmFailure(f"log RMSE against log N over N = {cv['counts']}: slope {cv['slope']:+.3f}, "

@@ -39,6 +39,25 @@ class Moments:
         return cls(n, mean, m2, np.asarray(nan).reshape(shape).astype(np.uint64),
                    np.asarray(inf).reshape(shape).astype(np.uint64))
 
+    @classmethod
+    def from_pixel_means(cls, mean, samples, variance=None) -> "Moments":
+        """From a renderer's per-pixel means (H, W, C), each over ``samples`` samples (a count, or one per pixel
+        and channel), and optionally the unbiased per-sample variance s² of each pixel.
+
+        A NaN or Inf mean is counted as one NaN or Inf sample (a renderer's mean does not say how many of its
+        samples were), and ``n`` counts the finite samples as everywhere in Moments: n = samples − NaN − Inf, so
+        that n + NaN + Inf is the number of samples drawn, as in the tracer's own moments. M2 = s²·(n − 1);
+        without a variance M2 is NaN (the renderer gives none: Rendered.has_variance is False)."""
+        mean = np.asarray(mean, np.float64)
+        nan, inf = np.isnan(mean).astype(np.uint64), np.isinf(mean).astype(np.uint64)
+        drawn = np.broadcast_to(np.asarray(samples, np.uint64), mean.shape)
+        n = np.where(drawn >= nan + inf, drawn - nan - inf, 0).astype(np.uint64)
+        if variance is None:
+            m2 = np.full(mean.shape, np.nan)
+        else:
+            m2 = np.asarray(variance, np.float64) * np.maximum(n.astype(np.float64) - 1, 0)
+        return cls(n, mean, m2, nan, inf)
+
     def merge(self, other: "Moments") -> "Moments":
         if self.mean.shape != other.mean.shape:
             raise ValueError(f"cannot merge moments of shapes {self.mean.shape} and {other.mean.shape}")

@@ -47,16 +47,12 @@ class Noisy(adapters.Adapter):
 
 
 class OldStyle(adapters.Adapter):
-    """An adapter written against the older call: render(case, params, spp, seed, precision)."""
+    """An adapter written against a removed call, render(case, params, spp, seed, precision), only."""
 
     name = "old-style"
 
-    def __init__(self):
-        self.inner, self.seen = Noisy(), []
-
     def render(self, case, params, spp, seed, precision="f32"):
-        self.seen.append((case, dict(params), spp, seed, precision))
-        return self.inner.render_request(adapters.Request(case, params, "", spp, None, seed, precision))
+        return Noisy().render_request(adapters.Request(case, params, "", spp, None, seed, precision))
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -143,20 +139,14 @@ def test_set_and_plan_rows_reach_the_adapter(tmp_path):
     assert js[0]["label"] == "direct_lighting" and js[0]["parameters"]["max_depth"] == 1
 
 
-def test_older_adapters_and_callers_still_work():
-    """An adapter implementing only render(case, params, spp, seed, precision) is driven by compare; an adapter
-    implementing only render_request answers the older call; one implementing neither says so."""
-    old = OldStyle()
+def test_an_adapter_without_render_request_fails_its_rows():
+    """render_request(request) is the one render call: an adapter that implements only a method of another name
+    is driven by nothing else, and compare reports its rows failed with the method it lacks."""
     rows = [compare.Row("sph", "interior_sphere", {"rho": 0.5, "width": 8, "height": 8}, (4, 8))]
-    rep = compare.run([old], rows, seed=1, image_metrics=False)
-    assert rep["runs"][0].verdict == "no bias detected"
-    assert [s[2] for s in old.seen] == [4, 8] and old.seen[0][0] == "interior_sphere"
-    new = Noisy()
-    r = new.render("convex_furnace", {"width": 8}, 16, 5, "f32", label="cf")
-    assert new.requests[-1] == adapters.Request("convex_furnace", {"width": 8}, "cf", 16, None, 5, "f32")
-    assert r.moments.mean.shape == (8, 8, 3)
-    with pytest.raises(NotImplementedError, match="neither"):
-        adapters.Adapter().render_request(adapters.Request("convex_furnace"))
+    rep = compare.run([OldStyle()], rows, seed=1, image_metrics=False)
+    run = rep["runs"][0]
+    assert run.verdict == "failed" and rep["failed_renderers"] == ["old-style"]
+    assert run.reason == "NotImplementedError: OldStyle does not implement render_request(request)"
     with pytest.raises(ValueError):
         adapters.Request("convex_furnace", spp=4, samples=(0, 4))
 

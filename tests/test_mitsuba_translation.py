@@ -10,6 +10,7 @@ import pytest
 
 import analytic_cases
 from fredholm import coverage
+from fredholm.adapters import Request
 from fredholm.adapters import mitsuba as mt
 
 
@@ -158,7 +159,7 @@ def test_mitsuba_renders_probes_and_caps():
     if not ok:
         pytest.skip(why)
     for case in ("interior_cap", "form_factors"):
-        r = ad.render(case, {}, 256, 3)
+        r = ad.render_request(Request(case, {}, spp=256, seed=3))
         e = mt.expected(case, {})
         m, se = r.moments.mean[..., 1], np.sqrt(r.moments.variance_of_mean[..., 1])
         assert m.shape == e[..., 1].shape and np.all(np.abs(m - e[..., 1]) < 6 * se + 1e-6), (case, m, e[..., 1])
@@ -281,7 +282,7 @@ def test_mitsuba_renders_the_reduced_spectra():
     (the emission reduction, and the XYZ film of an RGB variant)."""
     ad, _ = _mitsuba()
     p = {"max_depth": 0, "width": 4, "height": 4}
-    r = ad.render("spectral_sphere", p, 64, 3)
+    r = ad.render_request(Request("spectral_sphere", p, spp=64, seed=3))
     e = ad.expected("spectral_sphere", p)
     assert r.moments.mean.shape == e.shape
     assert np.allclose(r.moments.mean, e, rtol=2e-4, atol=0), (r.moments.mean[0, 0], e[0, 0])
@@ -382,7 +383,7 @@ def test_mitsuba_renders_the_rough_dielectric_disk():
     from fredholm.gate import Check, judge
 
     ad, _ = _mitsuba()
-    r = ad.render("bsdf_furnace", ROUGH_DISK, 16384, 2)
+    r = ad.render_request(Request("bsdf_furnace", ROUGH_DISK, spp=16384, seed=2))
     chk = Check("t", "bsdf_furnace", ROUGH_DISK, "f32", 16384)
     res = judge(chk, r.moments, 1e-3, 1.0, expected=ad.expected("bsdf_furnace", ROUGH_DISK))
     assert res.verdict == "no bias detected", res.as_dict()

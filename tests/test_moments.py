@@ -42,3 +42,21 @@ def test_merge_with_empty_and_counts():
     m = e.merge(a)
     assert np.allclose(m.mean, a.mean) and np.allclose(m.m2, a.m2) and m.nan_count == 2
     assert np.isinf(Moments.empty(1, 1).variance).all()  # fewer than two samples: no variance estimate
+
+
+def test_from_pixel_means_counts_a_non_finite_mean_as_one_sample_of_those_drawn():
+    """A renderer's pixel means (the outside adapters, exr:DIR): a NaN or Inf mean is one NaN or Inf sample and
+    n counts the finite rest, so that n + NaN + Inf is the count drawn, as in the tracer's own moments; the
+    per-sample variance s² comes back as Moments.variance, and without one M2 is NaN."""
+    mean = np.ones((2, 2, 3))
+    mean[0, 0, 1], mean[1, 1, 2] = np.nan, -np.inf
+    samples = np.full((2, 2, 3), 64, np.uint64)
+    samples[1, 0] = 16                                     # per-pixel counts (LuxCore's SAMPLECOUNT)
+    m = Moments.from_pixel_means(mean, samples, variance=np.full((2, 2, 3), 0.25))
+    assert m.nan[0, 0, 1] == 1 and m.inf[1, 1, 2] == 1 and m.nan_count == 1 and m.inf_count == 1
+    assert np.array_equal(m.n + m.nan + m.inf, samples)
+    assert m.n[0, 0, 1] == 63 and m.n[1, 0, 0] == 16 and m.n[0, 1, 0] == 64
+    assert np.allclose(m.variance[np.isfinite(mean)], 0.25, rtol=1e-15)
+    grey = Moments.from_pixel_means(np.full((1, 2, 3), np.nan), 0)   # no samples said: never below zero
+    assert grey.n.max() == 0 and np.isnan(grey.m2).all()
+    assert Moments.from_pixel_means(mean, 64).n.dtype == np.uint64

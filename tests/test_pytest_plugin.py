@@ -162,3 +162,58 @@ def test_xdist_controller_fails_a_miscalibrated_renderer(project):
                                      "--fredholm-cases", "interior_sphere")
     assert r.ret == 1, r.stdout.str()[-3000:]
     r.stdout.fnmatch_lines(["*variance_calibration (pooled over the workers): FAILED*ratio 0.*"])
+
+
+# a user's adapter, written into the project as closed_form.py: it renders nothing, so a large check is instant
+CLOSED_FORM = '''
+import numpy as np
+
+import analytic_cases
+from fredholm.adapters import Adapter, Rendered
+from reference_renderer.moments import Moments
+
+
+class ClosedForm(Adapter):
+    """The case's closed form with a noise of per-sample variance 0.01 per pixel, as moments of spp samples."""
+
+    name = "closed-form"
+
+    def render_request(self, request):
+        e = analytic_cases.get(request.case).expected(**request.params)
+        n = request.spp
+        mean = e + np.random.default_rng(request.seed).standard_normal(e.shape[:2])[..., None] * (0.01 / n) ** 0.5
+        return Rendered(Moments.from_pixel_means(mean, n, np.full(e.shape, 0.01)), 1.0)
+'''
+
+
+def test_verbose_ids_keep_the_dots_of_a_label(project):
+    """Under -v the line of a check reads its node id as it is: interior_sphere at ρ = 0.5 is
+    `fredholm::interior_sphere::sphere_rho0.5_rr`, not `sphere_rho0::5_rr` (pytest turns each '.' of an item's
+    domain into '::' when the id ends with the domain)."""
+    (project.path / "closed_form.py").write_text(CLOSED_FORM)
+    r = project.runpytest("-p", "no:cacheprovider", "-v", "--fredholm-renderer", "closed_form:ClosedForm",
+                          "--fredholm-cases", "sphere_rho0.5_rr", "--fredholm-only")
+    out = r.stdout.str()
+    assert "fredholm::interior_sphere::sphere_rho0.5_rr PASSED" in out, out
+    assert "0::5" not in out, out
+
+
+def test_plain_pytest_imports_a_module_class_adapter_from_where_it_runs(tmp_path):
+    """`pytest` (the console script, which does not put the working directory on sys.path as `python -m pytest`
+    does) finds a module:Class adapter in the directory it runs in: the sample renderer's my_renderer.py beside
+    a tests/ folder that does not import it. Collection only (a few seconds)."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    sample = Path(__file__).parent / "sample_renderer"
+    shutil.copy(sample / "my_renderer.py", tmp_path)
+    (tmp_path / "tests").mkdir()
+    shutil.copy(sample / "test_own.py", tmp_path / "tests")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    r = subprocess.run([str(Path(sys.executable).with_name("pytest")), "-p", "no:cacheprovider", "--co", "-q",
+                        "--fredholm-renderer", "my_renderer:ScaledReference", "--fredholm-cases", "convex_furnace"],
+                       cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "fredholm::convex_furnace::furnace_bsdf_only" in r.stdout and "tests/test_own.py" in r.stdout

@@ -108,7 +108,8 @@ def test_adapter_specs():
 
 
 def test_reference_adapter_moments_and_settings():
-    r = adapters.get("reference:f32:nee").render("interior_sphere", {"rho": 0.5, "width": 8, "height": 8}, 64, 3)
+    r = adapters.get("reference:f32:nee").render_request(
+        adapters.Request("interior_sphere", {"rho": 0.5, "width": 8, "height": 8}, spp=64, seed=3))
     assert r.moments.shape == (8, 8, 3) and r.has_variance and r.render_seconds > 0
     assert "-DNEE" in r.info["build_options"]
     m, se = r.moments.image_mean()
@@ -160,7 +161,7 @@ def test_exr_dir_layouts_nan_and_missing(tmp_path):
     n = np.full(e.shape, 100, np.uint64)
     m = Moments(n, e + 1e-3, np.full(e.shape, 99.0), np.zeros(e.shape, np.uint64), np.zeros(e.shape, np.uint64))
     exr.write(tmp_path / f"{row.label}.exr", m, {"precision": "f32"})
-    got = adapters.get(f"exr:{tmp_path}").render(row.case, row.params, 0, 0, label=row.label)
+    got = adapters.get(f"exr:{tmp_path}").render_request(adapters.Request(row.case, row.params, row.label))
     # hi + lo float32 pairs carry ~48 bits
     assert np.allclose(got.moments.mean, m.mean, rtol=1e-13, atol=0) and np.allclose(got.moments.m2, m.m2, rtol=1e-12)
     # a NaN pixel is counted, and the verdict is "non-finite"
@@ -171,10 +172,10 @@ def test_exr_dir_layouts_nan_and_missing(tmp_path):
     assert v == ["non-finite"] and rep["runs"][0].gate["nan_count"] == 1
     # a missing file or a wrong resolution: one clear InputError
     with pytest.raises(InputError, match="convex_furnace"):
-        adapters.get(f"exr:{tmp_path}").render("convex_furnace", {}, 0, 0)
+        adapters.get(f"exr:{tmp_path}").render_request(adapters.Request("convex_furnace"))
     exr_dir.write_image(tmp_path / "convex_furnace.exr", np.ones((4, 4, 3)))
     with pytest.raises(InputError, match="resolution"):
-        adapters.get(f"exr:{tmp_path}").render("convex_furnace", {}, 0, 0)
+        adapters.get(f"exr:{tmp_path}").render_request(adapters.Request("convex_furnace"))
 
 
 def test_reference_mutant_is_named_biased():
@@ -222,8 +223,8 @@ def test_mitsuba_runs_the_same_estimator(case, params):
     if not ok:
         pytest.skip(why)
     ref = adapters.ReferenceAdapter("f64")
-    v_ref = ref.render(case, params, 64, 1).moments.variance[..., 1].mean()
-    v_mi = mi.render(case, params, 64, 1).moments.variance[..., 1].mean()
+    v_ref = ref.render_request(adapters.Request(case, params, spp=64, seed=1)).moments.variance[..., 1].mean()
+    v_mi = mi.render_request(adapters.Request(case, params, spp=64, seed=1)).moments.variance[..., 1].mean()
     assert 0.85 < v_ref / v_mi < 1.15, (v_ref, v_mi)
 
 
@@ -233,7 +234,7 @@ def test_mitsuba_scalar_rgb_renders_moments():
     ok, why = ad.available()
     if not ok:
         pytest.skip(why)
-    r = ad.render("convex_furnace", {"width": 8}, 16, 1)
+    r = ad.render_request(adapters.Request("convex_furnace", {"width": 8}, spp=16, seed=1))
     assert r.moments.shape == (8, 8, 3) and r.has_variance
     e = analytic_cases.get("convex_furnace").expected(width=8)
     m, se = r.moments.image_mean()

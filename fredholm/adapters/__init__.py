@@ -21,15 +21,15 @@ the module functions below and never by the adapter's type:
 
 - `prepare(adapter, request)` once per row before its timed renders (compile, JIT warm-up, load the scene:
   whatever must not be counted as render time; the adapter's `prepare(request)`, if it declares one);
-- `render(adapter, request)` → `Rendered` (the adapter's `render_request(request)`, or, for adapters written
-  against the older call, `render(case, params, spp, seed, precision)`, with `label=` where it takes one);
+- `render(adapter, request)` → `Rendered` (the adapter's `render_request(request)`; `adapter.submit(request)`
+  starts one that is collected later, as the gate queues its checks on a cluster);
 - `settle(adapters)` before every timed render: each adapter's `settle()`, if it declares one, waits until
   its own background work has stopped (Mitsuba's LLVM thread pool spins on after a render and slows the next).
 
 An adapter whose `fixed_output` is True returns finished images whatever the count asked (`exr:DIR`): it is
 asked once, with `spp` None, and its count is read from the moments. `NotTranslatable` (raised by render or
 prepare) says the renderer cannot express the case: the row is reported `not translatable` with the reason.
-The older call `adapter.render(case, params, spp, seed, precision)` keeps working on every adapter here.
+fredholm/runner.py is the one caller that renders and judges a check (for the gate, compare and the plugin).
 """
 
 from __future__ import annotations

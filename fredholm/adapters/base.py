@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -62,9 +61,9 @@ class Request:
 
 
 class Adapter:
-    """Base class. Subclasses set `name` and implement `render_request(request)` (or, the older style,
-    `render(case, params, spp, seed, precision)`); `available` defaults to True; `prepare(request)` and
-    `settle()` are optional hooks (no-ops here)."""
+    """Base class. Subclasses set `name` and implement `render_request(request)`; `available` defaults to True;
+    `prepare(request)` and `settle()` are optional hooks (no-ops here), `submit(request)` starts a render that
+    a caller collects later (by default it renders when collected)."""
 
     name = "adapter"
     fixed_output = False
@@ -101,23 +100,32 @@ class Adapter:
         """Wait until this adapter's background work from its last render has stopped."""
 
     def render_request(self, request: Request) -> Rendered:
-        """The default for an adapter written against the older call render(case, params, spp, seed,
-        precision[, label=]): a sample range other than [0, n) cannot be asked of it."""
-        if type(self).render is Adapter.render:
-            raise NotImplementedError(f"{type(self).__name__} implements neither render_request nor render")
-        if request.samples is not None and request.samples[0] != 0:
-            raise NotImplementedError(f"{self.name} renders [0, spp) only, not the sample range {request.samples}")
-        args = (request.case, dict(request.params), request.count or 0, request.seed, request.precision)
-        takes_label = "label" in inspect.signature(self.render).parameters
-        return self.render(*args, label=request.label) if takes_label and request.label else self.render(*args)
+        """One render of `request`: the case's scene at the request's samples, seed and precision."""
+        raise NotImplementedError(f"{type(self).__name__} does not implement render_request(request)")
 
-    def render(self, case: str, params: dict, spp: int | None, seed: int, precision: str = "f32",
-               label: str | None = None) -> Rendered:
-        """The older call, kept for callers written against it: one Request of spp samples."""
-        if type(self).render_request is Adapter.render_request:
-            raise NotImplementedError(f"{type(self).__name__} implements neither render_request nor render")
-        spp = None if self.fixed_output else spp
-        return self.render_request(Request(case, dict(params), label or "", spp, None, seed, precision))
+    def submit(self, request: Request) -> "Submitted":
+        """Start the render of `request` and return its handle (`result()`, `cancel()`), so that a caller can
+        queue many renders before it collects the first (the reference tracer on a Dask cluster does). The
+        default renders when the result is first asked for."""
+        return Submitted(lambda: self.render_request(request))
+
+
+class Submitted:
+    """A render started by `Adapter.submit`: ``result()`` gives its Rendered (computed once), ``cancel()``
+    drops it if it has not run."""
+
+    def __init__(self, compute, cancel=None):
+        self._compute, self._cancel, self._done = compute, cancel, None
+
+    def result(self) -> Rendered:
+        if self._done is None:
+            self._done = self._compute()
+        return self._done
+
+    def cancel(self) -> None:
+        if self._cancel is not None:
+            self._cancel()
+        self._compute = None
 
 
 def render(ad: Adapter, req: Request) -> Rendered:

@@ -688,9 +688,7 @@ class CyclesAdapter(Adapter):
             if spectral:   # the case's channels are X, Y, Z (see expected)
                 rgb = rgb @ scene_export.srgb_to_xyz().T
             shape = rgb.shape
-            nan = np.isnan(rgb).astype(np.uint64)
-            inf = np.isinf(rgb).astype(np.uint64)
-            mom = Moments(np.full(shape, per, np.uint64) - nan - inf, rgb, np.full(shape, np.nan), nan, inf)
+            mom = Moments.from_pixel_means(rgb, per)
             npix = shape[0] * shape[1]
             settings = dict(res["settings"], **{"cycles.seed": int(seed) % 2 ** 31})
             info = {"renderer": "cycles", "blender_version": res["blender_version"], "precision": "f32",

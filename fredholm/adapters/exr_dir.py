@@ -23,7 +23,8 @@ needs the covariances), so such a row is judged without one.
 
 Without a variance the moments carry m2 = NaN (``Rendered.has_variance`` is False) and the comparison falls back
 on the between-pixel spread of the residuals (valid for the whole-image test; the per-pixel tests are skipped).
-NaN and Inf pixel means are counted as NaN and Inf samples (one per pixel and channel), never replaced.
+NaN and Inf pixel means are counted as NaN and Inf samples (one per pixel and channel, the rest finite:
+Moments.from_pixel_means), never replaced.
 """
 
 from __future__ import annotations
@@ -86,32 +87,25 @@ def read_image(path: Path) -> tuple[Moments, dict]:
         n = np.full(mean.shape, spp, np.uint64)
     else:
         n = None
+    var = None
     if all(f"var.{c}" in ch for c in names):
         if n is None:
             raise InputError(str(path), "var.* channels but no sample count",
                              "add n.R n.G n.B channels or an spp header attribute")
         var = np.stack([px(f"var.{c}") for c in names], -1)
-        m2 = var * np.maximum(n.astype(np.float64) - 1, 0)
-    else:
-        m2 = np.full(mean.shape, np.nan)
-        if n is None:
-            n = np.ones(mean.shape, np.uint64)
-    bad_nan = np.isnan(mean)
-    bad_inf = np.isinf(mean)
-    nan = bad_nan.astype(np.uint64)
-    inf = bad_inf.astype(np.uint64)
+    elif n is None:
+        n = np.ones(mean.shape, np.uint64)
     rs = _attr(h, "render_seconds", "renderTimeSeconds")
     try:
         rs = float(rs) if rs is not None else None
     except (TypeError, ValueError):
         rs = None
-    return Moments(n, mean, m2, nan, inf), {"spp": spp, "render_seconds": rs, "layout": "generic"}
+    return Moments.from_pixel_means(mean, n, var), {"spp": spp, "render_seconds": rs, "layout": "generic"}
 
 
 class ExrDirAdapter(Adapter):
     """Reads DIR/<label>.exr (or DIR/<case>.exr); spp and seed are those of the files, not the request
-    (fixed_output: compare asks once per row and takes the count from the moments). The older call
-    render(case, params, spp, seed, precision, label=LABEL) still works (Adapter.render)."""
+    (fixed_output: compare asks once per row and takes the count from the moments)."""
 
     fixed_output = True
 
@@ -178,9 +172,7 @@ class ExrDirAdapter(Adapter):
 def _transformed(m: Moments, M: np.ndarray) -> Moments:
     """The means turned by M (per pixel, mean' = M·mean); NaN and Inf recounted on the result (a non-finite
     channel spreads to all three), the variance dropped (a matrix mixes channels whose covariance is unknown)."""
-    mean = m.mean @ M.T
-    return Moments(m.n, mean, np.full(mean.shape, np.nan), np.isnan(mean).astype(np.uint64),
-                   np.isinf(mean).astype(np.uint64))
+    return Moments.from_pixel_means(m.mean @ M.T, m.n + m.nan + m.inf)
 
 
 def write_image(path: Path, mean: np.ndarray, var: np.ndarray | None = None, spp: int | None = None,

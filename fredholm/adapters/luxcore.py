@@ -502,10 +502,7 @@ class LuxCoreAdapter(Adapter):
             rgb, n = rgb.mean(axis=(1, 2))[None], n.sum(axis=(1, 2))[None]
         if mod.spectral:   # judged in XYZ (the case's channels)
             rgb = rgb @ se.srgb_to_xyz().T
-        nn = np.repeat(n[..., None], 3, -1).astype(np.uint64)
-        nan = np.isnan(rgb).astype(np.uint64)
-        inf = np.isinf(rgb).astype(np.uint64)
-        mom = Moments(nn, rgb, np.full(rgb.shape, np.nan), nan, inf)
+        mom = Moments.from_pixel_means(rgb, np.repeat(n[..., None], 3, -1))
         npix = rgb.shape[0] * rgb.shape[1]
         return Rendered(mom, seconds, build, {
             "renderer": "luxcore", "luxcore_version": version, "precision": "f32",

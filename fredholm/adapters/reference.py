@@ -8,7 +8,7 @@ import analytic_cases
 from reference_renderer.errors import InputError
 from reference_renderer.render import render
 
-from .base import Adapter, Rendered, Request
+from .base import Adapter, Rendered, Request, Submitted
 
 
 class ReferenceAdapter(Adapter):
@@ -25,6 +25,21 @@ class ReferenceAdapter(Adapter):
             self.name += f"[mutant {mutant}]"
 
     def render_request(self, req: Request) -> Rendered:
+        return self.submit(req).result()
+
+    def submit(self, req: Request) -> Submitted:
+        """The render of `req`: on the cluster (`cluster`) queued at once, here when the result is asked for.
+        A render stopped by Ctrl-C raises KeyboardInterrupt (no judgement of part of a render)."""
+        scene = self._scene(req)
+        kw = dict(samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
+                  device=self.device, mutant=self.mutant)
+        t = time.perf_counter()
+        if self.cluster is None:
+            return Submitted(lambda: self._rendered(render(scene, **kw), t))
+        p = self.cluster.submit(scene, label=req.label or None, **kw)
+        return Submitted(lambda: self._rendered(p.result(), t), p.cancel)
+
+    def _scene(self, req: Request):
         case = req.case
         scene = analytic_cases.get(case).scene(**req.params)
         for key in self.settings:
@@ -35,17 +50,22 @@ class ReferenceAdapter(Adapter):
                              "give the case a max_depth, or drop :rroff")
         if req.sample_range is None:
             raise InputError("--spp", f"{self.name} needs a sample count", "give the request spp or samples")
-        t = time.perf_counter()
-        r = (self.cluster.render if self.cluster is not None else render)(
-            scene, samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
-            device=self.device, mutant=self.mutant, **({"label": req.label} if self.cluster is not None else {}))
-        npix = scene.width * scene.height
-        n = req.count
-        return Rendered(r.moments, r.render_seconds, r.build.seconds,
-                        {"renderer": "reference", "device": r.device, "build_options": r.build.options,
-                         "precision": r.precision, "samples_per_second": r.samples_per_second,
-                         "vertices_per_sample": r.vertices / (npix * n), "wall_seconds": time.perf_counter() - t},
-                        r.tail)
+        return scene
+
+    @staticmethod
+    def _rendered(r, t: float) -> Rendered:
+        """The tracer's RenderResult as a Rendered; on a cluster `worker_seconds` are the seconds the workers
+        rendered (render_seconds, the wall clock, also counts the queue)."""
+        if r.interrupted:
+            raise KeyboardInterrupt
+        npix = r.moments.shape[0] * r.moments.shape[1]
+        info = {"renderer": "reference", "device": r.device, "build_options": r.build.options,
+                "precision": r.precision, "samples_per_second": r.samples_per_second,
+                "vertices": r.vertices, "vertices_per_sample": r.vertices / (npix * r.spp),
+                "wall_seconds": time.perf_counter() - t}
+        if "cluster" in r.stats:
+            info["worker_seconds"] = r.stats["cluster"]["worker_seconds"]
+        return Rendered(r.moments, r.render_seconds, r.build.seconds, info, r.tail)
 
 
 def from_spec(arg: str | None) -> ReferenceAdapter:

@@ -1,6 +1,7 @@
 """The gate's runners: the plan rendered by the reference tracer and judged (`run`, one `run_check` per check,
-here or on a Dask cluster), the convergence check (`convergence`, shared with the pytest plugin through
-`convergence_slope`), and the RGB-versus-spectral report rows (`rgb_vs_spectral`).
+here or on a Dask cluster, through the runner that compare and the pytest plugin use too: fredholm/runner.py),
+the convergence check (`convergence`, shared with the pytest plugin through `convergence_slope`), and the
+RGB-versus-spectral report rows (`rgb_vs_spectral`).
 
 Each check is rendered as the two independent halves of its sample range, merged for the judge's tests; the
 halves give the run's variance calibration (fredholm/calibration.py), one more test: the per-pixel variances
@@ -17,18 +18,17 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
 import analytic_cases
 
-from .. import calibration
+from .. import calibration, runner
+from ..runner import Queued
 from ..stats import sidak_level
 from . import checks
 from .checks import Check, plan
-from .judging import Result, judge, tests_per_check
+from .judging import Result, tests_per_check
 
 # The convergence check: the interior sphere (ρ = 0.7, NEE) at a geometric series of sample counts, one
 # independent seed per count; the RMSE of an unbiased Monte Carlo estimator falls as N^{−1/2}, so log RMSE
@@ -40,51 +40,33 @@ CONVERGENCE_COUNTS = (16, 64, 256, 1024)
 CONVERGENCE_SLOPES = (-0.6, -0.4)   # the pass interval
 
 
-@dataclass
-class Queued:
-    """One check's two halves [0, n/2) and [n/2, n): rendered here when fetched, or already queued on a
-    cluster (``pending``, cancelled when the run stops before it reaches them)."""
+# the gate's checks through fredholm.runner: two independent halves each, merged for the judge
+HALVES = runner.Options(halves=True)
 
-    check: Check
-    scene: object
-    fetch: Callable[[], list]
-    pending: tuple = ()
 
-    def cancel(self) -> None:
-        for p in self.pending:
-            p.cancel()
+def reference(device=None, mutant=None, cluster=None):
+    """The reference tracer as the gate renders it: the case's own integrator, on `device` (a fredholm.cluster
+    Session: on the cluster), with the mutant planted."""
+    from ..adapters import ReferenceAdapter
+
+    ad = ReferenceAdapter(device=device, mutant=mutant)
+    ad.cluster = cluster
+    return ad
 
 
 def queue_check(c: Check, seed: int, device=None, mutant=None, cluster=None) -> Queued:
     """The check's halves at its seed in a run of seed ``seed``; with ``cluster`` (a fredholm.cluster.Session)
     submitted there at once, so that a run can queue every check before it judges the first."""
-    from reference_renderer.render import render
-
-    scene = analytic_cases.get(c.case).scene(**c.params)
-    kw = dict(seed=checks.check_seed(seed, c.label), precision=c.precision, device=device, mutant=mutant)
-    h = c.spp // 2
-    halves = ((0, h), (h, c.spp))
-    if cluster is None:
-        return Queued(c, scene, lambda: [render(scene, samples=s, **kw) for s in halves])
-    ps = tuple(cluster.submit(scene, samples=s, label=c.label, **kw) for s in halves)
-    return Queued(c, scene, lambda: [p.result() for p in ps], ps)
+    return runner.queue(reference(device, mutant, cluster), c, seed, HALVES)
 
 
 def run_check(job: Queued, level: float) -> tuple[Result, dict]:
-    """One check: its halves (`queue_check`) merged exactly and judged at ``level``. Returns the result and the
-    device's description. A Ctrl-C inside a render stops the run (no verdict on part of a check)."""
-    c, scene = job.check, job.scene
-    t = time.perf_counter()
-    ra, rb = job.fetch()
-    if ra.interrupted or rb.interrupted:
-        raise KeyboardInterrupt
-    npix = scene.width * scene.height
-    # on a cluster, the seconds the workers rendered (the wall clock also counts the queue)
-    secs = sum(r.stats["cluster"]["worker_seconds"] if "cluster" in r.stats else r.render_seconds for r in (ra, rb))
-    res = judge(c, ra.moments.merge(rb.moments), level, time.perf_counter() - t, ra.build.options,
-                npix * c.spp / secs if secs > 0 else math.inf, (ra.vertices + rb.vertices) / (npix * c.spp),
-                tail=ra.tail + rb.tail, halves=(ra.moments, rb.moments))
-    return res, ra.device
+    """One check (fredholm.runner.run): its halves (`queue_check`) merged exactly and judged at ``level``.
+    Returns the result and the device's description. A Ctrl-C inside a render stops the run (no verdict on part
+    of a check); whatever else the render raises propagates."""
+    out = runner.run(job.adapter, job.check, job.seed, level, HALVES, first=job)
+    out.raise_error()
+    return out.result, out.device
 
 
 def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = None, mode: str = "quick",
@@ -100,7 +82,8 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
     level = sidak_level(alpha, sum(tests_per_check(c) for c in todo) + 1 + (1 if conv else 0))
     results, dev_info = [], {}
     t0 = time.perf_counter()
-    jobs = [queue_check(c, seed, device, mutant, cluster) for c in todo]
+    ad = reference(device, mutant, cluster)
+    jobs = [runner.queue(ad, c, seed, HALVES) for c in todo]
     try:
         for job in jobs:
             res, dev_info = run_check(job, level)

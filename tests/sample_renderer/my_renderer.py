@@ -1,7 +1,9 @@
 """A user-defined fredholm adapter: the reference tracer behind an optional planted bias.
 
-A real renderer's adapter renders the case's scene (analytic_cases.get(case).scene(**params)) with its own
-code and returns its per-pixel sample count, mean and M2 as reference_renderer.moments.Moments.
+An adapter implements `render_request(request)`. A real renderer's adapter renders the case's scene
+(analytic_cases.get(request.case).scene(**request.params)) with its own code at the request's sample count
+(`request.spp`) and seed, and returns its per-pixel sample count, mean and M2 as
+reference_renderer.moments.Moments in a fredholm.adapters.Rendered.
 """
 
 from dataclasses import replace
@@ -16,9 +18,9 @@ class ScaledReference(Adapter):
         self.scale, self.only_bsdf_sampling = scale, only_bsdf_sampling
         self.inner = ReferenceAdapter()
 
-    def render(self, case, params, spp, seed, precision="f32"):
-        r = self.inner.render(case, params, spp, seed, precision)
-        if self.only_bsdf_sampling and params.get("nee", True):
+    def render_request(self, request):
+        r = self.inner.render_request(request)
+        if self.only_bsdf_sampling and request.params.get("nee", True):
             return r
         m = r.moments
         # every sample times s: the mean scales by s and M2 = Σ(x − mean)² by s²
@@ -37,8 +39,8 @@ class MiscalibratedReference(Adapter):
         self.variance_scale, self.m2_over_n = variance_scale, m2_over_n
         self.inner = ReferenceAdapter()
 
-    def render(self, case, params, spp, seed, precision="f32"):
-        r = self.inner.render(case, params, spp, seed, precision)
+    def render_request(self, request):
+        r = self.inner.render_request(request)
         m = r.moments
         k = self.variance_scale
         if self.m2_over_n:

@@ -25,19 +25,30 @@ class ReferenceAdapter(Adapter):
             self.name += f"[mutant {mutant}]"
 
     def render_request(self, req: Request) -> Rendered:
-        return self.submit(req).result()
+        """The render of `req`, here or on the cluster (`cluster`). A render stopped by Ctrl-C raises
+        KeyboardInterrupt (no judgement of part of a render)."""
+        if self.cluster is not None:
+            return self._queued(req).result()
+        scene, kw = self._scene(req), self._kw(req)
+        t = time.perf_counter()
+        return self._rendered(render(scene, **kw), t)
 
     def submit(self, req: Request) -> Submitted:
-        """The render of `req`: on the cluster (`cluster`) queued at once, here when the result is asked for.
-        A render stopped by Ctrl-C raises KeyboardInterrupt (no judgement of part of a render)."""
-        scene = self._scene(req)
-        kw = dict(samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
-                  device=self.device, mutant=self.mutant)
+        """On the cluster the render is queued at once (the gate queues every check before it judges the first);
+        here, or where a subclass renders its own way (its render_request), it runs when its result is asked."""
+        if self.cluster is None or type(self).render_request is not ReferenceAdapter.render_request:
+            return super().submit(req)
+        return self._queued(req)
+
+    def _queued(self, req: Request) -> Submitted:
+        scene, kw = self._scene(req), self._kw(req)
         t = time.perf_counter()
-        if self.cluster is None:
-            return Submitted(lambda: self._rendered(render(scene, **kw), t))
         p = self.cluster.submit(scene, label=req.label or None, **kw)
         return Submitted(lambda: self._rendered(p.result(), t), p.cancel)
+
+    def _kw(self, req: Request) -> dict:
+        return dict(samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
+                    device=self.device, mutant=self.mutant)
 
     def _scene(self, req: Request):
         case = req.case

@@ -151,6 +151,28 @@ def test_an_adapter_without_render_request_fails_its_rows():
         adapters.Request("convex_furnace", spp=4, samples=(0, 4))
 
 
+def test_a_render_of_the_wrong_kind_or_resolution_fails_its_row():
+    """The runner (fredholm/runner.py) checks what an adapter returns before judging it: not a Rendered, or an
+    image of another resolution than the case's, and the row is `failed` with what was wrong."""
+
+    class Small(Noisy):
+        def render_request(self, req):
+            r = super().render_request(req)
+            r.moments = Moments.from_pixel_means(r.moments.mean[:4, :4], req.count)
+            return r
+
+    class Bare(Noisy):
+        def render_request(self, req):
+            return super().render_request(req).moments
+
+    rows = [compare.Row("cf", "convex_furnace", {"width": 8}, (4,))]
+    rep = compare.run([Small("small"), Bare("bare")], rows, seed=2, image_metrics=False)
+    v = {r.renderer: r for r in rep["runs"]}
+    assert v["small"].verdict == "failed" and "image is 4x4; case convex_furnace" in v["small"].reason
+    assert v["bare"].reason == "BadRender: the adapter returned Moments, not fredholm.adapters.Rendered"
+    assert rep["failed_renderers"] == ["bare", "small"]
+
+
 def test_reference_adapter_takes_sample_ranges():
     """Request(samples=(a, b)) renders the indices [a, b): the halves [0, n/2) and [n/2, n) merge into [0, n)."""
     ad = adapters.ReferenceAdapter()

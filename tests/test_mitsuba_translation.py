@@ -10,6 +10,7 @@ import pytest
 
 import analytic_cases
 from fredholm import coverage
+from fredholm.adapters import Request
 from fredholm.adapters import mitsuba_models as mm, mitsuba_scene as ms, mitsuba_xml as mx
 
 
@@ -151,7 +152,7 @@ def test_mitsuba_renders_probes_and_caps():
     if not ok:
         pytest.skip(why)
     for case in ("interior_cap", "form_factors"):
-        r = ad.render(case, {}, 256, 3)
+        r = ad.render_request(Request(case, {}, spp=256, seed=3))
         e = mm.expected(case, {})
         m, se = r.moments.mean[..., 1], np.sqrt(r.moments.variance_of_mean[..., 1])
         assert m.shape == e[..., 1].shape and np.all(np.abs(m - e[..., 1]) < 6 * se + 1e-6), (case, m, e[..., 1])
@@ -274,7 +275,7 @@ def test_mitsuba_renders_the_reduced_spectra():
     (the emission reduction, and the XYZ film of an RGB variant)."""
     ad, _ = _mitsuba()
     p = {"max_depth": 0, "width": 4, "height": 4}
-    r = ad.render("spectral_sphere", p, 64, 3)
+    r = ad.render_request(Request("spectral_sphere", p, spp=64, seed=3))
     e = ad.expected("spectral_sphere", p)
     assert r.moments.mean.shape == e.shape
     assert np.allclose(r.moments.mean, e, rtol=2e-4, atol=0), (r.moments.mean[0, 0], e[0, 0])
@@ -375,7 +376,7 @@ def test_mitsuba_renders_the_rough_dielectric_disk():
     from fredholm.gate import Check, judge
 
     ad, _ = _mitsuba()
-    r = ad.render("bsdf_furnace", ROUGH_DISK, 16384, 2)
+    r = ad.render_request(Request("bsdf_furnace", ROUGH_DISK, spp=16384, seed=2))
     chk = Check("t", "bsdf_furnace", ROUGH_DISK, "f32", 16384)
     res = judge(chk, r.moments, 1e-3, 1.0, expected=ad.expected("bsdf_furnace", ROUGH_DISK))
     assert res.verdict == "no bias detected", res.as_dict()
@@ -421,7 +422,7 @@ def test_a_render_leaves_no_temporary_directory(tmp_path, monkeypatch):
     ad, mi = _mitsuba()
     _no_temporary_files(monkeypatch, tmp_path)
     p = {"width": 4}
-    assert ad.render("mesh_furnace", p, 4, 1).moments.mean.shape == (4, 4, 3)
+    assert ad.render_request(Request("mesh_furnace", p, spp=4, seed=1)).moments.mean.shape == (4, 4, 3)
     assert list(tmp_path.glob("fredholm-*")) == []
 
     def boom(*a, **k):
@@ -431,7 +432,7 @@ def test_a_render_leaves_no_temporary_directory(tmp_path, monkeypatch):
         with monkeypatch.context() as m:
             m.setattr(mi, name, boom)
             with pytest.raises(RuntimeError, match="planted"):
-                ad.render("mesh_furnace", p, 4, 1)
+                ad.render_request(Request("mesh_furnace", p, spp=4, seed=1))
         assert list(tmp_path.glob("fredholm-*")) == [], name
 
 
@@ -442,7 +443,7 @@ def test_irradiance_probe_variance_is_calibrated():
     irradiancemeter weights its rays by π and the moment AOVs are of the unweighted radiance: a variance
     without the π² (a planted factor) puts the ratio near 10."""
     ad, _ = _mitsuba()
-    renders = [ad.render("form_factors", {}, 64, seed) for seed in range(1, 17)]
+    renders = [ad.render_request(Request("form_factors", {}, spp=64, seed=seed)) for seed in range(1, 17)]
     means = np.array([r.moments.mean[0, 1, 1] for r in renders])
     reported = np.array([r.moments.variance_of_mean[0, 1, 1] for r in renders])
     ratio = means.var(ddof=1) / reported.mean()

@@ -158,11 +158,6 @@ class MitsubaAdapter(Adapter):
                                       f"not the sample range {request.samples}")
         return self._render(request.case, dict(request.params), request.count, request.seed)
 
-    def render(self, case: str, params: dict, spp: int, seed: int, precision: str = "f32", label: str | None = None,
-               warmup: bool = False) -> Rendered:
-        """The older call: `warmup` renders once untimed first (counted as build time)."""
-        return self._render(case, params, spp, seed, warmup)
-
     def _render(self, case: str, params: dict, spp: int, seed: int, warmup: bool = False) -> Rendered:
         import analytic_cases
 
@@ -205,10 +200,7 @@ class MitsubaAdapter(Adapter):
         if desc_format(desc) != "xyz":
             var = np.repeat(var[..., 1:2], 3, -1)
         shape = rgb.shape
-        nan = np.isnan(rgb).astype(np.uint64)
-        inf = np.isinf(rgb).astype(np.uint64)
-        M2 = var * (n - 1)
-        mom = Moments(np.full(shape, spp, np.uint64), rgb, M2, nan, inf)
+        mom = Moments.from_pixel_means(rgb, spp, var)
         npix = shape[0] * shape[1]
         return Rendered(mom, seconds, build, {"renderer": "mitsuba", "variant": self.variant,
                                               "mitsuba_version": mitsuba_version(), "precision": "f32",

@@ -8,7 +8,7 @@ import analytic_cases
 from reference_renderer.errors import InputError
 from reference_renderer.render import render
 
-from .base import Adapter, Rendered, Request
+from .base import Adapter, Rendered, Request, Submitted
 
 
 class ReferenceAdapter(Adapter):
@@ -25,6 +25,32 @@ class ReferenceAdapter(Adapter):
             self.name += f"[mutant {mutant}]"
 
     def render_request(self, req: Request) -> Rendered:
+        """The render of `req`, here or on the cluster (`cluster`). A render stopped by Ctrl-C raises
+        KeyboardInterrupt (no judgement of part of a render)."""
+        if self.cluster is not None:
+            return self._queued(req).result()
+        scene, kw = self._scene(req), self._kw(req)
+        t = time.perf_counter()
+        return self._rendered(render(scene, **kw), t)
+
+    def submit(self, req: Request) -> Submitted:
+        """On the cluster the render is queued at once (the gate queues every check before it judges the first);
+        here, or where a subclass renders its own way (its render_request), it runs when its result is asked."""
+        if self.cluster is None or type(self).render_request is not ReferenceAdapter.render_request:
+            return super().submit(req)
+        return self._queued(req)
+
+    def _queued(self, req: Request) -> Submitted:
+        scene, kw = self._scene(req), self._kw(req)
+        t = time.perf_counter()
+        p = self.cluster.submit(scene, label=req.label or None, **kw)
+        return Submitted(lambda: self._rendered(p.result(), t), p.cancel)
+
+    def _kw(self, req: Request) -> dict:
+        return dict(samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
+                    device=self.device, mutant=self.mutant)
+
+    def _scene(self, req: Request):
         case = req.case
         scene = analytic_cases.get(case).scene(**req.params)
         for key in self.settings:
@@ -35,17 +61,22 @@ class ReferenceAdapter(Adapter):
                              "give the case a max_depth, or drop :rroff")
         if req.sample_range is None:
             raise InputError("--spp", f"{self.name} needs a sample count", "give the request spp or samples")
-        t = time.perf_counter()
-        r = (self.cluster.render if self.cluster is not None else render)(
-            scene, samples=req.sample_range, seed=req.seed, precision=self.precision or req.precision,
-            device=self.device, mutant=self.mutant, **({"label": req.label} if self.cluster is not None else {}))
-        npix = scene.width * scene.height
-        n = req.count
-        return Rendered(r.moments, r.render_seconds, r.build.seconds,
-                        {"renderer": "reference", "device": r.device, "build_options": r.build.options,
-                         "precision": r.precision, "samples_per_second": r.samples_per_second,
-                         "vertices_per_sample": r.vertices / (npix * n), "wall_seconds": time.perf_counter() - t},
-                        r.tail)
+        return scene
+
+    @staticmethod
+    def _rendered(r, t: float) -> Rendered:
+        """The tracer's RenderResult as a Rendered; on a cluster `worker_seconds` are the seconds the workers
+        rendered (render_seconds, the wall clock, also counts the queue)."""
+        if r.interrupted:
+            raise KeyboardInterrupt
+        npix = r.moments.shape[0] * r.moments.shape[1]
+        info = {"renderer": "reference", "device": r.device, "build_options": r.build.options,
+                "precision": r.precision, "samples_per_second": r.samples_per_second,
+                "vertices": r.vertices, "vertices_per_sample": r.vertices / (npix * r.spp),
+                "wall_seconds": time.perf_counter() - t}
+        if "cluster" in r.stats:
+            info["worker_seconds"] = r.stats["cluster"]["worker_seconds"]
+        return Rendered(r.moments, r.render_seconds, r.build.seconds, info, r.tail)
 
 
 def from_spec(arg: str | None) -> ReferenceAdapter:

@@ -158,7 +158,7 @@ class MitsubaAdapter(Adapter):
                                       f"not the sample range {request.samples}")
         return self._render(request.case, dict(request.params), request.count, request.seed)
 
-    def _render(self, case: str, params: dict, spp: int, seed: int, warmup: bool = False) -> Rendered:
+    def _render(self, case: str, params: dict, spp: int, seed: int) -> Rendered:
         import analytic_cases
 
         from ..gate.checks import check_seed
@@ -174,10 +174,6 @@ class MitsubaAdapter(Adapter):
         with translated(scene, spp, self.variant) as (desc, base_dir):   # the meshes' directory: gone after loading
             jobs = _sensors(mi, desc, base_dir)
         build = time.perf_counter() - t0
-        if warmup:  # JIT-compile the kernels once (llvm): counted as build time, like PoCL's first launch
-            t0 = time.perf_counter()
-            mi.render(jobs[0][0], seed=check_seed(seed, "mitsuba_warmup"), spp=spp, sensor=jobs[0][1])
-            build += time.perf_counter() - t0
         rgbs, vars_ = [], []
         seconds = 0.0
         n = float(spp)

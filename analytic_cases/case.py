@@ -46,7 +46,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Any, Callable, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -74,6 +74,19 @@ REQUIRED = ("NAME", "PARAMETERS", "params", "scene", "expected")
 
 class NoClosedForm(Exception):
     """The case's closed form does not survive what an outside renderer is sent (the message says why)."""
+
+
+def _hook(name: str, default=None, convert=None) -> property:
+    """A Case property reading the module's optional `name` (`default` where it has none), through `convert`."""
+    def read(self):
+        v = getattr(self.module, name, default)
+        return convert(v) if convert is not None else v
+
+    return property(read, doc=f"the module's {name} (default {default!r})")
+
+
+def _dicts(rows) -> tuple[dict, ...]:
+    return tuple(dict(p) for p in rows)
 
 
 @dataclass(frozen=True)
@@ -125,53 +138,20 @@ class Case:
         f = getattr(self.module, "channels", None)
         return tuple(f(**p)) if f is not None else tuple(getattr(self.module, "CHANNELS", (1,)))
 
-    @property
-    def delta_e(self) -> Callable | None:
-        return getattr(self.module, "delta_e", None)
-
-    @property
-    def expected_reduced(self) -> Callable | None:
-        return getattr(self.module, "expected_reduced", None)
-
-    @property
-    def reported_only(self) -> dict:
-        return dict(getattr(self.module, "REPORTED_ONLY", {}))
-
-    @property
-    def expensive(self) -> dict:
-        return dict(getattr(self.module, "EXPENSIVE", {}))
+    # the optional hooks a module may declare (the module docstring above says what each means), read with
+    # their defaults: a function or text hook is None where the module has none
+    delta_e = _hook("delta_e")
+    expected_reduced = _hook("expected_reduced")
+    reported_only = _hook("REPORTED_ONLY", {}, dict)
+    expensive = _hook("EXPENSIVE", {}, dict)
+    tessellation = _hook("TESSELLATION")
+    tessellated = _hook("tessellated")
+    probe_cameras = _hook("PROBE_CAMERAS")
+    expected_probe_cameras = _hook("expected_probe_cameras")
+    compare_base = _hook("COMPARE_BASE", {}, dict)
+    compare_rows = _hook("COMPARE_ROWS", (), _dicts)
+    compare_stiff = _hook("COMPARE_STIFF", (), _dicts)
+    choice_companions = _hook("CHOICE_COMPANIONS", {}, dict)
 
     def is_reported_only(self, params: dict) -> bool:
         return any(params.get(k) in vals for k, vals in self.reported_only.items())
-
-    @property
-    def tessellation(self) -> str | None:
-        return getattr(self.module, "TESSELLATION", None)
-
-    @property
-    def tessellated(self) -> Callable | None:
-        return getattr(self.module, "tessellated", None)
-
-    @property
-    def probe_cameras(self) -> str | None:
-        return getattr(self.module, "PROBE_CAMERAS", None)
-
-    @property
-    def expected_probe_cameras(self) -> Callable | None:
-        return getattr(self.module, "expected_probe_cameras", None)
-
-    @property
-    def compare_base(self) -> dict:
-        return dict(getattr(self.module, "COMPARE_BASE", {}))
-
-    @property
-    def compare_rows(self) -> tuple[dict, ...]:
-        return tuple(dict(p) for p in getattr(self.module, "COMPARE_ROWS", ()))
-
-    @property
-    def compare_stiff(self) -> tuple[dict, ...]:
-        return tuple(dict(p) for p in getattr(self.module, "COMPARE_STIFF", ()))
-
-    @property
-    def choice_companions(self) -> dict:
-        return dict(getattr(self.module, "CHOICE_COMPANIONS", {}))

@@ -26,6 +26,10 @@ event: the probe sees a(μ) L_env, with a the radiance albedo ∫ f(ω_i, ω_o)|
 up to η²; float64 quadrature over microfacet normals split at the lobes' kinks — the horizons and total internal
 reflection, where F has a square-root kink — with error below 1e-6). On the sphere a
 rough dielectric is only exact at η = 1 (the pass-through: invisible); for η ≠ 1 the interior sees itself.
+
+Parameters: the case's own (`OWN`: bsdf, albedo, L_env, nee, probes, geometry) and those of every registered
+model, read from the models' declarations (`model_parameters`), so a model added to the registry is a choice of
+``bsdf`` with its parameters and no edit here; each model checks its own ranges.
 """
 
 from __future__ import annotations
@@ -41,46 +45,74 @@ from reference_renderer.scene import Disk, Environment, Integrator, Material, Pr
 from ._params import Param, resolve
 
 NAME = "bsdf_furnace"
-PARAMETERS = {
-    "bsdf": Param("conductor", str, "the BSDF of the sphere", choices=bsdfs.names()),
+# the case's own parameters; each registered model's parameters join them (`parameters`)
+OWN = {
+    "bsdf": None,   # a choice of the registered models, filled in by `parameters`
     "albedo": Param(0.8, float, "albedo (a tint for the conductor); 1 for the dielectric", 0.0, 1.0),
-    "roughness": Param(0.5, float, "Oren–Nayar σ", 0.0, 1.0),
-    "exponent": Param(20.0, float, "Phong exponent", 0.0, 10000.0),
-    "alpha": Param(0.3, float, "microfacet roughness α", 1e-4, 1.0),
-    "distribution": Param(0, int, "0 GGX, 1 Beckmann", 0, 1),
-    "eta": Param(1.5, float, "index n (conductor) or η (dielectric)", 0.0, 10.0),   # per model: params()
-    "k": Param(0.0, float, "conductor extinction k", 0.0, 10.0),
     "L_env": Param(1.0, float, "environment radiance", 0.0, None, open_lo=True),
     "nee": Param(True, bool, "next-event estimation with MIS"),
     "probes": Param(24, int, "probes on the sphere (on each side of the disk)", 2, 10000),
     "geometry": Param("sphere", str, "sphere (convex reflector) or disk (a plane: transmission too)",
                       choices=("sphere", "disk")),
 }
-TRANSMISSIVE = ("dielectric", "rough_dielectric")
+DEFAULT_BSDF = "conductor"
 # parameter values whose expected() takes seconds (a float64 quadrature of the twin per probe): the parameter-
 # extremes test renders them in its slow part
 EXPENSIVE = {"bsdf": ("phong", "compensated_conductor")}
 
 
+def model_parameters() -> dict[str, Param]:
+    """Every parameter of every registered BSDF model (reference_renderer.bsdfs), once, from the models' own
+    declarations (the twins' PARAMS, brdfs/_params.Spec): the default is that of the first model, in type-id
+    order, that declares the name; the range the hull of the models' ranges (each model's own range is checked
+    by `params` through the model's check); the doc each model's meaning, with the models it belongs to."""
+    found: dict[str, list] = {}
+    for m in bsdfs.models():
+        for name, spec in m.specs.items():
+            found.setdefault(name, []).append((m.name, spec))
+    out = {}
+    for name, declared in found.items():
+        first = declared[0][1]
+        los = [min(s.choices) if s.choices else s.lo for _, s in declared]
+        his = [max(s.choices) if s.choices else s.hi for _, s in declared]
+        docs: dict[str, list[str]] = {}
+        for model, spec in declared:
+            docs.setdefault(spec.doc, []).append(model)
+        doc = "; ".join(f"{d} ({', '.join(ms)})" for d, ms in docs.items())
+        out[name] = Param(first.kind(first.default), first.kind, doc, first.kind(min(los)), first.kind(max(his)))
+    return out
+
+
+def parameters() -> dict[str, Param]:
+    """PARAMETERS: the case's own and every registered model's (`model_parameters`), read from the registry
+    each time, so that a model registered later (reference_renderer.bsdfs.register) is a choice of ``bsdf``."""
+    own = dict(OWN, bsdf=Param(DEFAULT_BSDF, str, "the BSDF of the sphere", choices=bsdfs.names()))
+    models = model_parameters()
+    return {k: own[k] for k in ("bsdf", "albedo")} | models | {k: v for k, v in own.items() if k not in models}
+
+
+def __getattr__(name: str):
+    if name == "PARAMETERS":
+        return parameters()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def params(**o) -> dict:
-    p = resolve(NAME, PARAMETERS, o)
+    p = resolve(NAME, parameters(), o)
+    model = bsdfs.get(p["bsdf"], "bsdf")
+    try:   # the model's own ranges (the union's are their hull): one line naming the parameter
+        model.check(material(p), "bsdf_furnace")
+    except InputError as e:
+        raise InputError(e.field.rpartition(".")[2], f"{e.problem} (bsdf={p['bsdf']})", e.fix) from None
     if p["bsdf"] == "dielectric" and p["albedo"] != 1.0:
         raise InputError("albedo", "a dielectric furnace has a closed form only when lossless",
                          "set albedo=1 for the dielectric")
-    if p["bsdf"] == "conductor" and p["eta"] < 0.01:   # the conductor's range (brdfs/conductor.py); the
-        # compensated conductor takes n = k = 0, the ideal reflector F ≡ 1
-        raise InputError("eta", f"{p['eta']} is below 0.01 for the conductor", "give eta >= 0.01")
-    if p["bsdf"] == "dielectric" and p["eta"] < 1.0:
-        raise InputError("eta", f"{p['eta']} is below 1 for the dielectric", "give eta >= 1")
-    if p["bsdf"] == "rough_dielectric":
-        if p["eta"] < 1.0:
-            raise InputError("eta", f"{p['eta']} is below 1 for the rough dielectric", "give eta >= 1")
-        if p["geometry"] == "sphere" and (p["eta"] != 1.0 or p["albedo"] != 1.0):
-            raise InputError("geometry", "a rough dielectric sphere has a closed form only at eta = 1, albedo = 1",
-                             "use geometry=disk, or eta=1 and albedo=1")
+    if p["bsdf"] == "rough_dielectric" and p["geometry"] == "sphere" and (p["eta"] != 1.0 or p["albedo"] != 1.0):
+        raise InputError("geometry", "a rough dielectric sphere has a closed form only at eta = 1, albedo = 1",
+                         "use geometry=disk, or eta=1 and albedo=1")
     if p["geometry"] == "disk" and p["bsdf"] == "dielectric":
         raise InputError("geometry", "the smooth dielectric's furnace is the sphere", "use geometry=sphere")
-    if p["geometry"] == "disk" and p["bsdf"] not in TRANSMISSIVE:
+    if p["geometry"] == "disk" and not getattr(model.twin, "TRANSMISSIVE", False):
         # the probes below the disk need a(−μ) over the whole sphere, which only the transmitting twins give;
         # the tracer shades a reflector's back face as its front, where the twins' a(−μ) does not apply
         raise InputError("geometry", f"the disk furnace is for the transmitting models, not {p['bsdf']}",
@@ -89,7 +121,7 @@ def params(**o) -> dict:
 
 
 def material(p) -> Material:
-    names = bsdfs.get(p["bsdf"]).params
+    names = bsdfs.get(p["bsdf"], "bsdf").params
     return Material(p["bsdf"], albedo=p["albedo"], params={k: float(p[k]) for k in names})
 
 

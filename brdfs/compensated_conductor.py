@@ -40,10 +40,11 @@ import numpy as np
 from . import _params, conductor, microfacet as mf, plans, properties as P
 
 NAME = "compensated_conductor"
-PARAMS: tuple[str, ...] = ("alpha", "eta", "k")
+PARAMS = {"alpha": _params.Spec(0.3, 1e-4, 1.0, "microfacet roughness α"),
+          "eta": _params.Spec(0.0, 0.0, 10.0, "conductor index n"),
+          "k": _params.Spec(0.0, 0.0, 10.0, "conductor extinction k")}
 DEPS: tuple[str, ...] = ("microfacet.cl", "conductor.cl")
 PARAM_SLOTS = {"alpha": 0, "eta": 2, "k": 3}    # record layout: conductor.cl reads p[1] as the distribution
-DEFAULTS = {"alpha": 0.3, "eta": 0.0, "k": 0.0}
 MICROFACET = True
 TABLE_SIZE = 48
 MU0 = 1e-5
@@ -52,9 +53,7 @@ QUAD_ERROR = mf.ERROR_BOUND
 
 
 def _read(material, path):
-    return (_params.read(material, path, "alpha", 0.3, 1e-4, 1.0),
-            _params.read(material, path, "eta", 0.0, 0.0, 10.0),
-            _params.read(material, path, "k", 0.0, 0.0, 10.0))
+    return tuple(_params.read_all(material, path, PARAMS))
 
 
 def check(material, path: str) -> None:

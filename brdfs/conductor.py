@@ -29,17 +29,16 @@ import numpy as np
 from . import _params, microfacet as mf, plans, properties as P
 
 NAME = "conductor"
-PARAMS: tuple[str, ...] = ("alpha", "distribution", "eta", "k")
+PARAMS = {"alpha": _params.Spec(0.3, 1e-4, 1.0, "microfacet roughness α"),
+          "distribution": _params.Spec(0.0, 0, 1, "0 GGX, 1 Beckmann", choices=(0.0, 1.0), kind=int),
+          "eta": _params.Spec(1.5, 0.01, 10.0, "conductor index n"),
+          "k": _params.Spec(0.0, 0.0, 10.0, "conductor extinction k")}
 DEPS: tuple[str, ...] = ("microfacet.cl",)
-DEFAULTS = {"alpha": 0.3, "distribution": 0.0, "eta": 1.5, "k": 0.0}
 MICROFACET = True
 
 
 def _read(material, path):
-    return (_params.read(material, path, "alpha", 0.3, 1e-4, 1.0),
-            _params.read(material, path, "distribution", 0.0, 0, 1, choices=(0.0, 1.0)),
-            _params.read(material, path, "eta", 1.5, 0.01, 10.0),
-            _params.read(material, path, "k", 0.0, 0.0, 10.0))
+    return _params.read_all(material, path, PARAMS)
 
 
 def check(material, path: str) -> None:

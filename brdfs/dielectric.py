@@ -20,17 +20,17 @@ import numpy as np
 from . import _params, microfacet as mf, plans, properties as P
 
 NAME = "dielectric"
-PARAMS: tuple[str, ...] = ("eta",)
+PARAMS = {"eta": _params.Spec(1.5, 1.0, 10.0, "dielectric index η (vacuum outside)")}
 DEPS: tuple[str, ...] = ("microfacet.cl",)
 DELTA_FLAG, TRANSMISSION_FLAG = 1, 2   # BSDF_FLAG_DELTA, BSDF_FLAG_TRANSMISSION of bsdf.cl
 
 
 def check(material, path: str) -> None:
-    _params.read(material, path, "eta", 1.5, 1.0, 10.0)
+    _params.read_all(material, path, PARAMS)
 
 
 def pack(material) -> list[float]:
-    return [_params.read(material, "material", "eta", 1.5, 1.0, 10.0)]
+    return _params.read_all(material, "material", PARAMS)
 
 
 def eval(albedo, params, wi, wo):

@@ -19,7 +19,7 @@ import numpy as np
 from . import plans
 
 NAME = "lambert"
-PARAMS: tuple[str, ...] = ()
+PARAMS: dict = {}   # nothing beyond albedo
 DEPS: tuple[str, ...] = ()
 
 

@@ -20,13 +20,14 @@ import numpy as np
 from . import _params, microfacet as mf, plans, properties as P
 
 NAME = "mirror"
-PARAMS: tuple[str, ...] = ("eta", "k")
+PARAMS = {"eta": _params.Spec(1.5, 0.01, 10.0, "conductor index n"),
+          "k": _params.Spec(0.0, 0.0, 10.0, "conductor extinction k")}
 DEPS: tuple[str, ...] = ("microfacet.cl",)
 DELTA_FLAG = 1   # BSDF_FLAG_DELTA of bsdf.cl
 
 
 def _read(material, path):
-    return (_params.read(material, path, "eta", 1.5, 0.01, 10.0), _params.read(material, path, "k", 0.0, 0.0, 10.0))
+    return _params.read_all(material, path, PARAMS)
 
 
 def check(material, path: str) -> None:

@@ -26,16 +26,16 @@ import numpy as np
 from . import _params, plans
 
 NAME = "oren_nayar"
-PARAMS: tuple[str, ...] = ("roughness",)
+PARAMS = {"roughness": _params.Spec(0.5, 0.0, 1.0, "Oren–Nayar σ")}
 DEPS: tuple[str, ...] = ()
 
 
 def check(material, path: str) -> None:
-    _params.read(material, path, "roughness", 0.5, 0.0, 1.0)
+    _params.read_all(material, path, PARAMS)
 
 
 def pack(material) -> list[float]:
-    return [_params.read(material, "material", "roughness", 0.5, 0.0, 1.0)]
+    return _params.read_all(material, "material", PARAMS)
 
 
 def _AB(sigma):

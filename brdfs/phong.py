@@ -26,16 +26,16 @@ import numpy as np
 from . import _params, plans
 
 NAME = "phong"
-PARAMS: tuple[str, ...] = ("exponent",)
+PARAMS = {"exponent": _params.Spec(20.0, 0.0, 10000.0, "Phong exponent")}
 DEPS: tuple[str, ...] = ()
 
 
 def check(material, path: str) -> None:
-    _params.read(material, path, "exponent", 20.0, 0.0, 10000.0)
+    _params.read_all(material, path, PARAMS)
 
 
 def pack(material) -> list[float]:
-    return [_params.read(material, "material", "exponent", 20.0, 0.0, 10000.0)]
+    return _params.read_all(material, "material", PARAMS)
 
 
 def cos_alpha(wi, wo):

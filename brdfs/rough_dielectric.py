@@ -37,16 +37,15 @@ from reference_renderer.errors import InputError
 from . import _params, microfacet as mf, plans, properties as P
 
 NAME = "rough_dielectric"
-PARAMS: tuple[str, ...] = ("alpha", "eta")
+PARAMS = {"alpha": _params.Spec(0.3, 1e-3, 1.0, "microfacet roughness α"),
+          "eta": _params.Spec(1.5, 1.0, 10.0, "dielectric index η (vacuum outside)")}
 DEPS: tuple[str, ...] = ("microfacet.cl",)
-DEFAULTS = {"alpha": 0.3, "eta": 1.5}
 MICROFACET = True
 TRANSMISSIVE = True
 
 
 def _read(material, path):
-    alpha = _params.read(material, path, "alpha", 0.3, 1e-3, 1.0)
-    eta = _params.read(material, path, "eta", 1.5, 1.0, 10.0)
+    alpha, eta = _params.read_all(material, path, PARAMS)
     if 1.0 < eta < 1.01:
         raise InputError(f"{path}.eta", f"{eta:g} is in (1, 1.01), where the refraction lobe is narrower than fp32",
                          "use eta = 1 (no interface) or eta >= 1.01")

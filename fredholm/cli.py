@@ -382,10 +382,10 @@ def cmd_export(args) -> int:
 
 def _report_args(sp, renderer_default: str | None, out_default: str) -> None:
     sp.add_argument("cases", nargs="*", metavar="CASE", help="only these cases (default: the standard cases)")
+    from .adapters import renderer_help
+
     sp.add_argument("--renderer", default=renderer_default, required=renderer_default is None,
-                    help="comma-separated adapter specs: reference[:f32|:f64][:nee|:nonee][:rroff], "
-                         "mitsuba:scalar_rgb|scalar_spectral|llvm_ad_rgb, cycles[:KEY=VALUE...] (Blender "
-                         "Cycles, `make cycles`), luxcore[:KEY=VALUE...] (`make luxcore`), exr:DIR")
+                    help=renderer_help())   # generated from fredholm.adapters.REGISTRY
     sp.add_argument("--counts", metavar="N1,N2,...", help="the geometric series of sample counts")
     sp.add_argument("--set", action="append", metavar="CASE.KEY=VALUE",
                     help="a row of CASE with this parameter (repeatable; a sweep a,b,c gives one row per value)")

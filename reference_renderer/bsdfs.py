@@ -4,7 +4,7 @@ A model is two files side by side: ``<name>.cl`` (the OpenCL code the tracer run
 float64 twin, that declares (see `TwinModule`)
 
     NAME     the model's name, the ``type`` of a scene material
-    PARAMS   the names of its parameters beyond ``albedo``
+    PARAMS   its parameters beyond ``albedo``: name -> spec (default, lo, hi, doc, choices, kind; brdfs/_params.Spec)
     DEPS     the shared .cl files it needs, in order, relative to the module's directory (e.g. microfacet.cl)
     check    check(material, path): range-check the parameters (InputError naming ``<path>.<param>``)
     pack     pack(material) -> the model's reals of the material record (at most 60)
@@ -35,7 +35,7 @@ class TwinModule(Protocol):
     pointing away from the surface; ``albedo`` is RGB, ``params`` the model's reals of the material record."""
 
     NAME: str
-    PARAMS: tuple[str, ...]
+    PARAMS: dict[str, Any]    # name -> brdfs._params.Spec, in the order of the record
     DEPS: tuple[str, ...]
     PLAN: Any
 
@@ -54,6 +54,7 @@ class Model:
     name: str
     type_id: int
     params: tuple[str, ...]
+    specs: dict[str, Any]     # the twin's PARAMS: each parameter's default, range, choices, meaning
     cl_file: Path
     deps: tuple[Path, ...]
     check: Callable[[Any, str], None]
@@ -86,11 +87,14 @@ def _model(mod: ModuleType, type_id: int) -> Model:
     missing = [a for a in REQUIRED if not hasattr(mod, a)]
     if missing:
         raise TypeError(f"BSDF module {mod.__name__} lacks {', '.join(missing)} (see reference_renderer/bsdfs.py)")
+    if not hasattr(mod.PARAMS, "items") and len(mod.PARAMS):
+        raise TypeError(f"BSDF module {mod.__name__}: PARAMS is a mapping name -> brdfs._params.Spec(default, lo, "
+                        "hi, doc), not a list of names")
     here = Path(mod.__file__).resolve().parent
     cl = here / f"{mod.NAME}.cl"
     if not cl.is_file():
         raise TypeError(f"BSDF module {mod.__name__}: {cl.name} is not beside it in {here}")
-    return Model(mod.NAME, type_id, tuple(mod.PARAMS), cl, tuple(here / d for d in mod.DEPS), mod.check,
+    return Model(mod.NAME, type_id, tuple(mod.PARAMS), dict(mod.PARAMS or {}), cl, tuple(here / d for d in mod.DEPS), mod.check,
                  mod.pack, mod, mod.PLAN)
 
 

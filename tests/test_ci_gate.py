@@ -110,10 +110,9 @@ def test_kernel_cache_survives_between_runs(tmp_path):
         # PoCL keeps the binaries (pyopencl leaves source caching to a driver that has one); its temporary
         # files and access stamps are not binaries
         files = {f.relative_to(cache) for f in cache.rglob("*") if f.is_file() and f.suffix == ".so"}
-        return json.loads(p.stdout)["build_seconds"], files
+        return files
 
-    t1, files1 = once("a.exr")
+    files1 = once("a.exr")
     assert files1 and all(f.parts[0] == "pocl" for f in files1), files1
-    t2, files2 = once("b.exr")
-    assert files2 == files1  # a hit: no new binary
-    assert t2 < 0.5 * t1, (t1, t2)
+    files2 = once("b.exr")
+    assert files2 == files1  # a hit: no new binary (how much faster a hit builds is bench's, not a test's)

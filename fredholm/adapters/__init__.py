@@ -8,11 +8,11 @@ statistics then fall back on between-pixel spread where the case allows it, and 
 its samples by binary order of magnitude (the reference tracer's RenderResult.tail) returns that histogram as
 `Rendered.tail`, from which the judge estimates the tail index (fredholm.tails: the verdict heavy-tailed).
 
-Adapters are named by a spec string: `reference` (this package's tracer), `reference:f64`, settings of it
-(`reference:f32:nee`, `reference:f64:nonee`, `reference:f32:rroff` set the integrator's NEE or roulette on top of
-the case's parameters), `mitsuba:VARIANT` (fredholm/adapters/mitsuba.py, optional) and `exr:DIR`
-(fredholm/adapters/exr_dir.py). `get(spec)` returns an adapter or raises InputError naming
-the spec and the fix; `Adapter.available()` tells whether the renderer can run here (and why not).
+Adapters are named by a spec string `KIND[:ARG]`. `REGISTRY` is the one list of them: each line names the kind,
+where its factory is (imported on first use, so that an optional renderer's module costs nothing until asked
+for), its spec and a one-line help; `renderer_help()` is the `--renderer` help the CLI shows, generated from it.
+`get(spec)` returns an adapter or raises InputError naming the spec and the fix; `Adapter.available()` tells
+whether the renderer can run here (and why not).
 
 The interface. A caller (compare, the pytest plugin, bench) asks for one render with one `Request`: the case,
 its parameters, the row's label, the samples (`spp`, the indices [0, spp), or `samples` = (a, b), the indices
@@ -34,26 +34,52 @@ The older call `adapter.render(case, params, spp, seed, precision)` keeps workin
 
 from __future__ import annotations
 
-from typing import Callable
+import importlib
+from dataclasses import dataclass
 
 from reference_renderer.errors import InputError
 
-from . import cycles, exr_dir, luxcore, mitsuba, reference
 from .base import (Adapter, NotTranslatable, Rendered, Request, is_fixed_output, not_translatable, prepare, render,
                    settle)
 from .reference import ReferenceAdapter
 
-__all__ = ["Adapter", "NotTranslatable", "REGISTRY", "ReferenceAdapter", "Rendered", "Request", "get",
-           "is_fixed_output", "not_translatable", "prepare", "render", "settle"]
+__all__ = ["Adapter", "Entry", "NotTranslatable", "REGISTRY", "ReferenceAdapter", "Rendered", "Request", "get",
+           "is_fixed_output", "not_translatable", "prepare", "render", "renderer_help", "settle"]
 
-# spec prefix -> factory(the text after the first colon, or None): one line per adapter
-REGISTRY: dict[str, Callable[[str | None], Adapter]] = {
-    "reference": reference.from_spec,
-    "mitsuba": mitsuba.MitsubaAdapter,
-    "exr": exr_dir.ExrDirAdapter,
-    "cycles": cycles.CyclesAdapter,
-    "luxcore": luxcore.LuxCoreAdapter,
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One renderer of the registry: ``factory`` is ``module:attr``, a module of this package and the callable
+    in it that takes the text after the kind's colon (or None) and returns the adapter; ``spec`` the forms the
+    kind takes and ``help`` one line on what it is and how to get it (both shown by `--renderer`'s help)."""
+
+    factory: str
+    spec: str
+    help: str = ""
+
+    def __call__(self, arg: str | None) -> Adapter:
+        module, _, attr = self.factory.partition(":")
+        return getattr(importlib.import_module(f"{__name__}.{module}"), attr)(arg)
+
+    def describe(self) -> str:
+        return self.spec + (f" ({self.help})" if self.help else "")
+
+
+# the spec's kind -> its entry: one line per adapter
+REGISTRY: dict[str, Entry] = {
+    "reference": Entry("reference:from_spec", "reference[:f32|:f64][:nee|:nonee][:rroff]", "this package's tracer"),
+    "mitsuba": Entry("mitsuba:MitsubaAdapter", "mitsuba:scalar_rgb|scalar_spectral|llvm_ad_rgb",
+                     "Mitsuba 3, `pip install -e '.[mitsuba]'`"),
+    "cycles": Entry("cycles:CyclesAdapter", "cycles[:KEY=VALUE...]", "Blender Cycles, `make cycles`"),
+    "luxcore": Entry("luxcore:LuxCoreAdapter", "luxcore[:KEY=VALUE...]", "LuxCoreRender, `make luxcore`"),
+    "exr": Entry("exr_dir:ExrDirAdapter", "exr:DIR", "a directory of EXR images, one per case"),
 }
+
+
+def renderer_help() -> str:
+    """The `--renderer` help: every registered kind's spec and help line, in registry order."""
+    return "comma-separated adapter specs: " + ", ".join(e.describe() for e in REGISTRY.values())
 
 
 def get(spec: str) -> Adapter:

@@ -4,6 +4,11 @@ keyed by its label, and the seed each check renders with.
 A check's seed is a function of the run's seed and the check's label alone (`check_seed`), not of its place
 in the plan: a row inserted anywhere, or a selection of rows (`fredholm check CASES`, the pytest plugin's
 --fredholm-cases), renders every other check with the samples it has in the whole plan.
+
+The plan follows the registries: `plan` adds a row at the defaults (`derived`) for every case
+(analytic_cases.CASES) that no row of QUICK renders, and a bsdf_furnace row for every registered BSDF model
+(reference_renderer.bsdfs) that no bsdf_furnace row of QUICK names, so that a new case or model is in the gate
+the moment it is registered; the rows written here choose the settings and sample counts a case or model needs.
 """
 
 from __future__ import annotations
@@ -12,6 +17,7 @@ import hashlib
 from dataclasses import dataclass
 
 import analytic_cases
+from reference_renderer import bsdfs
 from reference_renderer.errors import InputError
 
 
@@ -154,10 +160,29 @@ FULL_EXTRA = [
 ]
 
 
+DERIVED_SPP = 1024          # a derived case row: the case at its defaults
+DERIVED_BSDF_SPP = 16384    # a derived bsdf_furnace row: probes, so cheap per sample (as the rows above)
+
+
+def derived(rows: list[Check]) -> list[Check]:
+    """The rows the registries add to ``rows``: ``<case>`` at its defaults for each case no row renders, and
+    ``bsdf_furnace_<model>`` for each registered model no bsdf_furnace row names (on the disk, lossless, for a
+    model whose twin declares TRANSMISSIVE; the sphere otherwise), in registry order."""
+    cases = {c.case for c in rows}
+    default = analytic_cases.get("bsdf_furnace").PARAMETERS["bsdf"].default
+    models = {c.params.get("bsdf", default) for c in rows if c.case == "bsdf_furnace"}
+    out = [_c(name, name, DERIVED_SPP) for name in analytic_cases.CASES if name not in cases]
+    for m in bsdfs.models():
+        if m.name not in models:
+            disk = {"geometry": "disk", "albedo": 1.0} if getattr(m.twin, "TRANSMISSIVE", False) else {}
+            out.append(_c(f"bsdf_furnace_{m.name}", "bsdf_furnace", DERIVED_BSDF_SPP, bsdf=m.name, **disk))
+    return out
+
+
 def plan(mode: str = "quick", cases: list[str] | None = None) -> list[Check]:
-    """The checks of a run: QUICK, or with mode "full" each at FULL_SCALE times its samples plus FULL_EXTRA;
-    only those of ``cases`` (case names) when given."""
-    checks = list(QUICK)
+    """The checks of a run: QUICK and the rows the registries add to it (`derived`), or with mode "full" each at
+    FULL_SCALE times its samples plus FULL_EXTRA; only those of ``cases`` (case names) when given."""
+    checks = list(QUICK) + derived(QUICK)
     if mode == "full":
         checks = [Check(c.label, c.case, c.params, c.precision, c.spp * FULL_SCALE) for c in checks] + FULL_EXTRA
     if cases:
@@ -166,7 +191,7 @@ def plan(mode: str = "quick", cases: list[str] | None = None) -> list[Check]:
             raise InputError("CASES", f"unknown case {unknown[0]!r}",
                              "use one of " + ", ".join(analytic_cases.CASES))
         checks = [c for c in checks if c.case in cases]
-    return checks
+    return _unique(checks)
 
 
 def _unique(checks: list[Check]) -> list[Check]:

@@ -40,25 +40,51 @@ def _pair(x, e):
 
 
 def finite_count(x) -> int:
-    """Number of non-finite values (NaN or ±Inf) in x."""
+    """Number of non-finite values (NaN or ±Inf) in x.
+
+    >>> finite_count([1.0, float("nan"), float("inf")])
+    2
+    """
     return int(np.size(x) - np.isfinite(np.asarray(x, np.float64)).sum())
 
 
 def mse(x, e) -> float:
+    """MSE = mean (x − e)² over every pixel and channel.
+
+    >>> mse([[[1.0], [3.0]]], [[[1.0], [2.0]]])
+    0.5
+    """
     x, e = _pair(x, e)
     return float(np.mean((x - e) ** 2))
 
 
 def rmse(x, e) -> float:
+    """RMSE = √MSE; NaN where the MSE is not finite.
+
+    >>> rmse([[[1.0], [3.0]]], [[[1.0], [2.0]]]) == 0.5 ** 0.5
+    True
+    >>> rmse([[[float("nan")], [3.0]]], [[[1.0], [2.0]]])
+    nan
+    """
     return math.sqrt(mse(x, e)) if math.isfinite(mse(x, e)) else float("nan")
 
 
 def relmse(x, e, eps: float = RELMSE_EPS) -> float:
+    """relMSE = mean (x − e)² / (e² + ε), ε = RELMSE_EPS: here (0 + 1/(4 + 0.01))/2.
+
+    >>> round(relmse([[[1.0], [3.0]]], [[[1.0], [2.0]]]), 6)
+    0.124688
+    """
     x, e = _pair(x, e)
     return float(np.mean((x - e) ** 2 / (e * e + eps)))
 
 
 def smape(x, e) -> float:
+    """SMAPE = mean 2|x − e| / (|x| + |e|), a pixel with x = e = 0 contributing 0: here (0 + 2·2/4)/2.
+
+    >>> smape([0.0, 1.0], [0.0, 3.0])
+    0.5
+    """
     x, e = _pair(x, e)
     num = 2.0 * np.abs(x - e)
     den = np.abs(x) + np.abs(e)
@@ -69,12 +95,23 @@ def smape(x, e) -> float:
 
 
 def data_range(e) -> float:
-    """The data range R stated for PSNR and SSIM: max(e) − min(0, min(e))."""
+    """The data range R stated for PSNR and SSIM: max(e) − min(0, min(e)), from zero for a positive image.
+
+    >>> data_range([1.0, 2.0]), data_range([-1.0, 2.0])
+    (2.0, 3.0)
+    """
     e = np.asarray(e, np.float64)
     return float(e.max() - min(0.0, float(e.min())))
 
 
 def psnr(x, e) -> float:
+    """PSNR = 10 log₁₀(R² / MSE) in dB, R = `data_range` (e): here 10 log₁₀(4/0.5) = 10 log₁₀ 8; inf when x = e.
+
+    >>> round(psnr([[[1.0], [3.0]]], [[[1.0], [2.0]]]), 4)
+    9.0309
+    >>> psnr([1.0, 2.0], [1.0, 2.0])
+    inf
+    """
     x, e = _pair(x, e)
     m = mse(x, e)
     if not math.isfinite(m):
@@ -87,6 +124,12 @@ def _big_enough(x) -> bool:
 
 
 def ssim(x, e) -> float | None:
+    """Mean SSIM (Wang et al. 2004; scikit-image, 7×7 window, data range `data_range` (e)); None below 7×7.
+
+    >>> import numpy as np
+    >>> ssim(np.full((7, 7, 3), 0.5), np.full((7, 7, 3), 0.5)), ssim(np.ones((2, 2, 3)), np.ones((2, 2, 3)))
+    (1.0, None)
+    """
     from skimage.metrics import structural_similarity
 
     x, e = _pair(x, e)
@@ -99,7 +142,12 @@ def ssim(x, e) -> float | None:
 
 
 def flip(x, e) -> float | None:
-    """Mean HDR-FLIP error of x against the reference e (linear sRGB, non-negative)."""
+    """Mean HDR-FLIP error of x against the reference e (linear sRGB, non-negative); None below 7×7.
+
+    >>> import numpy as np
+    >>> flip(np.full((7, 7, 3), 0.5), np.full((7, 7, 3), 0.5))
+    0.0
+    """
     import flip_evaluator
 
     x, e = _pair(x, e)
@@ -115,7 +163,14 @@ def flip(x, e) -> float | None:
 
 
 def delta_e2000(x, e) -> float:
-    """Mean CIE ΔE2000 over pixels; x, e linear sRGB (..., 3)."""
+    """Mean CIE ΔE2000 over pixels; x, e linear sRGB (..., 3). Equal images differ by 0; a grey 10 % brighter
+    than the reference white by about 2.1 (L* = 100 is the reference's luminance).
+
+    >>> import numpy as np
+    >>> grey = np.full((2, 2, 3), 0.5)
+    >>> delta_e2000(grey, grey), round(delta_e2000(1.1 * grey, grey), 2)
+    (0.0, 2.11)
+    """
     import colour
 
     x, e = _pair(x, e)
@@ -135,7 +190,11 @@ def delta_e2000(x, e) -> float:
 
 
 def efficiency(x, e, seconds: float) -> float:
-    """1/(MSE·t)."""
+    """1/(MSE·t), t in seconds; inf for an exact image, NaN without a positive time.
+
+    >>> efficiency([[[1.0], [3.0]]], [[[1.0], [2.0]]], seconds=2.0)
+    1.0
+    """
     m = mse(x, e)
     if not math.isfinite(m) or seconds <= 0:
         return float("nan")
@@ -143,7 +202,12 @@ def efficiency(x, e, seconds: float) -> float:
 
 
 def convergence_slope(n, err) -> float:
-    """Least-squares slope of log err against log n (n: sample counts or seconds)."""
+    """Least-squares slope of log err against log n (n: sample counts or seconds); NaN with fewer than two
+    usable points. An RMSE that halves when the samples quadruple has slope −½.
+
+    >>> round(convergence_slope([16, 64, 256], [0.4, 0.2, 0.1]), 12)
+    -0.5
+    """
     n = np.asarray(n, np.float64)
     err = np.asarray(err, np.float64)
     ok = (n > 0) & (err > 0) & np.isfinite(err)
@@ -153,7 +217,12 @@ def convergence_slope(n, err) -> float:
 
 
 def all_metrics(x, e, seconds: float | None = None, colour_case: bool = True) -> dict:
-    """Every metric of the module, as a dict of floats (None where a metric does not apply)."""
+    """Every metric of the module, as a dict of floats (None where a metric does not apply).
+
+    >>> m = all_metrics([[[1.0], [3.0]]], [[[1.0], [2.0]]], seconds=2.0, colour_case=False)
+    >>> m["mse"], m["efficiency"], m["ssim"], m["delta_e2000"], m["non_finite"]
+    (0.5, 1.0, None, None, 0)
+    """
     x, e = _pair(x, e)
     d = {"rmse": rmse(x, e), "mse": mse(x, e), "relmse": relmse(x, e), "smape": smape(x, e), "psnr": psnr(x, e),
          "ssim": ssim(x, e), "flip": flip(x, e), "data_range": data_range(e), "non_finite": finite_count(x)}

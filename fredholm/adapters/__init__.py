@@ -41,7 +41,6 @@ from reference_renderer.errors import InputError
 
 from .base import (Adapter, NotTranslatable, Rendered, Request, is_fixed_output, not_translatable, prepare, render,
                    settle)
-from .reference import ReferenceAdapter
 
 __all__ = ["Adapter", "Entry", "NotTranslatable", "REGISTRY", "ReferenceAdapter", "Rendered", "Request", "get",
            "is_fixed_output", "not_translatable", "prepare", "render", "renderer_help", "settle"]
@@ -75,6 +74,16 @@ REGISTRY: dict[str, Entry] = {
     "luxcore": Entry("luxcore:LuxCoreAdapter", "luxcore[:KEY=VALUE...]", "LuxCoreRender, `make luxcore`"),
     "exr": Entry("exr_dir:ExrDirAdapter", "exr:DIR", "a directory of EXR images, one per case"),
 }
+
+
+def __getattr__(name: str):
+    # the reference tracer's adapter, imported on first use like every other: the registry and the help (which
+    # the CLI's parser reads) then cost no import of the cases, the BSDF models or the tracer
+    if name == "ReferenceAdapter":
+        from .reference import ReferenceAdapter
+
+        return ReferenceAdapter
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def renderer_help() -> str:

@@ -73,6 +73,7 @@ class Places:
         assert [i.replace("<name>", self.name) for i in items] == self.touched and n == len(self.touched), \
             (doc, n, items, self.touched)
 
+
 # A uniform environment L_env seen past nothing: every pixel is L_env exactly (depth 0, no surface hit).
 CASE = '''
 """An empty scene in a uniform environment of radiance L_env: each camera ray escapes and returns L_env, so the

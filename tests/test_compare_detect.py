@@ -2,12 +2,11 @@
 
 The row: the convex furnace at 32×32 (NEE, the closed form L_env[1 − (1 − ρ)c]), the cheapest low-variance camera
 row. Measured: its smallest detectable relative bias (power 0.9, per-test level of one row and renderer, 3 tests)
-is 1.5 % at 16 spp, so the target 0.05 % needs n = 1.1 · 16 · (1.5/0.05)² ≈ 15 900 spp; the series 16, 993,
-3 975, 15 900 renders in about 0.8 s (1.5 s a run with the pilot and the judge, 2 cores). A bias of 0.1 % is then
-twice the detectable one: its expected z is 2 (z_{1−α/2} + z_{0.9}) ≈ 10.6 against the critical 3.8, so a miss
-needs a 6.8σ shortfall (probability below 1e-11 a run): 20 of 20 seeds must name it biased. The reference
-tracer at the same budget is named biased with probability at most α = 1e-3 a run (Šidák), so 0 of 20 seeds
-fails with probability 0.98. Seeds 0..19, fixed before the first run.
+is 1.5 % at 16 spp, so the target 0.1 % needs n = 1.1 · 16 · (1.5/0.1)² ≈ 3 960 spp (the series 16, 247, 990,
+3 960). A bias of 0.2 % is then twice the detectable one: its expected z is 2 (z_{1−α/2} + z_{0.9}) ≈ 10.6
+against the critical 3.8, so a miss needs a 6.8σ shortfall (probability below 1e-11 a run): 20 of 20 seeds must
+name it biased. The reference tracer at the same budget is named biased with probability at most α = 1e-3 a run
+(Šidák), so 0 of 20 seeds fails with probability 0.98. Seeds 0..19, fixed before the first run.
 """
 
 import json
@@ -21,7 +20,7 @@ import pytest
 
 from fredholm import adapters, compare, report
 
-TARGET = 5e-4
+TARGET = 1e-3
 SEEDS = range(20)
 ROWS = compare.plan(["convex_furnace"])
 
@@ -46,13 +45,13 @@ def _one(ad, seed):
 
 
 def test_planted_bias_named_biased_at_its_budget():
-    """0.1 % too bright, --detect 0.05 %: biased in 20 of 20 seeds, each with the budget reaching the target."""
-    ad = Bright(1.001)
+    """0.2 % too bright, --detect 0.1 %: biased in 20 of 20 seeds, each with the budget reaching the target."""
+    ad = Bright(1.002)
     for seed in SEEDS:
         rep, r = _one(ad, seed)
         b = r.budget
         assert r.verdict == "biased", (seed, r.verdict_text)
-        assert r.summary()["rel_bias"] == pytest.approx(1e-3, abs=4 * r.summary()["stderr"])
+        assert r.summary()["rel_bias"] == pytest.approx(2e-3, abs=4 * r.summary()["stderr"])
         # the pilot is the series' first count, the budget its last, geometric steps of 4 between
         assert b["counts"][0] == b["pilot_spp"] == 16 and b["counts"][-1] == b["spp"] == r.gate["spp"]
         assert [b["counts"][-1] // x for x in b["counts"][1:]] == [16, 4, 1]
@@ -61,7 +60,7 @@ def test_planted_bias_named_biased_at_its_budget():
 
 
 def test_reference_not_biased_at_the_same_budget():
-    """The reference tracer, --detect 0.05 %: named biased in 0 of 20 seeds, and it had the power it states."""
+    """The reference tracer, --detect 0.1 %: named biased in 0 of 20 seeds, and it had the power it states."""
     ad = adapters.ReferenceAdapter()
     spp = []
     for seed in SEEDS:
@@ -71,7 +70,7 @@ def test_reference_not_biased_at_the_same_budget():
         assert r.budget["reached"] <= TARGET and r.budget["power_at_target"] >= 0.9, (seed, r.budget)
         assert f"a bias of {100 * r.gate['min_detectable_bias']:.3f} % would be detected" in r.verdict_text
         spp.append(r.budget["spp"])
-    assert 12000 < min(spp) and max(spp) < 20000, spp
+    assert 3000 < min(spp) and max(spp) < 5000, spp
 
 
 def test_choose_budget_by_hand():

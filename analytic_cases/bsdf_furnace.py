@@ -55,10 +55,11 @@ OWN = {
     "geometry": Param("sphere", str, "sphere (convex reflector) or disk (a plane: transmission too)",
                       choices=("sphere", "disk")),
 }
-DEFAULT_BSDF = "conductor"
+TRANSMISSIVE = ("dielectric", "rough_dielectric")
 # parameter values whose expected() takes seconds (a float64 quadrature of the twin per probe): the parameter-
 # extremes test renders them in its slow part
 EXPENSIVE = {"bsdf": ("phong", "compensated_conductor")}
+DEFAULT_BSDF = "conductor"
 
 
 def model_parameters() -> dict[str, Param]:
@@ -112,7 +113,7 @@ def params(**o) -> dict:
                          "use geometry=disk, or eta=1 and albedo=1")
     if p["geometry"] == "disk" and p["bsdf"] == "dielectric":
         raise InputError("geometry", "the smooth dielectric's furnace is the sphere", "use geometry=sphere")
-    if p["geometry"] == "disk" and not getattr(model.twin, "TRANSMISSIVE", False):
+    if p["geometry"] == "disk" and p["bsdf"] not in TRANSMISSIVE:
         # the probes below the disk need a(−μ) over the whole sphere, which only the transmitting twins give;
         # the tracer shades a reflector's back face as its front, where the twins' a(−μ) does not apply
         raise InputError("geometry", f"the disk furnace is for the transmitting models, not {p['bsdf']}",

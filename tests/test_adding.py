@@ -268,12 +268,12 @@ def test_a_new_bsdf_is_three_places_and_a_furnace_row(new_bsdf, capsys, tmp_path
     # the gate judges its furnace in the row the plan derives for a model no row names
     row = next(c for c in gate.plan("quick", ["bsdf_furnace"]) if c.label == f"bsdf_furnace_{BSDF}")
     assert row.params == {"bsdf": BSDF}
-    ra, rb = runners.queue_check(row, seed=1).fetch()   # the row's two halves, as `fredholm check` renders them
-    res = gate.judge(row, ra.moments.merge(rb.moments), 1e-4, 0.0)
+    rendered, _, _ = runners.queue_check(row, seed=1).fetch()   # the row's two halves merged, as `fredholm check`
+    res = gate.judge(row, rendered.moments, 1e-4, 0.0)
     assert res.passed, (res.z, res.expected_mean, res.measured_mean)
     # against a closed form 3 % off (the model judged at scale 0.97) the same render fails
     wrong = gate.Check(row.label, row.case, {**row.params, "scale": 0.97}, row.precision, row.spp)
-    assert not gate.judge(wrong, ra.moments.merge(rb.moments), 1e-4, 0.0).passed
+    assert not gate.judge(wrong, rendered.moments, 1e-4, 0.0).passed
 
 
 def test_registered_model_gets_the_next_id_and_a_dispatch_case(new_bsdf):

@@ -40,7 +40,7 @@ Translation:
 Depth. In Cycles a path at bounce b (b = 0 at the first surface hit from the camera) still samples a light at
 its vertex and, past the bounce limit B, traces no BSDF ray: the last light connection, at bounce B, is the
 (B + 1)-th scattering event. A default scene (max bounces 12, diffuse 4) is therefore truncated at our depth 5:
-in the interior sphere at ρ = 0.9 it lands on L_e (1 − ρ⁶)/(1 − ρ) (tests/test_cycles.py renders the mapping at
+in the interior sphere at ρ = 0.9 it lands on L_e (1 − ρ⁶)/(1 − ρ) (tests/test_cycles_render.py renders the mapping at
 several depths). Unbounded depth is sent as 1024 bounces, i.e. 1025 scattering events, and
 judged against the case's closed form truncated there (where the case has max_depth): ρ^1026 of the sum,
 nothing at any budget. Depth 0 (no scattering) has no Cycles equivalent unless every material is black.

@@ -20,7 +20,7 @@ Blender's source:
   * F: the exact unpolarized Fresnel reflectance of the complex index n + ik from vacuum (fresnel_conductor →
     fresnel_conductor_polarized, Born & Wolf §14.4.1), not the F82 tint fit and not the older approximate
     conductor formula ((n² + k²)cos² − 2n cos + 1)/(…) of Cycles before 4.2 (which at n = 1.5, k = 0 is 30–40 %
-    off the exact one in a(μ); the render decides between them: see tests/test_cycles.py);
+    off the exact one in a(μ); the render decides between them: see tests/test_cycles_render.py);
   * no energy compensation: distribution GGX leaves energy_scale = 1 (only MULTI_GGX, the node's default,
     applies the albedo tables: below, for the Glossy BSDF; the Metallic BSDF's MULTI_GGX is refused);
   * thin film thickness 0 (below THINFILM_THICKNESS_CUTOFF: no iridescence); Base Color and Edge Tint are
@@ -39,7 +39,7 @@ eq. 27 for G₁ = 1/(1 + Λ), written as Λ): with a = 1/(α tan θ),
 at cos θ = α/√(α² + 0.39); G₂ = 1/(1 + Λ(ω_i) + Λ(ω_o)) of that Λ. a(μ) = tint · the single-scattering quadrature
 of brdfs/microfacet.py over normals with this Λ substituted and the cut's cosine on the light side a breakpoint
 (microfacet.single_scatter_albedo's lam and light_kink; error ≤ ERROR_BOUND, checked at the grazing facet by an
-independent rule over light directions split at the cut: tests/test_cycles.py). It differs from fredholm's
+independent rule over light directions split at the cut: tests/test_cycles_models.py). It differs from fredholm's
 Beckmann conductor (exact Λ) by 0.2 % at μ = 0.02 (α = 0.3, n = 1.5), less elsewhere: far below a furnace row's
 resolution, so the render cannot tell the two Λ apart; it can tell Beckmann from GGX and α = Roughness² from
 α = Roughness. Sampling: with a constant world Cycles disables the background light (LightManager: no spatially
@@ -130,13 +130,13 @@ Diffuse BSDF, roughness σ > 0 (intern/cycles/kernel/closure/bsdf_oren_nayar.h; 
     JCGT 2025): M = (1/π) c² Ē/(1 − Ē)/(1 − c(1 − Ē)), with Blender's Ē = aπ + b(2π − 5.6)/3
     (bsdf_oren_nayar_param), not in fredholm's oren_nayar.
 Blender's Ē is exact: 2∫₀¹ G(μ) μ dμ = 2π/3 − 28/15 = (2π − 5.6)/3 (G's four terms integrate elementarily over
-θ: π/6 − 2/9, −2/15, (2/3)(π/4 − 8/15), −2/9; tests/test_cycles.py checks it by quadrature), so
+θ: π/6 − 2/9, −2/15, (2/3)(π/4 − 8/15), −2/9; tests/test_cycles_models.py checks it by quadrature), so
 Ē = 2∫₀¹ E(μ) μ dμ, the cosine-weighted mean of E, and the lobe integrates over ω_l to
 ∫ M (1 − E(μ_v))(1 − E(μ_l)) μ_l dω_l = π M (1 − E(μ_v))(1 − Ē). The directional albedo in closed form:
     a(μ) = w [E(μ) + c² Ē (1 − E(μ))/(1 − c(1 − Ē))]
 (at c = w = 1 exactly 1: the lobe's whole purpose). Read literally the lobe carries c² inside M and the weight w
 = c outside it, c³ in all, where EON's own lobe carries c² (ρ_ms of the paper): the render decides between the
-two readings (tests/test_cycles.py), and `oren_nayar_albedo` takes the lobe's power of c.
+two readings (tests/test_cycles_models.py, test_cycles_render.py), and `oren_nayar_albedo` takes the lobe's power of c.
 
 Glass BSDF, Roughness 0 (svm/closure.h, CLOSURE_BSDF_MICROFACET_GGX_GLASS_ID; closure/bsdf_microfacet.h): one
 closure of α = 0 (a singular reflection and refraction) with the generalized-Schlick Fresnel at f0 = F0(η), f90 = 1
@@ -162,7 +162,7 @@ directional albedo is therefore the quadrature of rough_dielectric's lobe weight
 ones — rough_dielectric.power_albedo at α = Roughness² (error ≤ 1e-6), on each side of the disk (μ < 0: from
 below), times the tint. (Blender's eval does not reject refraction pairs whose generalized half vector faces away,
 a TODO in its source; integrated over all pairs that eval would give 1.04 at μ = 0.5, α = 0.3, η = 1.5 instead of
-0.948; the render agrees with the valid pairs only: tests/test_cycles.py.)
+0.948; the render agrees with the valid pairs only: tests/test_cycles_render.py.)
 """
 
 from __future__ import annotations
@@ -175,14 +175,14 @@ from brdfs import conductor, microfacet, mirror, oren_nayar, rough_dielectric
 
 from .base import NotTranslatable
 
-# the quadrature's error bound on a(μ) (brdfs/microfacet.py; asserted at the hardest μ in tests/test_cycles.py)
+# the quadrature's error bound on a(μ) (brdfs/microfacet.py; asserted at the hardest μ in tests/test_cycles_models.py)
 ERROR_BOUND = microfacet.ERROR_BOUND
 
 
 # Blender's diffuse_roughness_is_almost_zero: below this Roughness the Diffuse node is Lambert
 DIFFUSE_ROUGHNESS_MIN = 1e-5
 # the power of the colour in the Oren–Nayar multiple-scattering lobe: c² in the lobe times the weight c
-# (Blender's source read literally; the render agrees: tests/test_cycles.py)
+# (Blender's source read literally; the render agrees: tests/test_cycles_render.py)
 OREN_NAYAR_MS_POWER = 3
 
 

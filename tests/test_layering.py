@@ -11,7 +11,6 @@ from another module, except its own package's private submodules (`from . import
 from __future__ import annotations
 
 import ast
-from collections import defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]

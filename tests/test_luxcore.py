@@ -1,9 +1,6 @@
 """The LuxCore adapter: translation and settings mapping without LuxCore (always), renders where pyluxcore is
 installed (skipped with one line otherwise)."""
 
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import analytic_cases
-from fredholm import coverage
 from fredholm.adapters import Request
 from fredholm.adapters import mitsuba_models as mm, mitsuba_scene as ms, mitsuba_xml as mx
 

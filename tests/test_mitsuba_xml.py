@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import analytic_cases
-from fredholm.adapters import mitsuba_scene as ms, mitsuba_xml as mx
+from fredholm.adapters import mitsuba_scene as ms
 
 # The parameters of each plugin the translation uses, from Mitsuba 3's plugin reference
 # (https://mitsuba.readthedocs.io/en/stable/src/generated/plugins_*.html); a property a plugin does not take is

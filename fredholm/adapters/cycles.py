@@ -75,7 +75,6 @@ import json
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -403,7 +402,7 @@ def motion_keys(motion, shutter) -> list[dict] | None:
     """The object keyframes of a shape's motion (None when static); NotTranslatable as said above."""
     if motion is None:
         return None
-    from reference_renderer.motion import quat_axis_angle, quat_rotate
+    from reference_renderer.motion import quat_rotate
 
     t0, t1 = (float(x) for x in shutter)
     keys = list(motion.keys)

@@ -36,7 +36,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
-from .base import Adapter, NotTranslatable, Rendered, Request
+from .base import Adapter, Rendered, Request
 
 FIX = ("write one EXR per case named <label>.exr or <case>.exr with channels R G B "
        "(optional var.R var.G var.B and n.* or an spp header attribute)")

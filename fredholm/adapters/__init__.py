@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass
+from typing import Callable
 
 from reference_renderer.errors import InputError
 
@@ -66,7 +67,8 @@ class Entry:
 
 
 # the spec's kind -> its entry: one line per adapter
-REGISTRY: dict[str, Entry] = {
+# (a plain factory(arg) -> Adapter, registered at run time by a test or a plugin, is listed as KIND[:ARG])
+REGISTRY: dict[str, Entry | Callable[[str | None], Adapter]] = {
     "reference": Entry("reference:from_spec", "reference[:f32|:f64][:nee|:nonee][:rroff]", "this package's tracer"),
     "mitsuba": Entry("mitsuba:MitsubaAdapter", "mitsuba:scalar_rgb|scalar_spectral|llvm_ad_rgb",
                      "Mitsuba 3, `pip install -e '.[mitsuba]'`"),
@@ -88,7 +90,8 @@ def __getattr__(name: str):
 
 def renderer_help() -> str:
     """The `--renderer` help: every registered kind's spec and help line, in registry order."""
-    return "comma-separated adapter specs: " + ", ".join(e.describe() for e in REGISTRY.values())
+    return "comma-separated adapter specs: " + ", ".join(
+        e.describe() if isinstance(e, Entry) else f"{kind}[:ARG]" for kind, e in REGISTRY.items())
 
 
 def get(spec: str) -> Adapter:

@@ -17,9 +17,11 @@ $(STAMP): pyproject.toml
 check: $(STAMP)
 	$(VENV)/bin/fredholm check --out reports/latest --junit reports/latest/junit.xml
 
-# The default test suite (long renders marked `slow` are left out).
+# The default test suite (long renders marked `slow` are left out), on two pytest-xdist workers (the machine's
+# two cores: one compiles or runs Python while the other renders), each test file whole on one worker, in order.
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n $(TEST_WORKERS) --dist loadfile
 
 # Everything, slow renders included.
 test-all: $(STAMP)

@@ -60,7 +60,6 @@ OWN = {
     "geometry": Param("sphere", str, "sphere (convex reflector) or disk (a plane: transmission too)",
                       choices=("sphere", "disk")),
 }
-TRANSMISSIVE = ("dielectric", "rough_dielectric")
 # what a choice needs of the other parameters to be a valid scene (the rows of `fredholm coverage`)
 CHOICE_COMPANIONS = {("bsdf", "dielectric"): {"albedo": 1.0},
                      ("bsdf", "rough_dielectric"): {"geometry": "disk", "albedo": 1.0},
@@ -124,12 +123,18 @@ def params(**o) -> dict:
                          "use geometry=disk, or eta=1 and albedo=1")
     if p["geometry"] == "disk" and p["bsdf"] == "dielectric":
         raise InputError("geometry", "the smooth dielectric's furnace is the sphere", "use geometry=sphere")
-    if p["geometry"] == "disk" and p["bsdf"] not in TRANSMISSIVE:
+    if p["geometry"] == "disk" and not transmissive(p["bsdf"]):
         # the probes below the disk need a(−μ) over the whole sphere, which only the transmitting twins give;
         # the tracer shades a reflector's back face as its front, where the twins' a(−μ) does not apply
         raise InputError("geometry", f"the disk furnace is for the transmitting models, not {p['bsdf']}",
                          "use geometry=sphere, or bsdf=rough_dielectric")
     return p
+
+
+def transmissive(name: str) -> bool:
+    """Is the model one whose twin gives a(−μ) over the whole sphere (its ``TRANSMISSIVE = True``), the disk
+    furnace's models?"""
+    return bool(getattr(bsdfs.get(name, "bsdf").twin, "TRANSMISSIVE", False))
 
 
 def material(p) -> Material:

@@ -167,15 +167,15 @@ DERIVED_BSDF_SPP = 16384    # a derived bsdf_furnace row: probes, so cheap per s
 def derived(rows: list[Check]) -> list[Check]:
     """The rows the registries add to ``rows``: ``<case>`` at its defaults for each case no row renders, and
     ``bsdf_furnace_<model>`` for each registered model no bsdf_furnace row names (on the disk, lossless, for a
-    model the case lists as TRANSMISSIVE; the sphere otherwise), in registry order."""
+    model whose twin declares TRANSMISSIVE; the sphere otherwise), in registry order."""
     cases = {c.case for c in rows}
     furnace = analytic_cases.get("bsdf_furnace")
-    default, transmissive = furnace.PARAMETERS["bsdf"].default, furnace.module.TRANSMISSIVE
+    default = furnace.PARAMETERS["bsdf"].default
     models = {c.params.get("bsdf", default) for c in rows if c.case == "bsdf_furnace"}
     out = [_c(name, name, DERIVED_SPP) for name in analytic_cases.CASES if name not in cases]
     for m in bsdfs.models():
         if m.name not in models:
-            disk = {"geometry": "disk", "albedo": 1.0} if m.name in transmissive else {}
+            disk = {"geometry": "disk", "albedo": 1.0} if furnace.module.transmissive(m.name) else {}
             out.append(_c(f"bsdf_furnace_{m.name}", "bsdf_furnace", DERIVED_BSDF_SPP, bsdf=m.name, **disk))
     return out
 

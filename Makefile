@@ -18,7 +18,8 @@ check: $(STAMP)
 	$(VENV)/bin/fredholm check --out reports/latest --junit reports/latest/junit.xml
 
 # The default test suite (long renders marked `slow` are left out), on two pytest-xdist workers (the machine's
-# two cores: one compiles or runs Python while the other renders), each test file whole on one worker, in order.
+# two cores: one compiles or runs Python while the other renders), each test file whole on one worker, in order;
+# `make test TEST_WORKERS=0` runs it in one process.
 TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n $(TEST_WORKERS) --dist loadfile

@@ -189,16 +189,18 @@ def html(rep: dict, plots: dict[str, bytes] | None = None) -> str:
                                                                          if fails else "")))
     if rep.get("cluster"):
         items.append(("cluster", None, "", cluster.describe(rep["cluster"])))
-    head = ["check", "parameters", "prec", "spp", "expected", "measured", "z", "p", "min detectable bias (90 %)",
-            "pixel tests (fail)", "max pixel |z|", "NaN", "Inf", "vertices/sample", "s", "tail index", "verdict"]
-    rows = [[t["name"], params_text(t.get("parameters") or {}), t["precision"], t["spp"], f"{t['expected_mean']:.6g}",
-             f"{t['measured_mean']:.6g}", f"{t['z']:+.2f}", f"{t['p_value']:.3g}",
+    # the verdict beside the check's name, so that it reads at a normal width without scrolling sideways
+    head = ["check", "verdict", "parameters", "prec", "spp", "expected", "measured", "z", "p",
+            "min detectable bias (90 %)", "pixel tests (fail)", "max pixel |z|", "NaN / Inf", "vertices / sample", "s",
+            "tail index"]
+    rows = [[t["name"], t["verdict"], params_text(t.get("parameters") or {}), t["precision"], t["spp"],
+             f"{t['expected_mean']:.6g}", f"{t['measured_mean']:.6g}", f"{t['z']:+.2f}", f"{t['p_value']:.3g}",
              f"{100 * t['min_detectable_bias']:.3f} %", f"{t['pixel_tests']} ({t['pixel_failures']})",
-             f"{t['worst_pixel_z']:.2f}", t["nan_count"], t["inf_count"], f"{t['vertices_per_sample']:.2f}",
-             f"{t['seconds']:.2f}", _tail_text(t), t["verdict"]] for t in cases]
+             f"{t['worst_pixel_z']:.2f}", f"{t['nan_count']} / {t['inf_count']}", f"{t['vertices_per_sample']:.2f}",
+             f"{t['seconds']:.2f}", _tail_text(t)] for t in cases]
     body = ["<h1>fredholm check</h1>", H.summary_list(items), "<h2>Checks</h2>",
-            H.table(head, rows, cls="checks", ids=[f"check-{t['name']}" for t in cases], verdict_col=len(head) - 1,
-                    text_cols=(1, len(head) - 1)),
+            H.table(head, rows, cls="checks", ids=[f"check-{t['name']}" for t in cases], verdict_col=1,
+                    text_cols=(1, 2)),
             H.paragraph("Each check: the whole-image z-test of the mean against the closed form and the Holm–Šidák "
                         "per-pixel tests; no bias detected comes with the smallest relative bias the check "
                         "detects with probability 0.9 (not a proof of unbiasedness).", "note")]

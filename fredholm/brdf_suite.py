@@ -26,7 +26,7 @@ from reference_renderer.device import select_device
 from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic
 
-from . import stats
+from . import progress, stats
 
 FAMILY_ALPHA = 1e-3
 
@@ -62,19 +62,27 @@ def results(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALP
     directory for the PNG of each failed χ² test (brdfs/plots.py)."""
     res = [fresnel_closed_forms()]
     models = [m for m in bsdfs.models() if not names or m.name in names]
+    steps = sum(len(m.plan.configs) + len(m.plan.extremes) + (m.plan.once is not None) for m in models)
     probes = {}
-    for m in models:
-        tr = suite.own_files(m.name, transforms)
-        probes[m.name] = (Probe(m.name, "f32", transforms=tr), Probe(m.name, "f64", transforms=tr))
-        for c in m.plan.configs:
-            res += suite.model_results(m.name, c.params, c.width, quick=quick, seed=seed, probe=probes[m.name][0],
-                                       probe64=probes[m.name][1])
-    for m in models:
-        for kw in m.plan.extremes:
-            res += suite.extreme_results(m.name, kw, seed=seed, probe=probes[m.name][0], probe64=probes[m.name][1])
-    for m in models:
-        if m.plan.once is not None:
-            res += m.plan.once(probes[m.name][1])
+    with progress.bar(steps, "fredholm brdfs", "config") as bar:
+        for m in models:
+            tr = suite.own_files(m.name, transforms)
+            probes[m.name] = (Probe(m.name, "f32", transforms=tr), Probe(m.name, "f64", transforms=tr))
+            bar.set_description_str(f"fredholm brdfs {m.name}")
+            for c in m.plan.configs:
+                res += suite.model_results(m.name, c.params, c.width, quick=quick, seed=seed,
+                                           probe=probes[m.name][0], probe64=probes[m.name][1])
+                bar.update()
+        for m in models:
+            bar.set_description_str(f"fredholm brdfs {m.name} extremes")
+            for kw in m.plan.extremes:
+                res += suite.extreme_results(m.name, kw, seed=seed, probe=probes[m.name][0],
+                                             probe64=probes[m.name][1])
+                bar.update()
+        for m in models:
+            if m.plan.once is not None:
+                res += m.plan.once(probes[m.name][1])
+                bar.update()
     res = decide(res, alpha)
     if plots is not None:
         write_failure_plots(res, plots)

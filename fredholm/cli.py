@@ -442,6 +442,7 @@ def build_parser() -> argparse.ArgumentParser:
     br.add_argument("--seed", type=int, default=0)
     br.add_argument("--json", metavar="FILE")
     br.add_argument("--plots", metavar="DIR", help="write a PNG of each failed chi-square test here")
+    _quiet_arg(br)
     br.set_defaults(func=cmd_brdfs)
     b = sub.add_parser("bench", help="throughput benchmark (Msamples/s, path vertices/s)")
     b.add_argument("--runs", type=int, default=5)

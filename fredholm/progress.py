@@ -1,4 +1,4 @@
-"""Progress on stderr for the commands that run longer than a few seconds (render, check, bench, report,
+"""Progress on stderr for the commands that run longer than a few seconds (render, check, brdfs, bench, report,
 compare): tqdm bars, shown only when stderr is a terminal and off with the global ``--quiet``.
 
 Progress is never part of a command's output: stdout, the files written and the exit code are the same with

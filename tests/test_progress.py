@@ -103,3 +103,22 @@ def test_check_bar_and_quiet(monkeypatch):
     with progress.bar(3, "x") as b:
         b.update(3)
     assert terminal.getvalue() == before
+
+
+def test_brdf_suite_bar(monkeypatch):
+    """`fredholm brdfs` (and the BRDF phase of `fredholm check`) shows a bar over the models' configurations on a
+    terminal, and none with --quiet."""
+    from fredholm import brdf_suite
+
+    terminal = _terminal(monkeypatch)
+    monkeypatch.setattr(brdf_suite.suite, "model_results", lambda *a, **k: [])
+    monkeypatch.setattr(brdf_suite.suite, "extreme_results", lambda *a, **k: [])
+    monkeypatch.setattr(brdf_suite, "decide", lambda res, alpha=None: res)
+    brdf_suite.results(["lambert"])
+    assert "fredholm brdfs lambert" in terminal.getvalue(), terminal.getvalue()
+    monkeypatch.setattr(progress, "_QUIET", False)
+    assert cli.main(["brdfs", "--quiet", "no_such_model"]) == 2
+    assert not progress.enabled()
+    before = terminal.getvalue()
+    brdf_suite.results(["lambert"])
+    assert terminal.getvalue() == before

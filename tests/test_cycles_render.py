@@ -139,7 +139,7 @@ def test_probe_furnace_ggx_metallic_and_planted_roughness_and_fresnel(monkeypatc
     against Blender's definition; the same render judged against a wrong roughness mapping (α = Roughness, not
     Roughness²) or against Cycles' pre-4.2 approximate conductor Fresnel ((n² + k²)cos² − 2n cos + 1)/(…), which
     differs from the exact one by 30–40 % in a(μ) at n = 1.5, is biased: the render itself says which definition
-    bpy 5.0.1 has. (At 4 spp per replica the same row reads +1.8 %, z ≈ 5.6: docs/renderers.md.)"""
+    bpy 5.0.1 has. (At 4 spp per replica the same row reads +1.8 %, z ≈ 5.6: reports/renderers/evidence.md.)"""
     from fredholm import replicas
     from fredholm.adapters import cycles_models as cm
     from brdfs import microfacet as mf
@@ -305,7 +305,7 @@ def test_probe_furnace_multiscatter_ggx_and_planted_definitions(monkeypatch):
     Multiscatter GGX, 16 × 32 spp on 8 probes: no bias detected against Blender's albedo scaling with its table
     computed here (measured z = −0.005, −0.79, +0.60, +0.22 at seeds 2, 1, 3, 4); without the compensation it is
     biased (z = +257). Our exact E in place of the table (fredholm's Kulla–Conty albedo) differs by ≤ 0.12 % per
-    probe with cancelling signs: this row does not tell it apart (z = −0.18; docs/renderers.md)."""
+    probe with cancelling signs: this row does not tell it apart (z = −0.18; reports/renderers/evidence.md)."""
     from fredholm import replicas
     from fredholm.adapters import cycles_models as cm
 

@@ -370,7 +370,7 @@ def test_roughdielectric_eval_is_the_definition():
 
 def test_mitsuba_renders_the_rough_dielectric_disk():
     """scalar_rgb, 16384 spp per probe (0.1–0.4 s): no bias detected against Mitsuba's definition (seed 2;
-    measured z over seeds 1–4 in docs/renderers.md); the same render judged against each planted definition
+    measured z over seeds 1–4 in reports/renderers/evidence.md); the same render judged against each planted definition
     (fredholm's G₂; the radiance scaling dropped or flipped) is biased."""
     from fredholm.gate import Check, judge
 

@@ -375,6 +375,8 @@ def _report_args(sp, renderer_default: str | None, out_default: str) -> None:
 
     sp.add_argument("--renderer", default=renderer_default, required=renderer_default is None,
                     help=renderer_help())   # generated from fredholm.adapters.REGISTRY
+    sp.add_argument("--renderers", metavar="FILE.toml", help="the cmd: renderers (command-line renderers) that "
+                    "cmd:NAME names, described in a TOML file (docs/cmd.md)")
     sp.add_argument("--counts", metavar="N1,N2,...", help="the geometric series of sample counts")
     sp.add_argument("--set", action="append", metavar="CASE.KEY=VALUE",
                     help="a row of CASE with this parameter (repeatable; a sweep a,b,c gives one row per value)")
@@ -470,6 +472,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.set_defaults(func=cmd_export)
     cv = sub.add_parser("coverage", help="which cases translate to which renderers, and why not")
     cv.add_argument("--renderer", metavar="SPECS", help="comma-separated adapter specs (default: the Mitsuba variants)")
+    cv.add_argument("--renderers", metavar="FILE.toml", help="the cmd: renderers that cmd:NAME names (docs/cmd.md)")
     cv.add_argument("--json", action="store_true")
     cv.set_defaults(func=lambda a: __import__("fredholm.coverage", fromlist=["main"]).main(a))
     cs = sub.add_parser("cases", help="list the analytic cases, their needs and parameters")

@@ -163,22 +163,48 @@ def _counts_of(v, field_name: str) -> tuple[int, ...]:
     return tuple(v)
 
 
-def load_plan(path: str) -> list[Row]:
-    """A TOML file of rows: ``[[row]]`` tables with ``case``, optional ``parameters`` (a table), ``label``,
-    ``counts`` and per-renderer settings ``[row.renderer."SPEC"]`` (``counts``, ``max_seconds``, ``pilot`` for
-    compare; any other key reaches the adapter in Request.settings). Errors name the row and the field."""
+def _plan_doc(path: str) -> dict:
+    """The TOML document of a --plan file."""
     import tomllib
 
     p = Path(path)
     if not p.is_file():
         raise InputError("--plan", f"{path}: no such file", "give a TOML file of [[row]] tables")
     try:
-        doc = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError("--plan", f"{path}: not valid TOML ({exc})", "fix the TOML syntax")
-    extra = sorted(set(doc) - {"row"})
+
+
+def describe_renderers(renderers_file: str | None, plan_file: str | None) -> None:
+    """Tell `cmd:NAME` of the renderers described by --renderers FILE and by a plan's top-level ``renderers``
+    (a TOML file's name, relative to the plan, or the renderer tables inline): fredholm/adapters/cmd_renderers.py."""
+    from .adapters import cmd_renderers
+
+    if renderers_file:
+        cmd_renderers.describe(cmd_renderers.load(renderers_file, "--renderers"))
+    if plan_file:
+        v = _plan_doc(plan_file).get("renderers")
+        here = Path(plan_file).parent
+        if isinstance(v, str):
+            cmd_renderers.describe(cmd_renderers.load(here / v, f"--plan {plan_file}: renderers"))
+        elif isinstance(v, dict):
+            cmd_renderers.describe(cmd_renderers.parse(v, f"--plan {plan_file}: renderers", here))
+        elif v is not None:
+            raise InputError(f"--plan {plan_file}: renderers", "neither a file name nor a table of renderers",
+                             'write renderers = "renderers.toml", or [renderers.NAME] tables')
+
+
+def load_plan(path: str) -> list[Row]:
+    """A TOML file of rows: ``[[row]]`` tables with ``case``, optional ``parameters`` (a table), ``label``,
+    ``counts`` and per-renderer settings ``[row.renderer."SPEC"]`` (``counts``, ``max_seconds``, ``pilot`` for
+    compare; any other key reaches the adapter in Request.settings), and optionally ``renderers``, the `cmd:`
+    renderers it names (`describe_renderers`). Errors name the row and the field."""
+    doc = _plan_doc(path)
+    extra = sorted(set(doc) - {"row", "renderers"})
     if extra:
-        raise InputError(f"--plan {extra[0]}", "unknown top-level key", "write the rows as [[row]] tables")
+        raise InputError(f"--plan {extra[0]}", "unknown top-level key",
+                         "write the rows as [[row]] tables (and cmd: renderers under renderers)")
     items = doc.get("row")
     if not isinstance(items, list) or not items:
         raise InputError("--plan", f"{path}: no [[row]] tables", "add [[row]] tables with case = \"NAME\"")
@@ -369,6 +395,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=No
     out = runner.run(ad, Check(row.label, row.case, row.params, row.precision, row.counts[0]), seed, level, opts,
                      tick if progress else None)
     run.points, run.budget, run.last, run.model = out.points, out.budget, out.rendered, out.model or DEFAULT_MODEL
+    stopped = f"; {out.stopped}" if out.stopped else ""
     if out.rendered is not None:
         run.info = {k: v for k, v in out.rendered.info.items() if k != "integrator"}
     if out.status == "skipped":
@@ -392,6 +419,9 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=No
                                  f"{100 * b['reached']:.3g} %, not the target {100 * b['target']:.3g} %")
         elif b["reason"]:
             run.verdict_text += f"; budget: {b['reason']}"
+    run.verdict_text += stopped
+    if out.stopped:
+        run.info["stopped"] = out.stopped
     sp = [p["spp"] for p in run.points]
     err = [p["metrics"]["rmse"] for p in run.points]
     ts = [p["render_seconds"] or float("nan") for p in run.points]
@@ -463,6 +493,7 @@ def main(args, mode: str) -> int:
     out = check_run_args(args)
     detect = parse_detect(getattr(args, "detect", None))
     max_seconds = parse_max_seconds(getattr(args, "max_seconds", None))
+    describe_renderers(getattr(args, "renderers", None), getattr(args, "plan", None))
     renderers = parse_renderers(args.renderer)
     rows = plan(args.cases or None, parse_counts(args.counts), stiff=getattr(args, "stiff", False),
                 sets=getattr(args, "set", None), plan_file=getattr(args, "plan", None))
@@ -473,8 +504,8 @@ def main(args, mode: str) -> int:
             print(f"fredholm: skipping {ad.name}: {why}", file=sys.stderr)
     session = cluster.session_of(args)
     try:
-        for ad in renderers:   # the reference tracer's renders go to the cluster; outside renderers stay here
-            if isinstance(ad, adapters.ReferenceAdapter):
+        for ad in renderers:   # the reference tracer's and the cmd: renderers' renders go to the cluster
+            if ad.runs_on_cluster:
                 ad.cluster = session
         cb, close = progress.runs(rows, renderers, f"fredholm {mode}")
         try:

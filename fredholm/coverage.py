@@ -71,6 +71,9 @@ def matrix(specs: list[str]) -> dict:
 
 
 def main(args) -> int:
+    from .compare import describe_renderers
+
+    describe_renderers(getattr(args, "renderers", None), None)
     specs = [s for s in (args.renderer or "mitsuba:scalar_rgb,mitsuba:llvm_ad_rgb,mitsuba:scalar_spectral").split(",")
              if s]
     m = matrix(specs)

@@ -46,8 +46,8 @@ from reference_renderer.errors import InputError
 
 from . import metrics as image_metrics
 from . import replicas
-from .adapters.base import (Adapter, Rendered, Request, Submitted, is_fixed_output, not_translatable, prepare,
-                            settle)
+from .adapters.base import (Adapter, OutOfTime, Rendered, Request, Submitted, is_fixed_output, not_translatable,
+                            prepare, settle)
 from .stats import ROUNDING, detection_floor
 
 if TYPE_CHECKING:   # the gate imports this module; its names are imported where they are used
@@ -157,6 +157,7 @@ class Outcome:
     rendered: Rendered | None = None     # the last render (the two halves merged)
     points: list = field(default_factory=list)
     budget: dict | None = None   # detect: the pilot, the chosen count, the cap and what the check reached
+    stopped: str = ""            # the render the time cap stopped (OutOfTime), in words; the series ended before it
     model: str | None = None     # the model definition judged (Options.model); None: the case's closed form
     own: bool = True             # the expected image is the case's own closed form
 
@@ -214,14 +215,15 @@ def _merged(rs: list[Rendered]) -> Rendered:
 
 
 def queue(ad: Adapter, check: Check, seed: int, opts: Options = Options(), series: int = 0,
-          spp: int | None = None, prepare_first: bool = True) -> Queued:
+          spp: int | None = None, prepare_first: bool = True, deadline: float | None = None) -> Queued:
     """Submit the render of `check` at count `spp` (default: the check's) with the seed of the `series`-th render
-    of its label; `prepare_first`: the adapter's untimed preparation before it (once per check)."""
+    of its label; `prepare_first`: the adapter's untimed preparation before it (once per check); `deadline`:
+    the time.monotonic() at which the row's time cap ends (Request.deadline)."""
     from .gate.checks import check_seed
 
     n = None if is_fixed_output(ad) else (spp or check.spp)
     req = Request(check.case, dict(check.params), check.label, n, None, check_seed(seed, check.label, series),
-                  check.precision, dict(opts.settings))
+                  check.precision, dict(opts.settings), deadline)
     return _submit(ad, check, seed, req, opts, prepare_first)
 
 
@@ -296,11 +298,26 @@ def _failed(out: Outcome, exc: BaseException) -> Outcome:
     return out
 
 
+def _stopped(out: Outcome, exc: OutOfTime, n: int | None, cap: float | None) -> None:
+    """The time cap stopped the render of `n` samples: the series ends at the last render finished (its budget,
+    if any, says it was capped there)."""
+    last = out.points[-1]["spp"]
+    out.stopped = (f"the {cap:g} s cap stopped the render of {n} spp ({' '.join(str(exc).split())}); "
+                   f"judged at {last} spp")
+    if out.budget is not None:
+        b = out.budget
+        b["capped"] = True
+        b["spp"] = last
+        b["counts"] = [c for c in b["counts"] if c <= last]
+
+
 def run(ad: Adapter, check: Check, seed: int, level: float, opts: Options = Options(), progress=None,
         first: Queued | None = None) -> Outcome:
     """`check` on `ad` (the module's docstring): the series, the judge on its last render at `level`.
     ``progress(outcome, j)`` is called after the j-th render; ``first`` is the first render already queued
-    (`queue`). InputError (bad input) propagates; whatever else the adapter raises becomes the status."""
+    (`queue`). InputError (bad input) propagates; whatever else the adapter raises becomes the status. With
+    ``max_seconds`` each request carries the cap's deadline; a render the adapter stops there (OutOfTime) ends
+    the series, and the last render finished before it is judged (none: the check failed)."""
     out = Outcome(ad.name, check)
     ok, why = ad.available()
     if not ok:
@@ -311,19 +328,25 @@ def run(ad: Adapter, check: Check, seed: int, level: float, opts: Options = Opti
     if opts.detect is not None and not fixed:
         counts = (int(opts.pilot or counts[0]),)
     cap = opts.max_seconds
+    deadline = time.monotonic() + cap if cap else None
     e = None
     halves = None
     j = 0
     while j < len(counts):
         n = counts[j]
         try:
-            job = first if j == 0 and first is not None else queue(ad, check, seed, opts, j, n, j == 0)
+            job = first if j == 0 and first is not None else queue(ad, check, seed, opts, j, n, j == 0, deadline)
             r, halves, wall = job.fetch()
             if e is None and (opts.model is not None or opts.metrics):
                 out.model, e, out.own = _model(ad, check, r, opts)
             _check_shape(r, e.shape if e is not None else _scene_shape(check), check.case, check.params)
         except InputError:
             raise
+        except OutOfTime as exc:
+            if not out.points:
+                return _failed(out, exc)
+            _stopped(out, exc, n, cap)
+            break
         except Exception as exc:
             return _failed(out, exc)
         m = r.moments

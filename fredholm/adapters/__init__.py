@@ -40,10 +40,10 @@ from typing import Callable
 
 from reference_renderer.errors import InputError
 
-from .base import (Adapter, NotTranslatable, Rendered, Request, is_fixed_output, not_translatable, prepare, render,
+from .base import (Adapter, NotTranslatable, OutOfTime, Rendered, Request, is_fixed_output, not_translatable, prepare, render,
                    settle)
 
-__all__ = ["Adapter", "Entry", "NotTranslatable", "REGISTRY", "ReferenceAdapter", "Rendered", "Request", "get",
+__all__ = ["Adapter", "Entry", "NotTranslatable", "OutOfTime", "REGISTRY", "ReferenceAdapter", "Rendered", "Request", "get",
            "is_fixed_output", "not_translatable", "prepare", "render", "renderer_help", "settle"]
 
 
@@ -75,6 +75,8 @@ REGISTRY: dict[str, Entry | Callable[[str | None], Adapter]] = {
     "cycles": Entry("cycles:CyclesAdapter", "cycles[:KEY=VALUE...]", "Blender Cycles, `make cycles`"),
     "luxcore": Entry("luxcore:LuxCoreAdapter", "luxcore[:KEY=VALUE...]", "LuxCoreRender, `make luxcore`"),
     "exr": Entry("exr_dir:ExrDirAdapter", "exr:DIR", "a directory of EXR images, one per case"),
+    "cmd": Entry("cmd:from_spec", "cmd:NAME|cmd:FILE.toml",
+                 "any renderer with a command line, described in --renderers FILE (docs/cmd.md)"),
 }
 
 

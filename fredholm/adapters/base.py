@@ -27,11 +27,18 @@ class NotTranslatable(Exception):
     """The renderer has no equivalent for something the case's scene uses; the message says what."""
 
 
+class OutOfTime(Exception):
+    """A render stopped at the caller's time cap (Request.deadline); the message says where. The runner judges
+    the renders the row finished before it, or reports the row failed when there are none."""
+
+
 @dataclass(frozen=True)
 class Request:
     """One render asked of an adapter. Exactly one of `spp` (sample indices [0, spp)) and `samples` ((a, b):
     the indices [a, b), a batch that merges with its neighbours) is set, or neither for a `fixed_output`
-    adapter. `settings` are the plan row's settings for this renderer (a TOML table of --plan), {} by default."""
+    adapter. `settings` are the plan row's settings for this renderer (a TOML table of --plan), {} by default.
+    `deadline` (a time.monotonic() value, or None) is when the row's time cap (--max-seconds) ends: an adapter
+    that can stop its renderer there raises OutOfTime (the `cmd:` adapter kills the command); others ignore it."""
 
     case: str
     params: dict = field(default_factory=dict)
@@ -41,6 +48,7 @@ class Request:
     seed: int = 0
     precision: str = "f32"
     settings: dict = field(default_factory=dict)
+    deadline: float | None = None
 
     def __post_init__(self):
         if self.spp is not None and self.samples is not None:
@@ -70,6 +78,9 @@ class Adapter:
     # A renderer that gives no per-pixel variance sets R >= 2: each request is then rendered as R independent
     # replicas whose spread gives the variance (fredholm/replicas.py); None: the renderer's own variances.
     replicas: int | None = None
+    # True: the adapter renders on a fredholm.cluster.Session set as its `cluster` by a command's --cluster
+    runs_on_cluster = False
+    cluster = None
 
     def available(self) -> tuple[bool, str]:
         return True, ""

@@ -14,6 +14,7 @@ from .base import Adapter, Rendered, Request, Submitted
 class ReferenceAdapter(Adapter):
     """The reference tracer (reference_renderer.render) on the selected OpenCL device."""
 
+    runs_on_cluster = True
     SETTINGS = {"nee": ("nee", True), "nonee": ("nee", False), "rroff": ("rr", "off")}
 
     def __init__(self, precision: str | None = None, device=None, mutant: str | None = None,

@@ -513,7 +513,8 @@ def main(args, mode: str) -> int:
         finally:
             close()
         if session is not None:
-            rep["cluster"] = {**session.capacity.as_dict(), "wall_seconds": rep["seconds"]}
+            rep["cluster"] = {**session.capacity.as_dict(), "wall_seconds": rep["seconds"],
+                              "renderers": [ad.name for ad in renderers if ad.runs_on_cluster]}
     finally:
         if session is not None:
             session.close()

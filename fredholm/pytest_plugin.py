@@ -16,6 +16,8 @@ Options (each also an ini key, `fredholm_renderer = reference` in pytest.ini / [
                                fredholm.adapters (`exr:DIR` once that adapter is installed), `module:Class` (an
                                Adapter subclass or factory importable from the test run), or any spec a conftest
                                answers in the hook `pytest_fredholm_adapter(config, spec)`
+    --fredholm-renderers FILE  a TOML file describing command-line renderers: `--fredholm-renderer cmd:NAME`
+                               then runs NAME's command (fredholm/adapters/cmd.py; `cmd:FILE.toml` needs none)
     --fredholm-cases LIST      comma-separated case names or check labels (default: every case of the plan)
     --fredholm-mode quick|full the gate's plan (default quick)
     --fredholm-alpha A         one family-wise false-alarm budget over all the selected fredholm tests (1e-3)
@@ -60,6 +62,8 @@ OPTIONS = (
     ("--fredholm-renderer", "fredholm_renderer", None, "run fredholm's analytic cases on this renderer "
      "(reference, reference:f64, exr:DIR, module:Class, or a spec the conftest hook pytest_fredholm_adapter "
      "answers); default: off"),
+    ("--fredholm-renderers", "fredholm_renderers", None, "a TOML file of cmd: renderers (command-line renderers) "
+     "that --fredholm-renderer cmd:NAME names (docs/cmd.md)"),
     ("--fredholm-cases", "fredholm_cases", None, "comma-separated case names or check labels (default: all)"),
     ("--fredholm-mode", "fredholm_mode", "quick", "the gate's plan: quick (default) or full"),
     ("--fredholm-alpha", "fredholm_alpha", "1e-3", "family-wise false-alarm budget over the fredholm tests"),
@@ -116,6 +120,18 @@ def resolve_adapter(config, spec: str):
     from reference_renderer.errors import InputError
 
     a = config.hook.pytest_fredholm_adapter(config=config, spec=spec)
+    described = _opt(config, "fredholm_renderers")
+    if described:
+        from .adapters import cmd_renderers
+
+        path = Path(described)
+        if not path.is_absolute():   # an ini value is relative to the ini file's directory, an option to the cwd
+            path = (config.inipath.parent if config.getoption("fredholm_renderers") is None and config.inipath
+                    else config.invocation_params.dir) / path
+        try:
+            cmd_renderers.describe(cmd_renderers.load(path, "--fredholm-renderers"))
+        except InputError as e:
+            raise _usage(e.field, e.problem, e.fix) from None
     if a is None:
         kind, _, arg = spec.partition(":")
         if kind in REGISTRY:

@@ -255,5 +255,13 @@ def run_summary(rep: dict) -> str:
             + (f" **Variance miscalibrated: {', '.join(miscal)}.**" if miscal else "")
             + (f" **Failed: {', '.join(failed)}.**" if failed else "")
             # the capacity --detect and --max-seconds budgets were timed on
-            + (f" The reference tracer rendered on a Dask cluster: {cluster.describe(rep['cluster'])}."
+            + (f" {_on_cluster(rep)} rendered on a Dask cluster: {cluster.describe(rep['cluster'])}."
                if rep.get("cluster") else ""))
+
+
+def _on_cluster(rep: dict) -> str:
+    """Who rendered on the run's cluster, in words: the reference tracer and the cmd: renderers."""
+    names = rep["cluster"].get("renderers") or [n for n in rep["renderers"] if n.startswith("reference")]
+    who = (["The reference tracer"] if any(n.startswith("reference") for n in names) else []) + \
+        [n for n in names if not n.startswith("reference")]
+    return " and ".join(who) or "Nothing"

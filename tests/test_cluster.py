@@ -1,7 +1,8 @@
 """Renders on a Dask LocalCluster of two workers (fredholm/cluster.py) against the single-process render: the same
 bits for a grey, a spectral and a time case, whatever the grouping of launches into tasks; a worker killed during
 a render changes nothing; a failing task names its row; the CLI's exit codes and Ctrl-C as for local runs; a gate
-subset and a compare row give the same verdicts and figures."""
+subset and a compare row give the same verdicts and figures; a cmd: renderer's runs (its replicas) are tasks on
+the workers, with the figures of a local run."""
 
 from __future__ import annotations
 
@@ -180,3 +181,20 @@ def test_compare_on_the_cluster_states_it_and_judges_alike(session, tmp_path, ca
     assert rem["cluster"]["workers"] == 2 and rem["cluster"]["wall_seconds"] > 0
     md = (tmp_path / "remote" / "report.md").read_text()
     assert "The reference tracer rendered on a Dask cluster: 2 workers" in md
+
+
+def test_cmd_renderer_runs_on_the_workers(session, tmp_path, capsys):
+    from pathlib import Path
+
+    standin = Path(__file__).parent / "standin_renderer" / "renderers.toml"
+    args = ["compare", "--renderers", str(standin), "--renderer", "cmd:standin_replicas", "convex_furnace",
+            "--set", "convex_furnace.width=8", "--counts", "16", "--quiet"]
+    assert cli.main(args + ["--out", str(tmp_path / "local")]) == 0
+    assert cli.main(args + ["--out", str(tmp_path / "remote"), "--cluster", session.client.scheduler.address]) == 0
+    loc, rem = (json.loads((tmp_path / d / "report.json").read_text()) for d in ("local", "remote"))
+    assert [r["gate"]["z"] for r in loc["runs"]] == [r["gate"]["z"] for r in rem["runs"]]   # the same seeds
+    assert rem["runs"][0]["info"]["replicas"]["R"] == 4
+    assert loc["runs"][0]["info"]["ran_on"].endswith(f":{os.getpid()}")
+    assert not rem["runs"][0]["info"]["ran_on"].endswith(f":{os.getpid()}")   # a worker ran the command
+    md = (tmp_path / "remote" / "report.md").read_text()
+    assert "cmd:standin_replicas rendered on a Dask cluster: 2 workers" in md

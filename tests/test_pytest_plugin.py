@@ -11,6 +11,7 @@ import pytest
 import analytic_cases  # noqa: F401,E402
 import brdfs.suite  # noqa: F401,E402
 import fredholm.adapters  # noqa: F401,E402
+import fredholm.adapters.cmd  # noqa: F401,E402
 import fredholm.brdf_suite  # noqa: F401,E402
 import fredholm.gate  # noqa: F401,E402
 import reference_renderer.render  # noqa: F401,E402
@@ -217,3 +218,21 @@ def test_plain_pytest_imports_a_module_class_adapter_from_where_it_runs(tmp_path
                        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "fredholm::convex_furnace::furnace_bsdf_only" in r.stdout and "tests/test_own.py" in r.stdout
+
+
+def test_cmd_renderer_runs_under_the_plugin(project):
+    """A command-line renderer (the stand-in, tests/standin_renderer/) described in the project's TOML file: it
+    passes as it is and fails exactly the check's id with every sample 1 % too bright."""
+    standin = Path(__file__).parent / "standin_renderer"
+    command = f"{{python}} {standin}/standin.py {{scene}} --out {{out}} --spp {{spp}} --seed {{seed}}"
+    project.path.joinpath("renderers.toml").write_text(
+        f'[standin]\ncommand = "{command}"\nimage = {{ variance = ["var.R", "var.G", "var.B"] }}\n\n'
+        f'[bright]\ncommand = "{command}"\nenv = {{ STANDIN_SCALE = "1.01" }}\n'
+        'image = { variance = ["var.R", "var.G", "var.B"] }\n')
+    check = "fredholm::convex_furnace::furnace_bsdf_only"
+    for name, want_failed in (("standin", []), ("bright", [check])):
+        rec = project.inline_run("-p", "no:cacheprovider", "--fredholm-renderers", "renderers.toml",
+                                 "--fredholm-renderer", f"cmd:{name}", "--fredholm-cases", "furnace_bsdf_only")
+        passed, failed = _outcomes(rec)
+        assert failed == want_failed, (name, failed)
+        assert set(passed) >= {"test_own.py::test_own_unit_test"} | ({check} if not want_failed else set())

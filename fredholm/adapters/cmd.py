@@ -10,7 +10,8 @@ A render of a request (docs/cmd.md):
    process group of its own, with the description's environment added; its placeholders are filled (the
    sample count, the seed in [0, 2^31), the paths);
 3. the image is read (`read_image`: the description's mean, variance and count channels) into `Moments`, and
-   the scratch directory is removed — on a failure too, so that nothing is left behind but the report.
+   the scratch directory is removed — on a failure too, so that nothing is left behind but the report. The
+   image's channels are judged as float32 (an EXR's FLOAT: the rounding floor of fredholm/stats.py's f32).
 
 A run is killed with its whole process group (os.killpg, SIGKILL) at the description's `timeout`, or earlier at
 the caller's time cap (`Request.deadline`, from `--max-seconds`): the first is the row `failed`, the second is
@@ -79,6 +80,7 @@ class JobResult:
     channels: dict | None = None     # name -> float64 array, where the image was read
     header: dict | None = None
     problem: str = ""                # why the image could not be read
+    ran_on: str = ""                 # host:pid of the process that ran the command (a cluster's worker)
 
 
 def _tail(path: Path) -> str:
@@ -133,7 +135,8 @@ def run_job(job: Job) -> JobResult:
                 except (ProcessLookupError, PermissionError):
                     pass
         seconds = time.perf_counter() - t0
-        res = JobResult(seconds, p.returncode, False, _tail(errf) or _tail(outf))
+        res = JobResult(seconds, p.returncode, False, _tail(errf) or _tail(outf),
+                        ran_on=f"{os.uname().nodename}:{os.getpid()}")
         if p.returncode == 0:
             if not out.is_file():
                 res.problem = f"no image {job.image.file}"
@@ -261,7 +264,7 @@ class CmdAdapter(Adapter):
     def _rendered(self, job: Job, r: JobResult, scene, spp: int, build: float) -> Rendered:
         tail = f"; stderr: {r.tail}" if r.tail else ""
         if r.killed and job.capped:
-            raise OutOfTime(f"{self.name}: killed at the time cap after {r.seconds:.1f} s (seed {job.values['seed']})")
+            raise OutOfTime(f"{self.name}: killed at the row's time cap (--max-seconds) after {r.seconds:.1f} s (seed {job.values['seed']})")
         if r.killed:
             raise CommandFailed(f"{self.name}: killed after its timeout of {self.desc.timeout:g} s{tail}")
         if r.exit_code is None:
@@ -279,10 +282,13 @@ class CmdAdapter(Adapter):
         m = self.format.judged(m, scene)
         info = {"renderer": "cmd", "name": self.desc.name, "command": list(job.command), "format": self.desc.format,
                 "seed": job.values["seed"], "spp": spp, "spp_in_image": n_header, "exit_code": 0,
-                "precision": "unknown", "image": job.image.file,
+                "precision": "f32", "image": job.image.file, "ran_on": r.ran_on,
                 "variance": "the image's" if job.image.variance else "none (replicas)"}
         if r.header and "render_seconds" in r.header:
-            info["renderer_seconds"] = r.header["render_seconds"]
+            try:
+                info["renderer_seconds"] = float(r.header["render_seconds"])
+            except (TypeError, ValueError):
+                pass
         return Rendered(m, r.seconds, build, info)
 
     def _moments(self, image: Image, r: JobResult, spp: int) -> tuple[Moments, int | None]:

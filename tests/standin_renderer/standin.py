@@ -27,7 +27,7 @@ Switches for the tests (each is a way an outside renderer goes wrong):
 - ``--fail crash`` raises an exception (exit code 1, a traceback on stderr), ``--fail abort`` dies of SIGABRT,
   ``--fail hang`` starts a child process and both sleep for an hour (the child's pid is written to the file
   ``STANDIN_PIDFILE`` names, if set), ``--fail no-image`` exits 0 without writing the image, ``--fail
-  wrong-size`` writes an image of half the scene's width.
+  wrong-size`` writes an image of half the scene's width; ``--hang-above N`` hangs when ``--spp`` is above N.
 """
 
 from __future__ import annotations
@@ -215,9 +215,9 @@ def render(sc: dict, spp: int, seed: int, width: int | None = None):
         k = min(per, spp - done)
         pix = np.repeat(np.arange(npix), k)
         o, d = camera_rays(s, pix % w, pix // w, rng.random((len(pix), 2)))
-        x = scale * radiance(sc, o, d, rng)
-        np.add.at(s1, pix, x)
-        np.add.at(s2, pix, x * x)
+        x = (scale * radiance(sc, o, d, rng)).reshape(npix, k, 3)   # pixel-major: k samples of each pixel
+        s1 += x.sum(1)
+        s2 += (x * x).sum(1)
         done += k
     mean = s1 / spp
     var = np.maximum(s2 - s1 * mean, 0.0) / max(spp - 1, 1)
@@ -246,7 +246,10 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=1, help="accepted and ignored (numpy decides)")
     ap.add_argument("--no-variance", action="store_true", help="write the means only")
     ap.add_argument("--fail", choices=("crash", "abort", "hang", "no-image", "wrong-size"))
+    ap.add_argument("--hang-above", type=int, metavar="N", help="--fail hang when --spp is above N")
     a = ap.parse_args(argv)
+    if a.hang_above is not None and a.spp > a.hang_above:
+        a.fail = "hang"
     if a.spp < 1:
         print(f"standin: --spp {a.spp} is not a sample count", file=sys.stderr)
         return 2

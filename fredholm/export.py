@@ -29,34 +29,8 @@ from pathlib import Path
 
 from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic
-from reference_renderer.scene import Mesh, Scene
-
+from .adapters.cmd_formats import scene_json  # noqa: F401 (export.scene_json: the JSON with its meshes as OBJ)
 from .options import parse_sets
-
-
-def scene_json(scene: Scene, out: Path, label: str) -> dict:
-    """The scene's JSON with its meshes written to out/meshes/<label>_mesh_NNN.obj (relative paths)."""
-    import numpy as np
-    import trimesh
-    import trimesh.exchange.obj
-
-
-    d = scene.to_dict()
-    for i, sh in enumerate(scene.shapes):
-        if isinstance(sh, Mesh):
-            # OBJ with 17 significant digits: float64 positions read back exactly (trimesh's PLY is float32)
-            name = f"meshes/{label}_mesh_{i:03d}.obj"
-            (out / "meshes").mkdir(parents=True, exist_ok=True)
-            v = np.asarray(sh.vertices, np.float64)
-            tm = trimesh.Trimesh(vertices=v, faces=np.asarray(sh.faces), process=False)
-            text = trimesh.exchange.obj.export_obj(tm, include_normals=False, include_color=False,
-                                                   include_texture=False, digits=17, header=None)
-            write_atomic(out / name, text)
-            s = d["shapes"][i]
-            s.pop("vertices", None)
-            s.pop("faces", None)
-            s["file"] = name
-    return d
 
 
 FORMATS = ("fredholm", "pbrt")

@@ -22,6 +22,7 @@ import numpy as np
 
 from reference_renderer.files import write_atomic
 from reference_renderer.moments import Moments
+from reference_renderer.scene import Mesh
 
 from .base import NotTranslatable
 
@@ -42,9 +43,31 @@ class SceneFormat:
     judged: Callable = lambda moments, scene: moments
 
 
-def _fredholm(scene, d: Path, image: str, spp: int, seed: int, variant) -> str:
-    from ..export import scene_json
+def scene_json(scene, out: Path, label: str) -> dict:
+    """The scene's JSON with its meshes written to out/meshes/<label>_mesh_NNN.obj (relative paths): the
+    `fredholm` format, and what `fredholm export` writes."""
+    import trimesh
+    import trimesh.exchange.obj
 
+    d = scene.to_dict()
+    for i, sh in enumerate(scene.shapes):
+        if isinstance(sh, Mesh):
+            # OBJ with 17 significant digits: float64 positions read back exactly (trimesh's PLY is float32)
+            name = f"meshes/{label}_mesh_{i:03d}.obj"
+            (out / "meshes").mkdir(parents=True, exist_ok=True)
+            v = np.asarray(sh.vertices, np.float64)
+            tm = trimesh.Trimesh(vertices=v, faces=np.asarray(sh.faces), process=False)
+            text = trimesh.exchange.obj.export_obj(tm, include_normals=False, include_color=False,
+                                                   include_texture=False, digits=17, header=None)
+            write_atomic(out / name, text)
+            s = d["shapes"][i]
+            s.pop("vertices", None)
+            s.pop("faces", None)
+            s["file"] = name
+    return d
+
+
+def _fredholm(scene, d: Path, image: str, spp: int, seed: int, variant) -> str:
     write_atomic(d / "scene.json", json.dumps(scene_json(scene, d, "scene"), indent=1) + "\n")
     return "scene.json"
 

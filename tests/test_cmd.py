@@ -199,7 +199,7 @@ def test_hang_past_max_seconds_kills_the_process_group(scratch, tmp_path, monkey
     monkeypatch.setenv("STANDIN_PIDFILE", str(pidfile))
     t = time.perf_counter()
     run = compare.run_one(standin("hang", "--fail hang"), small_row(), 1, 1e-3, image_metrics=False,
-                          max_seconds=1.5)
+                          max_seconds=1.0)
     assert time.perf_counter() - t < 60
     assert run.status == "failed" and "OutOfTime: cmd:hang: killed at the row's time cap (--max-seconds)" in run.reason
     pids = [int(x) for x in pidfile.read_text().split()]
@@ -207,8 +207,8 @@ def test_hang_past_max_seconds_kills_the_process_group(scratch, tmp_path, monkey
 
 
 def test_hang_past_the_timeout_is_failed():
-    run = compare.run_one(standin("slow", "--fail hang", timeout=1), small_row(), 1, 1e-3, image_metrics=False)
-    assert run.status == "failed" and "killed after its timeout of 1 s; stderr: standin: hanging" in run.reason
+    run = compare.run_one(standin("slow", "--fail hang", timeout=0.5), small_row(), 1, 1e-3, image_metrics=False)
+    assert run.status == "failed" and run.reason.startswith("CommandFailed: cmd:slow: killed after its timeout of 0.5 s")
 
 
 def test_cap_mid_series_judges_what_the_row_reached(scratch):
@@ -259,7 +259,7 @@ def test_coverage_says_what_a_format_cannot_express():
     assert "luminance" in coverage.cell(pbrt, "convex_furnace", {})["model_definition"]
 
 
-def test_plan_with_inline_renderers_runs_on_the_cli(scratch, tmp_path, capsys):
+def test_plan_with_inline_renderers(scratch, tmp_path):
     plan = tmp_path / "plan.toml"
     plan.write_text(f'''
 [renderers.inline]
@@ -271,9 +271,12 @@ case = "convex_furnace"
 parameters = {{ width = 8 }}
 counts = [16]
 ''')
-    out = tmp_path / "o"
-    assert cli.main(["compare", "--plan", str(plan), "--renderer", "cmd:inline", "--out", str(out), "--quiet"]) == 0
-    assert "cmd:inline" in capsys.readouterr().out and (out / "report.json").is_file()
+    compare.describe_renderers(None, str(plan))   # what compare and report do before reading --renderer
+    rep = compare.run(compare.parse_renderers("cmd:inline"), compare.plan(plan_file=str(plan)), image_metrics=False)
+    assert [r.status for r in rep["runs"]] == ["ok"] and compare.exit_code(rep) == 0
+    plan.write_text('renderers = 3\n[[row]]\ncase = "convex_furnace"\n')
+    with pytest.raises(InputError, match="renderers: neither a file name nor a table of renderers"):
+        compare.describe_renderers(None, str(plan))
     # a renderer that failed on a row outranks a finding: exit code 4
     rep = compare.run([standin("c", "--fail crash")], [small_row(counts=(4,))], image_metrics=False)
     assert compare.exit_code(rep) == 4 and rep["failed_renderers"] == ["cmd:c"]

@@ -226,11 +226,11 @@ def test_cmd_renderer_runs_under_the_plugin(project):
     standin = Path(__file__).parent / "standin_renderer"
     command = f"{{python}} {standin}/standin.py {{scene}} --out {{out}} --spp {{spp}} --seed {{seed}}"
     project.path.joinpath("renderers.toml").write_text(
-        f'[standin]\ncommand = "{command}"\nimage = {{ variance = ["var.R", "var.G", "var.B"] }}\n\n'
-        f'[bright]\ncommand = "{command}"\nenv = {{ STANDIN_SCALE = "1.01" }}\n'
+        f'[plugin_standin]\ncommand = "{command}"\nimage = {{ variance = ["var.R", "var.G", "var.B"] }}\n\n'
+        f'[plugin_bright]\ncommand = "{command}"\nenv = {{ STANDIN_SCALE = "1.01" }}\n'
         'image = { variance = ["var.R", "var.G", "var.B"] }\n')
     check = "fredholm::convex_furnace::furnace_bsdf_only"
-    for name, want_failed in (("standin", []), ("bright", [check])):
+    for name, want_failed in (("plugin_standin", []), ("plugin_bright", [check])):
         rec = project.inline_run("-p", "no:cacheprovider", "--fredholm-renderers", "renderers.toml",
                                  "--fredholm-renderer", f"cmd:{name}", "--fredholm-cases", "furnace_bsdf_only")
         passed, failed = _outcomes(rec)

@@ -199,7 +199,7 @@ def test_hang_past_max_seconds_kills_the_process_group(scratch, tmp_path, monkey
     monkeypatch.setenv("STANDIN_PIDFILE", str(pidfile))
     t = time.perf_counter()
     run = compare.run_one(standin("hang", "--fail hang"), small_row(), 1, 1e-3, image_metrics=False,
-                          max_seconds=1.0)
+                          max_seconds=3)
     assert time.perf_counter() - t < 60
     assert run.status == "failed" and "OutOfTime: cmd:hang: killed at the row's time cap (--max-seconds)" in run.reason
     pids = [int(x) for x in pidfile.read_text().split()]

@@ -256,7 +256,11 @@ class CmdAdapter(Adapter):
         build = (time.perf_counter() - t0) / len(jobs)
         if self.cluster is not None:
             futs = [self.cluster.client.submit(run_job, j, pure=False) for j in jobs]
-            results = [f.result() for f in futs]
+            try:
+                results = [f.result() for f in futs]
+            except BaseException:   # Ctrl-C, a worker's error: the runs not started are dropped
+                self.cluster.client.cancel(futs)
+                raise
         else:
             results = [run_job(j) for j in jobs]
         return [self._rendered(j, r, scene, spp, build) for j, r in zip(jobs, results)]

@@ -281,3 +281,15 @@ counts = [16]
     rep = compare.run([standin("c", "--fail crash")], [small_row(counts=(4,))], image_metrics=False)
     assert compare.exit_code(rep) == 4 and rep["failed_renderers"] == ["cmd:c"]
 
+
+
+def test_spent_cap_starts_nothing_and_a_missing_program_is_not_available(scratch):
+    from fredholm.adapters import OutOfTime, Request
+
+    req = Request("convex_furnace", {"width": 8}, "x", 4, deadline=time.monotonic() - 1)
+    with pytest.raises(OutOfTime, match="not started: the row's time cap"):
+        standin("spent").render_request(req)
+    gone = CmdAdapter(cr.parse_one("gone", {"command": ["/nonexistent/renderer", "{spp}", "{seed}"],
+                                            "image": {"variance": VARIANCE}}, "test", "."))
+    run = compare.run_one(gone, small_row(), 1, 1e-3, image_metrics=False)
+    assert run.status == "skipped" and "the program '/nonexistent/renderer' is not found" in run.verdict_text

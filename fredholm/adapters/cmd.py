@@ -81,6 +81,7 @@ class JobResult:
     header: dict | None = None
     problem: str = ""                # why the image could not be read
     ran_on: str = ""                 # host:pid of the process that ran the command (a cluster's worker)
+    started: bool = True             # False: the limit was spent before the command could start
 
 
 def _tail(path: Path) -> str:
@@ -102,6 +103,8 @@ def _kill(p: subprocess.Popen) -> None:
 def run_job(job: Job) -> JobResult:
     """Run `job` in a fresh scratch directory (removed on return), killing its process group at `job.limit`
     seconds; read the image's channels. Here or on a cluster's worker."""
+    if job.limit <= 0:
+        return JobResult(0.0, None, True, started=False)
     with tempfile.TemporaryDirectory(prefix=f"fredholm-cmd-{job.name}-") as tmp:
         work = Path(tmp) / "work"
         work.mkdir()
@@ -267,6 +270,8 @@ class CmdAdapter(Adapter):
 
     def _rendered(self, job: Job, r: JobResult, scene, spp: int, build: float) -> Rendered:
         tail = f"; stderr: {r.tail}" if r.tail else ""
+        if not r.started:
+            raise OutOfTime(f"{self.name}: not started: the row's time cap (--max-seconds) was spent")
         if r.killed and job.capped:
             raise OutOfTime(f"{self.name}: killed at the row's time cap (--max-seconds) after {r.seconds:.1f} s (seed {job.values['seed']})")
         if r.killed:

@@ -51,6 +51,8 @@ from .runner import MAX_SPP, choose_budget  # noqa: F401 (the --detect budget: f
 from .stats import power_at, sidak_level
 
 
+# the flag of a finished image (exr:DIR) whose count does not reach the --detect target (runner.fixed_budget)
+SHORT_FLAG = "short of the --detect target"
 SERIES = (16, 64, 256)          # a case with a COMPARE_BASE (a camera at compare's resolution)
 PROBE_SERIES = (1024, 4096, 16384)   # any other case
 STIFF_SERIES = (4, 16, 64)     # the --stiff rows
@@ -387,7 +389,12 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=No
         b = run.budget
         b["reached"] = run.gate["min_detectable_bias"]
         b["power_at_target"] = power_at(b["target"], b["reached"], level)
-        if b["capped"]:
+        if b.get("short"):
+            run.flags.append(SHORT_FLAG)
+            run.verdict_text += (f"; {SHORT_FLAG}: the image's {b['spp']} spp reach a detectable bias of "
+                                 f"{100 * b['reached']:.3g} %, the target {100 * b['target']:.3g} % needs about "
+                                 f"{b['needed']} spp (render it again at that count)")
+        elif b["capped"]:
             run.verdict_text += (f"; capped at {cap:g} s: {b['spp']} spp reached a detectable bias of "
                                  f"{100 * b['reached']:.3g} %, not the target {100 * b['target']:.3g} %")
         elif b["reason"]:

@@ -19,7 +19,13 @@ The JSON round trip holds: loading ``<label>.json`` and exporting the scene agai
 ``--format pbrt`` writes instead, per label, ``<label>.pbrt``: a pbrt-v4 scene file (fredholm/adapters/pbrt.py)
 that renders ``<label>.exr`` into the directory pbrt runs in, at ``--spp`` samples (default PBRT_SPP) and
 ``--seed``; the manifest gives per label the file or, where the scene does not translate, the reason, and the
-pbrt settings written (maxdepth, film, sampler). docs/pbrt.md is the round trip step by step.
+pbrt settings written (maxdepth, film, sampler). docs/pbrt.md is the round trip step by step. An export of which
+no row translates is refused (exit 2, nothing written).
+
+A second export into a directory merges its rows into the manifest already there (`merged_manifest`), so that
+the rows of the first keep their entries (a spectral row's ``rgb_to_xyz``, which exr:DIR needs); it is refused
+where the manifest is of the other format (both name their images ``<label>.exr``) or where it would change
+the entry of a label whose image is already in the directory (the image is of the scene first exported).
 """
 
 from __future__ import annotations
@@ -63,6 +69,43 @@ FORMATS = ("fredholm", "pbrt")
 PBRT_SPP = 256
 
 
+def read_manifest(out: Path) -> dict:
+    """The manifest of `fredholm export` in `out` ({} where there is none), or InputError."""
+    f = out / "manifest.json"
+    if not f.exists():
+        return {}
+    try:
+        man = json.loads(f.read_text())
+    except (ValueError, UnicodeDecodeError):
+        man = None
+    if not isinstance(man, dict) or not all(isinstance(e, dict) for e in man.values()):
+        raise InputError("--out", f"{f} is not a manifest of `fredholm export`",
+                         "give another --out directory, or remove that file")
+    return man
+
+
+def merged_manifest(out: Path, fmt: str, new: dict) -> dict:
+    """The manifest in `out` with the rows of `new` (label -> entry) merged in; InputError where the manifest
+    there is of the other format, or where a label's entry would change while its image is already in `out`."""
+    old = read_manifest(out)
+    for label, e in old.items():
+        if e.get("format", "fredholm") != fmt:
+            raise InputError("--out", f"{out} holds a --format {e.get('format', 'fredholm')} export (row {label}); "
+                             f"both formats name their images <label>.exr",
+                             f"export --format {fmt} into another directory")
+    def image_of(e: dict) -> str:   # what decides the image: the case, its parameters, the renderer's settings
+        return json.dumps([e.get("case"), e.get("parameters"), e.get("settings")], sort_keys=True, default=list)
+
+    for label, e in new.items():
+        before = old.get(label)
+        image = out / e["expected_exr"]
+        if before is not None and image_of(before) != image_of(e) and image.exists():
+            raise InputError("--out", f"{image} is a render of the earlier export of {label}, which this export "
+                             "changes (other parameters, samples or seed)",
+                             "move the image away, or export into another directory")
+    return {**old, **new}
+
+
 def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_SPP, seed: int = 0) -> dict:
     """cases: (label, case name, parameters). Writes <label>.pbrt for each case that translates and the manifest;
     every file is made in memory first, so that a failure leaves none. Returns the manifest."""
@@ -89,10 +132,15 @@ def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_S
         except NotTranslatable as exc:
             entry.update({"pbrt": None, "reason": str(exc)})
         manifest[label] = entry
+    if not files:
+        why = "; ".join(f"{label}: {e['reason']}" for label, e in manifest.items())
+        raise InputError("CASE", f"no row translates to pbrt-v4 ({why})",
+                         "name a case that translates (fredholm coverage lists them); nothing was written")
+    merged = merged_manifest(out, "pbrt", manifest)
     out.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
         write_atomic(out / name, text)
-    write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
+    write_atomic(out / "manifest.json", json.dumps(merged, indent=1, default=list) + "\n")
     return manifest
 
 
@@ -104,6 +152,10 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
     from .adapters.mitsuba_scene import sensor_scenes, translate
     from .adapters.mitsuba_xml import to_xml
 
+    mods = {case: analytic_cases.get(case) for _, case, _ in cases}
+    # refused before anything is written: the rows' cases and parameters decide their images
+    merged_manifest(out, "fredholm", {label: {"case": case, "parameters": mods[case].params(**params),
+                                              "expected_exr": f"{label}.exr"} for label, case, params in cases})
     out.mkdir(parents=True, exist_ok=True)
     manifest = {}
     for label, case, params in cases:
@@ -125,7 +177,8 @@ def export(cases: list[tuple[str, str, dict]], out: Path) -> dict:
             entry["mitsuba_xml"] = None
             entry["mitsuba_reason"] = str(exc)
         manifest[label] = entry
-    write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=list) + "\n")
+    write_atomic(out / "manifest.json", json.dumps(merged_manifest(out, "fredholm", manifest), indent=1,
+                                                   default=list) + "\n")
     return manifest
 
 

@@ -87,6 +87,8 @@ def cell(r) -> str:
         t = v
     if r.budget and r.budget["capped"]:
         t += " (capped)"
+    elif r.budget and r.budget.get("short"):
+        t += " (short)"
     return t
 
 
@@ -236,6 +238,10 @@ def budget_lines(rep: dict) -> list[str]:
             out.append(f"{r.row.label} / {r.renderer}: the cap kept it at {b['spp']} spp, detectable bias "
                        f"{pct(b.get('reached'), '.3g')} (target {pct(det, '.3g')}; the pilot's "
                        f"{b['pilot_spp']} spp gave {pct(b['pilot_min_detectable_bias'], '.3g')})")
+        elif b.get("short"):
+            out.append(f"{r.row.label} / {r.renderer}: a finished image of {b['spp']} spp, detectable bias "
+                       f"{pct(b.get('reached'), '.3g')}, short of the target {pct(det, '.3g')}: it needs about "
+                       f"{b['needed']} spp")
         elif b.get("reason"):
             out.append(f"{r.row.label} / {r.renderer}: {b['reason']}")
     return out

@@ -23,7 +23,8 @@ at the caller's per-test level. `Options` say how:
 
 An adapter that asks for replicas (its `replicas`: a renderer without per-pixel variance) renders R independent
 ones per count, pooled (fredholm/replicas.py); a `fixed_output` adapter (exr:DIR) is asked once and its count
-read from its moments. A renderer without variances is judged on the between-pixel spread of its residuals;
+read from its moments; with ``detect`` its image is the pilot (`fixed_budget`: the count the target needs, and
+whether the image is short of it). A renderer without variances is judged on the between-pixel spread of its residuals;
 its sample-magnitude histogram (Rendered.tail), where it counts one, gives the tail index.
 
 `queue` submits a check's first render without waiting for it, so that a caller can queue every check before it
@@ -358,4 +359,20 @@ def run(ad: Adapter, check: Check, seed: int, level: float, opts: Options = Opti
         j += 1
     out.result = _judged(out.check, out.rendered, out.check.spp, level, out.points[-1]["wall_seconds"], halves, e,
                          out.own)
+    if opts.detect is not None and fixed:
+        out.budget = fixed_budget(out, level, opts.detect)
     return out
+
+
+def fixed_budget(out: Outcome, level: float, target: float) -> dict:
+    """--detect on a finished image (a fixed_output adapter, exr:DIR): its count cannot be raised here, so the
+    image is the pilot of `choose_budget` and the budget says the count the row needs for `target`
+    (``needed``) and whether the image is ``short`` of it."""
+    n, mdb = out.check.spp, out.result.min_detectable_bias
+    floor = detection_floor(level, ROUNDING[out.check.precision])
+    b = choose_budget(n, mdb, out.points[-1]["render_seconds"], target, floor, None)
+    short = not (mdb <= target)
+    b.update(fixed=True, short=short, needed=b["spp"] if short else n, spp=n, counts=[n])
+    if out.result.verdict == "non-finite":
+        b.update(needed=n, reason="the image is non-finite")
+    return b

@@ -122,11 +122,11 @@ def test_every_translatable_case_parses(tmp_path):
 
 
 def test_reasons_of_what_is_not_translated(tmp_path):
-    man = export(tmp_path, "closed_box", "moving_box", "time_emission", "interior_cap")
-    why = {e["case"]: e["reason"] for e in man.values()}
+    man = export(tmp_path, "closed_box", "moving_box", "time_emission", "interior_cap", "convex_furnace")
+    why = {e["case"]: e["reason"] for e in man.values() if not e["pbrt"]}
     assert "probe sensor" in why["closed_box"] and "probe sensor" in why["interior_cap"]
     assert "motion" in why["moving_box"] and "L_e(t)" in why["time_emission"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["manifest.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["convex_furnace.pbrt", "manifest.json"]
 
 
 def test_depth_mapping(tmp_path):
@@ -371,3 +371,112 @@ def test_exr_dir_turns_pbrt_srgb_into_xyz(tmp_path):
         r = render(get(f"exr:{tmp_path}"), Request(e["case"], e["parameters"], label))
         np.testing.assert_allclose(r.moments.mean, exp, rtol=1e-6)
         assert ("rgb_to_xyz" in r.info["layout"]) == ("rgb_to_xyz" in e)
+
+
+# --- the round trip by hand, as a new user makes it (docs/pbrt.md): each defect reproduced at the command line
+
+
+def _write_rgb(path, rgb, spp=None):
+    import OpenEXR
+
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    if spp is not None:
+        header["samplesPerPixel"] = int(spp)
+    OpenEXR.File(header, {c: np.ascontiguousarray(rgb[..., i].astype(np.float32)) for i, c in enumerate("RGB")}
+                 ).write(str(path))
+
+
+def _compare(tmp_path, renderer, *argv):
+    out = tmp_path / "report"
+    rc = cli.main(["compare", "--renderer", renderer, "--out", str(out), *argv])
+    return rc, json.loads((out / "report.json").read_text())
+
+
+def test_second_export_merges_into_the_manifest(tmp_path, capsys):
+    """Two exports into one directory: the first's rows keep their manifest entries, so that a correct spectral
+    render exported first is still judged in XYZ (with the manifest overwritten it read biased −161 %)."""
+    d = tmp_path / "scenes"
+    export(d, "spectral_sphere")
+    man = export(d, "interior_sphere")
+    assert {e["case"] for e in man.values()} == {"spectral_sphere", "interior_sphere"}
+    e = man["spectral_sphere"]
+    exp = analytic_cases.get("spectral_sphere").expected(**e["parameters"])
+    _write_rgb(d / e["expected_exr"], exp @ np.linalg.inv(np.asarray(e["rgb_to_xyz"])).T, spp=256)
+    capsys.readouterr()
+    rc, rep = _compare(tmp_path, f"exr:{d}", "spectral_sphere")
+    (run,) = rep["runs"]
+    assert rc == 0 and run["verdict"] == "no bias detected", run["verdict_text"]
+
+
+def test_export_refuses_to_mix_formats_or_change_a_rendered_row(tmp_path, capsys):
+    d = tmp_path / "scenes"
+    assert cli.main(["export", "--out", str(d), "interior_sphere"]) == 0
+    before = sorted(p.name for p in d.iterdir())
+    capsys.readouterr()
+    assert cli.main(["export", "--format", "pbrt", "--out", str(d), "convex_furnace"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out" in err[0] and "--format fredholm" in err[0], err
+    assert sorted(p.name for p in d.iterdir()) == before
+    p = tmp_path / "pbrt"
+    man = export(p, "convex_furnace")
+    (label,) = man
+    export(p, "convex_furnace")                       # the same row again: merged, nothing changes
+    _write_rgb(p / f"{label}.exr", np.ones((4, 4, 3)))
+    capsys.readouterr()
+    assert cli.main(["export", "--format", "pbrt", "--spp", "16", "--out", str(p), "convex_furnace"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{label}.exr" in err[0] and "move the image away" in err[0], err
+    assert json.loads((p / "manifest.json").read_text())[label]["settings"]["pixelsamples"] == 256   # unchanged
+
+
+def test_export_of_nothing_translatable_exits_2_and_writes_nothing(tmp_path, capsys):
+    d = tmp_path / "scenes"
+    assert cli.main(["export", "--format", "pbrt", "--out", str(d), "interior_cap", "moving_box"]) == 2
+    out, err = capsys.readouterr()
+    err = err.strip().splitlines()
+    assert len(err) == 1 and "CASE" in err[0] and "interior_cap" in err[0] and "moving_box" in err[0], err
+    assert "render" not in out and (not d.exists() or not any(d.iterdir()))
+
+
+def test_exr_dir_gives_the_manifests_reason(tmp_path, capsys):
+    """A row the export could not translate reads "not translatable" with the manifest's reason, not a missing
+    image (which once read `no interior_cap.exr or interior_cap.exr`); a row the manifest lacks says so."""
+    d = tmp_path / "scenes"
+    man = export(d, "interior_sphere", "interior_cap")
+    reason = next(e["reason"] for e in man.values() if e["case"] == "interior_cap")
+    capsys.readouterr()
+    label = next(k for k, e in man.items() if e["case"] == "interior_cap")
+    rc, rep = _compare(tmp_path, f"exr:{d}", "interior_cap")
+    (run,) = rep["runs"]
+    assert run["label"] == label and run["status"] == "not translatable" and reason in run["reason"], run
+    assert cli.main(["compare", "--renderer", f"exr:{d}", "convex_furnace", "--out", str(tmp_path / "r2")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "manifest.json has no row convex_furnace" in err[0], err
+    assert "convex_furnace.exr or" not in err[0]
+
+
+def test_detect_on_a_finished_image_says_the_count_it_needs(tmp_path, capsys):
+    """--detect on exr:DIR: the image cannot be rendered further, so the row says the count the target needs
+    (from the image's own detectable bias: ∝ 1/√n) and is flagged as short of it; an image that reaches the
+    target is not flagged."""
+    from fredholm.compare import SHORT_FLAG
+
+    d = tmp_path / "scenes"
+    man = export(d, "convex_furnace")
+    (label, e), = man.items()
+    exp = analytic_cases.get("convex_furnace").expected(**e["parameters"])
+    noise = np.random.default_rng(5).standard_normal(exp.shape[:2])[..., None]
+    _write_rgb(d / e["expected_exr"], exp * (1 + 0.05 * noise), spp=64)
+    capsys.readouterr()
+    rc, rep = _compare(tmp_path, f"exr:{d}", "convex_furnace", "--detect", "0.1%")
+    (run,) = rep["runs"]
+    b = run["budget"]
+    assert b["short"] and SHORT_FLAG in run["flags"] and b["spp"] == 64, run
+    reached = run["gate"]["min_detectable_bias"]
+    assert reached > 0.001 and b["needed"] >= 64 * (reached / 0.001) ** 2   # the 1/√n law, with its margin
+    assert f"{b['needed']} spp" in run["verdict_text"]
+    md = (tmp_path / "report" / "report.md").read_text()
+    assert f"needs about {b['needed']} spp" in md
+    rc, rep = _compare(tmp_path, f"exr:{d}", "convex_furnace", "--detect", "20%")
+    (run,) = rep["runs"]
+    assert not run["budget"]["short"] and SHORT_FLAG not in run["flags"], run

@@ -19,7 +19,13 @@ Channels accepted (float32 or float16; half is read as float64 too):
 Where DIR holds the ``manifest.json`` of `fredholm export` and its entry for the row's label gives
 ``rgb_to_xyz`` (a 3×3 matrix: a pbrt-v4 film's sRGB of a spectral case, whose expected image is CIE XYZ), the
 means are turned into XYZ = M·RGB before they are judged; a per-channel variance cannot follow a matrix (it
-needs the covariances), so such a row is judged without one.
+needs the covariances), so such a row is judged without one. A row without an image whose manifest entry says
+it does not translate (``--format pbrt``: ``"pbrt": null`` and its ``reason``) is not translatable with that
+reason; a row the manifest does not name is reported as missing from it.
+
+With ``--detect`` an image is judged as it is (its count cannot be raised here): the comparison says the count
+the row would need for the target, from the image's own detectable bias (fredholm/runner.py), and flags the row
+as short of it.
 
 Without a variance the moments carry m2 = NaN (``Rendered.has_variance`` is False) and the comparison falls back
 on the between-pixel spread of the residuals (valid for the whole-image test; the per-pixel tests are skipped).
@@ -36,7 +42,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
-from .base import Adapter, Rendered, Request
+from .base import Adapter, NotTranslatable, Rendered, Request
 
 FIX = ("write one EXR per case named <label>.exr or <case>.exr with channels R G B "
        "(optional var.R var.G var.B and n.* or an spp header attribute)")
@@ -127,18 +133,26 @@ class ExrDirAdapter(Adapter):
                 return p
         return None
 
-    def manifest_matrix(self, label: str) -> np.ndarray | None:
-        """The ``rgb_to_xyz`` matrix that DIR/manifest.json gives `label`, if any."""
+    def manifest(self) -> dict | None:
+        """DIR/manifest.json (label -> entry), None where DIR has none."""
         import json
 
         f = self.dir / "manifest.json"
         if not f.is_file():
             return None
         try:
-            entry = json.loads(f.read_text()).get(label) or {}
-        except (ValueError, AttributeError):
+            man = json.loads(f.read_text())
+        except (ValueError, UnicodeDecodeError):
+            man = None
+        if not isinstance(man, dict) or not all(isinstance(e, dict) for e in man.values()):
             raise InputError(str(f), "not a manifest of `fredholm export` (JSON object by label)",
-                              "remove it or write it again with fredholm export")
+                             "remove it or write it again with fredholm export")
+        return man
+
+    def manifest_matrix(self, label: str) -> np.ndarray | None:
+        """The ``rgb_to_xyz`` matrix that DIR/manifest.json gives `label`, if any."""
+        f = self.dir / "manifest.json"
+        entry = (self.manifest() or {}).get(label) or {}
         if "rgb_to_xyz" not in entry:
             return None
         M = np.asarray(entry["rgb_to_xyz"], np.float64)
@@ -154,7 +168,7 @@ class ExrDirAdapter(Adapter):
             raise InputError("--renderer", f"exr:{self.dir}: not a directory", "give exr:DIR with one EXR per case")
         p = self.path_for(case, label)
         if p is None:
-            raise InputError(f"exr:{self.dir}", f"no {label or case}.exr or {case}.exr", FIX)
+            self._missing(case, label)
         m, meta = read_image(p)
         to_xyz = self.manifest_matrix(label or case)
         if to_xyz is not None:
@@ -167,6 +181,20 @@ class ExrDirAdapter(Adapter):
         return Rendered(m, float(meta.get("render_seconds") or float("nan")), 0.0,
                         {"renderer": "exr", "file": str(p), "layout": meta["layout"], "spp": meta.get("spp"),
                          "precision": "unknown"})
+
+
+    def _missing(self, case: str, label: str | None) -> None:
+        """No image for the row: the manifest's reason where it says the row does not translate (raised as
+        NotTranslatable, so that the row reads "not translatable: …"), else InputError naming what is missing."""
+        man = self.manifest()
+        names = " or ".join(dict.fromkeys(f"{s}.exr" for s in ([label] if label else []) + [case]))
+        entry = (man or {}).get(label or case)
+        if entry is not None and entry.get("format") == "pbrt" and not entry.get("pbrt") and entry.get("reason"):
+            raise NotTranslatable(f"{entry['reason']} (manifest.json of exr:{self.dir})")
+        if man is not None and entry is None:
+            raise InputError(f"exr:{self.dir}", f"no {names}, and its manifest.json has no row {label or case}",
+                             f"export the row into {self.dir} with fredholm export, render it, then compare again")
+        raise InputError(f"exr:{self.dir}", f"no {names}", FIX)
 
 
 def _transformed(m: Moments, M: np.ndarray) -> Moments:

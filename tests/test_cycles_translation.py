@@ -9,6 +9,7 @@ import sys
 import numpy as np
 import pytest
 
+import analytic_cases
 from fredholm import adapters
 from fredholm.adapters import cycles as cy
 from fredholm.adapters import scene_export as se
@@ -253,3 +254,18 @@ def test_node_settings_parse_and_stay_out_of_the_integrator():
     with pytest.raises(InputError, match="renderer spec instead: --renderer cycles:conductor_node=glossy"):
         adapters.get("cycles").render_replicas(req, 4, [1])
 
+
+
+def test_clip_planes_bracket_the_scene_at_every_scale():
+    """clip_start and clip_end (scene_export.clip_planes, clip_start at least Blender's 1e-6) for the camera and
+    every probe camera; Blender's defaults (0.1, 1000) would cut generalized_furnace at scale 1e-4 and 1e4."""
+    for scale in (1e-4, 1.0, 1e4):
+        sc = analytic_cases.get("generalized_furnace").scene(scale=scale, width=4)
+        ex = se.export(sc)
+        cam = cy.translate_export(ex)["camera"]
+        assert (cam["clip_start"], cam["clip_end"]) == ex.clip_planes(sc.sensor.position, cy.CLIP_START_MIN)
+        assert cam["clip_start"] >= cy.CLIP_START_MIN
+    ex = se.export(analytic_cases.get("bsdf_furnace").scene(bsdf="lambert"))
+    views = cy.translate_export(ex)["probe_cameras"]
+    assert [(v["clip_start"], v["clip_end"]) for v in views] == [ex.clip_planes(o, cy.CLIP_START_MIN)
+                                                                  for o, _ in ex.sensor.rays]

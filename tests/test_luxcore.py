@@ -226,3 +226,20 @@ def test_radiance_probes_become_tiny_orthographic_cameras_rolled_against_the_row
     got = ad.expected("bsdf_furnace", p)[0, :, 0]
     own = bsdf_furnace.expected(**p)[0, :, 0]
     assert np.allclose(got[1:], own[1:], rtol=1e-14, atol=0) and 0.9 < got[0] < own[0] + 0.2
+
+
+def test_clip_planes_bracket_the_scene_at_every_scale():
+    """cliphither and clipyon (scene_export.clip_planes) on the camera and every probe camera, recorded in the
+    settings; LuxCore's default cliphither 1e-3 is beyond generalized_furnace's nearest surface at scale 1e-4."""
+    for scale in (1e-4, 1.0, 1e4):
+        sc = analytic_cases.get("generalized_furnace").scene(scale=scale, width=4)
+        ex = se.export(sc)
+        job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
+        s = props(job["scene"] + job["cameras"][0])
+        want = ex.clip_planes(sc.sensor.position)
+        assert (float(s["scene.camera.cliphither"]), float(s["scene.camera.clipyon"])) == want
+        assert float(job["settings"]["scene.camera.cliphither"]) == want[0]
+    ex = se.export(analytic_cases.get("bsdf_furnace").scene(bsdf="lambert"))
+    job = luxcore.translate(ex, luxcore.DEFAULTS, 16, 1)
+    got = [float(props(c)["scene.camera.cliphither"]) for c in job["cameras"]]
+    assert got == [ex.clip_planes(o)[0] for o, _ in ex.sensor.rays]

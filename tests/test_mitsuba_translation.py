@@ -448,3 +448,19 @@ def test_irradiance_probe_variance_is_calibrated():
     ratio = means.var(ddof=1) / reported.mean()
     assert 0.25 < ratio < 2.5, ratio
     assert not 0.25 < means.var(ddof=1) / (reported.mean() / np.pi ** 2) < 2.5
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1.0, 1e4])
+def test_clip_planes_are_sent(scale):
+    """The camera's near_clip and far_clip bracket the scene (scene_export.clip_planes; Mitsuba's defaults, 0.01
+    and 10⁴, would cut generalized_furnace at scale 1e-4 and 1e4), in the description and its XML."""
+    from fredholm.adapters import scene_export as se
+
+    scene = analytic_cases.get("generalized_furnace").scene(scale=scale, width=4)
+    d = ms.translate(scene, 4)
+    want = se.clip_planes(se.scene_box(scene), se.scene_size(scene), scene.sensor.position)
+    assert (d["sensor"]["near_clip"], d["sensor"]["far_clip"]) == want
+    xml = mx.to_xml(d)
+    assert f'name="near_clip" value="{want[0]!r}"' in xml or f'name="near_clip" value="{want[0]}"' in xml, xml[:800]
+    o = ms.translate(analytic_cases.get("convex_furnace").scene(width=4), 4)["sensor"]
+    assert o["type"] == "orthographic" and 0 < o["near_clip"] < o["far_clip"]

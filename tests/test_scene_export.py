@@ -200,3 +200,49 @@ def test_no_table_of_case_names_outside_the_cases():
     assert not any(found.values()), found
     assert _case_name_literals('NOTES = {"convex_furnace": "planted"}\n"""a docstring naming convex_furnace"""') == \
         ["convex_furnace"]
+
+
+# the scale sweep of the cross-renderer report (reports/renderers/plan.toml) and the probe case beside it
+SCALES = (1e-4, 1e-2, 1.0, 1e2, 1e4)
+
+
+def _cameras_of(scene):
+    """Each camera's origin: the scene's camera, or every radiance probe's (a probe camera sits at its origin)."""
+    s = scene.sensor
+    if isinstance(s, Camera):
+        return [np.asarray(s.position, np.float64)]
+    return [np.asarray(r.origin, np.float64) for r in s.rays]
+
+
+def _nearest_and_farthest(scene, o):
+    """The distance from o to the nearest surface sent (the triangles of the export, and an analytic sphere's
+    own surface) and to the farthest point of any shape."""
+    import trimesh.triangles
+
+    ex = se.export(scene)
+    tri = np.concatenate([sh.triangles for sh in ex.shapes])
+    near = float(np.min(np.linalg.norm(trimesh.triangles.closest_point(tri, np.repeat(o[None], len(tri), 0)) - o,
+                                       axis=1)))
+    far = float(np.max(np.linalg.norm(tri.reshape(-1, 3) - o, axis=1)))
+    for sh in scene.shapes:
+        if type(sh).__name__ == "Sphere":
+            d = float(np.linalg.norm(np.subtract(sh.center, o)))
+            near, far = min(near, abs(d - sh.radius)), max(far, d + sh.radius)
+    return near, far
+
+
+@pytest.mark.parametrize("case, params", [("generalized_furnace", {"scale": s}) for s in SCALES] +
+                         [(c, {}) for c in ("interior_sphere", "convex_furnace", "mesh_furnace", "spectral_sphere",
+                                            "bsdf_furnace", "colorchecker_furnace")])
+def test_clip_planes_bracket_the_scene(case, params):
+    """The camera clip planes the adapters send (scene_export.clip_planes) lie in front of the nearest surface
+    and beyond the farthest at every scale of the sweep, where Mitsuba's defaults (0.01, 10⁴) do not."""
+    scene = analytic_cases.get(case).scene(**params)
+    ex = se.export(scene)
+    for o in _cameras_of(scene):
+        near, far = ex.clip_planes(o)
+        lo, hi = _nearest_and_farthest(scene, o)
+        assert 0 < near < lo and far > hi, (case, params, near, lo, far, hi)
+    if case == "generalized_furnace" and params["scale"] in (1e-4, 1e4):
+        lo, hi = _nearest_and_farthest(scene, _cameras_of(scene)[0])
+        assert not (0.01 < lo and 1e4 > hi)   # Mitsuba's defaults cut this scene: the planes must be sent

@@ -14,6 +14,7 @@ Translation:
 |---|---|
 | perspective camera (vertical fov) | camera PERSP, sensor_fit VERTICAL, angle_y = fov |
 | orthographic camera (view_width) | camera ORTHO, sensor_fit HORIZONTAL, ortho_scale = view_width |
+| the camera's rays start at the camera and are unbounded | clip_start, clip_end bracketing the scene (scene_export.clip_planes, clip_start at least Blender's 1e-6; Blender's defaults are 0.1 and 1000), read back |
 | pixel = box-filtered mean | pixel filter BOX, filter_width 1 px |
 | radiance probe (o, d) | a 4 × 4-pixel orthographic camera (Blender's smallest film) at o along d, footprint 1e-3 × scene size; the probe's value is its pixels' mean, judged against the exact coverage mix of the facets under the footprint (PROBE_PIXELS below; bsdf_furnace) |
 | irradiance probe | not translated (no cosine-weighted point sensor) |
@@ -431,10 +432,21 @@ PROBE_PIXELS = max(probe_cameras.PROBE_PIXELS, 4)
 PROBE_FOOTPRINT = probe_cameras.PROBE_FOOTPRINT
 
 
+# Blender's smallest camera clip_start (the RNA range of Camera.clip_start)
+CLIP_START_MIN = 1e-6
+
+
+def clip(ex: scene_export.Export, origin) -> dict:
+    """The camera's clip_start and clip_end: planes that bracket the scene (scene_export.clip_planes; Blender's
+    defaults, 0.1 and 1000, would cut a scene scaled by 1e-4 or 1e4), set and read back in the job."""
+    near, far = ex.clip_planes(origin, CLIP_START_MIN)
+    return {"clip_start": near, "clip_end": far}
+
+
 def _probe_camera(view: probe_cameras.ProbeView, ex: scene_export.Export) -> dict:
     return {"kind": "orthographic", "right": view.right.tolist(), "up": view.up.tolist(),
             "forward": view.forward.tolist(), "origin": view.origin.tolist(), "fov_y": None,
-            "view_width": float(view.width), "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
+            "view_width": float(view.width), **clip(ex, view.origin)}
 
 
 def probe_views(ex: scene_export.Export) -> list[probe_cameras.ProbeView]:
@@ -454,7 +466,7 @@ def translate_export(ex: scene_export.Export, options: dict | None = None) -> di
     blur = v.shutter[1] > v.shutter[0]
     cam = {"kind": v.kind, "right": v.right.tolist(), "up": v.up.tolist(), "forward": v.forward.tolist(),
            "origin": v.origin.tolist(), "fov_y": v.fov_y, "view_width": v.view_width,
-           "clip_start": 1e-4 * ex.size, "clip_end": 1e3 * ex.size}
+           **clip(ex, v.origin)}
     mats = {k: material(k, m, options) for k, m in ex.materials.items()}
     shapes = []
     for sh in ex.shapes:

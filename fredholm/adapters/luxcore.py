@@ -8,6 +8,7 @@ description of fredholm/adapters/scene_export.py (every shape a triangle mesh) m
 |---|---|
 | perspective camera (vertical fov) | `perspective`, `fieldofview` over the film's shorter side (converted) |
 | orthographic camera (view_width) | `orthographic`, `screenwindow` = ±view_width/2 × ±view_height/2 |
+| the camera's rays start at the camera and are unbounded | `cliphither`, `clipyon` bracketing the scene (scene_export.clip_planes; LuxCore's defaults are 1e-3 and 1e30) |
 | pixel = box-filtered mean | `film.filter.type` BOX, `film.filter.width` 0.5 (a 1-pixel box), RANDOM sampler |
 | radiance probe (o, d) | a 2 × 2-pixel orthographic camera at o along d over a footprint 1e-3 × scene size, rolled about d (below); the probe's value is its pixels' mean, judged against the exact coverage mix of the facets under the footprint (scene_export.probe_view, shared with Cycles; bsdf_furnace) |
 | shapes | meshes (Scene.DefineMesh), the neutral description's triangles (icospheres, polygons) |
@@ -255,9 +256,14 @@ def depth_of(max_depth: int) -> int:
     return UNBOUNDED_DEPTH if max_depth < 0 else max_depth + 1
 
 
-def camera_lines(v: se.View, up=None) -> list[str]:
-    """LuxCore's camera properties for a View (`up`: the probe cameras' roll)."""
+def camera_lines(v: se.View, ex: se.Export | None = None, up=None) -> list[str]:
+    """LuxCore's camera properties for a View (`up`: the probe cameras' roll), with clip planes that bracket
+    the scene of `ex` (scene_export.clip_planes; LuxCore's defaults are 1e-3 and 1e30, the near one in front of
+    a scene scaled by 1e-4)."""
     lines = []
+    if ex is not None:
+        near, far = ex.clip_planes(v.origin)
+        lines += [f"scene.camera.cliphither = {near!r}", f"scene.camera.clipyon = {far!r}"]
     if v.kind == "perspective":
         fov = v.fov_y if v.width >= v.height else math.degrees(
             2 * math.atan(math.tan(math.radians(v.fov_y) / 2) * v.width / v.height))
@@ -274,6 +280,16 @@ def camera_lines(v: se.View, up=None) -> list[str]:
                     f"scene.camera.shutterclose = {float(v.shutter[1])!r}"]
 
 
+def camera_clip_settings(cameras: list[list[str]]) -> dict:
+    """The clip planes of the cameras sent (one value when they agree, else one per camera), for the settings."""
+    out = {}
+    for key in ("scene.camera.cliphither", "scene.camera.clipyon"):
+        vals = [line.split("=", 1)[1].strip() for c in cameras for line in c if line.startswith(key + " ")]
+        if vals:
+            out[key] = vals[0] if len(set(vals)) == 1 else vals
+    return out
+
+
 def probe_ups(ex: se.Export) -> list[np.ndarray]:
     """Each probe camera's up: a roll under which LuxCore's one-row offset (see the finding above) leaves the
     footprint's expected value unchanged (scene_export.shift_proof_ups with one pixel row, 1/PROBE_PIXELS)."""
@@ -288,7 +304,7 @@ def probe_cameras(ex: se.Export) -> list[list[str]]:
     for x in views:
         frame = np.eye(4)   # look_at's columns: left = −right, up, forward, origin
         frame[:3, 0], frame[:3, 1], frame[:3, 2], frame[:3, 3] = -x.right, x.up, x.forward, x.origin
-        out.append(camera_lines(se.View("orthographic", frame, P, P, view_width=x.width)))
+        out.append(camera_lines(se.View("orthographic", frame, P, P, view_width=x.width), ex))
     return out
 
 
@@ -309,7 +325,7 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
         v = se.View("orthographic", np.eye(4), pc.PROBE_PIXELS, pc.PROBE_PIXELS, view_width=1.0)
     else:
         v = ex.sensor
-        cameras = [camera_lines(v)]
+        cameras = [camera_lines(v, ex)]
     lines = []
     meshes = {}
     used = {}
@@ -368,7 +384,8 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
     seeds = [1 + s % (2 ** 31 - 2) for s in pc.camera_seeds(seed, len(cameras))]
     return {"scene": "\n".join(lines) + "\n", "cameras": ["\n".join(c) + "\n" for c in cameras], "seeds": seeds,
             "probes": isinstance(ex.sensor, se.Probes), "config": "\n".join(f"{k} = {x}" for k, x in cfg.items()) + "\n",
-            "meshes": meshes, "settings": {k: x.strip('"') for k, x in cfg.items() if not k.startswith("film.outputs")}}
+            "meshes": meshes, "settings": {**{k: x.strip('"') for k, x in cfg.items() if not k.startswith("film.outputs")},
+                                           **camera_clip_settings(cameras)}}
 
 
 def run_job(job: dict, t0: float | None = None) -> tuple[np.ndarray, np.ndarray, float, str, float]:

@@ -201,7 +201,20 @@ class MitsubaAdapter(Adapter):
         return Rendered(mom, seconds, build, {"renderer": "mitsuba", "variant": self.variant,
                                               "mitsuba_version": mitsuba_version(), "precision": "f32",
                                               "samples_per_second": npix * spp / seconds if seconds > 0 else None,
-                                              "integrator": desc["integrator"]})
+                                              "integrator": desc["integrator"],
+                                              "settings": clip_read_back(jobs)})
+
+
+def clip_read_back(jobs) -> dict:
+    """The camera's clip planes as the loaded Mitsuba scene holds them (ProjectiveCamera.near_clip / far_clip;
+    a radiancemeter has none): what the render used, for the report."""
+    out = {}
+    for ms, si, _ in jobs:
+        sensor = ms.sensors()[si]
+        for key in ("near_clip", "far_clip"):
+            if hasattr(sensor, key):
+                out[f"sensor.{key}"] = float(getattr(sensor, key)())
+    return out
 
 
 def _sensors(mi, desc: dict, base_dir) -> list:

@@ -6,6 +6,7 @@ or a Mitsuba 3 XML file (`to_xml`, written by `fredholm export`); fredholm/adapt
 |---|---|
 | perspective camera (vertical fov) | `perspective`, `fov_axis` = y, `to_world` = look-at |
 | orthographic camera (view_width) | `orthographic`, `to_world` = look-at · scale(view_width/2) |
+| the camera's rays start at the camera and are unbounded | `near_clip`, `far_clip` bracketing the scene (scene_export.clip_planes; Mitsuba's defaults are 0.01 and 10⁴) |
 | pixel = box-filtered mean | `hdrfilm` with a `box` reconstruction filter, `independent` sampler |
 | sphere (inward: flip_normals) | `sphere`; with a cap (emission or port material): `to_world` turning z onto the cap axis |
 | sphere cap emission / cap material | a `checkerboard` texture over (u, v) = (φ/2π, θ/π) whose to_uv puts the cap in color0 |
@@ -41,7 +42,7 @@ import numpy as np
 from reference_renderer.scene import Camera, Probe, Scene
 
 from .base import NotTranslatable
-from .scene_export import NotExportable, look_at, scene_size, tangent_frame, unit
+from .scene_export import NotExportable, clip_planes, look_at, scene_box, scene_size, tangent_frame, unit
 
 
 def _rgb(c) -> dict:
@@ -303,14 +304,19 @@ def translate(scene: Scene, spp: int = 64, mesh_dir: str | os.PathLike | None = 
         film = {"type": "hdrfilm", "width": c.width, "height": c.height, "pixel_format": fmt,
                 "rfilter": {"type": "box"}}
         frame = look_at(c.position, c.look_at, c.up)
+        # clip planes that bracket the scene (scene_export.clip_planes): Mitsuba's defaults, 0.01 and 10⁴, put a
+        # scene scaled by 1e-4 in front of the near plane and one scaled by 1e4 beyond the far one
+        near, far = clip_planes(scene_box(scene), size, c.position)
+        clip = {"near_clip": near, "far_clip": far}
         if c.type == "perspective":
             d["sensor"] = {"type": "perspective", "fov": float(c.fov), "fov_axis": "y", "to_world": _matrix(frame),
-                           "film": film, "sampler": sampler}
+                           **clip, "film": film, "sampler": sampler}
         else:
             if c.width != c.height:
                 raise NotTranslatable("orthographic camera with a non-square film")
-            s = np.diag([c.view_width / 2, c.view_width / 2, 1.0, 1.0])
-            d["sensor"] = {"type": "orthographic", "to_world": _matrix(frame @ s), "film": film, "sampler": sampler}
+            s = np.diag([c.view_width / 2, c.view_width / 2, 1.0, 1.0])   # z unscaled: the clip planes are lengths
+            d["sensor"] = {"type": "orthographic", "to_world": _matrix(frame @ s), **clip, "film": film,
+                           "sampler": sampler}
     bsdfs = {name: _bsdf(m, name, spectral) for name, m in scene.materials.items()}
     ctx = {"size": size, "mesh_dir": None if mesh_dir is None else Path(mesh_dir), "mesh_prefix": mesh_prefix,
            "meshes": []}

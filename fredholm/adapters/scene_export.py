@@ -68,13 +68,40 @@ _CORNERS = {"sphere": _round_corners, "disk": _round_corners, "rectangle": _rect
             "mesh": lambda sh: list(sh.triangles().reshape(-1, 3))}
 
 
-def scene_size(scene: Scene) -> float:
-    """The largest extent of the box holding the origin and every shape (a length scale for offsets)."""
+def scene_box(scene: Scene) -> np.ndarray:
+    """The box (2, 3: min, max corner) holding the origin and every shape."""
     pts = [np.zeros(3)]
     for sh in scene.shapes:
         pts += _CORNERS[sh.kind](sh)
-    pts = np.asarray(pts)
-    return float(np.max(pts.max(0) - pts.min(0)))
+    pts = np.asarray(pts, np.float64)
+    return np.stack([pts.min(0), pts.max(0)])
+
+
+def scene_size(scene: Scene) -> float:
+    """The largest extent of the box holding the origin and every shape (a length scale for offsets)."""
+    b = scene_box(scene)
+    return float(np.max(b[1] - b[0]))
+
+
+# Camera clip planes (Mitsuba's near_clip / far_clip, Cycles' clip_start / clip_end, LuxCore's cliphither /
+# clipyon). Each renderer's default is a fixed length (Mitsuba's 0.01 and 10⁴, LuxCore's 10⁻³ and 10³⁰, Blender's
+# 0.1 and 1000 m), so a scene scaled by 10⁻⁴ lies in front of the near plane and one scaled by 10⁴ beyond the
+# far one: both change the image, so the adapters send planes that bracket the scene at any scale. Near:
+# NEAR_CLIP × the scene's size (no case's camera or probe is that close to a surface; tests/
+# test_scene_export.py checks every case, at the ends of the scale sweep too). Far: FAR_CLIP × the largest
+# distance from the camera to a corner of the box holding every shape, plus the scene's size: beyond every
+# surface (a clip plane is at a depth along the view axis, never more than the distance).
+NEAR_CLIP = 1e-4
+FAR_CLIP = 2.0
+
+
+def clip_planes(box: np.ndarray, size: float, origin, floor: float = 0.0) -> tuple[float, float]:
+    """(near, far) for a camera at `origin` in a scene of box `box` and size `size`; `floor`: the renderer's
+    smallest near plane (Blender's 1e-6), which is taken where NEAR_CLIP × size is below it."""
+    o = np.asarray(origin, np.float64)
+    corners = np.array([[box[i][0], box[j][1], box[k][2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    far = FAR_CLIP * float(np.max(np.linalg.norm(corners - o, axis=1))) + size
+    return max(NEAR_CLIP * size, floor), far
 
 
 @dataclass
@@ -139,6 +166,11 @@ class Export:
     nee: bool
     film_mode: str
     size: float                                     # scene_size: a length scale
+    box: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))   # scene_box: holds every shape
+
+    def clip_planes(self, origin, floor: float = 0.0) -> tuple[float, float]:
+        """The camera clip planes (`clip_planes`) for a camera at `origin` in this scene."""
+        return clip_planes(self.box, self.size, origin, floor)
 
 
 def _shape(sh, subdivisions: int, segments: int) -> Shape:
@@ -193,7 +225,8 @@ def export(scene: Scene, subdivisions: int = SPHERE_SUBDIVISIONS, segments: int 
                  {k: MaterialSpec(m.type, m.albedo, dict(m.params)) for k, m in scene.materials.items()},
                  [(np.asarray(p.position, float), p.intensity) for p in scene.point_lights],
                  None if scene.environment is None else scene.environment.radiance,
-                 int(it.max_depth), it.rr, int(it.rr_start), bool(it.nee), scene.film.mode, scene_size(scene))
+                 int(it.max_depth), it.rr, int(it.rr_start), bool(it.nee), scene.film.mode, scene_size(scene),
+                 scene_box(scene))
     if isinstance(sensor, View):
         for i, sh in enumerate(out.shapes):
             if sh.kind == "sphere" and sh.analytic["orientation"] == "inward" and \

@@ -344,3 +344,41 @@ def test_a_set_for_every_named_case_runs_only_its_rows():
     assert [(r.case, r.params.get("width")) for r in rows] == [("convex_furnace", 8)]
     both = compare.plan(["convex_furnace", "interior_sphere"], sets=["convex_furnace.width=8"])
     assert {r.case for r in both} == {"convex_furnace", "interior_sphere"} and len(both) > 1
+
+
+def test_the_renderers_plan_has_the_scale_sweep_and_it_translates():
+    """reports/renderers/plan.toml's scale sweep (generalized_furnace at scale 1e-4 … 1e4, interior_point at
+    radius 1e-4 and 1e4) loads, and each renderer translates each of its rows exactly where it translates the
+    row at scale 1 (translations without the renderers: Mitsuba's description, the Cycles and LuxCore jobs, the
+    pbrt-v4 file), with clip planes that bracket the scene (tests/test_scene_export.py)."""
+    from pathlib import Path
+
+    from fredholm.adapters import NotTranslatable, get
+    from fredholm.adapters import pbrt as pb
+
+    plan = Path(__file__).resolve().parent.parent / "reports" / "renderers" / "plan.toml"
+    rows = compare.load_plan(str(plan))
+    sweep = {(r.case, r.params.get("scale", r.params.get("radius"))) for r in rows
+             if r.case in ("generalized_furnace", "interior_point")}
+    assert {1e-4, 1e-2, 1e2, 1e4} <= {s for c, s in sweep if c == "generalized_furnace"}
+    assert {1e-4, 1e4} <= {s for c, s in sweep if c == "interior_point"}
+
+    def translates(spec, case, params):
+        try:
+            if spec == "pbrt":
+                pb.translate(analytic_cases.get(case).scene(**params))
+            else:
+                get(spec).translate(case, params)
+        except NotTranslatable:
+            return False
+        return True
+
+    for r in rows:
+        key = "scale" if r.case == "generalized_furnace" else "radius"
+        if r.case not in ("generalized_furnace", "interior_point"):
+            continue
+        unit = {**r.params, key: 1.0}
+        for spec in ("mitsuba:scalar_rgb", "cycles", "luxcore", "pbrt"):
+            assert translates(spec, r.case, r.params) == translates(spec, r.case, unit), (r.label, spec)
+    assert translates("mitsuba:scalar_rgb", "interior_point", {"radius": 1e4})
+    assert translates("cycles", "generalized_furnace", {"scale": 1e-4})

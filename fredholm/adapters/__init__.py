@@ -75,6 +75,8 @@ REGISTRY: dict[str, Entry | Callable[[str | None], Adapter]] = {
     "cycles": Entry("cycles:CyclesAdapter", "cycles[:KEY=VALUE...]", "Blender Cycles, `make cycles`"),
     "luxcore": Entry("luxcore:LuxCoreAdapter", "luxcore[:KEY=VALUE...]", "LuxCoreRender, `make luxcore`"),
     "exr": Entry("exr_dir:ExrDirAdapter", "exr:DIR", "a directory of EXR images, one per case"),
+    "pbrt": Entry("pbrt_cmd:PbrtAdapter", "pbrt[:PATH]",
+                  "pbrt-v4 through cmd:, your own binary: pbrt:PATH, $FREDHOLM_PBRT or pbrt on PATH (docs/pbrt.md)"),
     "cmd": Entry("cmd:from_spec", "cmd:NAME|cmd:FILE.toml",
                  "any renderer with a command line, described in --renderers FILE (docs/cmd.md)"),
 }

@@ -35,7 +35,7 @@ from pathlib import Path
 
 from reference_renderer.errors import InputError
 from reference_renderer.files import write_atomic
-from reference_renderer.scene import Mesh, Scene
+from reference_renderer.scene import Mesh, Probe, Scene
 
 from .options import parse_sets
 
@@ -124,6 +124,19 @@ def export_pbrt(cases: list[tuple[str, str, dict]], out: Path, spp: int = PBRT_S
             header = (f"written by `fredholm export --format pbrt`: {label} (case {case})\n"
                       f"render: cd into this directory, then `pbrt {label}.pbrt` writes {label}.exr\n"
                       f"judge: fredholm compare --renderer exr:<this directory> ({label} is the row label)")
+            if isinstance(scene.sensor, Probe):   # one file per probe camera; exr:DIR reads their images' means
+                probes = pb.translate_probes(scene, label, spp, seed, header.replace(
+                    f"`pbrt {label}.pbrt` writes {label}.exr", f"each {label}_probe_NNN.pbrt writes its .exr"))
+                for image, text in probes:
+                    files[image[:-len(".exr")] + ".pbrt"] = text
+                entry.update({"pbrt": [image[:-len(".exr")] + ".pbrt" for image, _ in probes],
+                              "probe_images": [image for image, _ in probes],
+                              "settings": {**pb.settings(scene, spp, seed), "probe camera seeds":
+                                           pb.probe_seeds(seed, len(probes))},
+                              "model_definition": f"{pb.PROBE_DEFINITION}; {pb.model_definition(scene)}",
+                              "expected": pb.probe_expected(case, params).tolist()})
+                manifest[label] = entry
+                continue
             files[f"{label}.pbrt"] = pb.translate(scene, f"{label}.exr", spp, seed, header)
             entry.update({"pbrt": f"{label}.pbrt", "settings": pb.settings(scene, spp, seed),
                           "model_definition": pb.model_definition(scene)})
@@ -217,8 +230,13 @@ def main(args) -> int:
     if fmt == "pbrt":
         man = export_pbrt(rows, out, spp or PBRT_SPP, seed or 0)
         for label, e in man.items():
-            print(f"{out / e['pbrt']}" if e["pbrt"] else f"{label}: not translatable to pbrt-v4: {e['reason']}")
-        print(f"render: cd {out} && pbrt LABEL.pbrt (each writes LABEL.exr there), then: "
+            if not e["pbrt"]:
+                print(f"{label}: not translatable to pbrt-v4: {e['reason']}")
+            else:
+                names = e["pbrt"] if isinstance(e["pbrt"], list) else [e["pbrt"]]
+                print(", ".join(str(out / n) for n in names[:2]) + (f" … ({len(names)} probe cameras)"
+                                                                    if len(names) > 2 else ""))
+        print(f"render: cd {out} && for f in *.pbrt; do pbrt \"$f\"; done (each writes its .exr there), then: "
               f"fredholm compare --renderer exr:{out}")
         return 0
     man = export(rows, out)

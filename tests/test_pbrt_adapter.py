@@ -146,3 +146,26 @@ def test_real_pbrt_renders_the_interior_sphere():
         out = runner.run(ad, Check("pbrt_sphere", "interior_sphere", params, "f32", 256), 7, 1e-4)
         assert out.status == "ok", out.reason
         assert out.result.verdict == "no bias detected", (params, out.result.as_dict())
+
+
+def test_probe_cameras_one_run_each(fake_pbrt, monkeypatch):
+    """bsdf_furnace (a Lambert sphere): one run per probe camera, each a 2×2-pixel orthographic film with its
+    own seed, the probe's value its image's mean; the expected values are the footprints' coverage mix."""
+    from fredholm import runner
+
+    exe, log = fake_pbrt
+    ad = get(f"pbrt:{exe}")
+    ad.replicas = 2
+    params = {"bsdf": "lambert", "probes": 2}
+    e = ad.expected("bsdf_furnace", params)
+    assert e.shape == (1, 4, 3) and np.allclose(e[0, 1], 0.8) and np.allclose(e[0, 2:], 1.0)   # on, beside
+    assert np.all((0.8 < e[0, 0]) & (e[0, 0] < 1.0))   # the footprint at the silhouette: the coverage mix
+    assert "probe cameras" in ad.model_definition("bsdf_furnace", params)
+    r = runner.render(ad, Request("bsdf_furnace", params, "b", spp=8, seed=2))
+    runs = _runs(log)
+    assert len(runs) == 2 * 4 and r.moments.mean.shape == (1, 4, 3)
+    files = [x["scene"] for x in runs]
+    assert all('"integer xresolution" [ 2 ] "integer yresolution" [ 2 ]' in f and 'Camera "orthographic"' in f and
+               'Shape "trianglemesh"' in f and 'Shape "sphere"' not in f for f in files)
+    seeds = [re.search(r'"integer seed" \[ (\d+) \]', f).group(1) for f in files]
+    assert len(set(seeds)) == 8   # every camera of every replica draws its own numbers

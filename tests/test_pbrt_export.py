@@ -124,7 +124,7 @@ def test_every_translatable_case_parses(tmp_path):
 def test_reasons_of_what_is_not_translated(tmp_path):
     man = export(tmp_path, "closed_box", "moving_box", "time_emission", "interior_cap", "convex_furnace")
     why = {e["case"]: e["reason"] for e in man.values() if not e["pbrt"]}
-    assert "probe sensor" in why["closed_box"] and "probe sensor" in why["interior_cap"]
+    assert "irradiance probes" in why["closed_box"] and "cap" in why["interior_cap"]
     assert "motion" in why["moving_box"] and "L_e(t)" in why["time_emission"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["convex_furnace.pbrt", "manifest.json"]
 
@@ -480,3 +480,35 @@ def test_detect_on_a_finished_image_says_the_count_it_needs(tmp_path, capsys):
     rc, rep = _compare(tmp_path, f"exr:{d}", "convex_furnace", "--detect", "20%")
     (run,) = rep["runs"]
     assert not run["budget"]["short"] and SHORT_FLAG not in run["flags"], run
+
+
+def test_probe_cases_export_one_file_per_probe_camera(tmp_path, capsys):
+    """bsdf_furnace (a Lambert sphere) exports one pbrt-v4 file per probe camera (a 2×2-pixel orthographic film
+    over the probe's footprint, the sphere as the triangle mesh the expected values are of), the manifest gives
+    the images and the expected values, and exr:DIR judges the probes' image means against them."""
+    d = tmp_path / "scenes"
+    man = export(d, "bsdf_furnace", "--set", "bsdf=lambert", "--set", "probes=2")
+    (label, e), = man.items()
+    assert e["pbrt"] == [f"{label}_probe_{j:03d}.pbrt" for j in range(4)] and len(e["probe_images"]) == 4
+    seeds = set()
+    for name, image in zip(e["pbrt"], e["probe_images"]):
+        p = parse((d / name).read_text())
+        film, cam = one(p, "Film")[2], one(p, "Camera")
+        assert film["filename"][1] == [image] and film["xresolution"][1] == film["yresolution"][1] == [2]
+        assert cam[1] == ["orthographic"] and [a[0] for d_, a, _ in p if d_ == "Shape"] == ["trianglemesh"]
+        seeds.add(one(p, "Sampler")[2]["seed"][1][0])
+    assert len(seeds) == 4
+    exp = np.asarray(e["expected"])
+    assert exp.shape == (1, 4, 3) and np.allclose(exp[0, 1], 0.8) and np.allclose(exp[0, 2:], 1.0)
+    rng = np.random.default_rng(1)
+    for j, image in enumerate(e["probe_images"]):
+        _write_rgb(d / image, np.full((2, 2, 3), exp[0, j]) * (1 + 1e-3 * rng.standard_normal((2, 2, 1))), spp=256)
+    capsys.readouterr()
+    rc, rep = _compare(tmp_path, f"exr:{d}", "--set", "bsdf_furnace.bsdf=lambert", "--set", "bsdf_furnace.probes=2")
+    (run,) = rep["runs"]
+    assert run["verdict"] == "no bias detected" and "probe cameras" in run["model"], run["verdict_text"]
+    for j, image in enumerate(e["probe_images"]):   # a planted −1 % on every probe
+        _write_rgb(d / image, np.full((2, 2, 3), 0.99 * exp[0, j]) * (1 + 1e-3 * rng.standard_normal((2, 2, 1))),
+                   spp=256)
+    rc, rep = _compare(tmp_path, f"exr:{d}", "--set", "bsdf_furnace.bsdf=lambert", "--set", "bsdf_furnace.probes=2")
+    assert rep["runs"][0]["verdict"] == "biased", rep["runs"][0]["verdict_text"]

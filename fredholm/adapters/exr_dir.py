@@ -35,6 +35,7 @@ Moments.from_pixel_means), never replaced.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -135,8 +136,6 @@ class ExrDirAdapter(Adapter):
 
     def manifest(self) -> dict | None:
         """DIR/manifest.json (label -> entry), None where DIR has none."""
-        import json
-
         f = self.dir / "manifest.json"
         if not f.is_file():
             return None
@@ -166,6 +165,9 @@ class ExrDirAdapter(Adapter):
         case, label = req.case, req.label or None
         if not self.dir.is_dir():
             raise InputError("--renderer", f"exr:{self.dir}: not a directory", "give exr:DIR with one EXR per case")
+        entry = (self.manifest() or {}).get(label or case) or {}
+        if entry.get("probe_images"):
+            return self._probes(req, entry)
         p = self.path_for(case, label)
         if p is None:
             self._missing(case, label)
@@ -182,6 +184,46 @@ class ExrDirAdapter(Adapter):
                         {"renderer": "exr", "file": str(p), "layout": meta["layout"], "spp": meta.get("spp"),
                          "precision": "unknown"})
 
+
+    def _entry(self, case: str, params: dict) -> dict | None:
+        """The manifest's entry of the row with this case and parameters (as the case resolves them)."""
+        import analytic_cases
+
+        want = json.loads(json.dumps(analytic_cases.get(case).params(**params), default=list))
+        for e in (self.manifest() or {}).values():
+            if e.get("case") == case and e.get("parameters") == want:
+                return e
+        return None
+
+    def expected(self, case: str, params: dict) -> np.ndarray | None:
+        """A probe row's expected values as its export computed them for the footprints sent (the manifest's
+        ``expected``); None (the case's closed form) for every other row."""
+        e = self._entry(case, params)
+        return None if not e or "expected" not in e else np.asarray(e["expected"], np.float64)
+
+    def model_definition(self, case: str, params: dict) -> str | None:
+        e = self._entry(case, params)
+        return None if not e or "expected" not in e else e.get("model_definition")
+
+    def _probes(self, req: Request, entry: dict) -> Rendered:
+        """A probe row exported as one image per probe camera (``probe_images``): each probe's value is its
+        image's mean over its pixels (one finished image each: no variance, judged on the spread between
+        probes)."""
+        values, seconds, counts = [], 0.0, []
+        for name in entry["probe_images"]:
+            p = self.dir / name
+            if not p.is_file():
+                raise InputError(f"exr:{self.dir}", f"no {name} (one of the {len(entry['probe_images'])} probe "
+                                 f"cameras of {req.label or req.case})", "render every <label>_probe_NNN.pbrt")
+            m, meta = read_image(p)
+            values.append(m.mean.mean(axis=(0, 1)))
+            seconds += meta.get("render_seconds") or 0.0
+            counts.append(meta.get("spp") or 1)
+        mean = np.asarray(values, np.float64)[None]
+        n = np.asarray(counts, np.uint64)[None, :, None].repeat(3, -1)
+        return Rendered(Moments.from_pixel_means(mean, n), seconds or float("nan"), 0.0,
+                        {"renderer": "exr", "file": str(self.dir / entry["probe_images"][0]),
+                         "layout": f"{len(values)} probe camera images", "spp": min(counts), "precision": "unknown"})
 
     def _missing(self, case: str, label: str | None) -> None:
         """No image for the row: the manifest's reason where it says the row does not translate (raised as

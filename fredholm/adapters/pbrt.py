@@ -24,6 +24,8 @@ writes one, `why_not` says why a scene has none, and the images pbrt writes are 
 | point light I | `LightSource "point"` `I`, `from` |
 | constant environment L | `LightSource "infinite"` `L` |
 | max_depth k (scattering events, 0 = emission only) | `Integrator "path"` `maxdepth` k, `regularize` false |
+| radiance probe (o, d) | a file per probe: a 2 × 2-pixel orthographic camera at o along d over a footprint 1e-3 × the scene's size, the shapes as triangle meshes (`translate_probes`) |
+| camera clip planes | none: pbrt-v4's camera rays start at the camera and are unbounded (its cameras take no near or far plane) |
 
 Depth. pbrt-v4's PathIntegrator::Li (src/pbrt/cpu/integrators.cpp) adds the emission a ray finds, then ends
 the path at `if (depth++ == maxDepth)` before sampling light or BSDF at that vertex: maxdepth 0 is emission only
@@ -55,8 +57,15 @@ unnormalized: `"float scale"` = Σ ȳ S/∫ ȳ (`emission_scale`) gives our XYZ.
 sRGB of that XYZ; the manifest gives the row `rgb_to_xyz`, pbrt's sRGB XYZFromRGB (`srgb_xyz_from_rgb`), and
 exr:DIR turns the image back into XYZ before judging it.
 
-Not translated (`why_not`): probe sensors (pbrt-v4 has cameras only; a probe would be a 1×1 camera per probe,
-one file each, not done), spectral bins (the rgb film has R, G, B only), spectra in an RGB-film scene (our
+Radiance probes (`translate_probes`): pbrt-v4 has cameras only and one camera per file, so each probe is a file
+of its own: a PROBE_PIXELS² orthographic camera over the probe's footprint (fredholm/adapters/probe_cameras.py,
+shared with Cycles and LuxCore), the scene's shapes sent as the triangle meshes whose facets' exact coverage of
+the footprint gives the expected value (`probe_expected`, the case's expected_probe_cameras hook, with pbrt's
+albedo: `probe_albedo`); each camera draws its own seed (`probe_seeds`). That is derived for one convex mesh
+seen from outside in a constant environment (bsdf_furnace and its BSDF rows); other probe scenes are not
+translated, with probe_cameras' reason, nor irradiance probes (a camera reads radiance).
+
+Not translated (`why_not`): the probe scenes above, spectral bins (the rgb film has R, G, B only), spectra in an RGB-film scene (our
 reduction to sRGB is not pbrt's upsampling), motion and
 L_e(t), spherical cap emission or a cap material (a partial sphere, `zmin`, would carry it, but pbrt-v4's
 Sphere::Sample(u) (src/pbrt/shapes.cpp) samples the whole sphere with the pdf 1/Area() of the partial one, so
@@ -74,6 +83,7 @@ import numpy as np
 
 from reference_renderer.scene import Probe, Scene, Sphere
 
+from . import probe_cameras as pc
 from . import scene_export as se
 from .base import NotTranslatable
 
@@ -233,7 +243,10 @@ def _material(name: str, m, spectral: bool = False) -> str:
 def why_not(scene: Scene) -> str | None:
     """None when `scene` translates, else the reason."""
     try:
-        translate(scene)
+        if isinstance(scene.sensor, Probe):
+            translate_probes(scene, "probe")
+        else:
+            translate(scene)
     except NotTranslatable as exc:
         return str(exc)
     return None
@@ -253,9 +266,6 @@ def _rotate_z_to(n) -> str:
 def _pbrt_reasons(scene: Scene) -> None:
     """What pbrt-v4 cannot take, in its own words, before the neutral description's checks (whose reasons are
     about tessellation, which pbrt's analytic spheres and disks do not need)."""
-    if isinstance(scene.sensor, Probe):
-        raise NotTranslatable("probe sensor: pbrt-v4 has cameras only (a probe would be a 1x1 camera per probe, "
-                              "one file each; not exported)")
     if scene.spectral and scene.film.bins:
         raise NotTranslatable("spectral bins: pbrt-v4's rgb film writes R, G, B only")
     for i, sh in enumerate(scene.shapes):
@@ -301,13 +311,16 @@ def _camera(v: se.View) -> list[str]:
     return lines
 
 
-def _shape(i: int, sh: se.Shape, spectral: bool = False) -> list[str]:
+def _shape(i: int, sh: se.Shape, spectral: bool = False, meshes: bool = False) -> list[str]:
     a = sh.analytic
     out = ["AttributeBegin", f'  NamedMaterial "{sh.material}"']
     if sh.emission is not None and np.any(spectrum_nodes(sh.emission.radiance)[1] != 0):
         out.append(f'  AreaLightSource "diffuse" {_emission("L", sh.emission.radiance, spectral, f"shapes[{i}].emission")} '
                    f'"bool twosided" {"true" if sh.emission.two_sided else "false"}')
-    if sh.kind == "sphere":
+    if meshes or sh.kind == "mesh":   # the neutral description's triangles, wound counter-clockwise from the front
+        out.append(f'  Shape "trianglemesh" "point3 P" {_nums(sh.vertices)} "integer indices" '
+                   "[ " + " ".join(str(int(x)) for x in np.asarray(sh.faces).ravel()) + " ]")
+    elif sh.kind == "sphere":
         out.append(f"  Translate {_vec(a['center'])}")
         if a["orientation"] == "inward":
             out.append("  ReverseOrientation")
@@ -322,9 +335,6 @@ def _shape(i: int, sh: se.Shape, spectral: bool = False) -> list[str]:
         c, u, v = a["corner"], a["edge_u"], a["edge_v"]
         out.append(f'  Shape "bilinearmesh" "point3 P" {_nums([c, c + u, c + v, c + u + v])} '
                    '"integer indices" [ 0 1 2 3 ]')
-    elif sh.kind == "mesh":   # the neutral description's triangles, wound counter-clockwise from the front
-        out.append(f'  Shape "trianglemesh" "point3 P" {_nums(sh.vertices)} "integer indices" '
-                   "[ " + " ".join(str(int(x)) for x in np.asarray(sh.faces).ravel()) + " ]")
     else:  # pragma: no cover - the neutral description has no other shapes
         raise NotTranslatable(f"shapes[{i}]: unknown shape {sh.kind}")
     out.append("AttributeEnd")
@@ -342,14 +352,98 @@ def settings(scene: Scene, spp: int, seed: int) -> dict:
 def translate(scene: Scene, filename: str = "image.exr", spp: int = 64, seed: int = 0, header: str = "") -> str:
     """The pbrt-v4 scene file of `scene` rendering to `filename` (raises NotTranslatable), written from the
     neutral description (fredholm/adapters/scene_export.py): its camera frame, the analytic spheres, disks and
-    rectangles beside their tessellations, the meshes, materials, emitters and depth."""
+    rectangles beside their tessellations, the meshes, materials, emitters and depth. A probe scene has one
+    file per probe camera (`translate_probes`)."""
     _pbrt_reasons(scene)
+    if isinstance(scene.sensor, Probe):
+        raise NotTranslatable("probe sensor: pbrt-v4 renders one camera per scene file, so each probe camera is "
+                              "a file of its own (pbrt.translate_probes)")
     ex = se.export(scene)
-    spectral = scene.spectral
-    shapes = [_shape(i, sh, spectral) for i, sh in enumerate(ex.shapes)]
+    return _file(ex, scene.spectral, ex.sensor, filename, spp, seed, header, meshes=False)
+
+
+def probe_views(scene: Scene) -> tuple[se.Export, list]:
+    """The triangle export of a probe scene and one certified camera per radiance probe (probe_cameras.probe_views:
+    one convex mesh seen from outside, radiance probes only; else NotTranslatable). pbrt is sent the mesh, not
+    the analytic shape, so that the footprint's exact coverage mix of the facets is what it renders."""
+    _pbrt_reasons(scene)
+    if not isinstance(scene.sensor, Probe):
+        raise NotTranslatable("not a probe scene")
+    ex = se.export(scene)
+    return ex, pc.probe_views(ex, "pbrt-v4")
+
+
+def probe_view(view) -> se.View:
+    """A probe camera as an orthographic View of PROBE_PIXELS² pixels over its footprint (frame columns left =
+    −right, up, forward, origin: the image's +x is the view's right)."""
+    frame = np.eye(4)
+    frame[:3, 0], frame[:3, 1], frame[:3, 2], frame[:3, 3] = -view.right, view.up, view.forward, view.origin
+    return se.View("orthographic", frame, pc.PROBE_PIXELS, pc.PROBE_PIXELS, view_width=view.width)
+
+
+def translate_probes(scene: Scene, stem: str, spp: int = 64, seed: int = 0, header: str = "") -> list[tuple[str, str]]:
+    """Per radiance probe, (its image name ``<stem>_probe_NNN.exr``, its pbrt-v4 file): a PROBE_PIXELS²
+    orthographic camera over the probe's footprint (probe_cameras), the scene's shapes as the triangle meshes
+    the expected values are of, camera j at `probe_seeds`' seed j. The probe's value is its image's mean."""
+    ex, views = probe_views(scene)
+    seeds = probe_seeds(seed, len(views))
+    out = []
+    for j, v in enumerate(views):
+        name = f"{stem}_probe_{j:03d}.exr"
+        out.append((name, _file(ex, scene.spectral, probe_view(v), name, spp, seeds[j],
+                                f"{header}\nprobe {j} of {len(views)}".strip(), meshes=True)))
+    return out
+
+
+def probe_seeds(seed: int, cameras: int) -> list[int]:
+    """Each probe camera's seed, in pbrt's int range (probe_cameras.camera_seeds: distinct cameras draw
+    independent numbers)."""
+    return [s % 2 ** 31 for s in pc.camera_seeds(seed, cameras)]
+
+
+def probe_albedo(ex: se.Export):
+    """albedo(material, μ), pbrt-v4's directional albedo of a material sent: the materials translated are those
+    whose pbrt-v4 definition is ours (diffuse ρ/π, the exact-Fresnel mirror, the Trowbridge-Reitz conductor
+    with height-correlated Smith G₂, the smooth dielectric; `_material` refuses the rest), so it is our twin's
+    albedo (brdfs/<name>.py) times the grey tint (1 for all but diffuse)."""
+    from reference_renderer import bsdfs
+    from reference_renderer.scene import Material
+
+    def albedo(name: str, mu: float) -> np.ndarray:
+        m = ex.materials[name]
+        model = bsdfs.get(m.model)
+        tint = _grey(m.albedo, f"material {name!r}")[0]
+        packed = model.pack(Material(m.model, (1.0, 1.0, 1.0), dict(m.params)))
+        return np.full(3, float(np.asarray(model.twin.albedo(1.0, packed, float(mu))).ravel()[0]) * tint)
+
+    return albedo
+
+
+def probe_expected(case: str, params: dict) -> np.ndarray:
+    """The probes' expected values (1, N, 3) for the meshes and footprints sent (probe_cameras.probe_expected,
+    the case's expected_probe_cameras hook) with pbrt-v4's albedo (`probe_albedo`)."""
+    import analytic_cases
+
+    scene = analytic_cases.get(case).scene(**params)
+    if scene.spectral:
+        raise NotTranslatable(f"{case}: probes on a spectral film (no closed form for probe cameras)")
+    ex, _ = probe_views(scene)
+    return pc.probe_expected(case, ex, probe_albedo(ex), "pbrt-v4")
+
+
+PROBE_DEFINITION = ("pbrt-v4 probe cameras: each probe a 2x2-pixel orthographic camera over a footprint 1e-3 x the "
+                    "scene's size on the triangle mesh sent; expected: the exact coverage mix of the facets under "
+                    "it with pbrt's albedo, which is ours for the materials translated")
+
+
+def _file(ex: se.Export, spectral: bool, view: se.View, filename: str, spp: int, seed: int, header: str,
+          meshes: bool) -> str:
+    """One pbrt-v4 file: `view`'s camera, the film, sampler and integrator, the materials, the shapes (as their
+    triangle meshes where `meshes`), the lights."""
+    shapes = [_shape(i, sh, spectral, meshes) for i, sh in enumerate(ex.shapes)]
     lines = [f"# {line}" for line in header.splitlines()]
-    lines += _camera(ex.sensor)
-    v = ex.sensor
+    lines += _camera(view)
+    v = view
     lines.append(f'Film "rgb" "string filename" [ "{filename}" ] "integer xresolution" [ {int(v.width)} ] '
                  f'"integer yresolution" [ {int(v.height)} ] "string sensor" [ "{FILM_SETTINGS["sensor"]}" ] '
                  f'"float iso" [ {_num(FILM_SETTINGS["iso"])} ] "float whitebalance" '

@@ -11,6 +11,7 @@ described here once, so that `fredholm compare --renderer reference,pbrt` needs 
 | the image | `image.exr`, float R G B (the film's `savefp16` false), no variance |
 | read back | the EXR header's `samplesPerPixel` must be the count asked (else the render failed), and `renderTimeSeconds`; the settings written (`pbrt.settings`: maxdepth, film, sampler, filter) are recorded in the render's info |
 | variance | none in the image: each request is R = `REPLICAS` independent runs of ⌈n/R⌉ samples with distinct seeds, whose spread gives the variance (fredholm/replicas.py) |
+| radiance probes (bsdf_furnace) | one run per probe camera and replica (pbrt.translate_probes: a 2 × 2-pixel orthographic camera over the probe's footprint on the triangle mesh sent, its own seed); the probe's value is its image's mean, judged against the footprint's exact coverage mix with pbrt's albedo (pbrt.probe_expected) |
 
 Threads: `--nthreads` is this machine's cores; the render seconds are the command's wall time (pbrt's start-up
 included). The model judged is pbrt.model_definition's: the case's closed form (a spectral case's sRGB turned
@@ -21,8 +22,15 @@ from __future__ import annotations
 
 import os
 import shutil
+import time
 
-from .cmd import CmdAdapter, CommandFailed
+import numpy as np
+
+from reference_renderer.moments import Moments
+from reference_renderer.scene import Probe
+
+from .base import Rendered, Request
+from .cmd import CmdAdapter, CommandFailed, Job, run_job
 from .cmd_renderers import Description, Image
 
 ENV = "FREDHOLM_PBRT"
@@ -59,6 +67,77 @@ class PbrtAdapter(CmdAdapter):
         if ok:
             return True, ""
         return False, f"pbrt-v4 not found ({self.binary!r} from {self.found_by} is not an executable): {HOW}"
+
+    def _probes(self, case: str, params: dict) -> bool:
+        return isinstance(self._scene(case, params).sensor, Probe)
+
+    def translate(self, case: str, params: dict):
+        from . import pbrt
+
+        if self._probes(case, params):
+            return [name for name, _ in pbrt.translate_probes(self._scene(case, params), "scene")]
+        return super().translate(case, params)
+
+    def expected(self, case: str, params: dict):
+        from . import pbrt
+
+        return pbrt.probe_expected(case, params) if self._probes(case, params) else super().expected(case, params)
+
+    def model_definition(self, case: str, params: dict):
+        from . import pbrt
+
+        if self._probes(case, params):
+            return f"{pbrt.PROBE_DEFINITION}; {pbrt.model_definition(self._scene(case, params))}"
+        return super().model_definition(case, params)
+
+    def render_replicas(self, req: Request, spp: int, seeds: list[int]) -> list[Rendered]:
+        if not self._probes(req.case, dict(req.params)):
+            return super().render_replicas(req, spp, seeds)
+        return [self._probe_render(req, spp, s) for s in seeds]
+
+    def _probe_render(self, req: Request, spp: int, seed: int) -> Rendered:
+        """One replica of a probe scene: each probe camera's file run on its own (its seed is in the file), its
+        image's mean the probe's value; (1, N, 3) moments without variance."""
+        from . import pbrt
+        from .cmd import _seed
+
+        scene = self._scene(req.case, dict(req.params))
+        a = req.samples[0] if req.samples is not None else 0
+        t0 = time.perf_counter()
+        files = pbrt.translate_probes(scene, "probe", spp, _seed(seed, a), "written by fredholm's pbrt adapter")
+        build = time.perf_counter() - t0
+        values, seconds = [], 0.0
+        for image, text in files:
+            limit, capped = self.desc.timeout, False
+            if req.deadline is not None and req.deadline - time.monotonic() < limit:
+                limit, capped = req.deadline - time.monotonic(), True
+            job = Job(self.desc.name, self.desc.command, {"spp": spp, "seed": _seed(seed, a),
+                                                          "threads": self.desc.threads, "here": self.desc.here},
+                      self.desc.env, (("scene.pbrt", text.encode()),), "scene.pbrt", Image(image, ("R", "G", "B")),
+                      limit, capped)
+            r = run_job(job)
+            probe = self._checked(job, r, spp, (pbrt.pc.PROBE_PIXELS, pbrt.pc.PROBE_PIXELS))
+            values.append(probe.moments.mean.mean(axis=(0, 1)))
+            seconds += r.seconds
+        mean = np.asarray(values, np.float64)[None]
+        info = {"renderer": "pbrt", "binary_found_by": self.found_by, "command": list(self.desc.command),
+                "format": "pbrt", "seed": _seed(seed, a), "spp": spp, "precision": "f32", "probe_cameras": len(files),
+                "settings": {**pbrt.settings(scene, spp, _seed(seed, a)), "probe cameras": len(files),
+                             "probe camera pixels": pbrt.pc.PROBE_PIXELS,
+                             "read back: samplesPerPixel": spp}}
+        return Rendered(Moments.from_pixel_means(mean, spp), seconds, build, info)
+
+    def _checked(self, job, r, spp: int, shape) -> Rendered:
+        """A probe camera's run read as CmdAdapter reads an image, its samplesPerPixel checked."""
+        from types import SimpleNamespace
+
+        film = SimpleNamespace(height=shape[0], width=shape[1], spectral=False)   # what the image is checked against
+        out = CmdAdapter._rendered(self, job, r, film, spp, 0.0)
+        got = out.info.get("spp_in_image")
+        if got is None or int(got) != int(spp):
+            raise CommandFailed(f"pbrt: the image's samplesPerPixel is {got!r}, {spp} were asked (the command's "
+                                "--spp and the file's pixelsamples)")
+        return out
 
     def _rendered(self, job, r, scene, spp, build):
         from . import pbrt

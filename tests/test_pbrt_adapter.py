@@ -169,3 +169,4 @@ def test_probe_cameras_one_run_each(fake_pbrt, monkeypatch):
                'Shape "trianglemesh"' in f and 'Shape "sphere"' not in f for f in files)
     seeds = [re.search(r'"integer seed" \[ (\d+) \]', f).group(1) for f in files]
     assert len(set(seeds)) == 8   # every camera of every replica draws its own numbers
+    assert seeds == [x["argv"][x["argv"].index("--seed") + 1] for x in runs]   # the command's seed is the file's

@@ -31,6 +31,7 @@ from reference_renderer.scene import Probe
 
 from .base import Rendered, Request
 from .cmd import CmdAdapter, CommandFailed, Job, run_job
+from .cmd_formats import SEED_LIMIT
 from .cmd_renderers import Description, Image
 
 ENV = "FREDHOLM_PBRT"
@@ -99,19 +100,20 @@ class PbrtAdapter(CmdAdapter):
         """One replica of a probe scene: each probe camera's file run on its own (its seed is in the file), its
         image's mean the probe's value; (1, N, 3) moments without variance."""
         from . import pbrt
-        from .cmd import _seed
 
+        if req.samples is not None:   # replicas (fredholm/replicas.py) ask for [0, spp) only
+            raise NotImplementedError("pbrt probe cameras render the samples [0, spp) of a seed, not a batch")
         scene = self._scene(req.case, dict(req.params))
-        a = req.samples[0] if req.samples is not None else 0
+        seed = seed % SEED_LIMIT
         t0 = time.perf_counter()
-        files = pbrt.translate_probes(scene, "probe", spp, _seed(seed, a), "written by fredholm's pbrt adapter")
+        files = pbrt.translate_probes(scene, "probe", spp, seed, "written by fredholm's pbrt adapter")
         build = time.perf_counter() - t0
         values, seconds = [], 0.0
-        for image, text in files:
+        for (image, text), cam_seed in zip(files, pbrt.probe_seeds(seed, len(files))):
             limit, capped = self.desc.timeout, False
             if req.deadline is not None and req.deadline - time.monotonic() < limit:
                 limit, capped = req.deadline - time.monotonic(), True
-            job = Job(self.desc.name, self.desc.command, {"spp": spp, "seed": _seed(seed, a),
+            job = Job(self.desc.name, self.desc.command, {"spp": spp, "seed": cam_seed,
                                                           "threads": self.desc.threads, "here": self.desc.here},
                       self.desc.env, (("scene.pbrt", text.encode()),), "scene.pbrt", Image(image, ("R", "G", "B")),
                       limit, capped)
@@ -121,8 +123,8 @@ class PbrtAdapter(CmdAdapter):
             seconds += r.seconds
         mean = np.asarray(values, np.float64)[None]
         info = {"renderer": "pbrt", "binary_found_by": self.found_by, "command": list(self.desc.command),
-                "format": "pbrt", "seed": _seed(seed, a), "spp": spp, "precision": "f32", "probe_cameras": len(files),
-                "settings": {**pbrt.settings(scene, spp, _seed(seed, a)), "probe cameras": len(files),
+                "format": "pbrt", "seed": seed, "spp": spp, "precision": "f32", "probe_cameras": len(files),
+                "settings": {**pbrt.settings(scene, spp, seed), "probe cameras": len(files),
                              "probe camera pixels": pbrt.pc.PROBE_PIXELS,
                              "read back: samplesPerPixel": spp}}
         return Rendered(Moments.from_pixel_means(mean, spp), seconds, build, info)

@@ -356,8 +356,8 @@ def translate(scene: Scene, filename: str = "image.exr", spp: int = 64, seed: in
     file per probe camera (`translate_probes`)."""
     _pbrt_reasons(scene)
     if isinstance(scene.sensor, Probe):
-        raise NotTranslatable("probe sensor: pbrt-v4 renders one camera per scene file, so each probe camera is "
-                              "a file of its own (pbrt.translate_probes)")
+        raise NotTranslatable("probe sensor: pbrt-v4 has cameras only, one per scene file, so each probe camera "
+                              "is a file of its own (the pbrt renderer runs them: pbrt.translate_probes)")
     ex = se.export(scene)
     return _file(ex, scene.spectral, ex.sensor, filename, spp, seed, header, meshes=False)
 

@@ -18,7 +18,8 @@ The JSON round trip holds: loading ``<label>.json`` and exporting the scene agai
 
 ``--format pbrt`` writes instead, per label, ``<label>.pbrt``: a pbrt-v4 scene file (fredholm/adapters/pbrt.py)
 that renders ``<label>.exr`` into the directory pbrt runs in, at ``--spp`` samples (default PBRT_SPP) and
-``--seed``; the manifest gives per label the file or, where the scene does not translate, the reason, and the
+``--seed`` (a probe case: ``<label>_probe_NNN.pbrt`` per probe camera, the manifest listing their images and
+the expected values of the footprints sent); the manifest gives per label the file or, where the scene does not translate, the reason, and the
 pbrt settings written (maxdepth, film, sampler). docs/pbrt.md is the round trip step by step. An export of which
 no row translates is refused (exit 2, nothing written).
 

@@ -23,6 +23,10 @@ needs the covariances), so such a row is judged without one. A row without an im
 it does not translate (``--format pbrt``: ``"pbrt": null`` and its ``reason``) is not translatable with that
 reason; a row the manifest does not name is reported as missing from it.
 
+A probe row of ``fredholm export --format pbrt`` (its manifest entry lists ``probe_images``, one per probe
+camera) is read as the mean of each image over its pixels, one value per probe, and judged against the
+entry's ``expected`` values (the footprints' coverage mix the export computed: fredholm/adapters/pbrt.py).
+
 With ``--detect`` an image is judged as it is (its count cannot be raised here): the comparison says the count
 the row would need for the target, from the image's own detectable bias (fredholm/runner.py), and flags the row
 as short of it.

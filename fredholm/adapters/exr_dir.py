@@ -19,7 +19,17 @@ Channels accepted (float32 or float16; half is read as float64 too):
 Where DIR holds the ``manifest.json`` of `fredholm export` and its entry for the row's label gives
 ``rgb_to_xyz`` (a 3×3 matrix: a pbrt-v4 film's sRGB of a spectral case, whose expected image is CIE XYZ), the
 means are turned into XYZ = M·RGB before they are judged; a per-channel variance cannot follow a matrix (it
-needs the covariances), so such a row is judged without one.
+needs the covariances), so such a row is judged without one. A row without an image whose manifest entry says
+it does not translate (``--format pbrt``: ``"pbrt": null`` and its ``reason``) is not translatable with that
+reason; a row the manifest does not name is reported as missing from it.
+
+A probe row of ``fredholm export --format pbrt`` (its manifest entry lists ``probe_images``, one per probe
+camera) is read as the mean of each image over its pixels, one value per probe, and judged against the
+entry's ``expected`` values (the footprints' coverage mix the export computed: fredholm/adapters/pbrt.py).
+
+With ``--detect`` an image is judged as it is (its count cannot be raised here): the comparison says the count
+the row would need for the target, from the image's own detectable bias (fredholm/runner.py), and flags the row
+as short of it.
 
 Without a variance the moments carry m2 = NaN (``Rendered.has_variance`` is False) and the comparison falls back
 on the between-pixel spread of the residuals (valid for the whole-image test; the per-pixel tests are skipped).
@@ -29,6 +39,7 @@ Moments.from_pixel_means), never replaced.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +47,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
-from .base import Adapter, Rendered, Request
+from .base import Adapter, NotTranslatable, Rendered, Request
 
 FIX = ("write one EXR per case named <label>.exr or <case>.exr with channels R G B "
        "(optional var.R var.G var.B and n.* or an spp header attribute)")
@@ -127,18 +138,24 @@ class ExrDirAdapter(Adapter):
                 return p
         return None
 
-    def manifest_matrix(self, label: str) -> np.ndarray | None:
-        """The ``rgb_to_xyz`` matrix that DIR/manifest.json gives `label`, if any."""
-        import json
-
+    def manifest(self) -> dict | None:
+        """DIR/manifest.json (label -> entry), None where DIR has none."""
         f = self.dir / "manifest.json"
         if not f.is_file():
             return None
         try:
-            entry = json.loads(f.read_text()).get(label) or {}
-        except (ValueError, AttributeError):
+            man = json.loads(f.read_text())
+        except (ValueError, UnicodeDecodeError):
+            man = None
+        if not isinstance(man, dict) or not all(isinstance(e, dict) for e in man.values()):
             raise InputError(str(f), "not a manifest of `fredholm export` (JSON object by label)",
-                              "remove it or write it again with fredholm export")
+                             "remove it or write it again with fredholm export")
+        return man
+
+    def manifest_matrix(self, label: str) -> np.ndarray | None:
+        """The ``rgb_to_xyz`` matrix that DIR/manifest.json gives `label`, if any."""
+        f = self.dir / "manifest.json"
+        entry = (self.manifest() or {}).get(label) or {}
         if "rgb_to_xyz" not in entry:
             return None
         M = np.asarray(entry["rgb_to_xyz"], np.float64)
@@ -152,9 +169,12 @@ class ExrDirAdapter(Adapter):
         case, label = req.case, req.label or None
         if not self.dir.is_dir():
             raise InputError("--renderer", f"exr:{self.dir}: not a directory", "give exr:DIR with one EXR per case")
+        entry = (self.manifest() or {}).get(label or case) or {}
+        if entry.get("probe_images"):
+            return self._probes(req, entry)
         p = self.path_for(case, label)
         if p is None:
-            raise InputError(f"exr:{self.dir}", f"no {label or case}.exr or {case}.exr", FIX)
+            self._missing(case, label)
         m, meta = read_image(p)
         to_xyz = self.manifest_matrix(label or case)
         if to_xyz is not None:
@@ -167,6 +187,60 @@ class ExrDirAdapter(Adapter):
         return Rendered(m, float(meta.get("render_seconds") or float("nan")), 0.0,
                         {"renderer": "exr", "file": str(p), "layout": meta["layout"], "spp": meta.get("spp"),
                          "precision": "unknown"})
+
+
+    def _entry(self, case: str, params: dict) -> dict | None:
+        """The manifest's entry of the row with this case and parameters (as the case resolves them)."""
+        import analytic_cases
+
+        want = json.loads(json.dumps(analytic_cases.get(case).params(**params), default=list))
+        for e in (self.manifest() or {}).values():
+            if e.get("case") == case and e.get("parameters") == want:
+                return e
+        return None
+
+    def expected(self, case: str, params: dict) -> np.ndarray | None:
+        """A probe row's expected values as its export computed them for the footprints sent (the manifest's
+        ``expected``); None (the case's closed form) for every other row."""
+        e = self._entry(case, params)
+        return None if not e or "expected" not in e else np.asarray(e["expected"], np.float64)
+
+    def model_definition(self, case: str, params: dict) -> str | None:
+        e = self._entry(case, params)
+        return None if not e or "expected" not in e else e.get("model_definition")
+
+    def _probes(self, req: Request, entry: dict) -> Rendered:
+        """A probe row exported as one image per probe camera (``probe_images``): each probe's value is its
+        image's mean over its pixels (one finished image each: no variance, judged on the spread between
+        probes)."""
+        values, seconds, counts = [], 0.0, []
+        for name in entry["probe_images"]:
+            p = self.dir / name
+            if not p.is_file():
+                raise InputError(f"exr:{self.dir}", f"no {name} (one of the {len(entry['probe_images'])} probe "
+                                 f"cameras of {req.label or req.case})", "render every <label>_probe_NNN.pbrt")
+            m, meta = read_image(p)
+            values.append(m.mean.mean(axis=(0, 1)))
+            seconds += meta.get("render_seconds") or 0.0
+            counts.append(meta.get("spp") or 1)
+        mean = np.asarray(values, np.float64)[None]
+        n = np.asarray(counts, np.uint64)[None, :, None].repeat(3, -1)
+        return Rendered(Moments.from_pixel_means(mean, n), seconds or float("nan"), 0.0,
+                        {"renderer": "exr", "file": str(self.dir / entry["probe_images"][0]),
+                         "layout": f"{len(values)} probe camera images", "spp": min(counts), "precision": "unknown"})
+
+    def _missing(self, case: str, label: str | None) -> None:
+        """No image for the row: the manifest's reason where it says the row does not translate (raised as
+        NotTranslatable, so that the row reads "not translatable: …"), else InputError naming what is missing."""
+        man = self.manifest()
+        names = " or ".join(dict.fromkeys(f"{s}.exr" for s in ([label] if label else []) + [case]))
+        entry = (man or {}).get(label or case)
+        if entry is not None and entry.get("format") == "pbrt" and not entry.get("pbrt") and entry.get("reason"):
+            raise NotTranslatable(f"{entry['reason']} (manifest.json of exr:{self.dir})")
+        if man is not None and entry is None:
+            raise InputError(f"exr:{self.dir}", f"no {names}, and its manifest.json has no row {label or case}",
+                             f"export the row into {self.dir} with fredholm export, render it, then compare again")
+        raise InputError(f"exr:{self.dir}", f"no {names}", FIX)
 
 
 def _transformed(m: Moments, M: np.ndarray) -> Moments:

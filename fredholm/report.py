@@ -129,7 +129,10 @@ def markdown(rep: dict, title: str, figs: dict[str, bytes]) -> str:
     md += [f"- **{n}**: {renderer_summary(rep, n)}" for n in rep["renderers"]] + [""]
     if budgets:
         md += [budgets[0], ""] + [f"- {x}" for x in budgets[1:]] + ([""] if budgets[1:] else [])
-    md += ["## Verdicts", "", WORDS, ""] + _md_table(mhd, [[t for t, _ in row] for row in mrows])
+    found = rep.get("finding_links") or {}   # a finding's cell links to its repro folder
+    md += ["## Verdicts", "", WORDS, ""] + _md_table(mhd, [
+        [f"[{t}]({found[(row[0][0], n)]})" if j and (row[0][0], n) in found else t
+         for j, ((t, _), n) in enumerate(zip(row, mhd))] for row in mrows])
     md += ["", "## Variance calibration", ""] + [f"- {x}" for x in _calibration_lines(rep)]
     md += ["", "## Error against time", "", "![error against time](error_vs_time.png)", ""]
     md += ["<details><summary>Verdict and power per row and renderer</summary>", "",
@@ -185,8 +188,9 @@ def html_page(rep: dict, title: str, figs: dict[str, bytes]) -> str:
     command = rep.get("command") or ""
     colours = renderer_colours(rep["renderers"])
     mhd, mrows = matrix(rep)
-    links = [[anchor(label)] + [anchor(label, n) if any(r.renderer == n for r in _row_runs(rep, label)) else None
-                                for n in rep["renderers"]] for label in rep["rows"]]
+    found = rep.get("finding_links") or {}   # a finding's cell links to its repro folder (fredholm/repro.py)
+    links = [["#" + anchor(label)] + [found.get((label, n)) or ("#" + anchor(label, n)) if any(
+        r.renderer == n for r in _row_runs(rep, label)) else None for n in rep["renderers"]] for label in rep["rows"]]
     vh, vr, mh, mr = tables(rep)
     budgets = budget_lines(rep)
     body = [f"<h1>{H.esc(title)}</h1>",
@@ -216,7 +220,21 @@ def html_page(rep: dict, title: str, figs: dict[str, bytes]) -> str:
     return H.page(title, body)
 
 
+def finding_links(rep: dict, out: Path) -> dict:
+    """(row, renderer) → the href of its repro folder's README.md, for each finding of the report whose folder
+    `fredholm repro --all` wrote beside the report's (out/../findings/<renderer>/<row>/, repro.finding_path)."""
+    from .repro import FINDINGS, finding_path
+
+    links = {}
+    for r in rep["runs"]:
+        rel = finding_path(r.renderer, r.row.label) + "README.md"
+        if r.verdict in FINDINGS and (Path(out).parent / rel).is_file():
+            links[(r.row.label, r.renderer)] = "../" + rel
+    return links
+
+
 def _write_pages(rep: dict, out: Path, title: str, figs: dict[str, bytes]) -> dict:
+    rep = {**rep, "finding_links": finding_links(rep, out)}
     for name, data in figs.items():
         write_atomic(out / name, data)
     write_atomic(out / "report.md", markdown(rep, title, figs))

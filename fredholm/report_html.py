@@ -78,14 +78,14 @@ def table(head, rows, cls: str = "", ids=None, verdict_col: int | None = None, t
 
 
 def matrix(head, rows, links) -> str:
-    """The verdict matrix: `rows` of (text, verdict) cells, the first a row label; links[i][j] the #id the
-    cell (i, j) points to, or None."""
+    """The verdict matrix: `rows` of (text, verdict) cells, the first a row label; links[i][j] the href the
+    cell (i, j) points to (#id of a row's detail, or a finding's folder), or None."""
     h = "".join(f"<th>{esc(c)}</th>" for c in head)
     b = []
     for row, link in zip(rows, links):
         cells = []
         for (t, v), href in zip(row, link):
-            inner = f'<a href="#{esc(href)}">{esc(t)}</a>' if href else esc(t)
+            inner = f'<a href="{esc(href)}">{esc(t)}</a>' if href else esc(t)
             cells.append(f'<td class="v" style="{verdict_style(v)}" title="{esc(v)}">{inner}</td>' if v
                          else f"<th>{inner}</th>")
         b.append("<tr>" + "".join(cells) + "</tr>")

@@ -42,9 +42,10 @@ CHECK_DIR = Path(__file__).with_name("repro_check")
 # the findings of reports/<name>/report.json live in reports/findings/<renderer>/<row>/
 FINDINGS_DIR = "findings"
 STALE = {("form_factors", "mitsuba"): (
-    "This row of the committed report is known to be stale: Mitsuba's irradiance probes were judged with a "
-    "variance too small (before a fix of the irradiancemeter's sensor weight W = π in the moment AOVs), so "
-    "the report's z overstates the evidence. Rerun check.py before citing it.")}
+    "the committed report's Mitsuba rows of form_factors are stale: its irradiance probe was judged with a "
+    "variance π² too small (the irradiancemeter weights each ray by W = π, which the moment AOVs leave out; the "
+    "adapter has multiplied the variance by W² since), so the report's z overstates the evidence. check.py "
+    "uses the variance with W²: rerun it before citing this row.")}
 
 
 def is_finding(run: dict) -> bool:
@@ -287,11 +288,12 @@ def readme(run: dict, config: dict, form: dict, model: str, source: str) -> str:
     e = np.asarray(config["expected"] if not isinstance(config["expected"], str) else [], np.float64)
     lines = [f"# {run['renderer']} on {run['row']}: {run['verdict']}", "",
              f"{run.get('verdict_text') or run['verdict']}.", "",
-             f"Case `{run['case']}`, parameters: " + ", ".join(f"{k} = {v}" for k, v in run["parameters"].items())
+             f"Case `{run['case']}`, parameters: " + (", ".join(f"{k} = {v}" for k, v in run["parameters"].items())
+                                                        or "the case's defaults")
              + f". Source of the measurement: {source}.", ""]
     stale = next((t for (c, kind), t in STALE.items() if c == run["case"] and run["renderer"].startswith(kind)), None)
     if stale:
-        lines += [f"**Note.** {stale}", ""]
+        lines += [f"**Note**: {stale}", ""]
     lines += ["## Expected value", "", f"Model judged: {model}.", "",
               "The case's closed form (from its docstring, `analytic_cases/" + run["case"] + ".py`):", ""]
     lines += ["    " + x if x.strip() else "" for x in _derivation(run["case"])]
@@ -358,6 +360,23 @@ def write(run: dict, out: Path, source: str = "report.json") -> Path:
     (out / "check.py").write_text(_check_script(config, form["kind"], header))
     (out / "README.md").write_text(readme(run, config, form, model, source))
     return out
+
+
+def index(report: Path, out: Path) -> str:
+    """README.md of a folder of findings: one line per finding, its verdict and its folder."""
+    runs = findings(report)
+    lines = [f"# Findings of {Path(report).as_posix()}", "",
+             "One folder per finding (a row whose verdict is biased, heavy-tailed or non-finite) of the report, "
+             "written by `fredholm repro --from-report " + Path(report).as_posix() + f" --all --out {out.as_posix()}`. "
+             "Each holds the row's scene in the renderer's own form, README.md (the expected value and its "
+             "derivation, the settings, the measured value) and check.py, which reruns it with numpy and the "
+             "renderer alone and prints the bias ± s.e. and z.", "",
+             "| renderer | row | verdict | folder |", "|---|---|---|---|"]
+    for r in runs:
+        d = f"{slug(r['renderer'])}/{r['row']}/"
+        lines.append(f"| {r['renderer']} | {r['row']} | {(r.get('verdict_text') or r['verdict']).replace('|', '/')} "
+                     f"| [{d}]({d}) |")
+    return "\n".join(lines) + "\n"
 
 
 def from_report(path: Path, row: str, renderer: str) -> dict:
@@ -429,6 +448,7 @@ def main(args) -> int:
             d = write(run, out / slug(run["renderer"]) / run["row"], source=_source(args.from_report))
             done.append(d)
             print(d)
+        (out / "README.md").write_text(index(Path(args.from_report), out))
         print(f"{len(done)} findings written under {out}")
         return 0
     if not args.row or not args.renderer:

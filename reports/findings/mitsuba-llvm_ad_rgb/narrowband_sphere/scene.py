@@ -1,0 +1,75 @@
+"""The scene of row narrowband_sphere (case narrowband_sphere) for Mitsuba 3, variant llvm_ad_rgb: Mitsuba's scene
+dictionaries, one per scene its sensors render in (a camera, or the radiance probes in one scene and each
+irradiance probe in a scene of its own: an irradiancemeter is a null-BSDF disk of 1e-6 of the scene's size), with
+the ids of their sensors in pixel order. `to_mitsuba` turns the {"matrix": ...} transforms into Mitsuba's and
+names the meshes' PLY files relative to this folder. `python scene.py` renders each sensor at 64 samples.
+The integrator is `moment` around `path`: its AOVs give each pixel's per-sample variance (check.py).
+"""
+
+import math
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+VARIANT = 'llvm_ad_rgb'
+FORMAT = 'xyz'   # the film's pixel format: xyz (judged on X, Y, Z) or rgb
+SCENES = [[{'type': 'scene',
+   'integrator': {'type': 'moment', 'nested': {'type': 'path', 'max_depth': -1, 'rr_depth': 1}},
+   'sensor': {'type': 'perspective',
+              'fov': 90.0,
+              'fov_axis': 'y',
+              'to_world': {'matrix': [[-1.0, 0.0, 0.0, 0.0],
+                                      [0.0, 1.0, 0.0, 0.0],
+                                      [0.0, 0.0, -1.0, 0.0],
+                                      [0.0, 0.0, 0.0, 1.0]]},
+              'film': {'type': 'hdrfilm',
+                       'width': 16,
+                       'height': 16,
+                       'pixel_format': 'xyz',
+                       'rfilter': {'type': 'box'}},
+              'sampler': {'type': 'independent', 'sample_count': 10884}},
+   'shape_000': {'type': 'sphere',
+                 'flip_normals': True,
+                 'center': [0.0, 0.0, 0.0],
+                 'radius': 1.0,
+                 'bsdf': {'type': 'twosided',
+                          'bsdf': {'type': 'diffuse', 'reflectance': {'type': 'uniform', 'value': 0.5}}},
+                 'emitter': {'type': 'area',
+                             'radiance': {'type': 'srgb_of',
+                                          'wavelengths': [360.0, 548.5, 548.5001, 551.5, 551.5001, 830.0],
+                                          'values': [0.0, 0.0, 1.0, 1.0, 0.0, 0.0],
+                                          'role': 'emission'}}}},
+  ['sensor']]]
+
+
+def to_mitsuba(mi, desc):
+    """The dictionary of mi.load_dict (a variant set)."""
+    def conv(key, v):
+        if isinstance(v, dict):
+            if "matrix" in v and len(v) == 1:
+                return mi.ScalarTransform4f(v["matrix"])
+            if "matrix3" in v and len(v) == 1:
+                return mi.ScalarTransform3f(v["matrix3"])
+            if v.get("type") == "srgb_of":   # a spectrum in an RGB variant: Mitsuba's own reduction, as its XML parser
+                refl = v["role"] == "reflectance"
+                rgb = mi.spectrum_list_to_srgb([float(x) for x in v["wavelengths"]], [float(x) for x in v["values"]],
+                                               refl, refl)
+                return {"type": "rgb", "value": [float(x) for x in rgb]}
+            return {k: conv(k, x) for k, x in v.items()}
+        if key == "filename":
+            return str(HERE / v)
+        return v
+
+    return {k: conv(k, v) for k, v in desc.items()}
+
+
+if __name__ == "__main__":
+    import mitsuba as mi
+    import numpy as np
+
+    mi.set_variant(VARIANT)
+    for part, ids in SCENES:
+        s = mi.load_dict(to_mitsuba(mi, part))
+        index = {x.id(): i for i, x in enumerate(s.sensors())}
+        for sid in ids:
+            img = np.asarray(mi.render(s, spp=64, sensor=index[sid]))
+            print(sid, img.reshape(-1, img.shape[-1])[:, :3].mean(0))

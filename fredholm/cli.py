@@ -478,6 +478,7 @@ def build_parser() -> argparse.ArgumentParser:
     rr.add_argument("--from-report", metavar="REPORT.json", help="take the measurement recorded there, no render")
     rr.add_argument("--all", action="store_true", help="with --from-report: every finding, into DIR/<renderer>/<row>/")
     rr.add_argument("--plan", metavar="FILE.toml", help="the rows from a TOML file of [[row]] tables")
+    rr.add_argument("--renderers", metavar="FILE.toml", help="the cmd: renderers that cmd:NAME names (docs/cmd.md)")
     rr.add_argument("--seed", type=int, default=1)
     rr.set_defaults(func=lambda a: __import__("fredholm.repro", fromlist=["main"]).main(a))
     cv = sub.add_parser("coverage", help="which cases translate to which renderers, and why not")

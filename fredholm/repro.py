@@ -269,8 +269,64 @@ def _luxcore(run: dict, arg: str | None, out: Path) -> dict:
             "run": "python check.py [--python PY]   (PY: a python with pyluxcore; default this one)"}
 
 
+def _cmd(run: dict, arg: str | None, out: Path) -> dict:
+    """A `cmd:` renderer (fredholm/adapters/cmd.py): its command with the placeholders it had, the scene files
+    its format wrote for each seed of the run (one folder where the seeds' files are the same), its image
+    channels."""
+    import analytic_cases
+
+    from . import adapters
+    from .adapters.cmd_formats import SEED_LIMIT
+    from .replicas import replica_seed
+
+    ad = adapters.get(run["renderer"])
+    d = ad.desc
+    seed = _seed(run)
+    if ad.replicas:
+        R, k, seeds = _replicas(run)
+    else:
+        R, k, seeds = None, int(run["gate"]["spp"]), [seed]
+    seeds = [int(s) % SEED_LIMIT for s in seeds]
+    scene = analytic_cases.get(run["case"]).scene(**run["parameters"])
+    made = [_format_files(ad, scene, k, s) for s in seeds]
+    dirs, files = [], {}
+    for main_name, fs in made:
+        key = next((name for name, other in files.items() if other == fs), None)
+        if key is None:
+            key = "scene" if not files and all(m[1] == fs for m in made) else f"seed_{len(files):03d}"
+            files[key] = fs
+        dirs.append(key)
+    out_files = {f"cmd/{key}/{name}": data for key, fs in files.items() for name, data in fs}
+    cfg = {"command": list(d.command), "env": dict(d.env), "threads": d.threads, "here": str(d.here),
+           "scene": made[0][0], "scene_dirs": dirs, "seeds": seeds, "spp_per_render": k,
+           "image": {"file": d.image.file, "mean": list(d.image.mean), "variance": list(d.image.variance or []),
+                     "count": list(d.image.count or [])}}
+    if R:
+        cfg.update(replicas=R, spp_per_replica=k)
+    if d.format == "pbrt" and scene.spectral:
+        from .adapters.pbrt import srgb_xyz_from_rgb
+
+        cfg["rgb_to_xyz"] = srgb_xyz_from_rgb().tolist()
+    return {"files": out_files, "kind": "cmd", "config": cfg,
+            "settings": {"command": " ".join(d.command), "format": d.format, "environment added": dict(d.env),
+                         "samples per render": k, "seeds": seeds, **({"replicas": R} if R else {}),
+                         "image": cfg["image"]},
+            "needs": "numpy, OpenEXR (`pip install OpenEXR`) and the renderer the command runs",
+            "run": "python check.py [--here DIR] [--python PY]   ({here} and {python} of the command)"}
+
+
+def _format_files(ad, scene, spp: int, seed: int) -> tuple[str, tuple]:
+    """(the scene file's name, its files (name, bytes)) as a cmd: renderer's format writes them for one run."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="fredholm-repro-") as tmp:
+        d = Path(tmp)
+        main = ad.format.write(scene, d, ad.desc.image.file, spp, seed, ad.desc.variant)
+        return main, tuple((str(f.relative_to(d)), f.read_bytes()) for f in sorted(d.rglob("*")) if f.is_file())
+
+
 # renderer kind -> its form: (the run record, the spec's argument, DIR) -> files, check.py's render, settings
-GENERATORS = {"mitsuba": _mitsuba, "cycles": _cycles, "luxcore": _luxcore}
+GENERATORS = {"mitsuba": _mitsuba, "cycles": _cycles, "luxcore": _luxcore, "cmd": _cmd}
 
 
 # -- the folder ----------------------------------------------------------------------------------------------------
@@ -349,9 +405,9 @@ def write(run: dict, out: Path, source: str = "report.json") -> Path:
     config = config_of(run, e)
     form = GENERATORS[kind](run, arg or None, out)
     config.update(form["config"])
-    for name, text in form["files"].items():
+    for name, data in form["files"].items():
         (out / name).parent.mkdir(parents=True, exist_ok=True)
-        (out / name).write_text(text)
+        (out / name).write_bytes(data if isinstance(data, bytes) else data.encode())
     if isinstance(config["expected"], str):
         np.save(out / config["expected"], np.asarray(e, np.float64))
     header = (f"Rerun of a finding: {spec} on row {run['row']} (case {run['case']}): {run['verdict']}.\n\n"
@@ -400,9 +456,12 @@ def findings(path: Path) -> list[dict]:
 
 
 def render_row(row: str, renderer: str, seed: int = 1, alpha: float = 1e-3, plan: str | None = None,
-               detect: float | None = None, max_seconds: float | None = None) -> dict:
+               detect: float | None = None, max_seconds: float | None = None,
+               counts: tuple[int, ...] | None = None) -> dict:
     """Render and judge one row on one renderer through the one runner (compare.run_one) at compare's level for
-    the row alone; the run's record (report.json form)."""
+    the row alone, at the row's counts (or `counts`); the run's record (report.json form)."""
+    from dataclasses import replace
+
     from . import compare
     from .gate.judging import tests_per_case
     from .stats import sidak_level
@@ -413,7 +472,7 @@ def render_row(row: str, renderer: str, seed: int = 1, alpha: float = 1e-3, plan
     if not match:
         raise InputError("ROW", f"unknown row {row!r}", "give a label of compare's rows (fredholm compare --help) "
                          "or of --plan")
-    r = match[0]
+    r = match[0] if counts is None else replace(match[0], counts=tuple(counts))
     ad = compare.parse_renderers(renderer)[0]
     level = sidak_level(alpha, tests_per_case(r.case, r.params) + 1)
     run = compare.run_one(ad, r, seed, level, detect=detect, max_seconds=max_seconds, image_metrics=False)
@@ -437,6 +496,9 @@ def _jsonable(x):
 
 
 def main(args) -> int:
+    from .compare import describe_renderers
+
+    describe_renderers(getattr(args, "renderers", None), getattr(args, "plan", None))
     out = Path(args.out)
     if args.all:
         if not args.from_report:

@@ -196,3 +196,35 @@ def test_mitsuba_finding_reruns_without_fredholm(tmp_path):
     got = run_check(d, py, env)
     assert abs(got["z"] - run["z"]) < 5 and math.isfinite(got["worst_tile_z"])
     assert got["worst_tile_z"] > 6   # the local finding (the report: 17.06) is there again
+
+
+STANDIN = ROOT / "tests" / "standin_renderer" / "standin.py"
+
+
+@pytest.mark.parametrize("variance", [True, pytest.param(False, marks=pytest.mark.slow)],
+                         ids=["own variance", "replicas"])
+def test_planted_cmd_finding_reruns_without_fredholm(tmp_path, variance):
+    """The stand-in command-line renderer with a planted +0.3 % (every sample × 1.003), described as a cmd:
+    renderer: `render_row` renders and judges the row through the runner, `write` makes its folder, and check.py,
+    run where `import fredholm` fails, renders it again with the command alone and prints a z within sampling
+    error of the run's (the stand-in is deterministic in its seed: the same z), with the bias found."""
+    from fredholm.adapters import cmd_renderers
+
+    here = tmp_path / "renderer"
+    here.mkdir()
+    (here / "standin.py").write_bytes(STANDIN.read_bytes())
+    name = "planted" if variance else "planted_replicas"
+    (here / "r.toml").write_text(
+        f"[{name}]\ncommand = \"{{python}} {{here}}/standin.py {{scene}} --out {{out}} --spp {{spp}} --seed {{seed}}"
+        + ("" if variance else " --no-variance") + "\"\nformat = \"fredholm\"\ntimeout = 300\n"
+        + "env = { STANDIN_SCALE = \"1.003\" }\n"
+        + ("image = { variance = [\"var.R\", \"var.G\", \"var.B\"] }\n" if variance else "replicas = 4\n"))
+    cmd_renderers.describe(cmd_renderers.load(here / "r.toml"))
+    run = repro.render_row("interior_sphere_rho0.5", f"cmd:{name}", counts=(64,))
+    assert run["verdict"] == "biased"
+    d = repro.write(run, tmp_path / "finding")
+    assert _imports(d / "check.py") <= ALLOWED
+    py, env = clean_env(tmp_path, ["numpy", "numpy.libs", "OpenEXR*.so", "Imath.py"])
+    got = run_check(d, py, env)
+    assert abs(got["z"] - run["z"]) < 5
+    assert got["z"] > 5 and got["rel_bias"] == pytest.approx(run["rel_bias"], abs=5 * run["stderr"])

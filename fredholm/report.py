@@ -44,7 +44,7 @@ from reference_renderer.files import write_atomic
 
 from . import report_html as H
 from .report_html import COLOURS
-from .runs import Run
+from .runs import FINDINGS, Run, finding_path
 from .report_plots import error_vs_time_figure, images_figure, png, renderer_colours, tonemap, z_image
 from .report_text import (WORDS, anchor, budget_lines, cell, headline, headline_head, headline_line, matrix,
                           params_text, renderer_summary, run_summary, tables, worst_verdict)
@@ -222,8 +222,7 @@ def html_page(rep: dict, title: str, figs: dict[str, bytes]) -> str:
 
 def finding_links(rep: dict, out: Path) -> dict:
     """(row, renderer) → the href of its repro folder's README.md, for each finding of the report whose folder
-    `fredholm repro --all` wrote beside the report's (out/../findings/<renderer>/<row>/, repro.finding_path)."""
-    from .repro import FINDINGS, finding_path
+    `fredholm repro --all` wrote beside the report's (out/../findings/<renderer>/<row>/, runs.finding_path)."""
 
     links = {}
     for r in rep["runs"]:

@@ -35,12 +35,11 @@ import numpy as np
 
 from reference_renderer.errors import InputError
 
-FINDINGS = ("biased", "heavy-tailed", "non-finite")
+from .runs import FINDINGS, finding_path, slug  # noqa: F401  (finding_path: this module's interface too)
+
 DERIVATION_LINES = 24
 MAX_INLINE = 96            # expected values written into check.py (else expected.npy)
 CHECK_DIR = Path(__file__).with_name("repro_check")
-# the findings of reports/<name>/report.json live in reports/findings/<renderer>/<row>/
-FINDINGS_DIR = "findings"
 STALE = {("form_factors", "mitsuba"): (
     "the committed report's Mitsuba rows of form_factors are stale: its irradiance probe was judged with a "
     "variance π² too small (the irradiancemeter weights each ray by W = π, which the moment AOVs leave out; the "
@@ -51,16 +50,6 @@ STALE = {("form_factors", "mitsuba"): (
 def is_finding(run: dict) -> bool:
     """Is a report.json run record a finding: an ok run whose verdict is biased, heavy-tailed or non-finite?"""
     return run.get("status") == "ok" and run.get("verdict") in FINDINGS
-
-
-def slug(renderer: str) -> str:
-    """A renderer spec as a folder name (``mitsuba:scalar_rgb`` → ``mitsuba-scalar_rgb``)."""
-    return "".join(c if c.isalnum() or c in "_.-" else "-" for c in renderer)
-
-
-def finding_path(renderer: str, row: str) -> str:
-    """The finding's folder relative to the reports/ folder: findings/<renderer>/<row>/."""
-    return f"{FINDINGS_DIR}/{slug(renderer)}/{row}/"
 
 
 # -- the configuration check.py holds -------------------------------------------------------------------------------

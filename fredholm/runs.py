@@ -83,3 +83,19 @@ class Run:
                    slope_time=d.get("convergence_slope_time", float("nan")),
                    has_variance=d.get("has_variance", True), flags=list(d.get("flags") or []),
                    info=dict(d.get("info") or {}), budget=d.get("budget"), model=d.get("model") or DEFAULT_MODEL)
+
+
+# A finding: a run whose verdict says the renderer was caught (fredholm/repro.py makes a folder that reruns it,
+# under reports/findings/<renderer>/<row>/, which the report's matrix links the cell to).
+FINDINGS = ("biased", "heavy-tailed", "non-finite")
+FINDINGS_DIR = "findings"
+
+
+def slug(renderer: str) -> str:
+    """A renderer spec as a folder name (``mitsuba:scalar_rgb`` → ``mitsuba-scalar_rgb``)."""
+    return "".join(c if c.isalnum() or c in "_.-" else "-" for c in renderer)
+
+
+def finding_path(renderer: str, row: str) -> str:
+    """A finding's folder relative to the reports/ folder: findings/<renderer>/<row>/."""
+    return f"{FINDINGS_DIR}/{slug(renderer)}/{row}/"

@@ -160,6 +160,7 @@ def render():
         r = np.load(d / "out.npz")
         rgb, n = np.asarray(r["rgb"], np.float64)[:, ::-1], np.asarray(r["n"], np.float64)[:, ::-1]
         (d / "out.npz").unlink()
+        (d / "luxcore.log").unlink(missing_ok=True)   # kept only where a render fails
         if CONFIG.get("probes"):
             rgb, n = rgb.mean(axis=(1, 2))[None], n.sum(axis=(1, 2))[None]
         else:

@@ -44,7 +44,7 @@ STALE = {("form_factors", "mitsuba"): (
     "the committed report's Mitsuba rows of form_factors are stale: its irradiance probe was judged with a "
     "variance π² too small (the irradiancemeter weights each ray by W = π, which the moment AOVs leave out; the "
     "adapter has multiplied the variance by W² since), so the report's z overstates the evidence. check.py "
-    "uses the variance with W²: rerun it before citing this row.")}
+    "uses the variance with W²: rerun it before citing this row (reports/findings/RERUNS.md has a rerun).")}
 
 
 def is_finding(run: dict) -> bool:

@@ -142,6 +142,7 @@ def render():
     import mitsuba as mi
 
     sys.path.insert(0, str(HERE))
+    sys.dont_write_bytecode = True   # no __pycache__ left in the folder
     import scene
 
     mi.set_variant(scene.VARIANT)

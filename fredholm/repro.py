@@ -217,7 +217,10 @@ def _cycles(run: dict, arg: str | None, out: Path) -> dict:
     info = run.get("info") or {}
     return {"files": {}, "kind": "cycles", "config": cfg,
             "settings": {"samples per replica": k, "replicas": R, "replica seeds": seeds,
-                         **{kk: v for kk, v in (info.get("settings") or {}).items() if kk != "cycles.seed"},
+                         **{kk: v for kk, v in (info.get("settings") or {}).items()
+                            if kk not in ("cycles.seed", "render.threads", "render.threads_mode")},
+                         "render.threads_mode": "AUTO (the report's run: FIXED; the thread count does not change "
+                                                "Cycles' estimate)",
                          "Blender version judged": info.get("blender_version")},
             "needs": "numpy, OpenEXR (`pip install OpenEXR`) and Blender "
                      f"{info.get('blender_version') or ''} (`blender` on the PATH, or `--blender PATH`; or "

@@ -125,7 +125,7 @@ def test_check_statistics_are_the_gates(tmp_path, renderer, row):
 @pytest.mark.parametrize("renderer,row,files", [
     ("mitsuba:llvm_ad_rgb", "mirror_sphere", ["scene.py"]),
     ("cycles", "convex_furnace", ["blender/job.json", "blender/cycles_job.py", "blender/v000.npy"]),
-    ("luxcore", "spectral_sphere", ["luxcore/scene.scn", "luxcore/render.cfg", "luxcore/camera_000.scn",
+    ("luxcore", "moving_box", ["luxcore/scene.scn", "luxcore/render.cfg", "luxcore/camera_000.scn",
                                     "luxcore/render_luxcore.py"])])
 def test_generators_write_the_renderers_own_form(tmp_path, renderer, row, files):
     run = repro.from_report(REPORT, row, renderer)
@@ -147,7 +147,8 @@ def test_generators_write_the_renderers_own_form(tmp_path, renderer, row, files)
         job = json.loads((d / "blender" / "job.json").read_text())
         assert job["seeds"] == [s % 2 ** 31 for s in cfg["seeds"]] and job["cycles"]["samples"] == 4
     if renderer == "luxcore":
-        assert "batch.haltspp = 3731" in (d / "luxcore" / "render.cfg").read_text()
+        assert "batch.haltspp = 77" in (d / "luxcore" / "render.cfg").read_text()
+        assert len(cfg["replica_seeds"]) == 16
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):

@@ -229,3 +229,32 @@ def test_planted_cmd_finding_reruns_without_fredholm(tmp_path, variance):
     got = run_check(d, py, env)
     assert abs(got["z"] - run["z"]) < 5
     assert got["z"] > 5 and got["rel_bias"] == pytest.approx(run["rel_bias"], abs=5 * run["stderr"])
+
+
+@pytest.mark.slow
+def test_cycles_finding_reruns_without_fredholm(tmp_path):
+    """convex_furnace on Cycles (16 replicas × 4 spp, seconds): check.py runs the job with Blender's bpy and,
+    Cycles being deterministic in its seeds, prints the report's z again (within sampling error in any case)."""
+    from fredholm.adapters.cycles import CyclesAdapter
+
+    ad = CyclesAdapter()
+    ok, why = ad.available()
+    if not ok:
+        pytest.skip(why)
+    run = repro.from_report(REPORT, "convex_furnace", "cycles")
+    d = repro.write(run, tmp_path / "f")
+    py, env = clean_env(tmp_path, ["numpy", "numpy.libs", "OpenEXR*.so", "Imath.py"])
+    got = run_check(d, py, env, "--bpy-python", ad.python())
+    assert abs(got["z"] - run["z"]) < 5
+
+
+@pytest.mark.slow
+def test_luxcore_finding_reruns_without_fredholm(tmp_path):
+    """generalized_furnace on LuxCore (16 replicas × 16 spp): the rerun's z is within sampling error of the
+    report's (+41.5: the MIS weights under roulette of docs/renderers.md)."""
+    pytest.importorskip("pyluxcore", reason="pyluxcore is not installed (make luxcore)")
+    run = repro.from_report(REPORT, "generalized_furnace", "luxcore")
+    d = repro.write(run, tmp_path / "f")
+    py, env = clean_env(tmp_path, ["numpy", "numpy.libs"])
+    got = run_check(d, py, env, "--python", sys.executable)   # the renderer's own process may see anything
+    assert abs(got["z"] - run["z"]) < 5

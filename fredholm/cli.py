@@ -10,6 +10,8 @@
     fredholm report [CASES] [--renderer SPECS] [--counts 16,64,256] [--set CASE.key=v[,v...] ...]
                     [--plan FILE.toml] [--detect 0.1%] [--max-seconds S] [--out DIR] [--cluster ADDRESS|local:N]
     fredholm compare --renderer reference,mitsuba:llvm_ad_rgb,exr:DIR [CASES] [same options as report]
+    fredholm diagnose ROW --renderer SPEC [--set key=value ...] [--spp N] [--depth K] [--controls A,B]
+                      [--seed S] [--alpha A] [--out DIR]
     fredholm export [CASES] [--set key=value ...] [--format pbrt [--spp N] [--seed S]] --out DIR
     fredholm cases | devices
 
@@ -459,6 +461,23 @@ def build_parser() -> argparse.ArgumentParser:
     cp = sub.add_parser("compare", help="renderers side by side on the cases: bias verdicts, efficiency ratios")
     _report_args(cp, None, "reports/latest/compare")
     cp.set_defaults(func=cmd_compare)
+    dg = sub.add_parser("diagnose", help="localise a biased row: controls (depth 1, roulette off, NEE off, "
+                        "sampler, placement, fp64 ...) each judged against its own closed form")
+    dg.add_argument("row", metavar="ROW", help="a case (at its compare base, --set over it) or a compare row label")
+    from .adapters import renderer_help
+
+    dg.add_argument("--renderer", required=True, help="one adapter spec; " + renderer_help())
+    dg.add_argument("--set", action="append", metavar="KEY=VALUE", help="case parameter of the row (repeatable)")
+    dg.add_argument("--spp", type=int, metavar="N", help="samples per pixel of each control (default: compare's "
+                    "largest count for the case: 256 for a camera row, 16384 for probes)")
+    dg.add_argument("--depth", type=int, default=16, metavar="K", help="the truncated depth of the roulette controls "
+                    "where the row is unbounded (default 16)")
+    dg.add_argument("--controls", metavar="A,B,...", help="only these controls (default: all; docs/cli.md)")
+    dg.add_argument("--out", metavar="DIR", help="also write diagnose.md and diagnose.json here")
+    dg.add_argument("--seed", type=int, default=1)
+    dg.add_argument("--alpha", type=float, default=1e-3, help="family-wise false-alarm budget of the controls")
+    _quiet_arg(dg)
+    dg.set_defaults(func=lambda a: __import__("fredholm.diagnose", fromlist=["main"]).main(a))
     ex = sub.add_parser("export", help="write cases' scenes (JSON + OBJ meshes + Mitsuba XML) for other renderers")
     ex.add_argument("cases", nargs="*", metavar="CASE", help="cases (default: the standard cases)")
     ex.add_argument("--set", action="append", metavar="KEY=VALUE", help="case parameter")

@@ -88,6 +88,12 @@ class Adapter:
         """The expected image under `model_definition` (float64, the case's shape); None: the case's closed form."""
         return None
 
+    def control(self, name: str) -> "Adapter":
+        """This renderer under one of `fredholm diagnose`'s renderer controls (fredholm/diagnose.py: rr_off,
+        nee_off, mis_off, sampler, f64): the adapter that renders it, or NotTranslatable with the reason where the
+        renderer cannot express it. Each adapter declares its own in its `control` (one table there)."""
+        raise NotTranslatable(f"{self.name} declares no {name} control (Adapter.control)")
+
     def render_replicas(self, request: Request, spp: int, seeds: list[int]) -> list[Rendered]:
         """One render of `spp` samples per seed (an adapter that renders them together, as Cycles does in one
         Blender process, overrides this)."""

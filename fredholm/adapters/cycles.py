@@ -551,7 +551,21 @@ class CyclesAdapter(ExportModel, Adapter):
         # per-pixel variance from R independent renders (fredholm/replicas.py); None: the between-pixel spread
         self.replicas = r if r >= 2 else None
         self.name = "cycles" + "".join(f":{x}" for x in (arg or "").split(":") if x and not x.startswith("python="))
+        self.arg = arg
         self._available: tuple[bool, str] | None = None
+
+    # fredholm diagnose's renderer controls (fredholm/diagnose.py): control -> the spec setting that renders it
+    # (roulette off: Cycles' roulette starts past min_light_bounces), or why Cycles has none
+    CONTROLS = {"rr_off": f"min_light_bounces={MAX_BOUNCES}", "nee_off": "light_sampling=forward",
+                "mis_off": "light_sampling=nee", "sampler": None, "f64": "Cycles renders in fp32 only"}
+
+    def control(self, name: str) -> "CyclesAdapter":
+        how = self.CONTROLS.get(name, f"no {name} control")
+        if name == "sampler":
+            how = "pattern=" + ("tabulated_sobol" if self.options.get("pattern") == "BLUE_NOISE" else "blue_noise")
+        elif "=" not in how:
+            raise NotTranslatable(how)
+        return CyclesAdapter(":".join(x for x in (self.arg, how) if x))
 
     # -- where the Cycles environment is
     def python(self) -> str | None:

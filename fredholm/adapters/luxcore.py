@@ -422,6 +422,22 @@ class LuxCoreAdapter(ExportModel, Adapter):
         self.settings = parse_settings(arg)
         self.replicas = self.settings["replicas"] if self.settings["replicas"] > 1 else None
         self.name = "luxcore" + (f":{arg}" if arg else "")
+        self.arg = arg
+
+    # fredholm diagnose's renderer controls (fredholm/diagnose.py): control -> the spec setting that renders it
+    # (roulette off: a roulette depth past any finite max_depth), or why the translation has none
+    CONTROLS = {"rr_off": "rrdepth=1000000", "sampler": None,
+                "nee_off": "the translation has no switch for LuxCore's direct light sampling",
+                "mis_off": "the translation has no switch for LuxCore's MIS",
+                "f64": "LuxCore renders in fp32 only"}
+
+    def control(self, name: str) -> "LuxCoreAdapter":
+        how = self.CONTROLS.get(name, f"no {name} control")
+        if name == "sampler":
+            how = "sampler=" + ("RANDOM" if self.settings["sampler"] == "SOBOL" else "SOBOL")
+        elif "=" not in how:
+            raise NotTranslatable(how)
+        return LuxCoreAdapter(":".join(x for x in (self.arg, how) if x))
         self._ex: dict = {}
         self._expected: dict = {}
 

@@ -105,6 +105,32 @@ class MitsubaAdapter(Adapter):
                              "use mitsuba:scalar_rgb, mitsuba:scalar_spectral or mitsuba:llvm_ad_rgb")
         self.variant = variant
         self.name = f"mitsuba:{variant}"
+        self.integrator: dict = {}   # scene.integrator fields set over the case's (a diagnose control: rr off)
+
+    # fredholm diagnose's renderer controls (fredholm/diagnose.py): control -> the scene.integrator fields that
+    # render it (the translation maps them: max_depth, rr), or why Mitsuba's path integrator has none
+    CONTROLS = {"rr_off": {"rr": "off"},
+                "nee_off": "Mitsuba 3's path integrator always samples emitters (no switch)",
+                "mis_off": "Mitsuba 3's path integrator always weights by MIS (no switch)",
+                "sampler": "the translation sends the independent sampler only",
+                "f64": "the pip wheels ship no double-precision variant"}
+
+    def control(self, name: str) -> "MitsubaAdapter":
+        how = self.CONTROLS.get(name, f"no {name} control")
+        if isinstance(how, str):
+            raise NotTranslatable(how)
+        ad = MitsubaAdapter(self.variant)
+        ad.integrator = {**self.integrator, **how}
+        ad.name = self.name + "".join(f":{k}={v}" for k, v in how.items())
+        return ad
+
+    def _scene(self, case: str, params: dict):
+        import analytic_cases
+
+        scene = analytic_cases.get(case).scene(**params)
+        for k, v in self.integrator.items():
+            setattr(scene.integrator, k, v)
+        return scene
 
     def available(self) -> tuple[bool, str]:
         if self.variant in _AVAILABLE:
@@ -130,9 +156,7 @@ class MitsubaAdapter(Adapter):
         return res
 
     def translate(self, case: str, params: dict) -> dict:
-        import analytic_cases
-
-        return translate(analytic_cases.get(case).scene(**params), variant=self.variant)
+        return translate(self._scene(case, params), variant=self.variant)
 
     def expected(self, case: str, params: dict) -> np.ndarray:
         """The expected image for Mitsuba's model definitions (module function `expected`)."""
@@ -159,8 +183,6 @@ class MitsubaAdapter(Adapter):
         return self._render(request.case, dict(request.params), request.count, request.seed)
 
     def _render(self, case: str, params: dict, spp: int, seed: int) -> Rendered:
-        import analytic_cases
-
         from ..gate.checks import check_seed
 
         ok, why = self.available()
@@ -169,7 +191,7 @@ class MitsubaAdapter(Adapter):
         import mitsuba as mi
 
         mi.set_variant(self.variant)
-        scene = analytic_cases.get(case).scene(**params)
+        scene = self._scene(case, params)
         t0 = time.perf_counter()
         with translated(scene, spp, self.variant) as (desc, base_dir):   # the meshes' directory: gone after loading
             jobs = _sensors(mi, desc, base_dir)

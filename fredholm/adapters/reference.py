@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import copy
 import time
 
 import analytic_cases
 from reference_renderer.errors import InputError
 from reference_renderer.render import render
 
-from .base import Adapter, Rendered, Request, Submitted
+from .base import Adapter, NotTranslatable, Rendered, Request, Submitted
 
 
 class ReferenceAdapter(Adapter):
@@ -23,6 +24,26 @@ class ReferenceAdapter(Adapter):
         self.name = "reference" + (f":{precision}" if precision else "") + "".join(f":{x}" for x in self.settings)
         if mutant:
             self.name += f"[mutant {mutant}]"
+
+    # fredholm diagnose's renderer controls (fredholm/diagnose.py): control -> the spec setting or precision that
+    # renders it, or why the tracer has none
+    CONTROLS = {"rr_off": ("setting", "rroff"), "nee_off": ("setting", "nonee"), "f64": ("precision", "f64"),
+                "mis_off": (None, "the tracer has no MIS switch apart from light sampling itself (nee_off)"),
+                "sampler": (None, "the tracer has one sampler (counter-based pcg4d, independent samples)")}
+
+    def control(self, name: str) -> "ReferenceAdapter":
+        """A copy of this adapter (a planted subclass keeps its plant) under the control (`CONTROLS`)."""
+        how, value = self.CONTROLS.get(name, (None, f"no {name} control"))
+        if how is None:
+            raise NotTranslatable(value)
+        ad = copy.copy(self)
+        if how == "setting":
+            ad.settings = (*self.settings, value)
+            ad.name = f"{self.name}:{value}"
+        else:
+            ad.precision = value
+            ad.name = f"{self.name}:{value}"
+        return ad
 
     def render_request(self, req: Request) -> Rendered:
         """The render of `req`, here or on the cluster (`cluster`). A render stopped by Ctrl-C raises

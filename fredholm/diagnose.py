@@ -204,6 +204,7 @@ def _figures(line: Line, g) -> None:
     line.rel_bias = (M - E) / E if E else M - E
     line.stderr = g.stderr / abs(E) if E else g.stderr
     line.z, line.p_value, line.min_detectable_bias = g.z, g.p_value, g.min_detectable_bias
+    line.extra.update(pixel_tests=g.pixel_tests, pixel_failures=g.pixel_failures, level=g.level)
 
 
 def _run(ad, name: str, case: str, params: dict, spp: int, precision: str, seed: int, level: float,
@@ -464,9 +465,9 @@ def _placement_line(ctrl: Control, row_out, ad, level: float) -> Line:
     line.verdict = g.verdict
     _figures(line, g)
     line.spp = ck.spp
-    line.extra = {"shift": info["shift"], "unshifted_verdict": g0.verdict,
+    line.extra.update({"shift": info["shift"], "unshifted_verdict": g0.verdict,
                   "unshifted_rel_bias": (g0.measured_mean - g0.expected_mean) / g0.expected_mean
-                  if g0.expected_mean else None}
+                  if g0.expected_mean else None})
     line.what = f"closed form moved {info['shift'][0]:+d} rows, {info['shift'][1]:+d} columns (interior)"
     return line
 
@@ -484,6 +485,14 @@ def cell_verdict(line: Line) -> str:
         return f"not available ({line.reason})"
     if line.verdict in ("not translatable", "failed"):
         return f"{line.verdict} ({line.reason})"
+    x = line.extra
+    if line.verdict == "biased" and line.p_value is not None and line.p_value >= x.get("level", 0.0) \
+            and x.get("pixel_failures"):
+        return f"biased locally ({x['pixel_failures']} of {x['pixel_tests']} tiles)"
+    if line.verdict == "biased":
+        return f"biased (z = {line.z:+.1f})"
+    if line.verdict == "no bias detected" and line.min_detectable_bias is not None:
+        return f"no bias detected (detects {100 * line.min_detectable_bias:.2g} %)"
     return line.verdict
 
 
@@ -494,7 +503,7 @@ def table(rep: dict) -> list[tuple[str, str, str, str]]:
 def console(rep: dict) -> str:
     rows = table(rep)
     w = [max(len(r[i]) for r in rows + [("control", "verdict", "bias ± s.e.", "")]) for i in range(3)]
-    w = [min(x, 60) for x in w]
+    w = [min(x, cap) for x, cap in zip(w, (56, 36, 20))]
     out = [f"fredholm diagnose {rep['label']} on {rep['renderer']} ({rep['spp']} spp, seed {rep['seed']}, "
            f"level per test {rep['level_per_test']:.2g})"]
     out.append(f"{'control':{w[0]}}  {'verdict':{w[1]}}  {'bias ± s.e.':{w[2]}}  supports")

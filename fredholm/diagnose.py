@@ -330,9 +330,10 @@ def sentence(line: Line, row: Line, lines: dict, level: float) -> str:
     """The sentence a control's verdict supports, given the row's (the decision table of docs/cli.md)."""
     v, name = line.verdict, line.control
     if name == "row":
+        t = line.extra.get("tail_index")
         return {"biased": "the finding to localise", "heavy-tailed": "the finding to localise (heavy-tailed)",
                 "non-finite": "the finding to localise (non-finite samples)"}.get(
-            v, "the row reads no bias detected: nothing to localise")
+            v, "the row reads no bias detected: nothing to localise") + (f"; {tail_text(t)}" if t else "")
     if not line.judged:
         return ""
     found = row.verdict in FINDING
@@ -430,10 +431,12 @@ def diagnose(ad, case: str, params: dict, label: str, spp: int, seed: int = 1, a
         lines[name] = line
     row = lines["row"]
     rr = lines.get("rr_off")
-    if rr is not None and rr.judged and rr.verdict not in FINDING and (
-            row.verdict in FINDING or lines.get("depthK", Line("", "")).verdict in FINDING):
-        rr.extra["tail_index"] = row.tail if row.tail and row.tail.get("alpha") is not None else \
+    if row.verdict in FINDING and ("rr_off" in lines or "depthK" in lines):
+        # the heavy-tail rule's tail index: the row's sample histogram, else its replica means
+        row.extra["tail_index"] = row.tail if row.tail and row.tail.get("alpha") is not None else \
             _replica_tail_or_none(ad, case, params, spp, seed, label)
+        if rr is not None:
+            rr.extra["tail_index"] = row.extra["tail_index"]
     for line in lines.values():
         line.sentence = sentence(line, row, lines, level)
     return {"case": case, "parameters": params, "label": label, "renderer": ad.name, "spp": spp, "seed": seed,

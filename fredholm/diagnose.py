@@ -17,12 +17,13 @@ cause. The controls (`CONTROLS`, in table order):
 | `sampler` | another sampler or sampling pattern | the row's |
 | `spp` | a quarter of the samples | the row's |
 | `resolution` | another image width (and height), 3/2 of the row's | the case's at that resolution |
+| `scale` | the case's scale (or radius) times 1/100 | the case's at that scale |
 | `placement` | the row's render against the closed form moved by whole pixels (−1, 0, +1 rows and columns) | the case's, shifted |
 | `subpixel` | the camera shifted by a fraction of a pixel | none: no case's closed form takes a camera offset |
 | `f64` | double precision | the row's |
 
-The parameter controls (`depth1`, `depthK`, `rr_off`, `resolution`) need the case to have the parameter
-(max_depth; width); the renderer controls (`rr_off`, `nee_off`, `mis_off`, `sampler`, `f64`) are what an adapter
+The parameter controls (`depth1`, `depthK`, `rr_off`, `resolution`, `scale`) need the case to have the parameter
+(max_depth; width; scale or radius); the renderer controls (`rr_off`, `nee_off`, `mis_off`, `sampler`, `f64`) are what an adapter
 declares it can express: `Adapter.control(name)` returns the adapter that renders the control (the reference
 tracer's `:rroff`, Cycles' `light_sampling=forward` …) or raises NotTranslatable with the reason, which the table
 prints as ``not available (reason)``. A control that equals the row (`depthK` on a row already at depth K) is
@@ -32,7 +33,7 @@ The sentence each control supports (`sentence`) follows one decision table (docs
 a control that reads *no bias detected* where the row reads biased (or heavy-tailed) removes the cause — "it
 disappears without roulette", "… without light sampling", "… with another sampler", "… in fp64"; one that stays
 biased keeps it; `depth1` biased says "the bias is in direct lighting", `depth1` without bias that it needs two
-or more scattering events; `spp` and `resolution` compare the two biases (their difference against its standard
+or more scattering events; `spp`, `resolution` and `scale` compare the two biases (their difference against its standard
 error at the run's level: a bias that moves with the sample count is a 1/N start-up effect, such as a fixed first
 sample); `placement` names the whole-pixel shift under which the render agrees with the closed form. A row biased
 with roulette and not without it is *heavy-tailed or a roulette defect* (docs/statistics.md, "Heavy tails"),
@@ -64,6 +65,7 @@ from .options import parse_sets
 from .stats import sidak_level, z_test
 
 DEPTH = 16             # the truncated depth K of the roulette controls, where the row is unbounded
+SCALE = 0.01          # the scale control's factor on the case's scale (or radius)
 TAIL_REPLICAS = 64     # replicas whose means give the tail index where a renderer counts no histogram
 
 
@@ -84,6 +86,7 @@ CONTROLS = (
     Control("sampler", "another sampler or pattern", "renderer"),
     Control("spp", "a quarter of the samples", "samples"),
     Control("resolution", "another resolution (3/2 the width)", "params"),
+    Control("scale", "the scene scaled by 1/100", "params"),
     Control("placement", "closed form moved by whole pixels", "judge"),
     Control("subpixel", "camera shifted by a fraction of a pixel", "none"),
     Control("f64", "double precision", "renderer"),
@@ -180,6 +183,12 @@ def control_row(name: str, case: str, params: dict, spp: int, depth: int) -> tup
         if _has(case, "height"):
             h = int(analytic_cases.get(case).params(**p)["height"])
             p["height"] = h + max(1, h // 2)
+        return p, spp
+    if name == "scale":
+        key = next((k for k in ("scale", "radius") if _has(case, k)), None)
+        if key is None:
+            return f"{case} has no scale or radius parameter"
+        p[key] = float(analytic_cases.get(case).params(**p)[key]) * SCALE
         return p, spp
     return p, spp
 
@@ -364,12 +373,13 @@ def sentence(line: Line, row: Line, lines: dict, level: float) -> str:
         if (dy, dx) != (0, 0):
             return f"the closed form moved {dy:+d} rows, {dx:+d} columns fits best, and still reads {v}"
         return "no whole-pixel shift fits better: not image placement"
-    if name in ("spp", "resolution"):
+    if name in ("spp", "resolution", "scale"):
         differ, z = _differ(line, row, level)
-        what = "the sample count" if name == "spp" else "the resolution"
+        what = {"spp": "the sample count", "resolution": "the resolution", "scale": "the scene's scale"}[name]
         if differ:
-            tail = " (a 1/N start-up effect, such as a fixed first sample)" if name == "spp" else \
-                " (an image-placement or pixel-footprint effect)"
+            tail = {"spp": " (a 1/N start-up effect, such as a fixed first sample)",
+                    "resolution": " (an image-placement or pixel-footprint effect)",
+                    "scale": " (a length that does not scale with the scene: a ray offset or epsilon)"}[name]
             return f"it changes with {what}: {_pct(line.rel_bias)} against {_pct(row.rel_bias)} (z = {z:+.1f}){tail}"
         return f"the same with {what} ({_pct(line.rel_bias)}, z = {z:+.1f} against the row)" if found else \
             f"{what} changes nothing"

@@ -42,7 +42,22 @@ class NoHistogram(ReferenceAdapter):
         return r
 
 
+class FixedOffset(ReferenceAdapter):
+    """The reference tracer losing light as a fixed length would (1e-3 of the image per unit of 1/radius): a
+    ray offset that does not scale with the scene."""
+
+    def render_request(self, req):
+        r = super().render_request(req)
+        import analytic_cases
+
+        f = 1 - 1e-3 / analytic_cases.get(req.case).params(**req.params)["radius"]
+        m = r.moments
+        r.moments = replace(m, mean=m.mean * f, m2=m.m2 * f * f)
+        return r
+
+
 PLANTED = {
+    "offset": lambda: FixedOffset(),
     "nee": lambda: ReferenceAdapter(mutant="nee_missing_cosine"),
     "roulette": lambda: ReferenceAdapter(mutant="roulette_capped"),
     "roulette_nohist": lambda: NoHistogram(mutant="roulette_capped"),
@@ -93,6 +108,14 @@ def test_image_one_row_low_is_named_by_placement(tmp_path):
     p = lines["placement"]
     assert p["shift"] == [1, 0] and p["unshifted_verdict"] == "biased" and p["verdict"] == "no bias detected"
     assert p["sentence"].startswith("the image is one pixel row low")
+
+
+def test_a_length_that_does_not_scale_is_named_by_the_scale_control(tmp_path):
+    rc, lines = run(tmp_path, "interior_sphere", "--renderer", "planted:offset", "--set", "width=8", "--set",
+                    "height=8", "--set", "max_depth=4", "--set", "rr=off", "--spp", "16", "--controls", "scale")
+    assert rc == 1 and lines["row"]["verdict"] == "biased"
+    assert lines["scale"]["parameters"]["radius"] == pytest.approx(0.01)
+    assert lines["scale"]["sentence"].startswith("it changes with the scene's scale")
 
 
 def test_controls_an_adapter_cannot_express_say_why(tmp_path, capsys):

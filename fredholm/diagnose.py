@@ -338,13 +338,13 @@ def _differ(a: Line, b: Line, level: float) -> tuple[bool, float]:
 def sentence(line: Line, row: Line, lines: dict, level: float) -> str:
     """The sentence a control's verdict supports, given the row's (the decision table of docs/cli.md)."""
     v, name = line.verdict, line.control
+    if not line.judged:
+        return ""
     if name == "row":
         t = line.extra.get("tail_index")
         return {"biased": "the finding to localise", "heavy-tailed": "the finding to localise (heavy-tailed)",
                 "non-finite": "the finding to localise (non-finite samples)"}.get(
             v, "the row reads no bias detected: nothing to localise") + (f"; {tail_text(t)}" if t else "")
-    if not line.judged:
-        return ""
     found = row.verdict in FINDING
     bad = v in FINDING
     if name == "depth1":

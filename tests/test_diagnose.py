@@ -158,13 +158,14 @@ def test_renderer_controls_are_declared_without_the_renderers():
     lx = LuxCoreAdapter(None)
     assert lx.control("rr_off").settings["rrdepth"] == 1000000
     assert lx.control("sampler").settings["sampler"] == "SOBOL"
+    assert lx.control("nee_off").settings["lightsampling"] is False
     mi = MitsubaAdapter("scalar_rgb")
     assert mi.control("rr_off").integrator == {"rr": "off"}
     import analytic_cases
 
     sc = mi.control("rr_off")._scene("mirror_sphere", {"max_depth": 16})
     assert sc.integrator.rr == "off" and sc.integrator.max_depth == 16
-    for ad, name in ((mi, "nee_off"), (mi, "f64"), (lx, "nee_off"), (cy, "f64")):
+    for ad, name in ((mi, "nee_off"), (mi, "f64"), (lx, "mis_off"), (cy, "f64")):
         with pytest.raises(NotTranslatable):
             ad.control(name)
     ref = ReferenceAdapter(mutant="roulette_capped")
@@ -204,3 +205,15 @@ def test_correct_code_reads_no_bias_under_every_control(tmp_path, seed):
     assert len(judged) >= 9
     assert all(ln["verdict"] == "no bias detected" for ln in judged), [(ln["control"], ln["verdict"]) for ln in judged]
     assert not lines["placement"]["sentence"].startswith("the image is")
+
+
+def test_luxcore_lightsampling_off_disables_every_emitters_light_sampling():
+    from fredholm.adapters.luxcore import LuxCoreAdapter
+
+    job = LuxCoreAdapter("lightsampling=off").translate("generalized_furnace", {"width": 8})
+    text = json.dumps(job, default=str)
+    assert text.count('directlightsampling.type = \\"DISABLED\\"') >= 1
+    assert "directlightsampling" not in json.dumps(LuxCoreAdapter(None).translate("generalized_furnace", {"width": 8}),
+                                                   default=str)
+    with pytest.raises(NotTranslatable, match="environment"):
+        LuxCoreAdapter("lightsampling=off").translate("convex_furnace", {"width": 8})

@@ -26,7 +26,8 @@ Settings (`luxcore:KEY=VALUE:…`): `replicas=R` (default REPLICAS = 16: per-pix
 independent renders, fredholm/replicas.py; `replicas=1` turns it off and leaves the between-pixel spread),
 `sampler=RANDOM|SOBOL|METROPOLIS` (default RANDOM, independent samples), `rrdepth=D` and `rrcap=C` (LuxCore's
 roulette: from depth D on, a path survives with probability clamp(throughput, C, 1); default 3 and 0.5, LuxCore's
-own), `lightstrategy=…` (default LOG_POWER, LuxCore's). Every setting that changes the estimator is set
+own), `lightstrategy=…` (default LOG_POWER, LuxCore's), `lightsampling=off` (every emitting material's
+`emission.directlightsampling.type` DISABLED: BSDF sampling alone; refused with an environment). Every setting that changes the estimator is set
 explicitly and recorded in Rendered.info["settings"]: depth limits, roulette, variance clamping (off), the
 filter, the sampler, light tracing (path.hybridbackforward, off), the seed.
 
@@ -90,7 +91,7 @@ import numpy as np
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
-from ..options import choice, count, open_unit_interval, parse_spec_settings
+from ..options import choice, count, on_off, open_unit_interval, parse_spec_settings
 from . import luxcore_models as lm
 from . import probe_cameras as pc
 from . import scene_export as se
@@ -102,7 +103,7 @@ EXTRA_FIX = "pip install -e '.[luxcore]' (or make luxcore)"
 EMITTER_GAP = 1e-5
 # a path length LuxCore stops at for an unbounded case: its truncation ρ^(D+1) is below 1e-20 for ρ ≤ 0.95
 UNBOUNDED_DEPTH = 1024
-DEFAULTS = {"sampler": "RANDOM", "rrdepth": 3, "rrcap": 0.5, "lightstrategy": "LOG_POWER"}
+DEFAULTS = {"sampler": "RANDOM", "rrdepth": 3, "rrcap": 0.5, "lightstrategy": "LOG_POWER", "lightsampling": True}
 # replicas per render by default (fredholm/replicas.py says why 16: DEFAULT_REPLICAS there)
 REPLICAS = 16
 SAMPLERS = ("RANDOM", "SOBOL", "METROPOLIS")
@@ -137,7 +138,7 @@ def luxcore_version() -> str | None:
 
 # spec option -> its parser (fredholm/options.py); the keys of DEFAULTS and replicas
 SETTINGS = {"replicas": count(1), "sampler": choice(SAMPLERS, upper=True), "rrdepth": count(0),
-            "rrcap": open_unit_interval, "lightstrategy": str.upper}
+            "rrcap": open_unit_interval, "lightstrategy": str.upper, "lightsampling": on_off}
 
 
 def parse_settings(arg: str | None) -> dict:
@@ -326,6 +327,9 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
                           f"scene.materials.{mat}.emission.gain = 1 1 1",
                           f"scene.materials.{mat}.emission.power = 0",
                           f"scene.materials.{mat}.emission.efficency = 0"]
+                if not settings.get("lightsampling", True):
+                    # lightsampling=off: the emitter is found by BSDF sampling alone (no direct light sampling)
+                    lines.append(f'scene.materials.{mat}.emission.directlightsampling.type = "DISABLED"')
         copies = [(sh.vertices, sh.faces)]
         if sh.emission is not None and sh.emission.two_sided:
             # the back copy: reversed winding, moved back along the face normals by the gap (flat shapes only)
@@ -341,6 +345,9 @@ def translate(ex: se.Export, settings: dict, spp: int, seed: int) -> dict:
             if sh.motion is not None:
                 lines += motion_props(name, sh.motion, v.shutter)
     if ex.environment is not None:
+        if not settings.get("lightsampling", True):
+            raise NotTranslatable("lightsampling=off: the translation has no switch for the environment's light "
+                                  "sampling")
         lines += ['scene.lights.env.type = "constantinfinite"',
                   f"scene.lights.env.color = {_vec(_rgb(ex.environment, 'environment.radiance', 'emission'))}",
                   "scene.lights.env.gain = 1 1 1",
@@ -423,11 +430,12 @@ class LuxCoreAdapter(ExportModel, Adapter):
         self.replicas = self.settings["replicas"] if self.settings["replicas"] > 1 else None
         self.name = "luxcore" + (f":{arg}" if arg else "")
         self.arg = arg
+        self._ex: dict = {}
+        self._expected: dict = {}
 
     # fredholm diagnose's renderer controls (fredholm/diagnose.py): control -> the spec setting that renders it
     # (roulette off: a roulette depth past any finite max_depth), or why the translation has none
-    CONTROLS = {"rr_off": "rrdepth=1000000", "sampler": None,
-                "nee_off": "the translation has no switch for LuxCore's direct light sampling",
+    CONTROLS = {"rr_off": "rrdepth=1000000", "sampler": None, "nee_off": "lightsampling=off",
                 "mis_off": "the translation has no switch for LuxCore's MIS",
                 "f64": "LuxCore renders in fp32 only"}
 
@@ -438,8 +446,6 @@ class LuxCoreAdapter(ExportModel, Adapter):
         elif "=" not in how:
             raise NotTranslatable(how)
         return LuxCoreAdapter(":".join(x for x in (self.arg, how) if x))
-        self._ex: dict = {}
-        self._expected: dict = {}
 
     def available(self) -> tuple[bool, str]:
         if luxcore_version() is None:

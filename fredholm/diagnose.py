@@ -441,7 +441,7 @@ def diagnose(ad, case: str, params: dict, label: str, spp: int, seed: int = 1, a
         lines[name] = line
     row = lines["row"]
     rr = lines.get("rr_off")
-    if row.verdict in FINDING and ("rr_off" in lines or "depthK" in lines):
+    if row.verdict in FINDING and any(lines[n].judged for n in ("rr_off", "depthK") if n in lines):
         # the heavy-tail rule's tail index: the row's sample histogram, else its replica means
         row.extra["tail_index"] = row.tail if row.tail and row.tail.get("alpha") is not None else \
             _replica_tail_or_none(ad, case, params, spp, seed, label)

@@ -25,7 +25,7 @@ def props(text):
 def test_settings_parse_and_refuse_with_one_line():
     ad = adapters.get("luxcore:replicas=8:sampler=sobol:rrdepth=5:rrcap=0.25")
     assert ad.settings == {"replicas": 8, "sampler": "SOBOL", "rrdepth": 5, "rrcap": 0.25,
-                           "lightstrategy": "LOG_POWER"} and ad.replicas == 8
+                           "lightstrategy": "LOG_POWER", "lightsampling": True} and ad.replicas == 8
     assert adapters.get("luxcore").replicas == 16 and adapters.get("luxcore:replicas=1").replicas is None
     for bad in ("luxcore:depth=3", "luxcore:replicas=0", "luxcore:rrcap=2", "luxcore:sampler=HALTON", "luxcore:x"):
         with pytest.raises(InputError) as exc:

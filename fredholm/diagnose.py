@@ -18,27 +18,28 @@ cause. The controls (`CONTROLS`, in table order):
 | `spp` | a quarter of the samples | the row's |
 | `resolution` | another image width (and height), 3/2 of the row's | the case's at that resolution |
 | `scale` | the case's scale (or radius) times 1/100 | the case's at that scale |
-| `placement` | the row's render against the closed form moved by whole pixels (−1, 0, +1 rows and columns) | the case's, shifted |
+| `placement` | the row's render against the closed form moved by −1, 0, +1 rows and columns | the case's, moved |
 | `subpixel` | the camera shifted by a fraction of a pixel | none: no case's closed form takes a camera offset |
 | `f64` | double precision | the row's |
 
-The parameter controls (`depth1`, `depthK`, `rr_off`, `resolution`, `scale`) need the case to have the parameter
-(max_depth; width; scale or radius); the renderer controls (`rr_off`, `nee_off`, `mis_off`, `sampler`, `f64`) are what an adapter
-declares it can express: `Adapter.control(name)` returns the adapter that renders the control (the reference
-tracer's `:rroff`, Cycles' `light_sampling=forward` …) or raises NotTranslatable with the reason, which the table
-prints as ``not available (reason)``. A control that equals the row (`depthK` on a row already at depth K) is
-left out.
+The parameter controls (`depth1`, `depthK`, `rr_off`, `resolution`, `scale`) need the case to have the
+parameter (max_depth; width; scale or radius); the renderer controls (`rr_off`, `nee_off`, `mis_off`, `sampler`,
+`f64`) are what an adapter declares it can express: `Adapter.control(name)` returns the adapter that renders the
+control (the reference tracer's `:rroff`, Cycles' `light_sampling=forward` …) or raises NotTranslatable with the
+reason, which the table prints as ``not available (reason)``. A control that equals the row (`depthK` on a row
+already at depth K) is left out.
 
 The sentence each control supports (`sentence`) follows one decision table (docs/cli.md, "fredholm diagnose"):
 a control that reads *no bias detected* where the row reads biased (or heavy-tailed) removes the cause — "it
 disappears without roulette", "… without light sampling", "… with another sampler", "… in fp64"; one that stays
 biased keeps it; `depth1` biased says "the bias is in direct lighting", `depth1` without bias that it needs two
-or more scattering events; `spp`, `resolution` and `scale` compare the two biases (their difference against its standard
-error at the run's level: a bias that moves with the sample count is a 1/N start-up effect, such as a fixed first
-sample); `placement` names the whole-pixel shift under which the render agrees with the closed form. A row biased
-with roulette and not without it is *heavy-tailed or a roulette defect* (docs/statistics.md, "Heavy tails"),
-with the tail index: the row's own sample histogram where the renderer counts one (the reference tracer), else
-that of its replica means (`replica_tail`).
+or more scattering events; `spp`, `resolution` and `scale` compare the two biases (their difference against its
+standard error at the run's level: a bias that moves with the sample count is a 1/N start-up effect, such as a
+fixed first sample; one that moves with the scale a length that does not scale, such as a ray offset);
+`placement` names the whole-pixel shift under which the render agrees with the closed form. A row biased with
+roulette and not without it is *heavy-tailed or a roulette defect* (docs/statistics.md, "Heavy tails"), with the
+tail index: the row's own sample histogram where the renderer counts one (the reference tracer), else that of its
+replica means (`replica_tail`).
 
 Every judged control's tests share one family-wise budget α (Šidák over the controls' tests).
 """
@@ -587,7 +588,8 @@ def main(args) -> int:
     checked = check_run_args(SimpleNamespace(alpha=args.alpha, seed=args.seed, out=args.out or "."))
     out_dir = checked if args.out else None
     if "," in args.renderer:
-        raise InputError("--renderer", "diagnose takes one renderer", "give one spec, e.g. --renderer mitsuba:scalar_rgb")
+        raise InputError("--renderer", "diagnose takes one renderer",
+                         "give one spec, e.g. --renderer mitsuba:scalar_rgb")
     ad = adapters.get(args.renderer)
     case, params, label = resolve_row(args.row, args.set)
     spp = args.spp or default_spp(case)
@@ -601,8 +603,8 @@ def main(args) -> int:
         print(f"fredholm: {ad.name} is not available here: {why}", file=sys.stderr)
         return 4
 
-    def tick(name):
-        if not args.quiet:
+    def tick(name):   # progress: on a terminal only, as every subcommand's (docs/cli.md)
+        if not args.quiet and sys.stderr.isatty():
             print(f"fredholm diagnose: {name}", file=sys.stderr)
 
     rep = diagnose(ad, case, params, label, spp, args.seed, args.alpha, args.depth, only, progress=tick)

@@ -17,7 +17,7 @@ class Mutant:
     new: str
     doc: str
     cases: tuple[str, ...] = ()  # the gate cases that compile and exercise the change (spectral- or
-                                 # time-only code); () = all
+                                 # time-only code), or the only ones whose scenes can show it; () = all
 
 
 # the gate cases that compile spectral code (spectrum.cl, film.cl)
@@ -46,6 +46,15 @@ CATALOGUE = [
            "    if (0) {", "spheres re-hit themselves: rays leave without the exact root, relying on t > 0 alone"),
     Mutant("light_pdf_missing_cos", "integrator.cl", "pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);",
            "pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist;", "area-to-solid-angle Jacobian without cos θ_l"),
+    # the side test of NEE (emitters.cl's emitted_radiance: front side, or both when two-sided) given a normal
+    # turned towards the shading point: every one-sided emitter lights points behind it by NEE, while BSDF hits on
+    # its back still see none. A scene with no shading point behind a one-sided emitter renders bitwise as before:
+    # only the form-factor rows with the emitter turned away put one there (E = 0 exactly on correct code), so the
+    # gate runs those
+    Mutant("nee_back_of_one_sided", "integrator.cl", "Le = emitted_radiance(sc, e, a.p, a.n, -wi);",
+           "Le = emitted_radiance(sc, e, a.p, cos_l > 0 ? a.n : -a.n, -wi);",
+           "NEE lights a shading point from the back of a one-sided emitter (its side test flipped there)",
+           ("form_factors",)),
     Mutant("nan_weight", "lambert.cl", "s.flags = 0;", "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = (spec)(NAN);",
            "1 % of BSDF samples return a NaN weight"),
     Mutant("nan_pdf", "lambert.cl", "s.pdf = fabs(s.wi.z) * (real)INV_PI;",

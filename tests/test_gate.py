@@ -41,6 +41,7 @@ CAUGHT_BY = {
     "tri_shrunk": ("mesh_furnace_depth1", "biased"),
     "tri_shifted": ("mesh_furnace_depth1", "biased"),
     "tri_vertex_offset": ("mesh_furnace_depth1", "biased"),
+    "nee_back_of_one_sided": ("ff_disk_away_nee", "biased"),
 }
 
 

@@ -78,6 +78,22 @@ QUICK = [
     _c("furnace_f64", "convex_furnace", 256, "f64"),
     _c("furnace_bsdf_only", "convex_furnace", 256, nee=False),
     _c("furnace_white_invisible", "convex_furnace", 16, rho=1.0),
+    # emitters from both sides, each with two probes looking at the emitter from either side: a one-sided emitter
+    # turned away from the receiver (E = 0 and its back reads 0, exactly: the exact test of a zero closed form),
+    # with NEE in fp32 and fp64 and by BSDF sampling alone; a two-sided one (E = πLF whichever way it faces, L on
+    # both sides). Each shares its program with the form-factor row of its geometry, precision and NEE below; they
+    # come first, so that a run stopped at the first failure (the mutant tests) stops at them
+    _c("ff_disk_away_nee", "form_factors", 4096, geometry="disk", facing="away", emitter_probes=True),
+    _c("ff_perpendicular_away_nee_f64", "form_factors", 4096, "f64", geometry="perpendicular_rect", facing="away",
+       emitter_probes=True),
+    _c("ff_parallel_away_bsdf", "form_factors", 4096, geometry="parallel_rect", facing="away", emitter_probes=True,
+       nee=False),
+    _c("ff_disk_two_sided_away_nee", "form_factors", 65536, geometry="disk", facing="away", two_sided=True,
+       emitter_probes=True),
+    _c("ff_perpendicular_two_sided_bsdf", "form_factors", 65536, geometry="perpendicular_rect", two_sided=True,
+       emitter_probes=True, nee=False),
+    _c("ff_perpendicular_two_sided_away_nee_f64", "form_factors", 65536, "f64", geometry="perpendicular_rect",
+       facing="away", two_sided=True, emitter_probes=True),
     _c("ff_disk_nee", "form_factors", 262144, geometry="disk", nee=True),
     _c("ff_disk_bsdf", "form_factors", 2097152, geometry="disk", nee=False),
     _c("ff_parallel_nee", "form_factors", 262144, geometry="parallel_rect", nee=True),

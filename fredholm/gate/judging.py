@@ -6,6 +6,12 @@
 - per-pixel tests with a Holm–Šidák step-down correction (catch a local bias). When a pixel has fewer than
   MIN_TILE_SAMPLES (65536) samples, consecutive pixels are pooled into tiles of at least that many samples, so
   that the normal approximation holds at the far tail the correction asks for;
+- an exact test of every pixel whose closed form is exactly 0 (a point behind a one-sided emitter, the dark
+  back of one seen by a probe): the samples are radiances, non-negative, so a mean of 0 holds only if every
+  sample is 0, and a pixel with any nonzero sample (mean ≠ 0 or M2 > 0) fails, whatever its z, which
+  is undefined there (σ = 0 on correct code) and near 1 for one stray sample among many. The test cannot
+  reject correct code, so it takes no share of the level; it counts among the pixel tests and their failures
+  (``zero_pixel_failures`` says how many of those it is);
 - failure on any NaN or Inf sample;
 - a tail index of the check's samples from the tracer's magnitude histogram (fredholm/tails.py): below 2.5 the
   check is judged heavy-tailed, not biased, and fails.
@@ -64,12 +70,14 @@ class Result:
     extra: dict = field(default_factory=dict)      # delta_e, delta_e_bound (colorchecker)
     tail: dict | None = None         # tail index of the samples (fredholm.tails), where the renderer counts them
     calibration: dict | None = None  # this check's variance-calibration term (fredholm.calibration)
+    zero_pixel_failures: int = 0     # of pixel_failures: pixels whose closed form is exactly 0 with light in them
 
     @property
     def verdict(self) -> str:
         """What was measured: ``non-finite`` (NaN or Inf samples), ``heavy-tailed`` (tail index below
         tails.HEAVY_TAIL_INDEX: the σ of every test is not to be trusted, whatever z says), ``biased`` (the
-        whole-image test, a per-pixel test or the ΔE bound rejects) or ``no bias detected`` (with
+        whole-image test, a per-pixel test — the exact test of a zero closed form included — or the ΔE bound
+        rejects) or ``no bias detected`` (with
         min_detectable_bias, the smallest relative bias the run would have caught with probability 0.9)."""
         if self.nan_count or self.inf_count or not math.isfinite(self.measured_mean):
             return "non-finite"
@@ -94,6 +102,7 @@ class Result:
                 "nan_count": self.nan_count, "inf_count": self.inf_count, "seconds": self.seconds,
                 "build_options": self.build_options, "samples_per_second": self.samples_per_second,
                 "vertices_per_sample": self.vertices_per_sample, "channels": self.channels, "verdict": self.verdict,
+                "zero_pixel_failures": self.zero_pixel_failures,
                 "tail": self.tail, "calibration": self.calibration, **self.extra}
 
 
@@ -155,7 +164,8 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
         level=level, min_detectable_bias=max(r["mdb"] for r in per),
         pixel_tests=sum(r["tests"] for r in per), pixel_failures=sum(r["fails"] for r in per),
         worst_pixel_z=max(r["worst"] for r in per), nan_count=max(r["nan"] for r in per),
-        inf_count=max(r["inf"] for r in per), seconds=seconds, build_options=list(build_options),
+        inf_count=max(r["inf"] for r in per), zero_pixel_failures=sum(r["zero_fails"] for r in per),
+        seconds=seconds, build_options=list(build_options),
         samples_per_second=sps, vertices_per_sample=vps,
         channels=[{"channel": names[c], **{k: r[k] for k in ("E", "M", "sigma", "z", "p")}}
                   for c, r in zip(chans, per)] if len(chans) > 1 else [],
@@ -198,5 +208,23 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
             nut = None if dof is None else satterthwaite(flat(v), flat(dof), (rnd * np.abs(flat(e)).sum(1)) ** 2, 1)
             tests, fails = k, holm_sidak(p_values(zt, nut), level)
             worst = float(np.max(np.abs(zt)))
-    return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests,
-            "fails": fails, "worst": worst, "nan": nan, "inf": inf}
+    zf = zero_pixel_failures(e, m, v)
+    zt_count = int(np.count_nonzero(np.asarray(e) == 0))
+    return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests + zt_count,
+            "fails": fails + zf, "worst": worst, "nan": nan, "inf": inf, "zero_fails": zf}
+
+
+def zero_pixel_failures(expected, mean, variance_of_mean) -> int:
+    """The exact test of the pixels whose closed form is exactly 0: the number of them holding a nonzero sample.
+    Radiance samples are non-negative, so their mean is 0 only if each is 0; a nonzero mean, or any spread
+    (M2 > 0, which a mean of 0 with samples of both signs would show), is light where the closed form has none.
+    NaN and Inf are the NaN/Inf counts' to report, not this test's.
+
+    >>> zero_pixel_failures(np.array([0.0, 0.0, 1.0]), np.array([0.0, 1e-9, 1.1]), np.zeros(3))
+    1
+    """
+    zero = np.asarray(expected) == 0
+    m, v = np.asarray(mean, np.float64), np.asarray(variance_of_mean, np.float64)
+    with np.errstate(invalid="ignore"):
+        lit = ((m != 0) & np.isfinite(m)) | (v > 0)
+    return int(np.count_nonzero(zero & lit))

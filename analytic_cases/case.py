@@ -31,7 +31,9 @@ and may declare, each with the default `Case` gives it:
   `albedo(μ)` is the renderer's own directional albedo (3 channels), `env` the environment's 3 channels; → (1, N, 3);
 - ``COMPARE_BASE`` ({}) — the parameters every `fredholm compare` row of the case starts from, left out of its
   labels; ``COMPARE_ROWS`` (()) — the parameters of its standard rows; ``COMPARE_STIFF`` (()) — those of its
-  rows under ``--stiff`` (fredholm/compare.py);
+  rows under ``--stiff``; ``COMPARE_NAMED`` (()) — the rows `fredholm compare CASE` runs when the case is named
+  and has no standard row (a probe case, left out of the default camera rows), in place of the one row at its
+  defaults (fredholm/compare.py);
 - ``CHOICE_COMPANIONS`` ({}) — (parameter, choice) → the other parameters that choice needs to be a valid
   scene, for the rows of `fredholm coverage`;
 - ``REPORTED_ONLY`` ({}) — parameter → values whose expected image is by design not the render's closed form
@@ -151,6 +153,7 @@ class Case:
     compare_base = _hook("COMPARE_BASE", {}, dict)
     compare_rows = _hook("COMPARE_ROWS", (), _dicts)
     compare_stiff = _hook("COMPARE_STIFF", (), _dicts)
+    compare_named = _hook("COMPARE_NAMED", (), _dicts)
     choice_companions = _hook("CHOICE_COMPANIONS", {}, dict)
 
     def is_reported_only(self, params: dict) -> bool:

@@ -65,9 +65,9 @@ PARAMETERS = {
     "max_depth": Param(-1, int, "scattering events, -1 = unbounded (the result holds for any >= 1)", -1, 100000),
 }
 
-# compare's rows: the defaults, and the emitter from both sides (one-sided turned away: E = 0 and a dark back; two-
-# sided turned away: E = πLF and L on both sides)
-COMPARE_ROWS = ({}, {"facing": "away", "emitter_probes": True},
+# `fredholm compare form_factors`: the defaults, and the emitter from both sides (one-sided turned away: E = 0 and a
+# dark back; two-sided turned away: E = πLF and L on both sides)
+COMPARE_NAMED = ({}, {"facing": "away", "emitter_probes": True},
                 {"facing": "away", "two_sided": True, "emitter_probes": True})
 
 

@@ -219,8 +219,8 @@ def load_plan(path: str) -> list[Row]:
 def plan(cases: list[str] | None = None, counts: tuple[int, ...] | None = None, stiff: bool = False,
          sets: list[str] | None = None, plan_file: str | None = None) -> list[Row]:
     """The rows: those of --plan and of --set when given (plus the standard rows of CASES named without a
-    --set), else those of CASES (default: the standard cases); a case without a standard row runs at its
-    defaults. --counts replaces every row's series."""
+    --set), else those of CASES (default: the standard cases); a case without a standard row runs its
+    COMPARE_NAMED rows, or at its defaults. --counts replaces every row's series."""
     for c in cases or []:
         _check_case(c, "CASES")
     per = parse_sets(sets)
@@ -262,7 +262,7 @@ def _default_rows(cases, stiff) -> list[Row]:
         sel = [r for r in rows if r.case in cases]
         for c in cases:
             if not any(r.case == c for r in sel):
-                sel.append(_row(c, {}))
+                sel += [_row(c, p) for p in analytic_cases.get(c).compare_named or ({},)]
         rows = sel
     return rows
 

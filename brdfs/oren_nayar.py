@@ -8,7 +8,7 @@ https://mimosa-pudica.net/improved-oren-nayar.html; the original model: Oren & N
 name       default  valid range  meaning
 =========  =======  ===========  =====================================================================
 albedo     0.5      [0, 1] RGB   ρ
-roughness  0.5      [0, 1]       Fujii's σ (0 is Lambert); outside [0, 1] the albedo can exceed ρ
+roughness  0.5      [0, 1] rad   Fujii's σ (0 is Lambert); outside [0, 1] the albedo can exceed ρ
 =========  =======  ===========  =====================================================================
 
 Directional albedo in closed form (derived here; the same result as Portsmouth, Kutz & Hill, "EON: A practical
@@ -26,7 +26,8 @@ import numpy as np
 from . import _params, plans
 
 NAME = "oren_nayar"
-PARAMS = {"roughness": _params.Spec(0.5, 0.0, 1.0, "Oren–Nayar σ")}
+# σ takes the place of the original model's slope-angle deviation: an angle, in radians in the record
+PARAMS = {"roughness": _params.Spec(0.5, 0.0, 1.0, "Oren–Nayar σ", unit="rad")}
 DEPS: tuple[str, ...] = ()
 
 
@@ -38,16 +39,17 @@ def pack(material) -> list[float]:
     return _params.read_all(material, "material", PARAMS)
 
 
-def _AB(sigma):
+def _AB(params):
+    """Fujii's A and B of the record's σ (radians, as packed)."""
+    sigma = params[0]
     A = 1 / (np.pi + (np.pi / 2 - 2 / 3) * sigma)
     return A, sigma * A
 
 
 def eval(albedo, params, wi, wo):
-    sigma = params[0]
     wi, wo = np.asarray(wi, np.float64), np.asarray(wo, np.float64)
     same = wi[..., 2] * wo[..., 2] > 0
-    A, B = _AB(sigma)
+    A, B = _AB(params)
     s = np.sum(wi * wo, -1) - wi[..., 2] * wo[..., 2]
     t = np.where(s > 0, np.maximum(np.abs(wi[..., 2]), np.abs(wo[..., 2])), 1.0)
     v = np.where(same, A + B * s / t, 0.0)
@@ -67,7 +69,7 @@ def G(mu):
 
 
 def albedo(rho, params, mu):
-    A, B = _AB(params[0])
+    A, B = _AB(params)
     e = np.pi * A + B * G(mu)
     return np.asarray(rho, np.float64) * np.asarray(e)[..., None] if np.ndim(e) else np.asarray(rho) * float(e)
 

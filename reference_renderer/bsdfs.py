@@ -19,12 +19,14 @@ anywhere (a test, a user's model). A model's type id is its position in the regi
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from types import ModuleType
 from typing import Any, Callable, Protocol
 
+from . import fields
 from .errors import InputError
 
 ENTRY_POINTS = "fredholm.bsdfs"
@@ -77,6 +79,12 @@ class Model:
 
     def check_params(self, material, path: str) -> None:
         self.check(material, path)
+
+    def param_in(self, name: str, value: float, unit: str) -> float:
+        """A scene's value of the parameter ``name`` (in its declared unit, ``specs[name].unit``) expressed in
+        ``unit``: what an adapter sends a renderer that wants that unit. A ValueError for a unit of another
+        dimension (reference_renderer.fields.convert)."""
+        return fields.convert(value, getattr(self.specs[name], "unit", "1"), unit)
 
 
 _MODELS: dict[str, Model] = {}
@@ -134,6 +142,25 @@ def unregister(name: str) -> None:
     if not _MODELS or next(reversed(_MODELS)) != name:
         raise ValueError(f"{name!r} is not the last registered BSDF")
     del _MODELS[name]
+
+
+@contextmanager
+def twin_replaced(name: str, transform: Callable[[str], str]):
+    """For the duration, the model ``name`` declared by a fresh module built from its twin's source as
+    ``transform`` returns it (a planted bug in the twin: reference_renderer/mutants.py), with the same type id
+    and .cl files; the model as registered afterwards. Whatever reads the registry (pack, the cases' expected
+    values, the oracle check) sees the changed twin."""
+    _load()
+    old = get(name)
+    src = Path(old.twin.__file__).read_text(encoding="utf-8")
+    mod = ModuleType(old.twin.__name__)
+    mod.__file__, mod.__package__ = old.twin.__file__, old.twin.__package__
+    exec(compile(transform(src), old.twin.__file__, "exec"), mod.__dict__)   # noqa: S102 (our own source)
+    _MODELS[name] = _model(mod, old.type_id)
+    try:
+        yield _MODELS[name]
+    finally:
+        _MODELS[name] = old
 
 
 def names() -> tuple[str, ...]:

@@ -150,3 +150,26 @@ def typed_items(x: Any, path: str, kinds: tuple[str, ...]):
         if not isinstance(item, dict) or "type" not in item:
             raise InputError(f"{p}.type", "missing", "give " + ", ".join(kinds[:-1]) + " or " + kinds[-1])
         yield p, item, choice(item["type"], f"{p}.type", kinds)
+
+
+# Units of a model's parameters (brdfs/_params.Spec.unit): name -> (dimension, the value of one unit in the
+# dimension's SI unit). A material record, the kernels and the twins hold every parameter in its SI unit (an
+# angle in radians, a ratio as it is); a scene, a case and an adapter read the declared unit and convert here.
+UNITS = {"1": ("ratio", 1.0), "rad": ("angle", 1.0), "deg": ("angle", math.pi / 180)}
+SI = {"ratio": "1", "angle": "rad"}
+
+
+def si_unit(unit: str) -> str:
+    """The SI unit of ``unit``'s dimension ("rad" for "deg"); a ValueError for a unit not in UNITS."""
+    if unit not in UNITS:
+        raise ValueError(f"unknown unit {unit!r}: use one of {', '.join(UNITS)}")
+    return SI[UNITS[unit][0]]
+
+
+def convert(v: float, unit: str, to: str) -> float:
+    """``v`` in ``unit`` expressed in ``to``; a ValueError for an unknown unit or one of another dimension (an
+    adapter that needs an angle refuses a ratio, never reads it as one)."""
+    si_unit(unit), si_unit(to)
+    if UNITS[unit][0] != UNITS[to][0]:
+        raise ValueError(f"cannot convert {unit!r} ({UNITS[unit][0]}) to {to!r} ({UNITS[to][0]})")
+    return v if unit == to else float(v) * UNITS[unit][1] / UNITS[to][1]

@@ -2,11 +2,18 @@
 
 A statistical check earns its place by failing on these. `render(..., mutant=NAME)` builds the program with the
 change applied (the change must match exactly once, so a refactor that removes the target line is caught).
+
+A mutant with ``twin`` (model, old, new) changes the model's float64 twin as well, the same error made in both
+(`twin_planted`: the registry serves a copy of the twin built from its changed source): every expected value
+taken from the twin moves with the kernel, so only an oracle outside the model (brdfs/oracles) can see it.
 """
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
+
+from . import bsdfs
 
 
 @dataclass(frozen=True)
@@ -18,6 +25,7 @@ class Mutant:
     doc: str
     cases: tuple[str, ...] = ()  # the gate cases that compile and exercise the change (spectral- or
                                  # time-only code); () = all
+    twin: tuple[str, str, str] | None = None   # (model, old, new): the same change in the model's twin
 
 
 # the gate cases that compile spectral code (spectrum.cl, film.cl)
@@ -111,6 +119,12 @@ CATALOGUE = [
            "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",
            "    real mavg = b->p[4] * (real)1.05;\n    if (!(mavg > 0)) return f;",
            "the Kulla–Conty lobe normalised with an E_avg 5 % off", ("bsdf_furnace",)),
+    # the same error in a kernel and in its twin (issue 27): σ taken as degrees by both, so the furnace's
+    # expected value (from the twin) moves with the render; the gate's oracle check (brdfs/oracles) sees it
+    Mutant("oren_nayar_sigma_degrees", "oren_nayar.cl", "real sigma = b->p[0];",
+           "real sigma = b->p[0] * (real)(PI / 180);",
+           "Oren–Nayar σ converted from degrees in the kernel and in its twin alike", ("bsdf_furnace",),
+           twin=("oren_nayar", "    sigma = params[0]\n", "    sigma = params[0] * np.pi / 180\n")),
     # the ray–triangle test (shape_mesh.cl, still and moving meshes alike): the mesh furnace sees a triangle
     # that pokes past the solid's outline or opens a crack into its dark inside (the moving box's mesh row
     # sees them too)
@@ -141,3 +155,22 @@ def apply(file_name: str, text: str, mutant: str | None) -> str:
     if text.count(m.old) != 1:
         raise RuntimeError(f"mutant {m.name}: target not found exactly once in {m.file}")
     return text.replace(m.old, m.new)
+
+
+@contextmanager
+def twin_planted(mutant: str | None):
+    """The mutant's change applied to its model's twin for the duration (nothing for a mutant without ``twin``):
+    the registry (reference_renderer.bsdfs) serves the changed twin to pack, the cases and the oracle check."""
+    m = BY_NAME[mutant] if mutant is not None else None
+    if m is None or m.twin is None:
+        yield
+        return
+    model, old, new = m.twin
+
+    def change(text: str) -> str:
+        if text.count(old) != 1:
+            raise RuntimeError(f"mutant {m.name}: target not found exactly once in the twin of {model}")
+        return text.replace(old, new)
+
+    with bsdfs.twin_replaced(model, change):
+        yield

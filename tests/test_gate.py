@@ -41,6 +41,8 @@ CAUGHT_BY = {
     "tri_shrunk": ("mesh_furnace_depth1", "biased"),
     "tri_shifted": ("mesh_furnace_depth1", "biased"),
     "tri_vertex_offset": ("mesh_furnace_depth1", "biased"),
+    # kernel and twin changed alike: no render can see it against the twin, only the oracles outside the model
+    "oren_nayar_sigma_degrees": ("bsdf_oracles", "disagrees"),
 }
 
 
@@ -55,6 +57,14 @@ def test_gate_catches_mutant(dev, mutant):
     # calibration pools whatever checks run, and the interior sphere's ten (5504 tiles) read S/K ≈ 0.5 or 2 as
     # clearly as the plan's 8456 (docs/statistics.md)
     variance = CAUGHT_BY[mutant][0] == "variance_calibration"
+    if CAUGHT_BY[mutant][0] == "bsdf_oracles":
+        # the deterministic oracle check runs before any render and fails, naming the model; the renders that
+        # would have followed cannot see the mutant (test_twin_mutant_invisible_to_the_furnace, slow)
+        rep = gate.run(seed=11, device=dev, mutant=mutant, cases=list(BY_NAME[mutant].cases), stop_on_fail=True)
+        orc = rep["bsdf_oracles"]
+        assert not rep["passed"] and (orc["name"], orc["verdict"]) == CAUGHT_BY[mutant], (mutant, orc["verdict"])
+        assert orc["failed_models"] == [BY_NAME[mutant].twin[0]] and rep["cases"] == []
+        return
     cases = list(BY_NAME[mutant].cases) or (["interior_sphere"] if variance else None)
     rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=not variance)
     assert not rep["passed"], mutant
@@ -69,6 +79,16 @@ def test_gate_catches_mutant(dev, mutant):
         assert not failed or mutant == "variance_x0.5", (mutant, failed)
         return
     assert failed[:1] == [CAUGHT_BY[mutant]], (mutant, failed[:3])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", [m.name for m in CATALOGUE if m.twin])
+def test_twin_mutant_invisible_to_the_furnace(dev, mutant):
+    """A mutant made alike in a kernel and its twin moves every expected value the gate takes from the twin with
+    the render: every bsdf_furnace row passes with it (35 s), and only the oracle check fails."""
+    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=list(BY_NAME[mutant].cases))
+    assert not rep["passed"] and not rep["bsdf_oracles"]["passed"]
+    assert all(t["passed"] for t in rep["cases"]), [t["name"] for t in rep["cases"] if not t["passed"]]
 
 
 @pytest.mark.parametrize("seed", [100, pytest.param(101, marks=pytest.mark.slow),

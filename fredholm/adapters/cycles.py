@@ -81,6 +81,7 @@ from pathlib import Path
 
 import numpy as np
 
+from reference_renderer import bsdfs
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
@@ -229,7 +230,8 @@ def _multi_ggx(name: str, m: scene_export.MaterialSpec) -> dict:
 def _oren_nayar(name: str, m: scene_export.MaterialSpec) -> dict:
     """Our Oren–Nayar (Fujii's form, σ) as Cycles' Diffuse BSDF with Roughness σ: the same single-scattering
     lobe plus Blender's multiple-scattering lobe, so the expected value is Blender's albedo (cycles_models)."""
-    sigma = float(np.float32(m.params["roughness"]))
+    # Blender's Roughness is Fujii's σ in radians: converted from the declared unit (brdfs/oren_nayar.py PARAMS)
+    sigma = float(np.float32(bsdfs.get("oren_nayar").param_in("roughness", m.params["roughness"], "rad")))
     color = reduce_rgb(m.albedo, "reflectance")
     if sigma < cycles_models.DIFFUSE_ROUGHNESS_MIN:
         return {"node": "diffuse", "color": color.tolist(), "roughness": 0.0,

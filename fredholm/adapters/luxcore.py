@@ -87,6 +87,7 @@ from pathlib import Path
 
 import numpy as np
 
+from reference_renderer import bsdfs
 from reference_renderer.errors import InputError
 from reference_renderer.moments import Moments
 
@@ -197,7 +198,8 @@ def material_spec(name: str, m: se.MaterialSpec) -> dict:
     if m.model == "oren_nayar":
         # LuxCore's roughmatte is the original Oren–Nayar model, ours Fujii's: the same σ, another model, judged
         # by roughmatte's own albedo (luxcore_models)
-        return {"type": "roughmatte", "kd": _rgb(m.albedo, what, "reflectance"), "sigma": float(P["roughness"])}
+        sigma = bsdfs.get("oren_nayar").param_in("roughness", P["roughness"], "rad")   # roughmatte's σ: radians
+        return {"type": "roughmatte", "kd": _rgb(m.albedo, what, "reflectance"), "sigma": sigma}
     if m.model == "rough_dielectric":
         # LuxCore's roughglass: GGX D with α = u, Schlick's separable G, Walter's lobes and its sampling under MIS,
         # judged by its own furnace reading (luxcore_models); the tint on both lobes (kr = kt)

@@ -10,6 +10,8 @@ import json
 import math
 import xml.etree.ElementTree as ET
 
+from brdfs import oracles
+
 from .. import calibration, cluster
 from .. import report_html as H
 from ..brdf_names import result_ids
@@ -64,6 +66,8 @@ def markdown(rep: dict) -> str:
                   f"{f2(r['xy_rgb'])} |" for r in rep["rgb_vs_spectral"]]
     if "variance_calibration" in rep:
         lines += ["", calibration.describe(rep["variance_calibration"], of="check")]
+    if "bsdf_oracles" in rep:
+        lines += ["", oracles.describe(rep["bsdf_oracles"]) + "."]
     if "convergence" in rep:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
@@ -94,6 +98,8 @@ def console(rep: dict) -> str:
               fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
     if "variance_calibration" in rep:
         lines.append(calibration_short(rep["variance_calibration"]))
+    if "bsdf_oracles" in rep:
+        lines.append(oracles.describe(rep["bsdf_oracles"]))
     if "convergence" in rep:
         c = rep["convergence"]
         lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")
@@ -114,9 +120,11 @@ def console(rep: dict) -> str:
 
 
 def junit(rep: dict) -> str:
-    suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)),
+    suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)
+                                                                     + ("bsdf_oracles" in rep)),
                        failures=str(sum(not t["passed"] for t in rep["cases"])
-                                    + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)),
+                                    + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)
+                                    + (0 if rep.get("bsdf_oracles", {"passed": True})["passed"] else 1)),
                        time=f"{rep['seconds'] + rep.get('brdfs', {}).get('seconds', 0.0):.3f}")
     props = ET.SubElement(suite, "properties")
     dev = rep.get("device") or {}
@@ -136,6 +144,12 @@ def junit(rep: dict) -> str:
                            time="0.000")   # computed from the checks' renders: no time of its own
         if not c["passed"]:
             ET.SubElement(tc, "failure", message=calibration.describe(c, of="check"))
+    if "bsdf_oracles" in rep:
+        c = rep["bsdf_oracles"]
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.brdfs", name="bsdf_oracles",
+                           time=f"{c['seconds']:.3f}")
+        if not c["passed"]:
+            ET.SubElement(tc, "failure", message=oracles.describe(c))
     if "convergence" in rep:
         c = rep["convergence"]
         tc = ET.SubElement(suite, "testcase", classname="fredholm.interior_sphere", name="convergence_slope",
@@ -176,6 +190,9 @@ def html(rep: dict, plots: dict[str, bytes] | None = None) -> str:
     if "variance_calibration" in rep:
         c = rep["variance_calibration"]
         items.append(("variance calibration", None, _pass(c["passed"]), calibration_short(c).split(": ", 1)[-1]))
+    if "bsdf_oracles" in rep:
+        c = rep["bsdf_oracles"]
+        items.append(("BSDF oracles", None, _pass(c["passed"]), oracles.describe(c).split(": ", 1)[-1]))
     if "convergence" in rep:
         c = rep["convergence"]
         items.append(("convergence", None, _pass(c["passed"]),

@@ -22,6 +22,8 @@ import time
 import numpy as np
 
 import analytic_cases
+from brdfs import oracles
+from reference_renderer import mutants
 
 from .. import calibration, runner
 from ..runner import Queued
@@ -76,12 +78,24 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
     the mutant tests use it, since they ask only whether the gate fails. ``cluster`` (a fredholm.cluster.Session)
     renders the checks there, all queued at once and judged in plan order: the same bits, verdicts and figures
     (the convergence check and the RGB-vs-spectral rows, small, render here)."""
+    # a mutant of a twin (reference_renderer/mutants.py ``twin``) is planted for the whole run: expected values
+    # and the oracle check read the changed twin, as they would read a twin written with the error
+    with mutants.twin_planted(mutant):
+        return _run(seed, alpha, device, mutant, mode, cases, with_convergence, progress, stop_on_fail, cluster)
+
+
+def _run(seed, alpha, device, mutant, mode, cases, with_convergence, progress, stop_on_fail, cluster) -> dict:
     todo = plan(mode, cases)
     conv = with_convergence and (not cases or CONVERGENCE_CASE in cases)
     # the Šidák split: the checks' tests, the variance calibration, the convergence check
     level = sidak_level(alpha, sum(tests_per_check(c) for c in todo) + 1 + (1 if conv else 0))
     results, dev_info = [], {}
     t0 = time.perf_counter()
+    # the twins against the oracles outside them (brdfs/oracles): deterministic, no share of α; run where the
+    # bsdf_furnace rows, whose expected values are the twins', run
+    orc = oracles.judge() if any(c.case == "bsdf_furnace" for c in todo) else None
+    if orc is not None and stop_on_fail and not orc["passed"]:
+        todo = []
     ad = reference(device, mutant, cluster)
     jobs = [runner.queue(ad, c, seed, HALVES) for c in todo]
     try:
@@ -99,6 +113,9 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
     out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": [x.as_dict() for x in results],
            "variance_calibration": cal, "device": dev_info, "mutant": mutant}
     passed = all(x.passed for x in results) and cal["passed"]
+    if orc is not None:
+        out["bsdf_oracles"] = orc
+        passed = passed and orc["passed"]
     if conv and not (stop_on_fail and not passed):
         cv = convergence(seed, device, mutant)
         out["convergence"] = cv

@@ -87,8 +87,9 @@ def model_parameters() -> dict[str, Param]:
         los = [min(s.choices) if s.choices else s.lo for _, s in declared]
         his = [max(s.choices) if s.choices else s.hi for _, s in declared]
         docs: dict[str, list[str]] = {}
-        for model, spec in declared:
-            docs.setdefault(spec.doc, []).append(model)
+        for model, spec in declared:   # the declared unit with the meaning (brdfs/_params.Spec.unit)
+            unit = getattr(spec, "unit", "1")
+            docs.setdefault(spec.doc + (f", in {unit}" if unit != "1" else ""), []).append(model)
         doc = "; ".join(f"{d} ({', '.join(ms)})" for d, ms in docs.items())
         out[name] = Param(first.kind(first.default), first.kind, doc, first.kind(min(los)), first.kind(max(his)))
     return out
@@ -172,12 +173,14 @@ def scene(**o) -> Scene:
 
 def albedo(p) -> np.ndarray:
     """a(μ_j) in float64 from the model's twin (exact μ of each probe, which sits at y = 0.013), error < 1e-6;
-    cached, since the quadratures take a fraction of a second."""
-    return np.array(_albedo(tuple(sorted((k, v) for k, v in p.items() if k not in ("nee", "L_env")))))
+    cached, since the quadratures take a fraction of a second; keyed by the twin module too, so that a twin the
+    registry serves in its place (a planted mutant: reference_renderer/mutants.py) is evaluated afresh."""
+    twin = bsdfs.get(p["bsdf"], "bsdf").twin
+    return np.array(_albedo(tuple(sorted((k, v) for k, v in p.items() if k not in ("nee", "L_env"))), twin))
 
 
 @functools.lru_cache(maxsize=64)
-def _albedo(items: tuple) -> tuple:
+def _albedo(items: tuple, twin) -> tuple:
     p = dict(items)
     model = bsdfs.get(p["bsdf"])
     m = material(p)

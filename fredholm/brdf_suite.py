@@ -17,7 +17,7 @@ import json
 import time
 from pathlib import Path
 
-from brdfs import mutants as M, suite
+from brdfs import mutants as M, oracles, suite
 from brdfs.plots import write_failure_plots
 from brdfs.probe import Probe
 from brdfs.properties import Result, fresnel_closed_forms
@@ -62,6 +62,7 @@ def results(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALP
     directory for the PNG of each failed χ² test (brdfs/plots.py)."""
     res = [fresnel_closed_forms()]
     models = [m for m in bsdfs.models() if not names or m.name in names]
+    res += oracles.results([m.name for m in models])   # the twins against values outside them (brdfs/oracles)
     steps = sum(len(m.plan.configs) + len(m.plan.extremes) + (m.plan.once is not None) for m in models)
     probes = {}
     with progress.bar(steps, "fredholm brdfs", "config") as bar:

@@ -22,7 +22,7 @@ def test_suite_covers_every_property(suite_results):
     assert props >= {"finite_nonnegative", "reciprocity", "albedo_le_1", "albedo_known", "chi2_sampling",
                      "lobe_probability", "consistency", "D_normalization", "weak_white_furnace",
                      "fresnel_closed_forms", "fresnel_probe", "twin_agreement", "generalized_reciprocity",
-                     "pass_through", "albedo_known_flat"}
+                     "pass_through", "albedo_known_flat", "oracle"}
     assert {r.brdf for r in suite_results} >= {"lambert", "oren_nayar", "phong", "conductor", "dielectric",
                                                "rough_dielectric", "compensated_conductor"}
 

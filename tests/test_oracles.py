@@ -16,7 +16,9 @@ from reference_renderer.scene import Material
 
 
 def test_every_model_has_an_oracle():
-    assert {o.model for o in oracles.ORACLES} >= set(bsdfs.names())
+    from brdfs.registry import MODELS
+
+    assert {o.model for o in oracles.ORACLES} >= {m.NAME for m in MODELS}
 
 
 def test_twins_agree_with_the_oracles():

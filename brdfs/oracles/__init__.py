@@ -201,3 +201,21 @@ def describe(rep: dict) -> str:
     return (f"BSDF oracles: FAIL — the twin of {', '.join(rep['failed_models'])} disagrees with the definition: "
             f"{worst['model']} {worst['params']} at mu = {worst['mu']:g}: a = {worst['twin']:.6g}, reference "
             f"{worst['oracle']:.6g} ± {worst['tolerance']:.1g} ({worst['source']})")
+
+
+def results(models=None) -> list:
+    """The oracle check as the BRDF suite's properties (fredholm brdfs): one deterministic `oracle` result per
+    model that has oracles (p_value None: decided here, outside the suite's Holm–Šidák family), its statistic the
+    largest |a_twin − a_oracle| / tolerance (pass ≤ 1)."""
+    from ..properties import Result
+
+    rep = judge(models)
+    out = []
+    for name in dict.fromkeys(r["model"] for r in rep["rows"]):
+        rows = [r for r in rep["rows"] if r["model"] == name]
+        worst = max(rows, key=lambda r: abs(r["diff"]) / r["tolerance"] if np.isfinite(r["diff"]) else np.inf)
+        stat = abs(worst["diff"]) / worst["tolerance"]
+        out.append(Result(name, {}, "oracle", all(r["passed"] for r in rows), float(stat),
+                          worst=f"{worst['params']} at mu = {worst['mu']:g}: twin {worst['twin']:.10g}, reference "
+                                f"{worst['oracle']:.10g} ({worst['source']})", detail={"oracles": len(rows)}))
+    return out

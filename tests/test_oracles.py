@@ -88,3 +88,20 @@ def test_unit_declared_once(monkeypatch):
         fields.convert(1.0, "1", "rad")
     assert fields.convert(180.0, "deg", "rad") == pytest.approx(math.pi)
     assert np.isclose(fields.convert(math.pi, "rad", "deg"), 180.0)
+
+
+@pytest.mark.parametrize("model, old, new", [
+    ("phong", "low = (n + 2) / np.pi", "low = (n + 1) / np.pi"),                     # normalisation of the lobe
+    ("dielectric", "(F + (1 - F) / eta ** 2)", "(F + (1 - F))"),                     # the radiance scaling
+    ("oren_nayar", "    sigma = params[0]\n", "    sigma = params[0] * np.pi / 180\n"),   # σ from degrees
+])
+def test_oracles_see_a_changed_twin(model, old, new):
+    """A twin's error of the kinds the oracles stand for, planted as a change of its source: the oracle check
+    fails on that model alone."""
+    def change(text):
+        assert text.count(old) == 1
+        return text.replace(old, new)
+
+    with bsdfs.twin_replaced(model, change):
+        rep = oracles.judge([model])
+    assert not rep["passed"] and rep["failed_models"] == [model]

@@ -38,11 +38,12 @@ Closed forms (computed here at import, in float64, rounding error < 1e-15):
 * The rough dielectric at η = 1 is no interface: every ray passes, a(μ) = 1.
 
 Frozen from an independent computation (brdfs/oracles/derive.py, `python -m brdfs.oracles.derive`): the
-directional albedos of Oren–Nayar (σ = 0.5, 1 rad), normalized Phong (n = 20) and a GGX conductor (α = 0.5,
-n = 0.2, k = 3) at μ where no closed form exists, by a Gauss–Legendre product rule over ω_i of the published
+directional albedos of Oren–Nayar (σ = 0.5, 1 rad), normalized Phong (n = 20), a GGX conductor (α = 0.5,
+n = 0.2, k = 3), a Beckmann one (α = 0.3) and the GGX rough dielectric from outside (α = 0.5, η = 1.5: reflection
+plus refraction) at μ where no closed form exists, by a Gauss–Legendre product rule over ω_i of the published
 definitions written out again there; error bound 10× the difference between N = 200 and N = 400 nodes per piece
-and axis, floored at 1e-12 and rounded up to a power of ten: 1e-11 for every value frozen (the differences
-measured are below 1.1e-13). The twins agree with them to within 1e-13.
+and axis, floored at 1e-12 and rounded up to a power of ten: 1e-11 for every value but the rough dielectric at
+μ = 0.5 (1e-7). The twins agree with them to within 1e-13 (the rough dielectric at μ = 0.5: 5e-9).
 """
 
 from __future__ import annotations
@@ -126,6 +127,10 @@ ORACLES = [
            twin_error=MF_ERR),
     Oracle("conductor", {"alpha": 0.5, "distribution": 0, **METAL}, 1.0, 0.6349660094193208, 1e-11, QUAD,
            twin_error=MF_ERR),
+    Oracle("conductor", {"alpha": 0.3, "distribution": 1, **METAL}, 0.4, 0.8339865946375123, 1e-11, QUAD,
+           twin_error=MF_ERR),
+    Oracle("conductor", {"alpha": 0.3, "distribution": 1, **METAL}, 1.0, 0.9230375140254327, 1e-11, QUAD,
+           twin_error=MF_ERR),
     Oracle("conductor", {"alpha": 1e-4, "distribution": 0, **METAL}, 1.0, _R0(0.2, 3.0), SMOOTH,
            "smooth limit of GGX: R₀ = ((n−1)²+k²)/((n+1)²+k²)", twin_error=MF_ERR),
     Oracle("conductor", {"alpha": 1e-4, "distribution": 1, "eta": 1.5, "k": 0.0}, 1.0, _R0(1.5), SMOOTH,
@@ -147,6 +152,9 @@ ORACLES = [
            "smooth limit: R₀ + (1 − R₀)/η²", twin_error=MF_ERR),
     Oracle("rough_dielectric", {"alpha": 1e-3, "eta": ETA}, -1.0, _R0(ETA) + (1 - _R0(ETA)) * ETA ** 2,
            SMOOTH, "smooth limit from inside: R₀ + (1 − R₀)η²", twin_error=MF_ERR),
+    Oracle("rough_dielectric", {"alpha": 0.5, "eta": ETA}, 0.5, 0.421133535159276, 1e-7, QUAD, twin_error=MF_ERR),
+    Oracle("rough_dielectric", {"alpha": 0.5, "eta": ETA}, 1.0, 0.44592219277550604, 1e-11, QUAD,
+           twin_error=MF_ERR),
     Oracle("rough_dielectric", {"alpha": 0.3, "eta": 1.0}, 0.6, 1.0, 1e-15, "η = 1: no interface"),
     Oracle("compensated_conductor", {"alpha": 1.0, "eta": 0.0, "k": 0.0}, 1.0, 1.0, 1e-15,
            "Kulla & Conty 2017 with F ≡ 1: E + (1 − E) = 1", twin_error=2e-3),

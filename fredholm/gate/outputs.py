@@ -120,11 +120,9 @@ def console(rep: dict) -> str:
 
 
 def junit(rep: dict) -> str:
-    suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)
-                                                                     + ("bsdf_oracles" in rep)),
+    suite = ET.Element("testsuite", name="fredholm.check", tests=str(len(rep["cases"]) + ("convergence" in rep)),
                        failures=str(sum(not t["passed"] for t in rep["cases"])
-                                    + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)
-                                    + (0 if rep.get("bsdf_oracles", {"passed": True})["passed"] else 1)),
+                                    + (0 if rep.get("convergence", {"passed": True})["passed"] else 1)),
                        time=f"{rep['seconds'] + rep.get('brdfs', {}).get('seconds', 0.0):.3f}")
     props = ET.SubElement(suite, "properties")
     dev = rep.get("device") or {}

@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -84,8 +84,9 @@ class Oracle:
     bound: float          # the oracle's own error bound
     source: str
     rho: float = 1.0
-    twin_error: float = 1e-9   # the twin's stated error at this point (its quadrature or table bound)
-    extra: dict = field(default_factory=dict)
+    # the twin's stated error at this point: its quadrature or table bound; by default 1e-9, far above the
+    # float64 rounding of a twin in closed form (1e-15) and Phong's stated quadrature error (1e-12)
+    twin_error: float = 1e-9
 
 
 def _R0(n, k=0.0):

@@ -1,6 +1,7 @@
 """The frozen oracle values of brdfs/oracles (the entries of `ORACLES` whose source is this script), computed
-here by a method that shares nothing with the models' twins: a float64 Gauss–Legendre product rule over the directions ω_i of the hemisphere, of each model's
-definition as published, written out again here (no import of brdfs' models or of brdfs/microfacet.py).
+here by a method that shares nothing with the models' twins: a float64 Gauss–Legendre product rule over the
+directions ω_i of the hemisphere, of each model's definition as published, written out again here (no import of
+brdfs' models or of brdfs/microfacet.py).
 
 The twins integrate differently: Oren–Nayar in closed form, Phong in a frame around the mirror direction with a
 closed-form azimuth, the microfacet models over microfacet normals with the visible-normal density. This rule

@@ -1,7 +1,8 @@
 """A catalogue of planted BSDF bugs: each a one-line textual variant of a real model's `.cl` source, applied to
 the probe's program (never to the tracer's files), with the property meant to catch it.
 
-`transforms(m)` gives the probe transform; the harness's `fredholm.brdf_suite.caught(m, seed)` runs the model's
+`transforms(m)` gives the probe transform (and `twin_transform(m)` the twin's, for a mutant made alike in both);
+the harness's `fredholm.brdf_suite.caught(m, seed)` runs the model's
 suite on the mutant and returns the failing properties. tests/test_brdf_mutants.py asserts that each mutant is
 caught by its property.
 """
@@ -21,6 +22,7 @@ class Mutant:
     catches: tuple[str, ...]      # properties meant to catch it (any one suffices)
     params: dict
     width: float | None = None
+    twin: tuple[str, str] | None = None   # (old, new): the same change in the model's twin (reference_renderer.bsdfs)
 
 
 CATALOGUE = [
@@ -65,6 +67,11 @@ CATALOGUE = [
            {"alpha": 0.3, "eta": 1.5}, 24),
     # Kulla–Conty: the compensation lobe normalised with an E_avg 5 % off (M_avg·1.05), and the mixture pdf
     # without the (1 − q) of the single-scattering lobe
+    # the same error in the kernel and in its twin: every property that compares the two passes, the oracle
+    # outside the model (brdfs/oracles) does not
+    Mutant("sigma_from_degrees", "oren_nayar", "oren_nayar.cl", "real sigma = b->p[0];",
+           "real sigma = b->p[0] * (real)(PI / 180);", ("oracle",), {"roughness": 1.0},
+           twin=("    sigma = params[0]\n", "    sigma = params[0] * np.pi / 180\n")),
     Mutant("compensation_wrong_Eavg", "compensated_conductor", "compensated_conductor.cl",
            "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",
            "    real mavg = b->p[4] * (real)1.05;\n    if (!(mavg > 0)) return f;", ("albedo_known_flat",),
@@ -74,6 +81,19 @@ CATALOGUE = [
            ("chi2_sampling",), {"alpha": 1.0, "eta": 0.0, "k": 0.0}),
 ]
 BY_NAME = {m.name: m for m in CATALOGUE}
+
+
+def twin_transform(m: Mutant):
+    """The change of the model's twin source (for reference_renderer.bsdfs.twin_replaced), or None."""
+    if m.twin is None:
+        return None
+    old, new = m.twin
+
+    def f(text):
+        if text.count(old) != 1:
+            raise ValueError(f"mutant {m.name}: {old!r} not exactly once in the twin of {m.model}")
+        return text.replace(old, new)
+    return f
 
 
 def transforms(m: Mutant) -> dict:

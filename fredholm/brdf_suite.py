@@ -13,6 +13,7 @@ of the result). The command prints one row per model × property; exit 0 when al
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from pathlib import Path
@@ -91,10 +92,14 @@ def results(names=None, *, quick=True, seed=0, transforms=None, alpha=FAMILY_ALP
 
 
 def mutant_results(m: M.Mutant, seed: int = 0, quick: bool = True, mutated: bool = True) -> list[Result]:
-    """The decided suite of the mutant's model at the mutant's configuration, the bug planted (or not)."""
+    """The decided suite of the mutant's model at the mutant's configuration, and its oracles, the bug planted
+    (or not; a mutant with ``twin`` in the twin as well, for the duration)."""
     tr = M.transforms(m) if mutated else None
-    p, p64 = Probe(m.model, "f32", transforms=tr), Probe(m.model, "f64", transforms=tr)
-    return decide(suite.model_results(m.model, m.params, m.width, quick=quick, seed=seed, probe=p, probe64=p64))
+    twin = M.twin_transform(m) if mutated else None
+    with bsdfs.twin_replaced(m.model, twin) if twin else contextlib.nullcontext():
+        p, p64 = Probe(m.model, "f32", transforms=tr), Probe(m.model, "f64", transforms=tr)
+        res = suite.model_results(m.model, m.params, m.width, quick=quick, seed=seed, probe=p, probe64=p64)
+        return decide(res + oracles.results([m.model]))
 
 
 def caught(m: M.Mutant, seed: int = 0, quick: bool = True) -> set[str]:

@@ -6,7 +6,10 @@ from brdfs import mutants
 from fredholm import brdf_suite
 
 
-@pytest.mark.parametrize("m", mutants.CATALOGUE, ids=lambda m: m.name)
+# a mutant made alike in the twin is caught by the deterministic oracle alone (tests/test_oracles.py shows that
+# in the default run): its probe run is slow-only
+@pytest.mark.parametrize("m", [pytest.param(m, marks=pytest.mark.slow) if m.twin else m for m in mutants.CATALOGUE],
+                         ids=lambda m: m.name)
 def test_mutant_is_caught(dev, m):
     caught = brdf_suite.caught(m, seed=0)
     assert caught & set(m.catches), (m.name, sorted(caught))

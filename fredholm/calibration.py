@@ -44,7 +44,7 @@ import math
 import numpy as np
 from scipy import stats
 
-from .stats import p_value, z_test
+from .stats import Z_POWER, p_value, sidak_level, z_critical, z_test
 
 
 CAL_TILE_SAMPLES = 4096   # samples per half in a calibration tile, at least
@@ -78,7 +78,21 @@ def halves(ma, mb, channel: int) -> dict:
     spp = int(min(ma.n.max(), mb.n.max())) if ma.n.size else 0
     d = tiles(ma.mean[..., channel], spp) - tiles(mb.mean[..., channel], spp)
     v = tiles(ma.variance_of_mean[..., channel], spp) + tiles(mb.variance_of_mean[..., channel], spp)
-    return {"method": "halves", **chi2_term(d * d, v)}
+    return {"method": "halves", **chi2_term(d * d, v), "pixels": pixel_sums(ma, mb, channel)}
+
+
+def pixel_sums(ma, mb, channel: int) -> dict:
+    """The sums one check gives its sample-count class (`by_class`): per pixel i, q_i = (a_i − b_i)² of its half
+    means and v_i = u_i + w_i of their variances; Q = Σ q, V = Σ v and the second moments Σ q², Σ q v, Σ v² of the
+    delta-method standard error. ``n`` is the half's sample count, the class. Deterministic pixels (v = q = 0)
+    are left out."""
+    n = int(min(ma.n.max(), mb.n.max())) if ma.n.size else 0
+    q = ((ma.mean[..., channel] - mb.mean[..., channel]) ** 2).astype(np.float64).ravel()
+    v = (ma.variance_of_mean[..., channel] + mb.variance_of_mean[..., channel]).astype(np.float64).ravel()
+    keep = (v > 0) | (q > 0)
+    q, v = q[keep], v[keep]
+    return {"n": n, "pixels": int(q.size), "Q": float(q.sum()), "V": float(v.sum()), "QQ": float(np.sum(q * q)),
+            "QV": float(np.sum(q * v)), "VV": float(np.sum(v * v))}
 
 
 MIN_PIXELS = 64        # pixels a residual-spread term needs
@@ -177,3 +191,59 @@ def describe(c: dict, spp: list[int] | tuple[int, ...] = (), of: str = "row") ->
     w = c.get("worst") or {}
     worst = f"; furthest {of} {w['check']} (ratio {w['ratio']:.4g})" if w.get("check") else ""
     return f"{head}: FAIL, {miscalibration_flag(c)}: {what}{worst}"
+
+
+# --- sample-count classes ---------------------------------------------------------------------------------------
+#
+# The pooled χ² above is dominated by the many-sample checks, whose tiles are most of K, and its statistic
+# E[z_t²] = E[d²/v] is not exactly 1 where v is noisy: for a tile's v with relative variance c², E[d²/v] ≈ 1 + c²
+# (less a covariance term), and c² grows with the samples' kurtosis over the tile's pixels' few samples (the closed
+# box at 16 spp reads S/K ≈ 1.1 on correct code). A variance off by n/(n − 1) at small n — M2/n written for
+# M2/(n − 1) — hides there. The class test therefore judges each sample-count class (the checks whose halves
+# have n samples per pixel) by a ratio of sums over pixels,
+#
+#     R_n = Σ_i q_i / Σ_i v_i,   q_i = (a_i − b_i)²,   v_i = u_i + w_i,
+#
+# whose expectation is 1 up to O(1/N) for calibrated variances whatever the sample law, because E[q_i] =
+# Var a_i + Var b_i = E[v_i] exactly (s² is unbiased): no kurtosis correction is needed, only its standard error,
+# which the delta method takes from the same terms: se²(R) = Σ (q_i − R v_i)² / (Σ v_i)² (the kurtosis enters
+# through the spread of q_i). z = (R − 1)/se is normal for many pixels; the test is two-sided. M2/n reads
+# R = n/(n − 1) exactly (8/7 at 8 samples a half, a 16-spp check), variances k times off 1/k or k.
+
+def by_class(per_check: list[dict | None], level: float) -> dict:
+    """The class test over the checks' halves terms: one family of the run's Šidák split (``level``), split
+    again by Šidák over the classes it judges. Per class: its checks, pixels, R, se, z, p, the ratio it resolves
+    with probability 0.9 (`resolves`, 1 + (z_crit + z_0.9)·se) and its verdict."""
+    groups: dict[int, list[dict]] = {}
+    for t in per_check:
+        px = (t or {}).get("pixels")
+        if px and px["pixels"] >= MIN_PIXELS and px["n"] >= 2:
+            groups.setdefault(px["n"], []).append({**px, "check": t.get("check")})
+    each = sidak_level(level, len(groups)) if groups else level
+    zc = z_critical(each)
+    out = []
+    for n in sorted(groups):
+        g = groups[n]
+        Q, V = sum(x["Q"] for x in g), sum(x["V"] for x in g)
+        QQ, QV, VV = (sum(x[k] for x in g) for k in ("QQ", "QV", "VV"))
+        N = sum(x["pixels"] for x in g)
+        if not all(math.isfinite(x) for x in (Q, V, QQ, QV, VV)) or V <= 0:
+            R, se, z = math.inf, 0.0, math.inf
+        else:
+            R = Q / V
+            se = math.sqrt(max(QQ - 2 * R * QV + R * R * VV, 0.0)) / V
+            z = (R - 1) / se if se > 0 else (0.0 if R == 1 else math.copysign(math.inf, R - 1))
+        p = p_value(z)
+        out.append({"n": n, "spp": 2 * n, "checks": [x["check"] for x in g], "pixels": N, "ratio": R, "stderr": se,
+                    "z": z, "p_value": p, "level": each, "passed": bool(p >= each),
+                    "resolves": 1 + (zc + Z_POWER) * se, "m2_over_n": n / (n - 1)})
+    return {"name": "variance_calibration_by_count", "level": level, "classes": out,
+            "passed": all(c["passed"] for c in out)}
+
+
+def class_short(c: dict) -> str:
+    """One line on one sample-count class."""
+    verdict = "pass" if c["passed"] else "FAIL (variances miscalibrated)"
+    return (f"{c['spp']} spp ({c['n']} a half): R {c['ratio']:.4f} ± {c['stderr']:.4f} over {c['pixels']} pixels of "
+            f"{len(c['checks'])} check{'s' if len(c['checks']) != 1 else ''}, z {c['z']:+.2f}, resolves "
+            f"{c['resolves']:.3g} (M2/n: {c['m2_over_n']:.4g}): {verdict}")

@@ -59,6 +59,15 @@ CATALOGUE = [
     Mutant("variance_x0.5", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
            "out_s2[NCH * pix + c] = (S2[a] + S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) / 2;",
            "per-pixel M2 halved: every z √2 too large"),
+    # M2/n in the moments fold: each launch's M2 = S2 − S1²/n (formed on the host) becomes M2 (n − 1)/n, as if
+    # the launch's s² were M2/n; the launches' merge is untouched (at 16 spp the box's launches hold 4 samples,
+    # so its variances read 0.79×). No mean moves, and the pooled calibration, dominated by many-sample checks
+    # where n/(n − 1) ≈ 1, does not resolve it: the variance calibration's sample-count classes do
+    Mutant("variance_m2_over_n", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
+           "out_s2[NCH * pix + c] = S2[a] - (S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) "
+           "/ max((acc_t)n[a], (acc_t)1);",
+           "each launch's variance M2/n instead of M2/(n − 1): variances too small by up to (n − 1)/n",
+           ("closed_box",)),
     # unbiased but heavy-tailed: survivors of q = min(0.95, max β) are reweighted by 1/q, so β grows as
     # (ρ/0.95)^k where ρ > 0.95 and the weight's tail index falls below 2 (infinite variance)
     Mutant("roulette_capped", "integrator.cl", "real q = fmin((real)1, spec_max(ps->beta));",
@@ -81,6 +90,13 @@ CATALOGUE = [
     Mutant("hero_not_rotated", "spectrum.cl", "wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75)",
            "u + (real)0.25, u + (real)0.5, u + (real)0.75",
            "hero offsets not wrapped into the range: wavelengths beyond 830 nm", SPECTRAL_CASES),
+    # unbiased, less efficient: offsets j/3 put the last companion on the hero (u + 1 wraps to u), so only three
+    # distinct wavelengths of four are stratified; no mean moves, the spectral checks' σ grows (efficiency check)
+    Mutant("hero_offsets_thirds", "spectrum.cl",
+           "wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75)",
+           "wrap_unit(u + (real)1 / 3), wrap_unit(u + (real)2 / 3), wrap_unit(u + (real)1)",
+           "hero offsets j/3 instead of j/4: the last companion equals the hero, the stratification lost",
+           SPECTRAL_CASES),
     Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return (spec)(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
                   spectrum_eval1(s, lam.w));""",
            """    return (spec)((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)

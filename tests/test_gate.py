@@ -8,7 +8,9 @@ from reference_renderer.mutants import BY_NAME, CATALOGUE
 
 # The check that catches each mutant first (the plan's order, stop_on_fail) and the verdict it gives. The
 # variance mutants move no mean, so no check fails: the run's variance calibration catches them; capped roulette
-# is unbiased, and its first catch is a heavy tail, not a bias.
+# is unbiased, and its first catch is a heavy tail, not a bias. M2/n moves no mean either and is caught by the
+# calibration's sample-count classes; hero offsets j/3 are unbiased and caught by the efficiency family (the
+# check with the largest σ/σ_base named).
 CAUGHT_BY = {
     "albedo_1pct_high": ("sphere_rho0.5_rr", "biased"),
     "rr_no_reweight": ("sphere_rho0.5_rr", "biased"),
@@ -23,6 +25,8 @@ CAUGHT_BY = {
     "nan_pdf": ("sphere_rho0.5_rr", "non-finite"),
     "variance_x2": ("variance_calibration", "miscalibrated"),
     "variance_x0.5": ("variance_calibration", "miscalibrated"),
+    "variance_m2_over_n": ("variance_calibration_by_count", "miscalibrated"),
+    "hero_offsets_thirds": ("efficiency", "spectral_step_D65_depth2"),
     "roulette_capped": ("sphere_rho0.99_stiff", "heavy-tailed"),
     "depth_off_by_one": ("sphere_rho0.7_depth3_nee", "biased"),
     "colour_records_bgr": ("sphere_rgb_nee_rr", "biased"),
@@ -54,11 +58,27 @@ def test_gate_catches_mutant(dev, mutant):
     # A variance mutant moves no mean, so no check fails and the whole plan would run to its end: the
     # calibration pools whatever checks run, and the interior sphere's ten (5504 tiles) read S/K ≈ 0.5 or 2 as
     # clearly as the plan's 8456 (docs/statistics.md)
-    variance = CAUGHT_BY[mutant][0] == "variance_calibration"
+    catcher = CAUGHT_BY[mutant][0]
+    variance = catcher == "variance_calibration"
     cases = list(BY_NAME[mutant].cases) or (["interior_sphere"] if variance else None)
-    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=not variance)
+    whole = catcher in ("variance_calibration", "variance_calibration_by_count", "efficiency")
+    rep = gate.run(seed=11, device=dev, mutant=mutant, cases=cases, stop_on_fail=not whole,
+                   with_convergence=not whole)
     assert not rep["passed"], mutant
     failed = [(t["name"], t["verdict"]) for t in rep["cases"] if not t["passed"]]
+    if catcher == "variance_calibration_by_count":
+        # each launch's variance M2/n: the 16-spp class (8 samples a half, launches of 4) reads R ≈ 1.27, the
+        # pooled χ² is not needed to see it
+        bad = [c for c in rep["variance_calibration_by_count"]["classes"] if not c["passed"]]
+        assert [c["spp"] for c in bad] == [16] and 1.14 < bad[0]["ratio"] < 1.4, bad
+        return
+    if catcher == "efficiency":
+        # unbiased: no check reads biased; the efficiency family names the regressed checks, the worst first
+        eff = rep["efficiency"]
+        assert not failed and not eff["passed"] and eff["regressed"][0] == CAUGHT_BY[mutant][1], (failed, eff)
+        worst = next(x for x in eff["checks"] if x["check"] == eff["regressed"][0])
+        assert worst["verdict"] == f"efficiency regressed ×{worst['ratio']:.2g}" and worst["ratio"] > 1.25
+        return
     if variance:
         # the calibration rejects with the ratio the mutant sets (S/K ≈ ½ for M2 doubled, ≈ 2 for M2 halved) over
         # every check; doubled variances shrink each z by √2, so no check may fail, while halved ones inflate it

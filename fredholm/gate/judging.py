@@ -64,6 +64,7 @@ class Result:
     extra: dict = field(default_factory=dict)      # delta_e, delta_e_bound (colorchecker)
     tail: dict | None = None         # tail index of the samples (fredholm.tails), where the renderer counts them
     calibration: dict | None = None  # this check's variance-calibration term (fredholm.calibration)
+    efficiency: dict | None = None   # per-sample σ of the calibration channel (fredholm.gate.efficiency)
 
     @property
     def verdict(self) -> str:
@@ -94,7 +95,7 @@ class Result:
                 "nan_count": self.nan_count, "inf_count": self.inf_count, "seconds": self.seconds,
                 "build_options": self.build_options, "samples_per_second": self.samples_per_second,
                 "vertices_per_sample": self.vertices_per_sample, "channels": self.channels, "verdict": self.verdict,
-                "tail": self.tail, "calibration": self.calibration, **self.extra}
+                "tail": self.tail, "calibration": self.calibration, "efficiency": self.efficiency, **self.extra}
 
 
 def judged_channels(case: str, params: dict | None = None) -> tuple[int, ...]:
@@ -150,6 +151,10 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
         cal = None
     if cal is not None:
         cal["check"] = check.label
+    # the per-sample σ of channel cc, noise only (no rounding floor): σ of the image mean × √(finite samples)
+    pc = per[chans.index(cc)]
+    samples = int(moments.n[..., cc].sum())
+    eff = {"channel": names[cc], "samples": samples, "sigma": pc["se_noise"] * math.sqrt(samples)}
     return Result(
         check=check, expected_mean=w["E"], measured_mean=w["M"], stderr=w["sigma"], z=w["z"], p_value=w["p"],
         level=level, min_detectable_bias=max(r["mdb"] for r in per),
@@ -159,7 +164,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
         samples_per_second=sps, vertices_per_sample=vps,
         channels=[{"channel": names[c], **{k: r[k] for k in ("E", "M", "sigma", "z", "p")}}
                   for c, r in zip(chans, per)] if len(chans) > 1 else [],
-        extra=extra, tail=tails.tail_index(tail) if tail is not None else None, calibration=cal)
+        extra=extra, tail=tails.tail_index(tail) if tail is not None else None, calibration=cal, efficiency=eff)
 
 
 def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool, dof=None) -> dict:
@@ -198,5 +203,5 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
             nut = None if dof is None else satterthwaite(flat(v), flat(dof), (rnd * np.abs(flat(e)).sum(1)) ** 2, 1)
             tests, fails = k, holm_sidak(p_values(zt, nut), level)
             worst = float(np.max(np.abs(zt)))
-    return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests,
+    return {"E": E, "M": M, "sigma": sigma, "se_noise": se, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests,
             "fails": fails, "worst": worst, "nan": nan, "inf": inf}

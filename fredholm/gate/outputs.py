@@ -11,6 +11,7 @@ import math
 import xml.etree.ElementTree as ET
 
 from .. import calibration, cluster
+from . import efficiency
 from .. import report_html as H
 from ..brdf_names import result_ids
 from ..report_text import params_text
@@ -30,9 +31,20 @@ def calibration_short(c: dict) -> str:
             f"z {c['z']:+.2f}, p {c['p_value']:.2g}: {'pass' if c['passed'] else 'FAIL (variances miscalibrated)'}")
 
 
+def by_count_lines(rep: dict, all_classes: bool = False) -> list[str]:
+    """The sample-count classes of the variance calibration (fredholm.calibration.by_class): a head line, then
+    the failing classes (every class with ``all_classes``)."""
+    c = rep.get("variance_calibration_by_count")
+    if not c or not c["classes"]:
+        return []
+    show = [x for x in c["classes"] if all_classes or not x["passed"]]
+    return ([f"variance calibration by sample count: {len(c['classes'])} classes: "
+             f"{'pass' if c['passed'] else 'FAIL'}"] + [calibration.class_short(x) for x in show])
+
+
 def markdown(rep: dict) -> str:
     n_tests = (sum(2 * max(1, len(t.get("channels", []))) for t in rep["cases"]) + ("convergence" in rep)
-               + ("variance_calibration" in rep))
+               + ("variance_calibration" in rep) + ("variance_calibration_by_count" in rep) + ("efficiency" in rep))
     lines = ["# fredholm check", "",
              f"Mode {rep['mode']}; family-wise false-alarm budget α = {rep['alpha']:g} over "
              f"{n_tests} tests (Šidák level {rep['level_per_test']:.2g} "
@@ -64,6 +76,11 @@ def markdown(rep: dict) -> str:
                   f"{f2(r['xy_rgb'])} |" for r in rep["rgb_vs_spectral"]]
     if "variance_calibration" in rep:
         lines += ["", calibration.describe(rep["variance_calibration"], of="check")]
+    if rep.get("variance_calibration_by_count"):
+        lines += ["", "Variance calibration by sample count (ratio of sums over pixels, 1 when calibrated):", ""]
+        lines += [f"- {x}" for x in by_count_lines(rep, all_classes=True)[1:]]
+    if "efficiency" in rep:
+        lines += ["", efficiency.short(rep["efficiency"]) + "."]
     if "convergence" in rep:
         c = rep["convergence"]
         lines += ["", f"Convergence: log RMSE against log N over N = {c['counts']}: slope {c['slope']:+.3f} "
@@ -94,6 +111,9 @@ def console(rep: dict) -> str:
               fmt(tuple("-" * x for x in w))] + [fmt(r) for r in rows]
     if "variance_calibration" in rep:
         lines.append(calibration_short(rep["variance_calibration"]))
+    lines += by_count_lines(rep)
+    if "efficiency" in rep:
+        lines.append(efficiency.short(rep["efficiency"]))
     if "convergence" in rep:
         c = rep["convergence"]
         lines.append(f"convergence slope {c['slope']:+.3f} (pass in [-0.6, -0.4]): {'pass' if c['passed'] else 'FAIL'}")
@@ -136,6 +156,16 @@ def junit(rep: dict) -> str:
                            time="0.000")   # computed from the checks' renders: no time of its own
         if not c["passed"]:
             ET.SubElement(tc, "failure", message=calibration.describe(c, of="check"))
+    if "variance_calibration_by_count" in rep:
+        c = rep["variance_calibration_by_count"]
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="variance_calibration_by_count",
+                           time="0.000")
+        if not c["passed"]:
+            ET.SubElement(tc, "failure", message="; ".join(by_count_lines(rep)[1:]))
+    if "efficiency" in rep:
+        tc = ET.SubElement(suite, "testcase", classname="fredholm.statistics", name="efficiency", time="0.000")
+        if not rep["efficiency"]["passed"]:
+            ET.SubElement(tc, "failure", message=efficiency.short(rep["efficiency"]))
     if "convergence" in rep:
         c = rep["convergence"]
         tc = ET.SubElement(suite, "testcase", classname="fredholm.interior_sphere", name="convergence_slope",
@@ -176,6 +206,12 @@ def html(rep: dict, plots: dict[str, bytes] | None = None) -> str:
     if "variance_calibration" in rep:
         c = rep["variance_calibration"]
         items.append(("variance calibration", None, _pass(c["passed"]), calibration_short(c).split(": ", 1)[-1]))
+    if rep.get("variance_calibration_by_count"):
+        items.append(("variance calibration by sample count", None,
+                      _pass(rep["variance_calibration_by_count"]["passed"]), " ".join(by_count_lines(rep)[1:])))
+    if "efficiency" in rep:
+        items.append(("efficiency", None, _pass(rep["efficiency"]["passed"]),
+                      efficiency.short(rep["efficiency"]).split(": ", 1)[-1]))
     if "convergence" in rep:
         c = rep["convergence"]
         items.append(("convergence", None, _pass(c["passed"]),

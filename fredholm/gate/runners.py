@@ -26,7 +26,7 @@ import analytic_cases
 from .. import calibration, runner
 from ..runner import Queued
 from ..stats import sidak_level
-from . import checks
+from . import checks, efficiency
 from .checks import Check, plan
 from .judging import Result, tests_per_check
 
@@ -78,8 +78,9 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
     (the convergence check and the RGB-vs-spectral rows, small, render here)."""
     todo = plan(mode, cases)
     conv = with_convergence and (not cases or CONVERGENCE_CASE in cases)
-    # the Šidák split: the checks' tests, the variance calibration, the convergence check
-    level = sidak_level(alpha, sum(tests_per_check(c) for c in todo) + 1 + (1 if conv else 0))
+    # the Šidák split: the checks' tests, the variance calibration, its sample-count classes (one family), the
+    # efficiency family and the convergence check
+    level = sidak_level(alpha, sum(tests_per_check(c) for c in todo) + 3 + (1 if conv else 0))
     results, dev_info = [], {}
     t0 = time.perf_counter()
     ad = reference(device, mutant, cluster)
@@ -96,9 +97,13 @@ def run(seed: int = 1, alpha: float = 1e-3, device=None, mutant: str | None = No
         for job in jobs[len(results):]:
             job.cancel()
     cal = calibration.pooled([x.calibration for x in results], level)
-    out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": [x.as_dict() for x in results],
-           "variance_calibration": cal, "device": dev_info, "mutant": mutant}
-    passed = all(x.passed for x in results) and cal["passed"]
+    byn = calibration.by_class([x.calibration for x in results], level)
+    cases_out = [x.as_dict() for x in results]
+    eff = efficiency.judge(cases_out, level)
+    out = {"alpha": alpha, "mode": mode, "level_per_test": level, "seed": seed, "cases": cases_out,
+           "variance_calibration": cal, "variance_calibration_by_count": byn, "efficiency": eff,
+           "device": dev_info, "mutant": mutant}
+    passed = all(x.passed for x in results) and cal["passed"] and byn["passed"] and eff["passed"]
     if conv and not (stop_on_fail and not passed):
         cv = convergence(seed, device, mutant)
         out["convergence"] = cv

@@ -31,9 +31,11 @@ def test_check_passes_exit_0_with_junit_json_and_a_readable_log(tmp_path):
     assert names == [c.label for c in gate.plan("quick", ["convex_furnace"])]
     suite = ET.parse(out / "junit.xml").getroot()
     cases = suite.findall("testcase")
-    # one test case per check, then the run's variance calibration (no convergence check without interior_sphere)
-    assert [c.get("name") for c in cases] == names + ["variance_calibration"]
-    assert int(suite.get("tests")) == len(names) + 1
+    # one test case per check, then the run's variance calibration, its sample-count classes and the efficiency
+    # family (no convergence check without interior_sphere)
+    assert [c.get("name") for c in cases] == names + ["variance_calibration", "variance_calibration_by_count",
+                                                      "efficiency"]
+    assert int(suite.get("tests")) == len(names) + 3
     assert int(suite.get("failures")) == 0 and not suite.findall("testcase/failure")
     assert all(float(c.get("time")) >= 0 for c in cases)
     assert {p.get("name") for p in suite.findall("properties/property")} >= {"seed", "alpha", "device"}
@@ -71,7 +73,8 @@ def test_junit_one_testcase_per_check_and_brdf_property(dev):
     rep["brdfs"] = {k: brep[k] for k in ("passed", "alpha", "seconds", "results")}
     suite = ET.fromstring(gate.junit(rep))
     cases = suite.findall("testcase")
-    assert len(cases) == len(rep["cases"]) + 1 + len(brep["results"]) == int(suite.get("tests"))  # + calibration
+    # + the calibration, its sample-count classes and the efficiency family
+    assert len(cases) == len(rep["cases"]) + 3 + len(brep["results"]) == int(suite.get("tests"))
     keys = [(c.get("classname"), c.get("name")) for c in cases]
     assert len(set(keys)) == len(keys)  # CI services merge test cases of equal names: each must be unique
     assert ("fredholm.brdfs.lambert", "lambert[albedo=1]::chi2_sampling[mu_o=0.05]") in keys

@@ -19,6 +19,9 @@ By concept:
 - judging.py — `judge` (a render against the closed form, normal or Student t) and its `Result`;
 - runners.py — `run` (the plan on the reference tracer, here or on a Dask cluster), `queue_check` and
   `run_check` (one check), `convergence` / `convergence_slope` (also the pytest plugin's), `rgb_vs_spectral`;
+- efficiency.py — the efficiency family: each check's per-sample σ against the committed baseline
+  (efficiency_baseline.json, written by baseline.py: `python -m fredholm.gate.baseline`), "efficiency regressed
+  ×r" beyond FACTOR;
 - outputs.py — check.md (`markdown`), the CI log (`console`), JUnit XML (`junit`);
 - cli.py — `fredholm check` (`check_run_args`, `main`).
 

@@ -210,22 +210,30 @@ def describe(c: dict, spp: list[int] | tuple[int, ...] = (), of: str = "row") ->
 # through the spread of q_i). z = (R − 1)/se is normal for many pixels; the test is two-sided. M2/n reads
 # R = n/(n − 1) exactly (8/7 at 8 samples a half, a 16-spp check), variances k times off 1/k or k.
 
+MIN_CLASS_TERMS = 1000   # effective terms (Σq)²/Σq² a class needs to be judged
+
+
 def by_class(per_check: list[dict | None], level: float) -> dict:
     """The class test over the checks' halves terms: one family of the run's Šidák split (``level``), split
     again by Šidák over the classes it judges. Per class: its checks, pixels, R, se, z, p, the ratio it resolves
-    with probability 0.9 (`resolves`, 1 + (z_crit + z_0.9)·se) and its verdict."""
+    with probability 0.9 (`resolves`, 1 + (z_crit + z_0.9)·se) and its verdict. A class whose effective number of
+    terms (Σq)²/Σq² is below MIN_CLASS_TERMS is reported and not judged: a few dominant pixels (a mesh outline's
+    Bernoulli coverage, a handful of probes) leave R too skewed for the normal tail at the family's level."""
     groups: dict[int, list[dict]] = {}
     for t in per_check:
         px = (t or {}).get("pixels")
         if px and px["pixels"] >= MIN_PIXELS and px["n"] >= 2:
             groups.setdefault(px["n"], []).append({**px, "check": t.get("check")})
-    each = sidak_level(level, len(groups)) if groups else level
+    sums = {n: {k: sum(x[k] for x in g) for k in ("Q", "V", "QQ", "QV", "VV")} for n, g in groups.items()}
+    neff = {n: (t["Q"] ** 2 / t["QQ"] if t["QQ"] > 0 else 0.0) if math.isfinite(t["QQ"]) else math.inf
+            for n, t in sums.items()}
+    judged = [n for n in groups if neff[n] >= MIN_CLASS_TERMS]
+    each = sidak_level(level, len(judged)) if judged else level
     zc = z_critical(each)
     out = []
     for n in sorted(groups):
         g = groups[n]
-        Q, V = sum(x["Q"] for x in g), sum(x["V"] for x in g)
-        QQ, QV, VV = (sum(x[k] for x in g) for k in ("QQ", "QV", "VV"))
+        Q, V, QQ, QV, VV = (sums[n][k] for k in ("Q", "V", "QQ", "QV", "VV"))
         N = sum(x["pixels"] for x in g)
         if not all(math.isfinite(x) for x in (Q, V, QQ, QV, VV)) or V <= 0:
             R, se, z = math.inf, 0.0, math.inf
@@ -234,8 +242,10 @@ def by_class(per_check: list[dict | None], level: float) -> dict:
             se = math.sqrt(max(QQ - 2 * R * QV + R * R * VV, 0.0)) / V
             z = (R - 1) / se if se > 0 else (0.0 if R == 1 else math.copysign(math.inf, R - 1))
         p = p_value(z)
-        out.append({"n": n, "spp": 2 * n, "checks": [x["check"] for x in g], "pixels": N, "ratio": R, "stderr": se,
-                    "z": z, "p_value": p, "level": each, "passed": bool(p >= each),
+        ok = n in judged
+        out.append({"n": n, "spp": 2 * n, "checks": [x["check"] for x in g], "pixels": N, "effective": neff[n],
+                    "judged": ok, "ratio": R, "stderr": se,
+                    "z": z, "p_value": p, "level": each, "passed": bool(p >= each or not ok),
                     "resolves": 1 + (zc + Z_POWER) * se, "m2_over_n": n / (n - 1)})
     return {"name": "variance_calibration_by_count", "level": level, "classes": out,
             "passed": all(c["passed"] for c in out)}
@@ -243,7 +253,8 @@ def by_class(per_check: list[dict | None], level: float) -> dict:
 
 def class_short(c: dict) -> str:
     """One line on one sample-count class."""
-    verdict = "pass" if c["passed"] else "FAIL (variances miscalibrated)"
+    verdict = ("pass" if c["passed"] else "FAIL (variances miscalibrated)") if c.get("judged", True) else \
+        f"not judged (effective pixels {c['effective']:.0f} < {MIN_CLASS_TERMS})"
     return (f"{c['spp']} spp ({c['n']} a half): R {c['ratio']:.4f} ± {c['stderr']:.4f} over {c['pixels']} pixels of "
             f"{len(c['checks'])} check{'s' if len(c['checks']) != 1 else ''}, z {c['z']:+.2f}, resolves "
             f"{c['resolves']:.3g} (M2/n: {c['m2_over_n']:.4g}): {verdict}")

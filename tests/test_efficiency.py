@@ -37,7 +37,8 @@ def test_class_ratio_is_one_when_calibrated_whatever_the_law(law):
     zs = []
     for s in range(6):
         c = calibration.by_class([_terms(np.random.default_rng(s), law)], 1e-6)["classes"][0]
-        assert c["n"] == 8 and c["spp"] == 16 and c["pixels"] == 65536
+        # the lognormal class has too few effective terms ((Σq)²/Σq² < MIN_CLASS_TERMS) to be judged
+        assert c["n"] == 8 and c["spp"] == 16 and c["pixels"] == 65536 and c["judged"] == (law == "normal")
         zs.append(c["z"])
     assert max(abs(z) for z in zs) < 4.0, zs
 
@@ -53,9 +54,9 @@ def test_class_resolves_m2_over_n_at_16_spp():
 
 def test_classes_split_their_share_by_sidak():
     rng = np.random.default_rng(4)
-    a, b = _terms(rng, "normal", pixels=4096, n=8), _terms(rng, "normal", pixels=4096, n=32)
+    a, b = _terms(rng, "normal", pixels=16384, n=8), _terms(rng, "normal", pixels=16384, n=32)
     r = calibration.by_class([a, b, None], 1e-4)
-    assert [c["n"] for c in r["classes"]] == [8, 32] and r["passed"]
+    assert [c["n"] for c in r["classes"]] == [8, 32] and r["passed"] and all(c["judged"] for c in r["classes"])
     assert math.isclose(r["classes"][0]["level"], 1 - (1 - 1e-4) ** 0.5)
 
 
@@ -102,3 +103,11 @@ def test_committed_baseline_covers_the_spectral_checks():
     for c in spectral:
         t = {"case": c.case, "parameters": c.params, "precision": c.precision, "spp": c.spp}
         assert c.label in base and base[c.label]["key"] == efficiency.key(t), c.label
+
+
+def test_a_class_of_few_effective_pixels_is_not_judged():
+    """A class whose (Σq)²/Σq² is below MIN_CLASS_TERMS is reported, not judged, whatever its ratio."""
+    rng = np.random.default_rng(5)
+    c = calibration.by_class([_terms(rng, "normal", pixels=256, m2_scale=0.5)], 1e-6)["classes"][0]
+    assert not c["judged"] and c["passed"] and c["effective"] < calibration.MIN_CLASS_TERMS
+    assert "not judged" in calibration.class_short(c)

@@ -73,11 +73,12 @@ def test_gate_catches_mutant(dev, mutant):
         assert [c["spp"] for c in bad] == [16] and 1.14 < bad[0]["ratio"] < 1.4, bad
         return
     if catcher == "efficiency":
-        # unbiased: no check reads biased; the efficiency family names the regressed checks, the worst first
+        # unbiased: no check reads biased; the efficiency family names the regressed checks (σ ×1.2–1.75 on Y:
+        # the D65 row and the ColorChecker patches, whose σ grows most, are among them at every seed)
         eff = rep["efficiency"]
-        assert not failed and not eff["passed"] and eff["regressed"][0] == CAUGHT_BY[mutant][1], (failed, eff)
-        worst = next(x for x in eff["checks"] if x["check"] == eff["regressed"][0])
-        assert worst["verdict"] == f"efficiency regressed ×{worst['ratio']:.2g}" and worst["ratio"] > 1.25
+        assert not failed and not eff["passed"] and CAUGHT_BY[mutant][1] in eff["regressed"], (failed, eff)
+        x = next(x for x in eff["checks"] if x["check"] == CAUGHT_BY[mutant][1])
+        assert x["verdict"] == f"efficiency regressed ×{x['ratio']:.2g}" and x["ratio"] > 1.5, x
         return
     if variance:
         # the calibration rejects with the ratio the mutant sets (S/K ≈ ½ for M2 doubled, ≈ 2 for M2 halved) over

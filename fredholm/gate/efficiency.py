@@ -25,8 +25,9 @@ its upper 95 % bound s⁺ = s·√((k − 1)/χ²_{0.05, k−1}). The false-alar
 p = Φ̄(log FACTOR / (s⁺ √(1 + 1/k))); a check is judged only when p is within its share of the family's level,
 Šidák over the checks that have a baseline (`level_each`), so that the family's false alarm is at most the level
 the run gives it (one test of the run's Šidák split, like the variance calibration). A check whose σ spreads
-more between seeds (heavy-tailed samples) is reported and not judged. A check with σ_base = 0 (deterministic) is
-not judged either. A regression to r ≥ FACTOR·exp(Z_0.9 s⁺ √(1 + 1/k)) — hardly above FACTOR — is read with
+more between seeds, and one whose samples' tail index is below MIN_TAIL = 5 (near an infinite fourth moment the
+sample σ itself jumps between seeds: the mirror spheres), are reported and not judged. A check with σ_base = 0
+(deterministic) is not judged either. A regression to r ≥ FACTOR·exp(Z_0.9 s⁺ √(1 + 1/k)) — hardly above FACTOR — is read with
 probability at least 0.9.
 """
 
@@ -41,6 +42,7 @@ from scipy import stats
 from ..stats import sidak_level
 
 FACTOR = 1.25        # σ above FACTOR × σ_base: efficiency regressed
+MIN_TAIL = 5.0       # a check's tail index below this: σ's own spread is not stable enough to be judged
 BASELINE = Path(__file__).with_name("efficiency_baseline.json")
 BASELINE_SEEDS = 8
 BASELINE_FIRST_SEED = 1_000_000   # run seeds no gate test or default run uses
@@ -83,10 +85,13 @@ def judge(cases: list[dict], level: float, baseline: dict | None = None) -> dict
             continue
         p = float(stats.norm.sf(math.log(FACTOR) / se)) if se > 0 else 0.0
         r = sigma / sb if math.isfinite(sigma) else math.inf
-        judged = p <= each
+        a = (t.get("tail") or {}).get("alpha")
+        light = a is None or a >= MIN_TAIL
+        judged = p <= each and light
+        why = "" if judged else (f"tail index {a:.2f} < {MIN_TAIL:g}" if not light else
+                                 f"σ spreads {b['log_sd']:.3g} in log over {k} seeds")
         rows.append({"check": t["name"], "sigma": sigma, "baseline": sb, "ratio": r, "false_alarm": p,
-                     "judged": judged, "regressed": bool(judged and not r <= FACTOR),
-                     "why": "" if judged else f"σ spreads {b['log_sd']:.3g} in log over {k} seeds"})
+                     "judged": judged, "regressed": bool(judged and not r <= FACTOR), "why": why})
     reg = [x for x in rows if x["regressed"]]
     for x in reg:
         x["verdict"] = verdict(x["ratio"])

@@ -71,6 +71,7 @@ class Result:
     tail: dict | None = None         # tail index of the samples (fredholm.tails), where the renderer counts them
     calibration: dict | None = None  # this check's variance-calibration term (fredholm.calibration)
     zero_pixel_failures: int = 0     # of pixel_failures: pixels whose closed form is exactly 0 with light in them
+    efficiency: dict | None = None   # per-sample σ of the calibration channel (fredholm.gate.efficiency)
 
     @property
     def verdict(self) -> str:
@@ -103,7 +104,7 @@ class Result:
                 "build_options": self.build_options, "samples_per_second": self.samples_per_second,
                 "vertices_per_sample": self.vertices_per_sample, "channels": self.channels, "verdict": self.verdict,
                 "zero_pixel_failures": self.zero_pixel_failures,
-                "tail": self.tail, "calibration": self.calibration, **self.extra}
+                "tail": self.tail, "calibration": self.calibration, "efficiency": self.efficiency, **self.extra}
 
 
 def judged_channels(case: str, params: dict | None = None) -> tuple[int, ...]:
@@ -159,6 +160,10 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
         cal = None
     if cal is not None:
         cal["check"] = check.label
+    # the per-sample σ of channel cc, noise only (no rounding floor): σ of the image mean × √(finite samples)
+    pc = per[chans.index(cc)]
+    samples = int(moments.n[..., cc].sum())
+    eff = {"channel": names[cc], "samples": samples, "sigma": pc["se_noise"] * math.sqrt(samples)}
     return Result(
         check=check, expected_mean=w["E"], measured_mean=w["M"], stderr=w["sigma"], z=w["z"], p_value=w["p"],
         level=level, min_detectable_bias=max(r["mdb"] for r in per),
@@ -169,7 +174,7 @@ def judge(check: Check, moments, level: float, seconds: float, build_options=(),
         samples_per_second=sps, vertices_per_sample=vps,
         channels=[{"channel": names[c], **{k: r[k] for k in ("E", "M", "sigma", "z", "p")}}
                   for c, r in zip(chans, per)] if len(chans) > 1 else [],
-        extra=extra, tail=tails.tail_index(tail) if tail is not None else None, calibration=cal)
+        extra=extra, tail=tails.tail_index(tail) if tail is not None else None, calibration=cal, efficiency=eff)
 
 
 def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bool, dof=None) -> dict:
@@ -210,7 +215,8 @@ def _judge_channel(check: Check, e, moments, c: int, level: float, per_pixel: bo
             worst = float(np.max(np.abs(zt)))
     zf = zero_pixel_failures(e, m, v)
     zt_count = int(np.count_nonzero(np.asarray(e) == 0))
-    return {"E": E, "M": M, "sigma": sigma, "z": float(z), "p": p, "mdb": float(mdb), "tests": tests + zt_count,
+    return {"E": E, "M": M, "sigma": sigma, "se_noise": se, "z": float(z), "p": p, "mdb": float(mdb),
+            "tests": tests + zt_count,
             "fails": fails + zf, "worst": worst, "nan": nan, "inf": inf, "zero_fails": zf}
 
 

@@ -106,7 +106,8 @@ def test_check_subset_writes_json_and_junit(tmp_path):
             assert k in c
     suite = ET.parse(tmp_path / "j.xml").getroot()
     assert suite.tag == "testsuite" and int(suite.get("failures")) == 0
-    assert len(suite.findall("testcase")) == len(rep["cases"]) + 1   # and the variance calibration
+    # and the variance calibration, its sample-count classes and the efficiency family
+    assert len(suite.findall("testcase")) == len(rep["cases"]) + 3
     assert (tmp_path / "r" / "check.md").exists()
 
 

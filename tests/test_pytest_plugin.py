@@ -65,7 +65,7 @@ def test_brdf_properties_pass_and_fail_on_planted_source(project):
     passed, failed = _outcomes(rec)
     assert not failed, failed
     ids = [p for p in passed if p.startswith("fredholm::brdfs::")]
-    assert len(ids) == len(set(ids)) == 17
+    assert len(ids) == len(set(ids)) == 18   # with lambert::oracle (brdfs/oracles)
     assert "fredholm::brdfs::lambert[albedo=1]::albedo_known[mu=0.5]" in ids
     assert "fredholm::brdfs::lambert[albedo=1]::reciprocity" in ids
     # the user's own lambert.cl, here with the catalogue's planted bug (the 1/π missing from eval)

@@ -1,6 +1,6 @@
 """`python -m fredholm.gate.baseline`: write the efficiency baseline (fredholm/gate/efficiency.py) from the quick
-plan's checks at K run seeds from efficiency.BASELINE_FIRST_SEED on, without the convergence check. Run it after a change that legitimately changes a
-check's σ, and commit the file with the change."""
+plan's checks at K run seeds from efficiency.BASELINE_FIRST_SEED on, without the convergence check. Run it after
+a change that legitimately changes a check's σ, and commit the file with the change."""
 
 from __future__ import annotations
 

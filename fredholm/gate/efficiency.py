@@ -15,9 +15,8 @@ regenerated). It is written by
     python -m fredholm.gate.baseline [--seeds K] [--device D]
 
 which renders the plan's checks at the K run seeds from BASELINE_FIRST_SEED = 10⁶ on (K = 8 by default; no
-test and no default run uses them). A tracer change that legitimately changes a
-check's σ (a new sampling strategy, a changed row) is followed by that command and the new file is committed with
-the change; a regression that is not meant is a failure to fix, not a baseline to regenerate.
+test and no default run uses them). A tracer change that legitimately changes a check's σ (a new sampling
+strategy, a changed row) is followed by that command and the new file is committed with the change; a regression that is not meant is a failure to fix, not a baseline to regenerate.
 
 **The test and its false alarm.** On correct code log r = log σ − log σ_base is, over seeds, about normal with
 standard deviation s·√(1 + 1/k) (a new draw against a mean of k). s is estimated from k seeds, so the check uses
@@ -27,8 +26,8 @@ p = Φ̄(log FACTOR / (s⁺ √(1 + 1/k))); a check is judged only when p is wit
 the run gives it (one test of the run's Šidák split, like the variance calibration). A check whose σ spreads
 more between seeds, and one whose samples' tail index is below MIN_TAIL = 5 (near an infinite fourth moment the
 sample σ itself jumps between seeds: the mirror spheres), are reported and not judged. A check with σ_base = 0
-(deterministic) is not judged either. A regression to r ≥ FACTOR·exp(Z_0.9 s⁺ √(1 + 1/k)) — hardly above FACTOR — is read with
-probability at least 0.9.
+(deterministic) is not judged either. A regression to r ≥ FACTOR·exp(Z_0.9 s⁺ √(1 + 1/k)) — hardly above
+FACTOR — is read with probability at least 0.9.
 """
 
 from __future__ import annotations
@@ -110,10 +109,10 @@ def short(e: dict) -> str:
     """One line: how many checks judged, the worst ratio, the verdict."""
     js = [x for x in e["checks"] if x["judged"]]
     worst = max(js, key=lambda x: x["ratio"], default=None)
-    head = (f"efficiency: {e['judged']} of {e['baselined']} baselined checks judged against σ_base × {e['factor']:g}"
-            + (f", largest σ/σ_base {worst['ratio']:.3f} ({worst['check']})" if worst else ""))
+    head = (f"efficiency: {e['judged']} of {e['baselined']} baselined checks judged (regressed above σ/σ_base "
+            f"{e['factor']:g})" + (f", largest {worst['ratio']:.3f} ({worst['check']})" if worst else ""))
     if e["passed"]:
-        return head + ": pass, no regression detected"
+        return head + ": pass"
     bad = [x for x in e["checks"] if x["regressed"]]
     bad.sort(key=lambda x: -x["ratio"])
     return head + ": FAIL, " + ", ".join(f"{x['check']} {x['verdict']}" for x in bad[:6]) + (

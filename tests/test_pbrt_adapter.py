@@ -117,7 +117,7 @@ def test_a_wrong_sample_count_in_the_image_fails_the_render(fake_pbrt, monkeypat
 def test_compare_judges_pbrt_rows_and_gives_the_reasons(fake_pbrt, monkeypatch, tmp_path, capsys):
     """`fredholm compare --renderer pbrt:PATH`: a translatable row is judged (a stand-in that writes the
     interior sphere's closed form 1/(1 − ρ) = 2 with 1 % noise: no bias detected), one pbrt-v4 cannot express
-    reads not translatable with pbrt.translate's reason."""
+    (interior_cap: its cap emission) reads not translatable with pbrt.translate's reason."""
     exe, _ = fake_pbrt
     monkeypatch.setenv("FAKE_PBRT_VALUE", "2.0")
     out = tmp_path / "rep"
@@ -127,7 +127,7 @@ def test_compare_judges_pbrt_rows_and_gives_the_reasons(fake_pbrt, monkeypatch, 
     rep = json.loads((out / "report.json").read_text())
     by = {r["case"]: r for r in rep["runs"]}
     assert by["interior_sphere"]["verdict"] == "no bias detected", by["interior_sphere"]["verdict_text"]
-    assert by["interior_cap"]["status"] == "not translatable" and "probe" in by["interior_cap"]["reason"]
+    assert by["interior_cap"]["status"] == "not translatable" and "cap emission" in by["interior_cap"]["reason"]
     assert rc == 0 and rep["renderers"] == ["pbrt"]
 
 

@@ -512,3 +512,16 @@ def test_probe_cases_export_one_file_per_probe_camera(tmp_path, capsys):
                    spp=256)
     rc, rep = _compare(tmp_path, f"exr:{d}", "--set", "bsdf_furnace.bsdf=lambert", "--set", "bsdf_furnace.probes=2")
     assert rep["runs"][0]["verdict"] == "biased", rep["runs"][0]["verdict_text"]
+
+
+def test_probe_expected_of_each_translated_material_is_the_cases_where_it_has_one():
+    """pbrt-v4's probe values against the case's own closed form: the lossless smooth dielectric sphere is
+    invisible (every probe L_env, whatever the footprint's facets), Lambert's is the coverage mix of ρ. A
+    one-scattering albedo for the dielectric (F + (1 − F)/η²) would read 0.658 here, not 1."""
+    base = {"albedo": 1.0, "probes": 6, "L_env": 1.0}
+    e = pb.probe_expected("bsdf_furnace", {**base, "bsdf": "dielectric", "eta": 1.5})
+    assert e.shape[0] == 1 and e.shape[2] == 3 and np.abs(e - 1.0).max() < 1e-12
+    lam = pb.probe_expected("bsdf_furnace", {**base, "bsdf": "lambert"})
+    assert np.abs(lam - 1.0).max() < 1e-12   # a white Lambertian sphere: a(μ) = 1 too
+    grey = pb.probe_expected("bsdf_furnace", {**base, "bsdf": "lambert", "albedo": 0.5})
+    assert 0.5 <= grey.min() and grey.max() <= 1.0 and (grey < 1.0).any()   # probes off the sphere see L_env

@@ -405,12 +405,21 @@ def probe_albedo(ex: se.Export):
     """albedo(material, μ), pbrt-v4's directional albedo of a material sent: the materials translated are those
     whose pbrt-v4 definition is ours (diffuse ρ/π, the exact-Fresnel mirror, the Trowbridge-Reitz conductor
     with height-correlated Smith G₂, the smooth dielectric; `_material` refuses the rest), so it is our twin's
-    albedo (brdfs/<name>.py) times the grey tint (1 for all but diffuse)."""
+    albedo (brdfs/<name>.py) times the grey tint (1 for all but diffuse).
+
+    The smooth dielectric is the exception: the furnace argument of the probe cameras (one scattering off a
+    convex reflector) does not hold for a body that transmits, whose refracted light leaves it again. pbrt-v4's
+    DielectricBxDF reflects F and transmits (1 − F) with radiance scaled by 1/η² (src/pbrt/bxdfs.h, the
+    TransportMode::Radiance factor), lossless, so a closed body of it in a constant environment is invisible:
+    every probe sees L_env, the case's own closed form (analytic_cases/bsdf_furnace.py), i.e. a(μ) = 1. That
+    holds for a closed body only, the sphere, to which the case restricts the smooth dielectric."""
     from reference_renderer import bsdfs
     from reference_renderer.scene import Material
 
     def albedo(name: str, mu: float) -> np.ndarray:
         m = ex.materials[name]
+        if m.model == "dielectric":
+            return np.ones(3)
         model = bsdfs.get(m.model)
         tint = _grey(m.albedo, f"material {name!r}")[0]
         packed = model.pack(Material(m.model, (1.0, 1.0, 1.0), dict(m.params)))

@@ -269,3 +269,15 @@ def test_clip_planes_bracket_the_scene_at_every_scale():
     views = cy.translate_export(ex)["probe_cameras"]
     assert [(v["clip_start"], v["clip_end"]) for v in views] == [ex.clip_planes(o, cy.CLIP_START_MIN)
                                                                   for o, _ in ex.sensor.rays]
+
+
+def test_light_sampling_values_are_blenders_enum_items():
+    """`light_sampling=` maps to the items of scene.cycles.direct_light_sampling_type as Blender 5.0 defines them
+    (intern/cycles/blender/addon/properties.py, enum_direct_light_sampling_type): bpy refuses any other string
+    (diagnose's nee_off and mis_off controls send `forward` and `nee`)."""
+    from fredholm.adapters import cycles as cy
+
+    prop, parse = cy.SETTINGS["light_sampling"]
+    assert prop == "direct_light_sampling_type"
+    got = {parse(v) for v in ("mis", "forward", "nee")}
+    assert got == {"MULTIPLE_IMPORTANCE_SAMPLING", "FORWARD_PATH_TRACING", "NEXT_EVENT_ESTIMATION"}

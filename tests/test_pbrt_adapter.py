@@ -70,6 +70,21 @@ def test_binary_from_the_spec_the_environment_or_path(fake_pbrt, monkeypatch, tm
     assert get("pbrt").name == get(f"pbrt:{exe}").name == "pbrt"   # no machine path in the report's names
 
 
+def test_a_relative_binary_runs_from_the_scratch_directory(fake_pbrt, monkeypatch):
+    """pbrt:RELATIVE/PATH (docs/pbrt.md's `pbrt:pbrt-build/pbrt`) names the binary from where fredholm runs,
+    while pbrt runs in a scratch directory: the path is made absolute when the spec is read."""
+    from fredholm import runner
+
+    exe, log = fake_pbrt
+    monkeypatch.chdir(exe.parent.parent)
+    rel = os.path.join(exe.parent.name, exe.name)
+    ad = get(f"pbrt:{rel}")
+    assert ad.binary == str(exe) and ad.available() == (True, "")
+    ad.replicas = 2
+    r = runner.render(ad, Request("interior_sphere", {"width": 4, "height": 4}, "x", spp=4, seed=1))
+    assert len(_runs(log)) == 2 and r.moments.mean.shape == (4, 4, 3)
+
+
 def test_command_scene_and_read_back(fake_pbrt):
     """One request of n samples: REPLICAS runs of ⌈n/R⌉ samples with distinct seeds, each
     `pbrt --spp N --seed S --nthreads T --quiet scene.pbrt` in a scratch directory whose scene file carries the

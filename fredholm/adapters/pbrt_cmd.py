@@ -44,12 +44,17 @@ HOW = f"give --renderer pbrt:PATH, set {ENV}=PATH, or put pbrt on PATH (building
 
 def binary(arg: str | None) -> tuple[str, str]:
     """(the pbrt binary, where it was found): `arg` (pbrt:PATH), else $FREDHOLM_PBRT, else `pbrt` on PATH
-    (its full path where found, else the bare name, which `available` reports as missing)."""
+    (its full path where found, else the bare name, which `available` reports as missing). A relative path is
+    made absolute here, against the directory fredholm runs in: pbrt runs in a scratch directory of its own."""
+    def absolute(p: str) -> str:
+        p = os.path.expanduser(p)
+        return os.path.abspath(p) if os.sep in p else p
+
     if arg:
-        return os.path.expanduser(arg), "pbrt:PATH"
+        return absolute(arg), "pbrt:PATH"
     env = os.environ.get(ENV)
     if env:
-        return os.path.expanduser(env), ENV
+        return absolute(env), ENV
     return shutil.which("pbrt") or "pbrt", "PATH"
 
 

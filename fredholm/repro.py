@@ -307,6 +307,22 @@ def _cmd(run: dict, arg: str | None, out: Path) -> dict:
             "run": "python check.py [--here DIR] [--python PY]   ({here} and {python} of the command)"}
 
 
+def _pbrt(run: dict, arg: str | None, out: Path) -> dict:
+    """pbrt-v4 (fredholm/adapters/pbrt_cmd.py, a cmd: renderer): the cmd: form, its pbrt-v4 scene files per
+    replica seed, with the binary named `pbrt`, which check.py finds on PATH (no path of the machine that made
+    the folder). A probe row renders one pbrt file per probe camera and has no such form."""
+    from . import adapters
+
+    if adapters.get("pbrt")._probes(run["case"], run["parameters"]):
+        raise InputError("--renderer", f"pbrt on {run['row']}: a probe row (one pbrt-v4 run per probe camera) has "
+                         "no repro form", "give a camera row (the rows of docs/pbrt.md that are not probes)")
+    form = _cmd(run, arg, out)
+    form["config"]["command"][0] = "pbrt"
+    form["settings"]["command"] = " ".join(form["config"]["command"])
+    form["needs"] = "numpy, OpenEXR (`pip install OpenEXR`) and pbrt-v4's `pbrt` on PATH (docs/pbrt.md builds it)"
+    return form
+
+
 def _format_files(ad, scene, spp: int, seed: int) -> tuple[str, tuple]:
     """(the scene file's name, its files (name, bytes)) as a cmd: renderer's format writes them for one run."""
     import tempfile
@@ -318,7 +334,7 @@ def _format_files(ad, scene, spp: int, seed: int) -> tuple[str, tuple]:
 
 
 # renderer kind -> its form: (the run record, the spec's argument, DIR) -> files, check.py's render, settings
-GENERATORS = {"mitsuba": _mitsuba, "cycles": _cycles, "luxcore": _luxcore, "cmd": _cmd}
+GENERATORS = {"mitsuba": _mitsuba, "cycles": _cycles, "luxcore": _luxcore, "cmd": _cmd, "pbrt": _pbrt}
 
 
 # -- the folder ----------------------------------------------------------------------------------------------------

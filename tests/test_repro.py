@@ -53,8 +53,10 @@ def test_one_folder_per_finding_of_the_committed_report():
     found = [r for r in _runs() if repro.is_finding(r)]
     assert found, "the committed report has findings"
     want = {f"{repro.slug(r['renderer'])}/{r['row']}" for r in found}
+    pbrt = json.loads((ROOT / "reports" / "pbrt" / "report.json").read_text())["runs"]   # reports/pbrt's own
+    extra = {f"pbrt/{r['row']}" for r in pbrt if r["renderer"] == "pbrt" and repro.is_finding(r)}
     have = {f"{p.parent.parent.name}/{p.parent.name}" for p in FINDINGS.glob("*/*/check.py")}
-    assert have == want
+    assert extra and have == want | extra
     index = (FINDINGS / "README.md").read_text()
     for d in want:
         assert f"({d}/)" in index
@@ -258,3 +260,26 @@ def test_luxcore_finding_reruns_without_fredholm(tmp_path):
     py, env = clean_env(tmp_path, ["numpy", "numpy.libs"])
     got = run_check(d, py, env, "--python", sys.executable)   # the renderer's own process may see anything
     assert abs(got["z"] - run["z"]) < 5
+
+
+def test_pbrt_finding_is_a_cmd_folder_naming_pbrt_from_path(tmp_path):
+    """reports/pbrt's finding (generalized_furnace at scale 1e-4) as a folder: pbrt-v4 scene files per replica
+    seed, the command with the binary named `pbrt` (found on PATH where it reruns, no machine path), check.py
+    importing no fredholm; a probe row has no pbrt form and is refused in one line. Writing it needs no pbrt."""
+    from reference_renderer.errors import InputError
+
+    rep = ROOT / "reports" / "pbrt" / "report.json"
+    run = repro.from_report(rep, "generalized_furnace_scale0.0001", "pbrt")
+    d = repro.write(run, tmp_path / "f")
+    tree = ast.parse((d / "check.py").read_text())
+    cfg = next(ast.literal_eval(n.value) for n in tree.body
+               if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "CONFIG")
+    assert cfg["command"][0] == "pbrt" and cfg["replicas"] == 16 and len(cfg["seeds"]) == 16
+    assert len({*cfg["scene_dirs"]}) == 16 and all((d / "cmd" / k / "scene.pbrt").is_file() for k in cfg["scene_dirs"])
+    assert "pbrt-v4's `pbrt` on PATH" in (d / "README.md").read_text()
+    assert not any("fredholm" in (getattr(n, "module", None) or "") or any("fredholm" in a.name for a in n.names)
+                   for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom)))
+    probe = next(r for r in json.loads(rep.read_text())["runs"]
+                 if r["renderer"] == "pbrt" and r["row"] == "bsdf_lambert")
+    with pytest.raises(InputError, match="probe row"):
+        repro.write(probe, tmp_path / "p")

@@ -53,10 +53,13 @@ def test_one_folder_per_finding_of_the_committed_report():
     found = [r for r in _runs() if repro.is_finding(r)]
     assert found, "the committed report has findings"
     want = {f"{repro.slug(r['renderer'])}/{r['row']}" for r in found}
-    pbrt = json.loads((ROOT / "reports" / "pbrt" / "report.json").read_text())["runs"]   # reports/pbrt's own
-    extra = {f"pbrt/{r['row']}" for r in pbrt if r["renderer"] == "pbrt" and repro.is_finding(r)}
+    # and those of the two other committed runs, reports/pbrt/ and reports/renderers/scale-and-sides/ (a row that
+    # is a finding in the report too keeps the report's folder)
+    extra = {f"{repro.slug(r['renderer'])}/{r['row']}"
+             for rep in (ROOT / "reports" / "pbrt", ROOT / "reports" / "renderers" / "scale-and-sides")
+             for r in json.loads((rep / "report.json").read_text())["runs"] if repro.is_finding(r)}
     have = {f"{p.parent.parent.name}/{p.parent.name}" for p in FINDINGS.glob("*/*/check.py")}
-    assert extra and have == want | extra
+    assert extra - want and have == want | extra
     index = (FINDINGS / "README.md").read_text()
     for d in want:
         assert f"({d}/)" in index

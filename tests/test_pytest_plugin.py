@@ -139,8 +139,10 @@ def _junit_levels(path):
             for c in cases}
 
 
-@pytest.mark.parametrize("extra", [("-n", "2"), ("-n", "2", "-p", "randomly", "--timeout", "900")],
-                         ids=["xdist", "xdist-randomly-timeout"])
+# the xdist-only split is a subset of the second (the same two workers, shuffled and under a timeout): slow
+@pytest.mark.parametrize("extra", [pytest.param(("-n", "2"), id="xdist", marks=pytest.mark.slow),
+                                   pytest.param(("-n", "2", "-p", "randomly", "--timeout", "900"),
+                                                id="xdist-randomly-timeout")])
 def test_under_xdist_randomly_and_timeout(project, extra):
     """Split over two xdist workers, shuffled by pytest-randomly, under pytest-timeout: the same checks pass at
     the same per-test level as in one process (one family-wise α whatever the split: each worker collects every

@@ -415,6 +415,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=No
     if run.budget is not None:
         b = run.budget
         b["reached"] = run.gate["min_detectable_bias"]
+        b["rendered_spp"] = int(run.gate["spp"])   # the count rendered: a replica renderer rounds b["spp"] up
         b["power_at_target"] = power_at(b["target"], b["reached"], level)
         if b.get("short"):
             run.flags.append(SHORT_FLAG)
@@ -422,7 +423,7 @@ def run_one(ad: adapters.Adapter, row: Row, seed: int, level: float, progress=No
                                  f"{100 * b['reached']:.3g} %, the target {100 * b['target']:.3g} % needs about "
                                  f"{b['needed']} spp (render it again at that count)")
         elif b["capped"]:
-            run.verdict_text += (f"; capped at {cap:g} s: {b['spp']} spp reached a detectable bias of "
+            run.verdict_text += (f"; capped at {cap:g} s: {b['rendered_spp']} spp reached a detectable bias of "
                                  f"{100 * b['reached']:.3g} %, not the target {100 * b['target']:.3g} %")
         elif b["reason"]:
             run.verdict_text += f"; budget: {b['reason']}"

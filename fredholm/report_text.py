@@ -235,7 +235,8 @@ def budget_lines(rep: dict) -> list[str]:
         if not b:
             continue
         if b["capped"]:
-            out.append(f"{r.row.label} / {r.renderer}: the cap kept it at {b['spp']} spp, detectable bias "
+            out.append(f"{r.row.label} / {r.renderer}: the cap kept it at {b.get('rendered_spp', b['spp'])} spp, "
+                       "detectable bias "
                        f"{pct(b.get('reached'), '.3g')} (target {pct(det, '.3g')}; the pilot's "
                        f"{b['pilot_spp']} spp gave {pct(b['pilot_min_detectable_bias'], '.3g')})")
         elif b.get("short"):

@@ -111,11 +111,12 @@ def test_cap_is_told(tmp_path):
     r = rep["runs"][0]
     b = r.budget
     assert b["capped"] and rep["capped"] == [(rows[0].label, ad.name)]
-    assert b["reached"] > 1e-4 and f"capped at 0.3 s: {b['spp']} spp reached" in r.verdict_text
+    assert b["reached"] > 1e-4 and f"capped at 0.3 s: {b['rendered_spp']} spp reached" in r.verdict_text
+    assert b["rendered_spp"] == r.gate["spp"] >= b["spp"]   # the count rendered (a replica renderer rounds up)
     # the count is what the pilot's own speed fits into the time left (compare.choose_budget), no more
     assert b["spp"] <= max(b["pilot_spp"], (0.3 - b["pilot_seconds"]) * b["pilot_spp"] / b["pilot_seconds"])
     md = report.write(rep, tmp_path, "fredholm compare")["md"].read_text()
-    assert f"{rows[0].label} / {ad.name}: the cap kept it at {b['spp']} spp" in md
+    assert f"{rows[0].label} / {ad.name}: the cap kept it at {b['rendered_spp']} spp" in md
     assert "(capped)" in md
 
 

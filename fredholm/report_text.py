@@ -26,6 +26,13 @@ def fmt(x, spec=".4g") -> str:
     return format(x, spec)
 
 
+def slope_cell(run, slope: float) -> str:
+    """A convergence slope, or why there is none: a row rendered at one count has no slope to fit."""
+    if len(run.points) < 2:
+        return "– (one count)"
+    return fmt(slope, "+.3f")
+
+
 def pct(x, spec=".3f") -> str:
     return "–" if x is None or not math.isfinite(x) else f"{100 * x:{spec}} %"
 
@@ -209,8 +216,8 @@ def tables(rep: dict) -> tuple[list[str], list[list[str]], list[str], list[list[
         g = r.gate
         vr.append([r.row.label, r.renderer, par, str(g["spp"]), fmt(g["expected_mean"], ".6g"),
                    fmt(g["measured_mean"], ".6g"), fmt(g["z"], "+.2f"), fmt(g["p_value"], ".3g"),
-                   f"{100 * g['min_detectable_bias']:.3f} %", r.verdict, fmt(r.slope_spp, "+.3f"),
-                   fmt(r.slope_time, "+.3f"), fmt(r.info.get("efficiency_ratio_vs_reference"), ".3g"),
+                   f"{100 * g['min_detectable_bias']:.3f} %", r.verdict, slope_cell(r, r.slope_spp),
+                   slope_cell(r, r.slope_time), fmt(r.info.get("efficiency_ratio_vs_reference"), ".3g"),
                    fmt(r.info.get("throughput_ratio_vs_reference"), ".3g")])
         for p in r.points:
             m = p["metrics"]

@@ -135,3 +135,14 @@ def test_cli_detect_end_to_end(tmp_path):
     assert r["spp"] == r["budget"]["spp"] and r["budget"]["pilot_spp"] == 16
     md = (out / "report.md").read_text()
     assert "| power at 1 % |" in md and "Budgets: each row's samples chosen from a pilot" in md
+
+
+def test_a_row_of_one_count_says_it_has_no_slope(tmp_path):
+    """A row rendered at a single count has no convergence slope to fit: its cells say so, not a bare NaN."""
+    rows = compare.plan(["convex_furnace"], counts=(16,))
+    rep = compare.run([adapters.ReferenceAdapter()], rows, seed=1, image_metrics=False)
+    md = report.write(rep, tmp_path, "fredholm compare")["md"].read_text()
+    lines = md.splitlines()
+    head = next(i for i, ln in enumerate(lines) if "slope (N)" in ln)
+    line = next(ln for ln in lines[head:] if ln.startswith("| convex_furnace | reference"))
+    assert line.count("– (one count)") == 2 and "nan" not in line

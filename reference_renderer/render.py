@@ -28,7 +28,9 @@ _LAUNCHED: set = set()
 
 def build_program(dev: devmod.Device, feats: Features, mutant: str | None = None):
     """Compile (or fetch from the in-process and on-disk caches, program.py) the program for this feature set."""
-    return program.build(dev, feats.source(mutant), feats.build_options())
+    import os
+    extra = ["-DLOCKSTEP"] + (["-g"] if os.environ.get("FREDHOLM_G") else []) if os.environ.get("FREDHOLM_LOCKSTEP") else []
+    return program.build(dev, feats.source(mutant), feats.build_options() + extra)
 
 
 @dataclass
@@ -146,6 +148,9 @@ class Tracer:
         it = scene.integrator
         max_depth = it.max_depth if it.max_depth >= 0 else 0x7FFFFFFF
         kern = cl.Kernel(prg, "render")
+        import os
+        if os.environ.get("FREDHOLM_LOCKSTEP"):
+            local_size = int(os.environ["FREDHOLM_LOCKSTEP"])
         if local_size:
             gsize = ((npix + local_size - 1) // local_size * local_size,)
             lsize = (local_size,)

@@ -108,7 +108,9 @@ __kernel void render(
     )
 {
     int pix = get_global_id(0);
+#ifndef LOCKSTEP
     if (pix >= width * height) return;
+#endif
     SceneData sc;
     sc.spheres = spheres; sc.n_spheres = n_spheres;
     sc.disks = disks; sc.n_disks = n_disks;
@@ -151,11 +153,36 @@ __kernel void render(
     Sampler rng;
     PathState ps;
     bool virt = false;
+#ifdef LOCKSTEP
+    bool in_image = pix < width * height;
+    __local int busy;
+    bool have = false;
+    uint s = sample_begin, end = in_image ? sample_begin + sample_count : sample_begin;
+    ps.done = true;
+    for (;;) {
+        for (int k = 0; k < 16; ++k) {
+            if (ps.done) {
+                if (have) sample_record(&sc, ps.L, virt, s == sample_begin + 1, K, S1, S2, n, nn, ni, tail);
+                have = s < end;
+                if (have) { sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt); s++; }
+            }
+            if (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
+            barrier(CLK_LOCAL_MEM_FENCE);
+        }
+        if (get_local_id(0) == 0) busy = 0;
+        barrier(CLK_LOCAL_MEM_FENCE);
+        if (have) busy = 1;
+        barrier(CLK_LOCAL_MEM_FENCE);
+        if (!busy) break;
+    }
+    if (!in_image) return;
+#else
     for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
         sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
         while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
         sample_record(&sc, ps.L, virt, s == sample_begin, K, S1, S2, n, nn, ni, tail);
     }
+#endif
     for (int c = 0; c < NCH; ++c) {
         int a = min(c, NACC - 1);   /* grey: channel 0 to all three */
         out_shift[NCH * pix + c] = K[a]; out_s1[NCH * pix + c] = S1[a]; out_s2[NCH * pix + c] = S2[a];

@@ -15,6 +15,9 @@ from .model import Probe, Scene
 from .shapes import by_kind
 
 KERNELS = program.KERNELS
+# work-items per group of a lockstep kernel: 8 × the 8 fp32 lanes LLVM vectorises with on 256-bit SIMD
+# (render.cl; docs/architecture.md, "The lockstep tracer")
+LOCKSTEP_GROUP = 64
 
 
 @dataclass(frozen=True)
@@ -42,6 +45,7 @@ class Features:
     motion: bool = False     # keyframed rigid motion (MOTION)
     emit_time: bool = False  # time-varying emission L_e(t) (EMIT_TIME)
     grey: bool = False       # every colour of an RGB scene is grey: one channel carries the path (GREY)
+    lockstep: bool = True    # the work-group advances its paths in lockstep (LOCKSTEP, render.cl)
 
     @property
     def spheres(self) -> bool:
@@ -76,7 +80,7 @@ class Features:
                          (self.meshes, "HAS_MESHES"), (self.area_emitters, "HAS_AREA_EMITTERS"),
                          (self.emit_cap, "EMIT_CAP"), (self.sphere_caps, "SPHERE_CAPS"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
                          (self.nee, "NEE"), (self.rr, "RR"), (self.time, "TIME"), (self.motion, "MOTION"),
-                         (self.emit_time, "EMIT_TIME")):
+                         (self.emit_time, "EMIT_TIME"), (self.lockstep, "LOCKSTEP")):
             if on:
                 flags.append(name)
         for n, name in ((self.n_spheres, "N_SPHERES"), (self.n_disks, "N_DISKS"), (self.n_rects, "N_RECTS"),

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import device as devmod, program
 from .errors import InputError
-from .features import Features, detect
+from .features import LOCKSTEP_GROUP, Features, detect
 from .moments import Moments
 from .pack import pack
 from .program import BuildInfo
@@ -148,6 +148,8 @@ class Tracer:
         it = scene.integrator
         max_depth = it.max_depth if it.max_depth >= 0 else 0x7FFFFFFF
         kern = cl.Kernel(prg, "render")
+        if local_size is None and feats.lockstep:
+            local_size = LOCKSTEP_GROUP
         import os
         if os.environ.get("FREDHOLM_LOCKSTEP"):
             local_size = int(os.environ["FREDHOLM_LOCKSTEP"])

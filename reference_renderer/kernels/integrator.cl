@@ -30,11 +30,11 @@ typedef struct {
 } PathState;
 
 /* End the path because a quantity on it is not finite: the sample is counted as NaN, never as zero. */
-INLINE void path_fail(PathState* ps) { ps->L = (spec)(NAN); ps->done = true; }
+INLINE void path_fail(PathState* ps) { ps->L = spec_fill(NAN); ps->done = true; }
 
 INLINE void path_start(PathState* ps, Ray ray, bool start_virtual, Hit hit) {
     ps->ray = ray; ps->hit = hit;
-    ps->L = (spec)(0); ps->beta = (spec)(1);
+    ps->L = spec_fill(0); ps->beta = spec_fill(1);
     ps->pdf_prev = 0; ps->prev_delta = true;
     ps->depth = start_virtual ? -1 : 0;
     ps->have_hit = start_virtual;
@@ -53,14 +53,14 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
 #ifdef NEE
             if (!ps->prev_delta) w = power_heuristic(ps->pdf_prev, sc->env_pdf_select * (real)INV_4PI);
 #endif
-            ps->L += ps->beta * w * load_spec(sc, emitter_rec(sc, sc->env_emitter));
+            ps->L = add(ps->L, mul(mul(ps->beta, w), load_spec(sc, emitter_rec(sc, sc->env_emitter))));
 #endif
             ps->done = true; return;
         }
         *vertices += 1;
 #ifdef HAS_AREA_EMITTERS
         if (ps->hit.emitter >= 0) {
-            spec Le = emitted_radiance(sc, ps->hit.emitter, ps->hit.p, ps->hit.n, -ps->ray.d);
+            spec Le = emitted_radiance(sc, ps->hit.emitter, ps->hit.p, ps->hit.n, neg(ps->ray.d));
             if (!is_black(Le)) {
                 real w = 1;
 #ifdef NEE
@@ -68,7 +68,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
                     w = power_heuristic(ps->pdf_prev, emitter_pdf_solid_angle(sc, ps->hit.emitter, ps->hit.t,
                                                                               dot(ps->hit.n, ps->ray.d)));
 #endif
-                ps->L += ps->beta * w * Le;
+                ps->L = add(ps->L, mul(mul(ps->beta, w), Le));
             }
         }
 #endif
@@ -77,18 +77,19 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
     if (ps->depth == max_depth) { ps->done = true; return; }
 
     Bsdf b;
-    if (ps->depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = (spec)(1); b.p = sc->materials; }
+    if (ps->depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = spec_fill(1); b.p = sc->materials; }
     else b = bsdf_load(sc, ps->hit.material);
     Frame fr = frame_from_normal(ps->hit.n);
-    real3 wo = ps->depth < 0 ? v3(0, 0, 1) : to_local(&fr, -ps->ray.d);
+    real3 wo = ps->depth < 0 ? v3(0, 0, 1) : to_local(&fr, neg(ps->ray.d));
     if (!real_finite(dot(wo, wo))) { path_fail(ps); return; }   /* a singular shading frame or normal */
 
 #ifdef NEE
     {   /* next-event estimation: one emitter, uniformly chosen */
         U4 un = next4(rng);
-        real us = un.a; real2 u = (real2)(un.b, un.c); real u3 = un.d;
-        int e = min((int)(us * sc->n_emitters), sc->n_emitters - 1);
-        real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = (spec)(0);
+        real us = un.a; real2 u = v2(un.b, un.c); real u3 = un.d;
+        int e = (int)(us * sc->n_emitters);
+        e = e < sc->n_emitters - 1 ? e : sc->n_emitters - 1;   /* min, inline (PoCL calls its min out of line) */
+        real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = spec_fill(0);
         Ray sr;
         if (sc->emitter_info[4 * e] == EMIT_ENV) {
             wi = square_to_sphere(u);
@@ -100,9 +101,9 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
             if (!real_finite(a.pdf_area + dot(a.p, a.p))) { path_fail(ps); return; }
             if (a.pdf_area > 0 && connect_to(sc, &ps->hit, a.p, &sr, &dist)) {
                 wi = sr.d;
-                real cos_l = dot(a.n, -wi);
+                real cos_l = -dot(a.n, wi);
                 if (cos_l != 0) {   /* edge-on (a planar emitter from its own plane): no light, pdf_l = ∞ */
-                    Le = emitted_radiance(sc, e, a.p, a.n, -wi);
+                    Le = emitted_radiance(sc, e, a.p, a.n, neg(wi));
                     pdf_l = sc->env_pdf_select * a.pdf_area * dist * dist / fabs(cos_l);
                     target = a.prim;
                 }
@@ -114,7 +115,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
             spec f = bsdf_eval(&b, wil, wo);
             if (!is_black(f) && !scene_occluded(sc, sr.o, wi, dist, ps->hit.prim, target)) {
                 real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));
-                ps->L += ps->beta * f * fabs(wil.z) * Le * (w / pdf_l);
+                ps->L = add(ps->L, mul(mul(mul(mul(ps->beta, f), fabs(wil.z)), Le), w / pdf_l));
             }
         }
     }
@@ -127,19 +128,19 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
         real3 wil = to_local(&fr, sr.d);
         spec f = bsdf_eval(&b, wil, wo);
         if (!is_black(f) && !scene_occluded(sc, sr.o, sr.d, dist, ps->hit.prim, NO_PRIM))
-            ps->L += ps->beta * f * fabs(wil.z) * load_spec(sc, pl + 3) / (dist * dist);
+            ps->L = add(ps->L, div(mul(mul(mul(ps->beta, f), fabs(wil.z)), load_spec(sc, pl + 3)), dist * dist));
     }
 #endif
     U4 ub = next4(rng);   /* BSDF sample 3 + roulette 1 */
     BsdfSample bs = bsdf_sample(&b, wo, v3(ub.a, ub.b, ub.c));
     if (!real_finite(bs.pdf > 0 ? bs.pdf + dot(bs.wi, bs.wi) : bs.pdf)) { path_fail(ps); return; }
     if (!(bs.pdf > 0) || is_black(bs.weight)) { ps->done = true; return; }
-    ps->beta *= bs.weight;
+    ps->beta = mul(ps->beta, bs.weight);
     ps->depth++;
     /* A NaN or Inf throughput would defeat roulette (fmin/fmax drop NaN) and never end the path: end it
      * here and hand the non-finite value on, so that the sample is counted as NaN/Inf, not lost. */
     if (!spec_finite(ps->beta)) {
-        ps->L += ps->beta;
+        ps->L = add(ps->L, ps->beta);
         ps->done = true; return;
     }
     ps->pdf_prev = bs.pdf;
@@ -149,7 +150,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
     if (ps->depth >= rr_start) {
         real q = fmin((real)1, spec_max(ps->beta));
         if (ub.d >= q) { ps->done = true; return; }
-        ps->beta *= 1 / q;   /* one division, not one per channel */
+        ps->beta = mul(ps->beta, 1 / q);   /* one division, not one per channel */
     }
 #endif
 }

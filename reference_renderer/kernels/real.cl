@@ -148,6 +148,16 @@ typedef real3 spec;
 #endif
 
 INLINE real3 load3(__global const real* p) { return v3(p[0], p[1], p[2]); }
+/* integer min, max and clamp, and ilogb of a finite non-zero x (or ≤ −127 / −1023 for subnormals), inline:
+ * PoCL calls its builtins for these out of line, and a call keeps the lockstep step scalar */
+INLINE int imin(int a, int b) { return a < b ? a : b; }
+INLINE int imax(int a, int b) { return a > b ? a : b; }
+INLINE int iclamp(int x, int lo, int hi) { return imin(imax(x, lo), hi); }
+#ifdef REAL_FP64
+INLINE int exponent_of(real x) { return (int)((as_ulong(x) >> 52) & 0x7ff) - 1023; }
+#else
+INLINE int exponent_of(real x) { return (int)((as_uint(x) >> 23) & 0xff) - 127; }
+#endif
 INLINE real max3(real3 a) { return fmax(a.x, fmax(a.y, a.z)); }
 INLINE real maxabs3(real3 a) { return fmax(fabs(a.x), fmax(fabs(a.y), fabs(a.z))); }
 INLINE bool real_finite(real x) { return x - x == 0; }   /* false for NaN and ±Inf alone */

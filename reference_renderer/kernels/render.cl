@@ -11,6 +11,7 @@
  * from which the tail index of the estimator follows. */
 
 #define TAIL_BINS 128
+#define LOCKSTEP_CHECK 16   /* vertices between the lockstep group's tests for work left */
 #define TAIL_OFFSET 63
 
 #ifdef SPECTRAL
@@ -47,7 +48,7 @@ INLINE void sample_start(SceneData* sc, __global const real* sensor, int pix, in
     }
 #else
     U4 uc = next4(rng);
-    ray = camera_ray(sensor, pix % width, pix / width, width, height, (real2)(uc.a, uc.b));
+    ray = camera_ray(sensor, pix % width, pix / width, width, height, v2(uc.a, uc.b));
 #endif
 #ifdef SPECTRAL
     U4 ul = next4(rng);   /* the hero wavelength (spectrum.cl) */
@@ -60,7 +61,7 @@ INLINE void sample_start(SceneData* sc, __global const real* sensor, int pix, in
 INLINE void sample_record(const SceneData* sc, spec L, bool virt, bool first,
                           acc_t* K, acc_t* S1, acc_t* S2, uint* n, uint* nn, uint* ni, uint* tail) {
 #ifdef SENSOR_PROBE
-    if (virt) L *= (real)PI;
+    if (virt) L = mul(L, (real)PI);
 #endif
 #ifdef SPECTRAL
     real v[NCH];
@@ -79,8 +80,8 @@ INLINE void sample_record(const SceneData* sc, spec L, bool virt, bool first,
     }
     real mag = 0;
     bool fin = true;
-    for (int c = 0; c < min(NACC, 3); ++c) { fin = fin && !(isnan(v[c]) || isinf(v[c])); mag = fmax(mag, fabs(v[c])); }
-    if (fin) tail[mag == 0 ? 0 : 1 + clamp(ilogb(mag) + TAIL_OFFSET, 0, TAIL_BINS - 2)] += 1;
+    for (int c = 0; c < imin(NACC, 3); ++c) { fin = fin && !(isnan(v[c]) || isinf(v[c])); mag = fmax(mag, fabs(v[c])); }
+    if (fin) tail[mag == 0 ? 0 : 1 + iclamp(exponent_of(mag) + TAIL_OFFSET, 0, TAIL_BINS - 2)] += 1;
 }
 
 __kernel void render(
@@ -154,18 +155,26 @@ __kernel void render(
     PathState ps;
     bool virt = false;
 #ifdef LOCKSTEP
+    /* The work-group's paths advance in lockstep: each pass of the inner loop is one vertex of every path, and
+     * the barriers split it in two parts that PoCL runs as loops over the work-items. The first records the
+     * paths that ended and starts the work-item's next sample there (regeneration: a dead path never stalls the
+     * group); the second is path_step, which LLVM vectorises across the work-items, one path per SIMD lane.
+     * Every LOCKSTEP_CHECK vertices the group stops when no work-item has a path or sample left. A work-item
+     * takes its samples in the same order as without lockstep, each with its own counter-based numbers, so the
+     * sums are those of the loop below, bit for bit. */
     bool in_image = pix < width * height;
     __local int busy;
-    bool have = false;
+    bool have = false;   /* a path of this work-item is in flight or ended unrecorded */
     uint s = sample_begin, end = in_image ? sample_begin + sample_count : sample_begin;
     ps.done = true;
     for (;;) {
-        for (int k = 0; k < 16; ++k) {
+        for (int k = 0; k < LOCKSTEP_CHECK; ++k) {
             if (ps.done) {
                 if (have) sample_record(&sc, ps.L, virt, s == sample_begin + 1, K, S1, S2, n, nn, ni, tail);
                 have = s < end;
                 if (have) { sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt); s++; }
             }
+            barrier(CLK_LOCAL_MEM_FENCE);
             if (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
             barrier(CLK_LOCAL_MEM_FENCE);
         }
@@ -184,7 +193,7 @@ __kernel void render(
     }
 #endif
     for (int c = 0; c < NCH; ++c) {
-        int a = min(c, NACC - 1);   /* grey: channel 0 to all three */
+        int a = imin(c, NACC - 1);   /* grey: channel 0 to all three */
         out_shift[NCH * pix + c] = K[a]; out_s1[NCH * pix + c] = S1[a]; out_s2[NCH * pix + c] = S2[a];
         out_n[NCH * pix + c] = n[a]; out_nan[NCH * pix + c] = nn[a]; out_inf[NCH * pix + c] = ni[a];
     }

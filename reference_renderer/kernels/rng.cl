@@ -7,11 +7,15 @@
  * disjoint sample ranges are independent. Each call site takes one whole block (camera: 2 of 4; a bounce:
  * BSDF 3 + roulette 1; NEE: choice 1 + point 3), so words are never picked by a run-time index. */
 
-INLINE uint4 pcg4d(uint4 v) {
-    v = v * 1664525u + 1013904223u;
-    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
-    v ^= v >> 16u;
-    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+typedef struct { uint x, y, z, w; } uint4s;   /* four words as scalars (a uint4 would keep the step scalar, real.cl) */
+
+INLINE uint4s pcg4d(uint x, uint y, uint z, uint w) {
+    x = x * 1664525u + 1013904223u; y = y * 1664525u + 1013904223u;
+    z = z * 1664525u + 1013904223u; w = w * 1664525u + 1013904223u;
+    x += y * w; y += z * x; z += x * y; w += y * z;
+    x ^= x >> 16u; y ^= y >> 16u; z ^= z >> 16u; w ^= w >> 16u;
+    x += y * w; y += z * x; z += x * y; w += y * z;
+    uint4s v; v.x = x; v.y = y; v.z = z; v.w = w;
     return v;
 }
 
@@ -22,10 +26,10 @@ INLINE void sampler_init(Sampler* s, uint pixel, uint sample, uint seed) {
 }
 
 /* Four uniform numbers in [0, 1): 24 (fp32) or 32 (fp64) random bits each, never 1. */
-typedef struct { real a, b, c, d; } U4;
+typedef struct { real a, b, c, d; REAL_PAD4 } U4;   /* padded past 16 bytes (real.cl) */
 
 INLINE U4 next4(Sampler* s) {
-    uint4 w = pcg4d((uint4)(s->pixel, s->sample, s->block, s->seed));
+    uint4s w = pcg4d(s->pixel, s->sample, s->block, s->seed);
     s->block++;
     U4 u;
 #ifdef REAL_FP64

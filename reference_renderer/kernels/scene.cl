@@ -44,37 +44,34 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
     if (mesh >= 0) kind = PRIM_TRI;
 #endif
 #endif
-    switch (kind) {
-#ifdef HAS_SPHERES
-    case PRIM_SPHERE: {
-        OBJECT_RAY(PRIM_SPHERE, index, ray);
-        sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
-        break;
-    }
-#endif
-#ifdef HAS_DISKS
-    case PRIM_DISK: {
-        OBJECT_RAY(PRIM_DISK, index, ray);
-        disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
-        break;
-    }
-#endif
-#ifdef HAS_RECTS
-    case PRIM_RECT: {
-        OBJECT_RAY(PRIM_RECT, index, ray);
-        rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
-        break;
-    }
-#endif
+    /* an if chain, not a switch: the lockstep step must be if-convertible (render.cl) */
 #ifdef HAS_MESHES
-    case PRIM_TRI:
+    if (kind == PRIM_TRI) {
 #ifdef MOTION
         if (mesh >= 0) { moving_mesh_fill_hit(sc, mesh, index, ray, tmax, hit); return true; }
 #endif
         tri_fill_hit(sc, index, ray, tmax, hit); return true;
-#endif
-    default: return false;
     }
+#endif
+    if (kind < 0) return false;
+#ifdef HAS_SPHERES
+    if (kind == PRIM_SPHERE) {
+        OBJECT_RAY(PRIM_SPHERE, index, ray);
+        sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
+    }
+#endif
+#ifdef HAS_DISKS
+    if (kind == PRIM_DISK) {
+        OBJECT_RAY(PRIM_DISK, index, ray);
+        disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
+    }
+#endif
+#ifdef HAS_RECTS
+    if (kind == PRIM_RECT) {
+        OBJECT_RAY(PRIM_RECT, index, ray);
+        rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
+    }
+#endif
 #ifdef MOTION
     hit_to_world(sc, kind, index, hit);   /* the analytic shapes were hit in object space (motion.cl) */
 #endif
@@ -112,7 +109,7 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
         /* A target on a triangle: stop short of it by the same relative offset the origins use. */
         real tm = dist;
         if (PRIM_KIND(skip_q) == PRIM_TRI && skip_q != NO_PRIM)
-            tm = dist - sc->offset_rel * maxabs3(o + dist * d);
+            tm = dist - sc->offset_rel * maxabs3(add(o, mul(dist, d)));
         if (tm > 0 && bvh_traverse(sc, &r, &tm, true) >= 0) return true;
 #ifdef MOTION
         if (tm > 0 && moving_meshes_occluded(sc, &r, tm)) return true;
@@ -127,7 +124,7 @@ INLINE Ray spawn_ray(const SceneData* sc, const Hit* h, real3 w) {
     Ray r; r.o = h->p; r.d = w; r.skip = h->prim;
 #ifdef HAS_MESHES
     if (h->prim != NO_PRIM && PRIM_KIND(h->prim) == PRIM_TRI)
-        r.o += copysign(sc->offset_rel * maxabs3(h->p), dot(w, h->n)) * h->n;
+        r.o = add(r.o, mul(copysign(sc->offset_rel * maxabs3(h->p), dot(w, h->n)), h->n));
 #endif
     return r;
 }
@@ -135,12 +132,12 @@ INLINE Ray spawn_ray(const SceneData* sc, const Hit* h, real3 w) {
 /* A shadow ray from the hit towards the point q: spawned as spawn_ray does, then aimed at q from its actual
  * origin; *dist is the distance to q. False when q is the origin itself (measure zero: nothing to connect). */
 INLINE bool connect_to(const SceneData* sc, const Hit* h, real3 q, Ray* r, real* dist) {
-    real3 dv = q - h->p;
+    real3 dv = sub(q, h->p);
     real d2 = dot(dv, dv);
     if (!(d2 > 0)) return false;
-    *r = spawn_ray(sc, h, dv * (1 / sqrt(d2)));
-    dv = q - r->o;
+    *r = spawn_ray(sc, h, mul(dv, 1 / sqrt(d2)));
+    dv = sub(q, r->o);
     *dist = length(dv);
-    r->d = dv * (1 / *dist);
+    r->d = mul(dv, 1 / *dist);
     return true;
 }

@@ -28,9 +28,7 @@ _LAUNCHED: set = set()
 
 def build_program(dev: devmod.Device, feats: Features, mutant: str | None = None):
     """Compile (or fetch from the in-process and on-disk caches, program.py) the program for this feature set."""
-    import os
-    extra = ["-DLOCKSTEP"] + (["-g"] if os.environ.get("FREDHOLM_G") else []) if os.environ.get("FREDHOLM_LOCKSTEP") else []
-    return program.build(dev, feats.source(mutant), feats.build_options() + extra)
+    return program.build(dev, feats.source(mutant), feats.build_options())
 
 
 @dataclass
@@ -150,9 +148,6 @@ class Tracer:
         kern = cl.Kernel(prg, "render")
         if local_size is None and feats.lockstep:
             local_size = LOCKSTEP_GROUP
-        import os
-        if os.environ.get("FREDHOLM_LOCKSTEP"):
-            local_size = int(os.environ["FREDHOLM_LOCKSTEP"])
         if local_size:
             gsize = ((npix + local_size - 1) // local_size * local_size,)
             lsize = (local_size,)

@@ -114,10 +114,10 @@ CATALOGUE = [
            "wrap_unit(u + (real)1 / 3), wrap_unit(u + (real)2 / 3), wrap_unit(u + (real)1)",
            "hero offsets j/3 instead of j/4: the last companion equals the hero, the stratification lost",
            SPECTRAL_CASES),
-    Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return (spec)(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
-                  spectrum_eval1(s, lam.w));""",
-           """    return (spec)((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)
-                  + spectrum_eval1(s, lam.w)) / 4);""",
+    Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return v4(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
+              spectrum_eval1(s, lam.w));""",
+           """    return spec_fill((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)
+                     + spectrum_eval1(s, lam.w)) / 4);""",
            "spectra (albedo) averaged over the path's wavelengths before use", SPECTRAL_CASES),
     # time (time.cl, motion.cl and the MOTION / EMIT_TIME parts of emitters.cl): only scenes with a time
     # dimension compile these lines, so the gate's time cases are the ones that can see them
@@ -129,9 +129,9 @@ CATALOGUE = [
            "NEE samples a moving emitter where it was when the shutter opened, not at the path's time",
            ("time_emission",)),
     Mutant("rotation_wrong_sign", "motion.cl", "p.T = load3(a + 1); p.q = load3(a + 4); p.w = a[7];",
-           "p.T = load3(a + 1); p.q = -load3(a + 4); p.w = a[7];", "keyframe rotations turn the wrong way",
+           "p.T = load3(a + 1); p.q = neg(load3(a + 4)); p.w = a[7];", "keyframe rotations turn the wrong way",
            ("moving_box",)),
-    Mutant("translation_not_interpolated", "motion.cl", "p.T += s * (load3(b + 1) - p.T);", "",
+    Mutant("translation_not_interpolated", "motion.cl", "p.T = add(p.T, mul(s, sub(load3(b + 1), p.T)));", "",
            "the translation holds the previous key's value between keys", ("moving_box",)),
     Mutant("emission_phase_wrong", "time.cl", "sc->time / r[1] + r[2]", "sc->time / r[1] - r[2]",
            "L_e(t) with the phase of the wrong sign", ("time_emission",)),
@@ -162,7 +162,7 @@ CATALOGUE = [
     Mutant("tri_shifted", "shape_mesh.cl", "real u = dot(tv, pv) * inv;", "real u = dot(tv, pv) * inv - (real)0.01;",
            "triangles shifted in their planes by 1 % of their first edge", ("mesh_furnace",)),
     Mutant("tri_vertex_offset", "shape_mesh.cl", "real3 v0 = load3(tr), e1 = load3(tr + 3), e2 = load3(tr + 6);",
-           "real3 v0 = load3(tr) * (real)1.01, e1 = load3(tr + 3), e2 = load3(tr + 6);",
+           "real3 v0 = mul(load3(tr), (real)1.01), e1 = load3(tr + 3), e2 = load3(tr + 6);",
            "each triangle moved by 1 % of its first vertex's position (the solid opens at its edges)",
            ("mesh_furnace",)),
 ]

@@ -127,7 +127,7 @@ def _device_eval(dev, precision, u, lam, spec, cdf=UNIFORM_CDF):
         spec h = sample_wavelengths(cdf, u[i], &w);
         heros[4 * i] = h.x; heros[4 * i + 1] = h.y; heros[4 * i + 2] = h.z; heros[4 * i + 3] = h.w;
         weights[4 * i] = w.x; weights[4 * i + 1] = w.y; weights[4 * i + 2] = w.z; weights[4 * i + 3] = w.w;
-        spec l4 = (spec)(lam[i]);
+        spec l4 = spec_fill(lam[i]);
         spec v = spectrum_eval4(table, 0, l4);
         real3 c = cmf_at(cmf, lam[i]);
         out[4 * i] = v.x; out[4 * i + 1] = c.x; out[4 * i + 2] = c.y; out[4 * i + 3] = c.z;

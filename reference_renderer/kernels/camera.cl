@@ -14,9 +14,9 @@ INLINE Ray camera_ray(__global const real* cam, int px, int py, int width, int h
     real3 pos = load3(cam + 1), fwd = load3(cam + 4), right = load3(cam + 7), up = load3(cam + 10);
     Ray r; r.skip = NO_PRIM;
 #ifdef CAMERA_ORTHOGRAPHIC
-    r.o = pos + x * right + y * up; r.d = fwd;
+    r.o = add(add(pos, mul(x, right)), mul(y, up)); r.d = fwd;
 #else
-    r.o = pos; r.d = normalize(fwd + x * right + y * up);
+    r.o = pos; r.d = normalize(add(add(fwd, mul(x, right)), mul(y, up)));
 #endif
     return r;
 }

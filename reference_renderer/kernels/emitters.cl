@@ -12,14 +12,14 @@ INLINE __global const real* emitter_rec(const SceneData* sc, int e) { return sc-
 INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3 w) {
     __global const real* er = emitter_rec(sc, e);
     real c = dot(n, w);
-    if (!(c > 0 || (er[12] != 0 && c < 0))) return (spec)(0);
+    if (!(c > 0 || (er[12] != 0 && c < 0))) return spec_fill(0);
 #ifdef EMIT_CAP
     /* cap profile: emits where the direction from the centre is within the cap around the axis */
-    if (sc->emitter_info[4 * e + 2] == PROFILE_CAP && dot(normalize(p - load3(er + 8)), load3(er + 3)) < er[6])
-        return (spec)(0);
+    if (sc->emitter_info[4 * e + 2] == PROFILE_CAP && dot(normalize(sub(p, load3(er + 8))), load3(er + 3)) < er[6])
+        return spec_fill(0);
 #endif
 #ifdef EMIT_TIME
-    return load_spec(sc, er) * emission_modulation(sc, e);   /* L_e(t), time.cl */
+    return mul(load_spec(sc, er), emission_modulation(sc, e));   /* L_e(t), time.cl */
 #else
     return load_spec(sc, er);
 #endif
@@ -33,9 +33,10 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
     AreaSample a;
     a.pdf_area = 1 / er[7];
     a.prim = prim;
-    switch (PRIM_KIND(prim)) {
+    /* by the kind of the emitting primitive (an if/else chain, not a switch: LLVM 14 cannot if-convert a switch) */
+    int kind = PRIM_KIND(prim);
 #ifdef HAS_SPHERES
-    case PRIM_SPHERE: {
+    if (kind == PRIM_SPHERE) {
         __global const real* s = sc->spheres + SPHERE_STRIDE * PRIM_INDEX(prim);
         real3 dir = square_to_sphere(u);
 #ifdef EMIT_CAP
@@ -44,41 +45,36 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
             dir = to_world(&f, square_to_cap(u, er[6]));
         }
 #endif
-        a.p = load3(s) + s[3] * dir; a.n = s[4] * dir;
-        break;
-    }
+        a.p = add(load3(s), mul(s[3], dir)); a.n = mul(s[4], dir);
+    } else
 #endif
 #ifdef HAS_DISKS
-    case PRIM_DISK: {
+    if (kind == PRIM_DISK) {
         __global const real* s = sc->disks + DISK_STRIDE * PRIM_INDEX(prim);
         Frame f = frame_from_normal(load3(s + 3));
-        real2 d = s[6] * square_to_disk(u);
-        a.p = load3(s) + d.x * f.t + d.y * f.b; a.n = f.n;
-        break;
-    }
+        real2 d = mul(s[6], square_to_disk(u));
+        a.p = add(add(load3(s), mul(d.x, f.t)), mul(d.y, f.b)); a.n = f.n;
+    } else
 #endif
 #ifdef HAS_RECTS
-    case PRIM_RECT: {
+    if (kind == PRIM_RECT) {
         __global const real* s = sc->rects + RECT_STRIDE * PRIM_INDEX(prim);
-        a.p = load3(s) + u.x * load3(s + 3) + u.y * load3(s + 6); a.n = load3(s + 9);
-        break;
-    }
+        a.p = add(add(load3(s), mul(u.x, load3(s + 3))), mul(u.y, load3(s + 6))); a.n = load3(s + 9);
+    } else
 #endif
 #ifdef HAS_MESHES
-    case PRIM_TRI: {
+    if (kind == PRIM_TRI) {
         /* a triangle by area (binary search of the emitter's CDF), then a uniform point on it */
         int lo = PRIM_INDEX(prim), hi = lo + sc->emitter_info[4 * e + 3] - 1;
         while (lo < hi) { int mid = (lo + hi) / 2; if (sc->emit_cdf[mid] <= u3) lo = mid + 1; else hi = mid; }
         __global const real* tr = sc->emit_tris + EMIT_TRI_STRIDE * lo;
         real2 b = square_to_triangle(u);
         real3 e1 = load3(tr + 3), e2 = load3(tr + 6);
-        a.p = load3(tr) + b.x * e1 + b.y * e2; a.n = normalize(cross(e1, e2));
+        a.p = add(add(load3(tr), mul(b.x, e1)), mul(b.y, e2)); a.n = normalize(cross(e1, e2));
         a.prim = PRIM_ID(PRIM_TRI, (int)tr[9]);
-        break;
-    }
+    } else
 #endif
-    default: a.pdf_area = 0; a.p = (real3)(0); a.n = (real3)(0, 0, 1);
-    }
+    { a.pdf_area = 0; a.p = v3(0, 0, 0); a.n = v3(0, 0, 1); }
 #ifdef MOTION
     {   /* a moving emitter is sampled in object space and placed at the path's time (motion.cl) */
         int m = PRIM_KIND(prim) == PRIM_TRI ? tri_motion_record(sc, PRIM_INDEX(a.prim))

@@ -12,13 +12,14 @@ INLINE real3 cmf_at(__global const real* cmf, real lam) {
     int i = max(0, min((int)x, LAMBDA_RANGE - 1));   /* λ = 830 exactly: last interval, t = 1 */
     real t = x - (real)i;
     __global const real* a = cmf + 3 * i;
-    return (1 - t) * load3(a) + t * load3(a + 3);
+    return add(mul(1 - t, load3(a)), mul(t, load3(a + 3)));
 }
 
 INLINE void film_record(__global const real* cmf, spec L, spec lam, spec w, real* v) {
-    spec Lw = L * w;                                     /* w_j = 1 / (4 p(λ_j)) */
-    real3 xyz = Lw.x * cmf_at(cmf, lam.x) + Lw.y * cmf_at(cmf, lam.y) + Lw.z * cmf_at(cmf, lam.z)
-              + Lw.w * cmf_at(cmf, lam.w);
+    spec Lw = mul(L, w);                                 /* w_j = 1 / (4 p(λ_j)) */
+    real3 xyz = add(add(add(mul(Lw.x, cmf_at(cmf, lam.x)), mul(Lw.y, cmf_at(cmf, lam.y))),
+                        mul(Lw.z, cmf_at(cmf, lam.z))),
+                    mul(Lw.w, cmf_at(cmf, lam.w)));
     v[0] = xyz.x; v[1] = xyz.y; v[2] = xyz.z;
 #if SPECTRAL_BINS > 0
     for (int b = 0; b < SPECTRAL_BINS; ++b) v[3 + b] = 0;

@@ -12,7 +12,7 @@ typedef struct { real3 q; real w; real3 T, pivot; } Pose;
 /* v' = q v q* = v + 2w (u × v) + 2 u × (u × v), u the vector part of q. */
 INLINE real3 quat_rotate(real3 u, real w, real3 v) {
     real3 c = cross(u, v);
-    return v + 2 * (w * c + cross(u, c));
+    return add(v, mul(2, add(mul(w, c), cross(u, c))));
 }
 
 INLINE Pose motion_at(__global const real* m, real time) {
@@ -29,14 +29,14 @@ INLINE Pose motion_at(__global const real* m, real time) {
     p.T = load3(a + 1); p.q = load3(a + 4); p.w = a[7];
     if (s > 0) {
         __global const real* b = a + MOTION_KEY;
-        p.T += s * (load3(b + 1) - p.T);
+        p.T = add(p.T, mul(s, sub(load3(b + 1), p.T)));
         real3 qb = load3(b + 4); real wb = b[7];
         real c = fmin((real)1, dot(p.q, qb) + p.w * wb);
         real om = acos(c), wa = 1 - s, wbb = s;
         if (om > (real)1e-3) { real is = 1 / sin(om); wa = sin((1 - s) * om) * is; wbb = sin(s * om) * is; }
-        p.q = wa * p.q + wbb * qb; p.w = wa * p.w + wbb * wb;
+        p.q = add(mul(wa, p.q), mul(wbb, qb)); p.w = wa * p.w + wbb * wb;
         real l = 1 / sqrt(dot(p.q, p.q) + p.w * p.w);             /* renormalize (exact slerp is unit) */
-        p.q *= l; p.w *= l;
+        p.q = mul(p.q, l); p.w *= l;
     }
     return p;
 }
@@ -46,12 +46,14 @@ INLINE Pose pose_of(const SceneData* sc, int m) { return motion_at(sc->tdata + m
 /* World → object: R^T = the conjugate quaternion (−u, w). */
 INLINE Ray ray_to_object(const Pose* p, const Ray* r) {
     Ray o; o.skip = r->skip;
-    o.o = quat_rotate(-p->q, p->w, r->o - p->pivot - p->T) + p->pivot;
-    o.d = quat_rotate(-p->q, p->w, r->d);
+    o.o = add(quat_rotate(neg(p->q), p->w, sub(sub(r->o, p->pivot), p->T)), p->pivot);
+    o.d = quat_rotate(neg(p->q), p->w, r->d);
     return o;
 }
 
-INLINE real3 point_to_world(const Pose* p, real3 x) { return quat_rotate(p->q, p->w, x - p->pivot) + p->pivot + p->T; }
+INLINE real3 point_to_world(const Pose* p, real3 x) {
+    return add(add(quat_rotate(p->q, p->w, sub(x, p->pivot)), p->pivot), p->T);
+}
 INLINE real3 vector_to_world(const Pose* p, real3 v) { return quat_rotate(p->q, p->w, v); }
 
 /* The ray in the object space of primitive (kind, i) at the path's time; the ray itself if it does not move. */

@@ -12,7 +12,7 @@ INLINE bool tri_intersect(__global const real* tr, const Ray* ray, real tmax, re
     real det = dot(e1, pv);
     if (det == 0) return false;
     real inv = 1 / det;
-    real3 tv = ray->o - v0;
+    real3 tv = sub(ray->o, v0);
     real u = dot(tv, pv) * inv;
     if (u < 0 || u > 1) return false;
     real3 qv = cross(tv, e1);
@@ -25,7 +25,7 @@ INLINE bool tri_intersect(__global const real* tr, const Ray* ray, real tmax, re
 }
 
 INLINE bool box_hit(__global const real* b, real3 o, real3 inv_d, real tmax) {
-    real3 t0 = (load3(b) - o) * inv_d, t1 = (load3(b + 3) - o) * inv_d;
+    real3 t0 = mul(sub(load3(b), o), inv_d), t1 = mul(sub(load3(b + 3), o), inv_d);
     real tn = fmax(fmax(fmin(t0.x, t1.x), fmin(t0.y, t1.y)), fmax(fmin(t0.z, t1.z), (real)0));
     real tf = fmin(fmin(fmax(t0.x, t1.x), fmax(t0.y, t1.y)), fmin(fmax(t0.z, t1.z), tmax));
     return tn <= tf * (1 + 4 * REAL_EPS);   /* a hair of slack so rounding never drops a grazing box */
@@ -34,7 +34,7 @@ INLINE bool box_hit(__global const real* b, real3 o, real3 inv_d, real tmax) {
 /* Closest hit below *tmax (any == false) or any hit (any == true) in the BVH rooted at node `root`; returns the
  * triangle index or −1. */
 INLINE int bvh_traverse_from(const SceneData* sc, const Ray* ray, real* tmax, bool any, int root) {
-    real3 inv_d = 1 / ray->d;
+    real3 inv_d = v3(1 / ray->d.x, 1 / ray->d.y, 1 / ray->d.z);
     int stack[BVH_STACK];
     int sp = 0, node = root, best = -1;
     for (;;) {
@@ -56,8 +56,8 @@ INLINE int bvh_traverse_from(const SceneData* sc, const Ray* ray, real* tmax, bo
                 /* near child first: compare the entry distance along the dominant axis of d */
                 __global const real* bl = sc->nodes + NODE_STRIDE * l;
                 __global const real* br = sc->nodes + NODE_STRIDE * r;
-                real dl = dot(load3(bl) + load3(bl + 3) - 2 * ray->o, ray->d);
-                real dr = dot(load3(br) + load3(br + 3) - 2 * ray->o, ray->d);
+                real dl = dot(sub(add(load3(bl), load3(bl + 3)), mul(2, ray->o)), ray->d);
+                real dr = dot(sub(add(load3(br), load3(br + 3)), mul(2, ray->o)), ray->d);
                 int nearc = dl <= dr ? l : r, farc = dl <= dr ? r : l;
                 if (sp < BVH_STACK) stack[sp++] = farc;
                 node = nearc;
@@ -80,7 +80,7 @@ INLINE int bvh_traverse(const SceneData* sc, const Ray* ray, real* tmax, bool an
 
 INLINE void tri_fill_hit(const SceneData* sc, int i, const Ray* ray, real t, Hit* h) {
     __global const real* tr = sc->tris + TRI_STRIDE * i;
-    h->t = t; h->p = ray->o + t * ray->d;
+    h->t = t; h->p = add(ray->o, mul(t, ray->d));
     h->n = normalize(cross(load3(tr + 3), load3(tr + 6)));
     h->prim = PRIM_ID(PRIM_TRI, i);
     h->material = sc->tri_info[2 * i]; h->emitter = sc->tri_info[2 * i + 1];

@@ -7,9 +7,9 @@ INLINE bool rect_intersect(__global const real* s, int id, const Ray* ray, real 
     real3 c = load3(s), n = load3(s + 9);
     real dn = dot(ray->d, n);
     if (dn == 0) return false;
-    real tt = dot(c - ray->o, n) / dn;
+    real tt = dot(sub(c, ray->o), n) / dn;
     if (!(tt > 0 && tt < tmax)) return false;
-    real3 q = ray->o + tt * ray->d - c;
+    real3 q = sub(add(ray->o, mul(tt, ray->d)), c);
     real a = dot(q, load3(s + 12)), b = dot(q, load3(s + 15));
     if (a < 0 || a > 1 || b < 0 || b > 1) return false;
     *t = tt;
@@ -17,6 +17,6 @@ INLINE bool rect_intersect(__global const real* s, int id, const Ray* ray, real 
 }
 
 INLINE void rect_fill_hit(__global const real* s, int id, const Ray* ray, real t, Hit* h) {
-    h->t = t; h->p = ray->o + t * ray->d; h->n = load3(s + 9); h->prim = id;
+    h->t = t; h->p = add(ray->o, mul(t, ray->d)); h->n = load3(s + 9); h->prim = id;
     h->material = (int)s[19]; h->emitter = (int)s[20];
 }

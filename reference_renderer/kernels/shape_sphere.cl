@@ -7,7 +7,7 @@
 
 INLINE bool sphere_roots(real3 f, real3 d, real r, real* t0, real* t1) {
     real b = dot(f, d);
-    real3 h = f - b * d;
+    real3 h = sub(f, mul(b, d));
     real disc = r * r - dot(h, h);
     if (disc < 0) return false;
     real q = -b - copysign(sqrt(disc), b);
@@ -19,7 +19,7 @@ INLINE bool sphere_roots(real3 f, real3 d, real r, real* t0, real* t1) {
 
 INLINE bool sphere_intersect(__global const real* s, int id, const Ray* ray, real tmax, real* t) {
     real3 c = load3(s); real r = s[3];
-    real3 f = ray->o - c;
+    real3 f = sub(ray->o, c);
     if (ray->skip == id) {                     /* leaving this sphere: the other root, in closed form */
         real t1 = -2 * dot(f, ray->d);
         if (t1 > 0 && t1 < tmax) { *t = t1; return true; }
@@ -35,8 +35,8 @@ INLINE bool sphere_intersect(__global const real* s, int id, const Ray* ray, rea
 /* The hit point is projected back onto the sphere, so that a ray leaving it starts on the surface. */
 INLINE void sphere_fill_hit(__global const real* s, int id, const Ray* ray, real t, Hit* h) {
     real3 c = load3(s); real r = s[3];
-    real3 n = normalize(ray->o + t * ray->d - c);
-    h->t = t; h->p = c + r * n; h->n = s[4] * n; h->prim = id;
+    real3 n = normalize(sub(add(ray->o, mul(t, ray->d)), c));
+    h->t = t; h->p = add(c, mul(r, n)); h->n = mul(s[4], n); h->prim = id;
     h->material = (int)s[5]; h->emitter = (int)s[6];
 #ifdef SPHERE_CAPS
     /* a second material on the cap (x − c)/R · axis ≥ cos (a port) */
@@ -48,13 +48,13 @@ INLINE void sphere_fill_hit(__global const real* s, int id, const Ray* ray, real
 INLINE bool sphere_blocks(__global const real* s, int id, real3 o, real3 d, real tmax, int skip_o, int skip_q) {
     real3 c = load3(s); real r = s[3];
     if (id == skip_o && id == skip_q) return false;            /* a chord of one sphere: convex */
-    if (id == skip_o) { real t1 = -2 * dot(o - c, d); return t1 > 0 && t1 < tmax; }
+    if (id == skip_o) { real t1 = -2 * dot(sub(o, c), d); return t1 > 0 && t1 < tmax; }
     if (id == skip_q) {                                        /* from the far end, looking back */
-        real3 q = o + tmax * d;
-        real t1 = -2 * dot(q - c, -d);
+        real3 q = add(o, mul(tmax, d));
+        real t1 = -2 * dot(sub(q, c), neg(d));
         return t1 > 0 && t1 < tmax;
     }
     real t0, t1;
-    if (!sphere_roots(o - c, d, r, &t0, &t1)) return false;
+    if (!sphere_roots(sub(o, c), d, r, &t0, &t1)) return false;
     return (t0 > 0 && t0 < tmax) || (t1 > 0 && t1 < tmax);
 }

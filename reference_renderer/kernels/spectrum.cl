@@ -11,8 +11,8 @@
  *     (1/4) Σ_j f(λ_j) / p(λ_j),
  * the weights 1/(4 p(λ_j)) travel with the path to the film (film.cl), and the four are stratified in the CDF
  * (one per quarter of probability). The path's directions do not depend on λ (no dispersion here: conductors'
- * (n, k) are not dispersive), so no MIS between wavelengths is needed; `spec` is the 4-wide vector of the path's
- * values at λ₀…λ₃. With a uniform CDF (p = 1/470) this is plain hero sampling, weight 470/4.
+ * (n, k) are not dispersive), so no MIS between wavelengths is needed; `spec` is a real4 of the path's values at
+ * λ₀…λ₃. With a uniform CDF (p = 1/470) this is plain hero sampling, weight 470/4.
  *
  * Spectra: record [n, λ_0 … λ_{n−1}, v_0 … v_{n−1}] (reference_renderer/spectra.py), piecewise linear between
  * the nodes, a repeated node is a jump (right-continuous), constant beyond the ends. Evaluation is a binary
@@ -38,11 +38,11 @@ INLINE real sample_lambda(__global const real* cdf, real u, real* w) {
 }
 
 INLINE spec sample_wavelengths(__global const real* cdf, real u, spec* w) {
-    real4 o = (real4)(u, wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75));
+    real4 o = v4(u, wrap_unit(u + (real)0.25), wrap_unit(u + (real)0.5), wrap_unit(u + (real)0.75));
     real w0, w1, w2, w3;
-    spec lam = (spec)(sample_lambda(cdf, o.x, &w0), sample_lambda(cdf, o.y, &w1), sample_lambda(cdf, o.z, &w2),
-                      sample_lambda(cdf, o.w, &w3));
-    *w = (spec)(w0, w1, w2, w3);
+    spec lam = v4(sample_lambda(cdf, o.x, &w0), sample_lambda(cdf, o.y, &w1), sample_lambda(cdf, o.z, &w2),
+                  sample_lambda(cdf, o.w, &w3));
+    *w = v4(w0, w1, w2, w3);
     return lam;
 }
 
@@ -63,6 +63,6 @@ INLINE real spectrum_eval1(__global const real* s, real lam) {
 /* The spectrum at `offset` of the table, at the path's four wavelengths. */
 INLINE spec spectrum_eval4(__global const real* table, int offset, spec lam) {
     __global const real* s = table + offset;
-    return (spec)(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
-                  spectrum_eval1(s, lam.w));
+    return v4(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
+              spectrum_eval1(s, lam.w));
 }

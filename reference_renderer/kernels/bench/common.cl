@@ -13,7 +13,7 @@ inline float rnd(uint* st) { uint h = hash_u(*st); *st += 0x9E3779B9u; return (f
  * 2017), on scalars so that the lockstep kernels keep no vector-typed value. Returns cos θ = z. */
 INLINE float cosine_about(float nx, float ny, float nz, float u1, float u2, float* dx, float* dy, float* dz) {
     float r = sqrt(u1);
-    float2 cs = sincos_turn(u2);   /* warp.cl */
+    real2 cs = sincos_turn(u2);   /* warp.cl */
     float sgn = copysign(1.0f, nz), a = -1.0f / (sgn + nz), b = nx * ny * a;
     float tx = 1 + sgn * nx * nx * a, ty = sgn * b, tz = -sgn * nx;
     float bx = b, by = sgn + ny * ny * a, bz = -ny;

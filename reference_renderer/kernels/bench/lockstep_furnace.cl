@@ -51,7 +51,7 @@ __kernel void lockstep_furnace(uint spp, uint seed, int width, float rho, float 
             float nx = px / R, ny = py / R, nz = pz / R;
             /* NEE: wi uniform on the sphere of directions, z = 1 − 2u, φ = 2πu' */
             float wz = 1.0f - 2.0f * rnd(&st), wr = sqrt(fmax(0.0f, 1.0f - wz * wz));
-            float2 cs = sincos_turn(rnd(&st));   /* warp.cl */
+            real2 cs = sincos_turn(rnd(&st));   /* warp.cl */
             float wx = wr * cs.x, wy = wr * cs.y;
             float cosl = wx * nx + wy * ny + wz * nz;
             float e = 1e-4f * R;

@@ -48,7 +48,7 @@ __kernel void lockstep_interior(uint spp, uint seed, int width, int height, floa
             L += beta * wb * Le;
             /* NEE: a point y uniform on the sphere, z = 1 − 2u, φ = 2πu' */
             float yz = 1.0f - 2.0f * rnd(&st), yr = sqrt(fmax(0.0f, 1.0f - yz * yz));
-            float2 cs = sincos_turn(rnd(&st));   /* warp.cl */
+            real2 cs = sincos_turn(rnd(&st));   /* warp.cl */
             float yx = R * yr * cs.x, yy = R * yr * cs.y;
             yz *= R;
             float lx = yx - qx, ly = yy - qy, lz = yz - qz;

@@ -15,18 +15,18 @@ __kernel void plain_sphere(int width, int height, uint spp, uint seed, float rho
         uint st = hash_u(seed ^ hash_u((uint)pix * 9781u + s * 6271u));
         float px = (2.0f * ((pix % width) + rnd(&st)) / width - 1.0f);
         float py = (1.0f - 2.0f * ((pix / width) + rnd(&st)) / height);
-        float3 o = (float3)(0.0f), d = normalize((float3)(px, py, -1.0f));
+        real3 o = v3(0.0f, 0.0f, 0.0f), d = normalize(v3(px, py, -1.0f));
         float L = 0.0f, beta = 1.0f;
         for (;;) {
             float t = -dot(o, d) + sqrt(dot(o, d) * dot(o, d) - dot(o, o) + 1.0f);   /* from inside */
-            float3 p = normalize(o + t * d);
+            real3 p = normalize(add(o, mul(t, d)));
             L += beta * Le;
             check += p.z;
-            float3 n = -p;                                   /* inward normal */
+            real3 n = neg(p);                                /* inward normal */
             float r = sqrt(rnd(&st)), phi = 6.2831853f * rnd(&st);
-            float3 a = fabs(n.x) > 0.9f ? (float3)(0, 1, 0) : (float3)(1, 0, 0);
-            float3 tt = normalize(cross(a, n)), bb = cross(n, tt);
-            d = r * cos(phi) * tt + r * sin(phi) * bb + sqrt(fmax(0.0f, 1.0f - r * r)) * n;
+            real3 a = fabs(n.x) > 0.9f ? v3(0, 1, 0) : v3(1, 0, 0);
+            real3 tt = normalize(cross(a, n)), bb = cross(n, tt);
+            d = add(add(mul(r * cos(phi), tt), mul(r * sin(phi), bb)), mul(sqrt(fmax(0.0f, 1.0f - r * r)), n));
             o = p;
             beta *= rho;
             float q = fmin(1.0f, beta);

@@ -30,6 +30,8 @@ class Features:
     n_disks: int = 0
     n_rects: int = 0
     n_points: int = 0
+    n_materials: int = 0     # material and emitter records (N_MATERIALS, N_EMITTERS): with one, its index folds
+    n_emitters: int = 0      # to 0 and every path of a lockstep group loads the same record (real.cl, RECORD_INDEX)
     meshes: bool = False
     bsdfs: tuple[str, ...] = ()
     area_emitters: bool = False
@@ -87,6 +89,7 @@ class Features:
                         (self.n_points, "N_POINTS")):
             if n:
                 flags.append(f"{name}={n}")
+        flags += [f"N_MATERIALS={self.n_materials}", f"N_EMITTERS={self.n_emitters}"]
         if self.spectral:
             flags.append("SPECTRAL")
             if self.spectral_bins:
@@ -180,6 +183,8 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         acc_fp64=acc_fp64,
         **shape_features,
         n_points=len(scene.point_lights),
+        n_materials=len(scene.materials),
+        n_emitters=sum(s.emission is not None for s in shapes) + env,
         bsdfs=tuple(used),
         area_emitters=area,
         emit_cap=any(s.emission is not None and s.emission.profile == "cap" for s in shapes),

@@ -111,9 +111,10 @@ class Tracer:
         feats = detect(scene, precision, acc_fp64=dev.fp64)
         prg, binfo = build_program(dev, feats, mutant)
         pk = pack(scene, precision)
-        for kind in ("spheres", "disks", "rects", "points"):   # the kernel's compile-time counts are the packed ones
-            if getattr(feats, "n_" + kind) != pk.counts["n_" + kind]:
-                raise RuntimeError(f"{kind}: {getattr(feats, 'n_' + kind)} compiled, {pk.counts['n_' + kind]} packed")
+        packed = {**pk.counts, "n_materials": len(scene.materials)}
+        for kind in ("spheres", "disks", "rects", "points", "materials", "emitters"):
+            if getattr(feats, "n_" + kind) != packed["n_" + kind]:   # the kernel's compile-time counts are the packed ones
+                raise RuntimeError(f"{kind}: {getattr(feats, 'n_' + kind)} compiled, {packed['n_' + kind]} packed")
         W, H = scene.width, scene.height
         npix = W * H
         ctx, q = dev.context, dev.queue

@@ -6,10 +6,13 @@
  * centre xyz, -, two-sided, ...), kinds EMIT_AREA / EMIT_ENV, profiles PROFILE_UNIFORM / PROFILE_CAP, and
  * EMIT_TRI_STRIDE reals per emitting triangle (v0, e1, e2, triangle id in the BVH order). */
 
-INLINE __global const real* emitter_rec(const SceneData* sc, int e) { return sc->emitters + EMITTER_STRIDE * e; }
+INLINE __global const real* emitter_rec(const SceneData* sc, int e) {
+    return sc->emitters + EMITTER_STRIDE * RECORD_INDEX(N_EMITTERS, e);
+}
 
 /* Radiance leaving emitter e at point p (normal n) in the unit direction w. */
 INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3 w) {
+    e = RECORD_INDEX(N_EMITTERS, e);
     __global const real* er = emitter_rec(sc, e);
     real c = dot(n, w);
     if (!(c > 0 || (er[12] != 0 && c < 0))) return spec_fill(0);
@@ -28,6 +31,7 @@ INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3
 typedef struct { real3 p, n; int prim; real pdf_area; } AreaSample;
 
 INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real u3) {
+    e = RECORD_INDEX(N_EMITTERS, e);
     __global const real* er = emitter_rec(sc, e);
     int prim = sc->emitter_info[4 * e + 1];
     AreaSample a;

@@ -88,7 +88,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
         U4 un = next4(rng);
         real us = un.a; real2 u = v2(un.b, un.c); real u3 = un.d;
         int e = (int)(us * sc->n_emitters);
-        e = e < sc->n_emitters - 1 ? e : sc->n_emitters - 1;   /* min, inline (PoCL calls its min out of line) */
+        e = RECORD_INDEX(N_EMITTERS, imin(e, sc->n_emitters - 1));
         real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = spec_fill(0);
         Ray sr;
         if (sc->emitter_info[4 * e] == EMIT_ENV) {

@@ -147,7 +147,18 @@ INLINE bool spec_finite(spec s) { return !(isnan(s) || isinf(s)); }
 typedef real3 spec;
 #endif
 
-INLINE real3 load3(__global const real* p) { return v3(p[0], p[1], p[2]); }
+/* A record's three consecutive reals. The offsets 1 and 2 are written as ONE_ = (get_local_size(0) > 0), which
+ * PoCL knows only once it builds the work-group function: its first optimisation runs LLVM's SLP vectoriser on
+ * the single work-item's code, which would fuse the x and y of adjacent loads into a <2 x float> that then keeps
+ * the lockstep step scalar (real.cl's header); at that stage it cannot see that the loads are adjacent, and
+ * after it ONE_ folds to 1. Any implementation gives ONE_ = 1. */
+#define ONE_ ((int)(get_local_size(0) > 0))
+INLINE real3 load3(__global const real* p) { return v3(p[0], p[ONE_], p[ONE_ + ONE_]); }
+/* The index of a record among n of its kind, folded to 0 when the scene has exactly one (n is a compile-time
+ * count: N_SPHERES, N_MATERIALS, N_EMITTERS ...): the record's loads then have one address for every path of
+ * the work-group, scalar loads the vectorised step shares, where per-path addresses would be gathers, which
+ * LLVM 14 does not emit for CPUs without fast gathers (AMD's, or Intel's before AVX-512) and scalarises. */
+#define RECORD_INDEX(n, i) ((n) == 1 ? 0 : (i))
 /* integer min, max and clamp, and ilogb of a finite non-zero x (or ≤ −127 / −1023 for subnormals), inline:
  * PoCL calls its builtins for these out of line, and a call keeps the lockstep step scalar */
 INLINE int imin(int a, int b) { return a < b ? a : b; }

@@ -56,18 +56,21 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
     if (kind < 0) return false;
 #ifdef HAS_SPHERES
     if (kind == PRIM_SPHERE) {
+        index = RECORD_INDEX(N_SPHERES, index);
         OBJECT_RAY(PRIM_SPHERE, index, ray);
         sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
     }
 #endif
 #ifdef HAS_DISKS
     if (kind == PRIM_DISK) {
+        index = RECORD_INDEX(N_DISKS, index);
         OBJECT_RAY(PRIM_DISK, index, ray);
         disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
     }
 #endif
 #ifdef HAS_RECTS
     if (kind == PRIM_RECT) {
+        index = RECORD_INDEX(N_RECTS, index);
         OBJECT_RAY(PRIM_RECT, index, ray);
         rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
     }

@@ -10,7 +10,7 @@
 #define BSDF_FLAG_TRANSMISSION 2
 
 /* The model parameters stay in the material record (p[0..59]) and are read where a model needs them. */
-typedef struct { int type; spec albedo; __global const real* p; } Bsdf;
+typedef struct { int type; spec albedo; MaterialRec p; } Bsdf;
 typedef struct { real3 wi; spec weight; real pdf; int flags; } BsdfSample;
 /* The type ids BSDF_ID_<NAME> and the list of compiled models BSDF_MODELS(X) are generated per build from the
  * BSDF registry (reference_renderer/bsdfs.py, dispatch_prelude). */

@@ -6,19 +6,17 @@
  * centre xyz, -, two-sided, ...), kinds EMIT_AREA / EMIT_ENV, profiles PROFILE_UNIFORM / PROFILE_CAP, and
  * EMIT_TRI_STRIDE reals per emitting triangle (v0, e1, e2, triangle id in the BVH order). */
 
-INLINE __global const real* emitter_rec(const SceneData* sc, int e) {
-    return sc->emitters + EMITTER_STRIDE * RECORD_INDEX(N_EMITTERS, e);
-}
+INLINE EmitterRec emitter_rec(const SceneData* sc, int e) { return EMITTER_REC(sc, RECORD_INDEX(N_EMITTERS, e)); }
 
 /* Radiance leaving emitter e at point p (normal n) in the unit direction w. */
 INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3 w) {
     e = RECORD_INDEX(N_EMITTERS, e);
-    __global const real* er = emitter_rec(sc, e);
+    EmitterRec er = emitter_rec(sc, e);
     real c = dot(n, w);
     if (!(c > 0 || (er[12] != 0 && c < 0))) return spec_fill(0);
 #ifdef EMIT_CAP
     /* cap profile: emits where the direction from the centre is within the cap around the axis */
-    if (sc->emitter_info[4 * e + 2] == PROFILE_CAP && dot(normalize(sub(p, load3(er + 8))), load3(er + 3)) < er[6])
+    if (EMITTER_INFO(sc, e)[2] == PROFILE_CAP && dot(normalize(sub(p, load3(er + 8))), load3(er + 3)) < er[6])
         return spec_fill(0);
 #endif
 #ifdef EMIT_TIME
@@ -32,8 +30,8 @@ typedef struct { real3 p, n; int prim; real pdf_area; } AreaSample;
 
 INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real u3) {
     e = RECORD_INDEX(N_EMITTERS, e);
-    __global const real* er = emitter_rec(sc, e);
-    int prim = sc->emitter_info[4 * e + 1];
+    EmitterRec er = emitter_rec(sc, e);
+    int prim = EMITTER_INFO(sc, e)[1];
     AreaSample a;
     a.pdf_area = 1 / er[7];
     a.prim = prim;
@@ -41,10 +39,10 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
     int kind = PRIM_KIND(prim);
 #ifdef HAS_SPHERES
     if (kind == PRIM_SPHERE) {
-        __global const real* s = sc->spheres + SPHERE_STRIDE * PRIM_INDEX(prim);
+        SphereRec s = SPHERE_REC(sc, PRIM_INDEX(prim));
         real3 dir = square_to_sphere(u);
 #ifdef EMIT_CAP
-        if (sc->emitter_info[4 * e + 2] == PROFILE_CAP) {
+        if (EMITTER_INFO(sc, e)[2] == PROFILE_CAP) {
             Frame f = frame_from_normal(load3(er + 3));
             dir = to_world(&f, square_to_cap(u, er[6]));
         }
@@ -54,7 +52,7 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
 #endif
 #ifdef HAS_DISKS
     if (kind == PRIM_DISK) {
-        __global const real* s = sc->disks + DISK_STRIDE * PRIM_INDEX(prim);
+        DiskRec s = DISK_REC(sc, PRIM_INDEX(prim));
         Frame f = frame_from_normal(load3(s + 3));
         real2 d = mul(s[6], square_to_disk(u));
         a.p = add(add(load3(s), mul(d.x, f.t)), mul(d.y, f.b)); a.n = f.n;
@@ -62,14 +60,14 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
 #endif
 #ifdef HAS_RECTS
     if (kind == PRIM_RECT) {
-        __global const real* s = sc->rects + RECT_STRIDE * PRIM_INDEX(prim);
+        RectRec s = RECT_REC(sc, PRIM_INDEX(prim));
         a.p = add(add(load3(s), mul(u.x, load3(s + 3))), mul(u.y, load3(s + 6))); a.n = load3(s + 9);
     } else
 #endif
 #ifdef HAS_MESHES
     if (kind == PRIM_TRI) {
         /* a triangle by area (binary search of the emitter's CDF), then a uniform point on it */
-        int lo = PRIM_INDEX(prim), hi = lo + sc->emitter_info[4 * e + 3] - 1;
+        int lo = PRIM_INDEX(prim), hi = lo + EMITTER_INFO(sc, e)[3] - 1;
         while (lo < hi) { int mid = (lo + hi) / 2; if (sc->emit_cdf[mid] <= u3) lo = mid + 1; else hi = mid; }
         __global const real* tr = sc->emit_tris + EMIT_TRI_STRIDE * lo;
         real2 b = square_to_triangle(u);

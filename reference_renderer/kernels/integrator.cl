@@ -77,7 +77,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
     if (ps->depth == max_depth) { ps->done = true; return; }
 
     Bsdf b;
-    if (ps->depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = spec_fill(1); b.p = sc->materials; }
+    if (ps->depth < 0) { b.type = BSDF_ID_LAMBERT; b.albedo = spec_fill(1); b.p = MATERIAL_REC(sc, 0); }
     else b = bsdf_load(sc, ps->hit.material);
     Frame fr = frame_from_normal(ps->hit.n);
     real3 wo = ps->depth < 0 ? v3(0, 0, 1) : to_local(&fr, neg(ps->ray.d));
@@ -91,7 +91,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
         e = RECORD_INDEX(N_EMITTERS, imin(e, sc->n_emitters - 1));
         real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = spec_fill(0);
         Ray sr;
-        if (sc->emitter_info[4 * e] == EMIT_ENV) {
+        if (EMITTER_INFO(sc, e)[0] == EMIT_ENV) {
             wi = square_to_sphere(u);
             sr = spawn_ray(sc, &ps->hit, wi);
             dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI;
@@ -122,7 +122,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
 #endif
 #ifdef POINT_LIGHTS
     for (int i = 0; i < sc->n_points; ++i) {   /* E = I cos θ / d² from each point light */
-        __global const real* pl = sc->points + 6 * i;
+        PointRec pl = POINT_REC(sc, i);
         Ray sr; real dist;
         if (!connect_to(sc, &ps->hit, load3(pl), &sr, &dist)) continue;
         real3 wil = to_local(&fr, sr.d);

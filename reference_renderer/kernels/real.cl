@@ -153,7 +153,8 @@ typedef real3 spec;
  * the lockstep step scalar (real.cl's header); at that stage it cannot see that the loads are adjacent, and
  * after it ONE_ folds to 1. Any implementation gives ONE_ = 1. */
 #define ONE_ ((int)(get_local_size(0) > 0))
-INLINE real3 load3(__global const real* p) { return v3(p[0], p[ONE_], p[ONE_ + ONE_]); }
+OVERLOAD real3 load3(__global const real* p) { return v3(p[0], p[ONE_], p[ONE_ + ONE_]); }
+OVERLOAD real3 load3(const real* p) { return v3(p[0], p[1], p[2]); }   /* a cached record (hit.cl) */
 /* The index of a record among n of its kind, folded to 0 when the scene has exactly one (n is a compile-time
  * count: N_SPHERES, N_MATERIALS, N_EMITTERS ...): the record's loads then have one address for every path of
  * the work-group, scalar loads the vectorised step shares, where per-path addresses would be gathers, which

@@ -138,6 +138,7 @@ __kernel void render(
 #endif
     sc.env_pdf_select = n_emitters > 0 ? (real)1 / n_emitters : 0;
     sc.offset_rel = offset_rel;
+    record_cache_fill(&sc);
 #ifdef SPECTRAL
     sc.spectra = spectra; sc.lambda_cdf = lambda_cdf; sc.cmf = cmf;
 #endif

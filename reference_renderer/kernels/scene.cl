@@ -13,7 +13,7 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #ifdef HAS_SPHERES
     for (int i = 0; i < sc->n_spheres; ++i) {
         OBJECT_RAY(PRIM_SPHERE, i, ray);
-        if (sphere_intersect(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), oray, tmax, &t)) {
+        if (sphere_intersect(SPHERE_REC(sc, i), PRIM_ID(PRIM_SPHERE, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_SPHERE; index = i;
         }
     }
@@ -21,7 +21,7 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #ifdef HAS_DISKS
     for (int i = 0; i < sc->n_disks; ++i) {
         OBJECT_RAY(PRIM_DISK, i, ray);
-        if (disk_intersect(sc->disks + DISK_STRIDE * i, PRIM_ID(PRIM_DISK, i), oray, tmax, &t)) {
+        if (disk_intersect(DISK_REC(sc, i), PRIM_ID(PRIM_DISK, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_DISK; index = i;
         }
     }
@@ -29,7 +29,7 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #ifdef HAS_RECTS
     for (int i = 0; i < sc->n_rects; ++i) {
         OBJECT_RAY(PRIM_RECT, i, ray);
-        if (rect_intersect(sc->rects + RECT_STRIDE * i, PRIM_ID(PRIM_RECT, i), oray, tmax, &t)) {
+        if (rect_intersect(RECT_REC(sc, i), PRIM_ID(PRIM_RECT, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_RECT; index = i;
         }
     }
@@ -58,21 +58,21 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
     if (kind == PRIM_SPHERE) {
         index = RECORD_INDEX(N_SPHERES, index);
         OBJECT_RAY(PRIM_SPHERE, index, ray);
-        sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
+        sphere_fill_hit(SPHERE_REC(sc, index), PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
     }
 #endif
 #ifdef HAS_DISKS
     if (kind == PRIM_DISK) {
         index = RECORD_INDEX(N_DISKS, index);
         OBJECT_RAY(PRIM_DISK, index, ray);
-        disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
+        disk_fill_hit(DISK_REC(sc, index), PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
     }
 #endif
 #ifdef HAS_RECTS
     if (kind == PRIM_RECT) {
         index = RECORD_INDEX(N_RECTS, index);
         OBJECT_RAY(PRIM_RECT, index, ray);
-        rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
+        rect_fill_hit(RECT_REC(sc, index), PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
     }
 #endif
 #ifdef MOTION
@@ -88,7 +88,7 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
 #ifdef HAS_SPHERES
     for (int i = 0; i < sc->n_spheres; ++i) {
         OBJECT_RAY(PRIM_SPHERE, i, &r);
-        if (sphere_blocks(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), oray->o, oray->d, dist, skip_o,
+        if (sphere_blocks(SPHERE_REC(sc, i), PRIM_ID(PRIM_SPHERE, i), oray->o, oray->d, dist, skip_o,
                           skip_q))
             return true;
     }
@@ -97,14 +97,14 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
     for (int i = 0; i < sc->n_disks; ++i) {
         int id = PRIM_ID(PRIM_DISK, i);
         OBJECT_RAY(PRIM_DISK, i, &r);
-        if (id != skip_q && disk_intersect(sc->disks + DISK_STRIDE * i, id, oray, dist, &t)) return true;
+        if (id != skip_q && disk_intersect(DISK_REC(sc, i), id, oray, dist, &t)) return true;
     }
 #endif
 #ifdef HAS_RECTS
     for (int i = 0; i < sc->n_rects; ++i) {
         int id = PRIM_ID(PRIM_RECT, i);
         OBJECT_RAY(PRIM_RECT, i, &r);
-        if (id != skip_q && rect_intersect(sc->rects + RECT_STRIDE * i, id, oray, dist, &t)) return true;
+        if (id != skip_q && rect_intersect(RECT_REC(sc, i), id, oray, dist, &t)) return true;
     }
 #endif
 #ifdef HAS_MESHES

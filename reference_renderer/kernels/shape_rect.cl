@@ -2,7 +2,7 @@
  * (a, b) = ((p − corner)·ũ, (p − corner)·ṽ) with the dual basis ũ = (v × n)/(u·(v × n)),
  * ṽ = (n × u)/(v·(n × u)), precomputed on the host, so non-square and skew rectangles work alike. */
 
-INLINE bool rect_intersect(__global const real* s, int id, const Ray* ray, real tmax, real* t) {
+INLINE bool rect_intersect(RectRec s, int id, const Ray* ray, real tmax, real* t) {
     if (ray->skip == id) return false;
     real3 c = load3(s), n = load3(s + 9);
     real dn = dot(ray->d, n);
@@ -16,7 +16,7 @@ INLINE bool rect_intersect(__global const real* s, int id, const Ray* ray, real 
     return true;
 }
 
-INLINE void rect_fill_hit(__global const real* s, int id, const Ray* ray, real t, Hit* h) {
+INLINE void rect_fill_hit(RectRec s, int id, const Ray* ray, real t, Hit* h) {
     h->t = t; h->p = add(ray->o, mul(t, ray->d)); h->n = load3(s + 9); h->prim = id;
     h->material = (int)s[19]; h->emitter = (int)s[20];
 }

@@ -17,7 +17,7 @@ INLINE bool sphere_roots(real3 f, real3 d, real r, real* t0, real* t1) {
     return true;
 }
 
-INLINE bool sphere_intersect(__global const real* s, int id, const Ray* ray, real tmax, real* t) {
+INLINE bool sphere_intersect(SphereRec s, int id, const Ray* ray, real tmax, real* t) {
     real3 c = load3(s); real r = s[3];
     real3 f = sub(ray->o, c);
     if (ray->skip == id) {                     /* leaving this sphere: the other root, in closed form */
@@ -33,7 +33,7 @@ INLINE bool sphere_intersect(__global const real* s, int id, const Ray* ray, rea
 }
 
 /* The hit point is projected back onto the sphere, so that a ray leaving it starts on the surface. */
-INLINE void sphere_fill_hit(__global const real* s, int id, const Ray* ray, real t, Hit* h) {
+INLINE void sphere_fill_hit(SphereRec s, int id, const Ray* ray, real t, Hit* h) {
     real3 c = load3(s); real r = s[3];
     real3 n = normalize(sub(add(ray->o, mul(t, ray->d)), c));
     h->t = t; h->p = add(c, mul(r, n)); h->n = mul(s[4], n); h->prim = id;
@@ -45,7 +45,7 @@ INLINE void sphere_fill_hit(__global const real* s, int id, const Ray* ray, real
 }
 
 /* Does the sphere block the open segment between o (on primitive skip_o) and o + tmax d (on skip_q)? */
-INLINE bool sphere_blocks(__global const real* s, int id, real3 o, real3 d, real tmax, int skip_o, int skip_q) {
+INLINE bool sphere_blocks(SphereRec s, int id, real3 o, real3 d, real tmax, int skip_o, int skip_q) {
     real3 c = load3(s); real r = s[3];
     if (id == skip_o && id == skip_q) return false;            /* a chord of one sphere: convex */
     if (id == skip_o) { real t1 = -2 * dot(sub(o, c), d); return t1 > 0 && t1 < tmax; }

@@ -176,7 +176,12 @@ __kernel void render(
                 if (have) { sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt); s++; }
             }
             barrier(CLK_LOCAL_MEM_FENCE);
-            if (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
+            {   /* unconditional: a predicated step would be costed as half a step per path by the vectoriser */
+                bool idle = ps.done;
+                uint dv = 0;
+                path_step(&sc, &rng, &ps, max_depth, rr_start, &dv);
+                verts += idle ? 0 : dv;
+            }
             barrier(CLK_LOCAL_MEM_FENCE);
         }
         if (get_local_id(0) == 0) busy = 0;

@@ -24,6 +24,7 @@ import numpy as np
 from analytic_cases import interior_sphere
 from reference_renderer import program
 from reference_renderer.errors import InputError
+from reference_renderer.features import LOCKSTEP_GROUP
 from reference_renderer.files import write_atomic
 
 from . import progress
@@ -54,7 +55,6 @@ def lockstep_kernel(dev, name: str = "lockstep_sphere"):
     return bench_kernel(dev, name)
 
 
-LOCKSTEP_GROUP = 64  # work-items per group of the lockstep kernels: 8 × the 8 float lanes LLVM picks here (256-bit)
 
 
 def run_plain(dev, kern, spp: int, seed: int, W=64, H=64, rho=0.5, group: int | None = None) -> tuple[float, float]:
@@ -186,21 +186,33 @@ def main(args) -> int:
                  "ratio_to_yardstick_cpu_time": ratio_cpu,
                  "ratio_to_lockstep_yardstick_cpu_time": med(gen_cpu) / med(lock_cpu),
                  "msamples_per_cpu_s": med(gen_cpu) / 1e6, "yardstick_msamples_per_cpu_s": med(plain_cpu) / 1e6})
-    # 2. the sphere at three albedos, fp32 and fp64; 3. the 20k-triangle mesh
-    for name, sc in scenes:
+    # 2. the sphere at three albedos, fp32 and fp64, each fp32 row beside its lockstep bound (the yardstick's
+    # scene in lockstep at that albedo: the same estimator, NEE off, throughput roulette); 3. the 20k-triangle mesh
+    for (name, sc), rho in zip(scenes, (0.5, 0.9, 0.99, None)):
         for prec in ("f32", "f64"):
             pb.set_description_str(f"fredholm bench {name} {prec}")
             first = render(sc, 4, seed=0, precision=prec, device=dev)  # build (or fetch) once
             pb.update(1)
-            sps, vps = [], []
+            sps, vps, cpu, bound_sps, bound_cpu = [], [], [], [], []
             for i in range(args.runs):
+                c0 = time.process_time()
                 r = render(sc, args.spp, seed=i + 1, precision=prec, device=dev)
+                cpu.append(sc.width * sc.height * args.spp / (time.process_time() - c0))
                 pb.update(1)
                 sps.append(r.samples_per_second)
                 vps.append(r.vertices / r.render_seconds)
-            rows.append({"scene": name, "precision": prec, "msamples_per_s": med(sps) / 1e6,
-                         "mvertices_per_s": med(vps) / 1e6, "build_seconds": first.build.seconds,
-                         "vertices_per_sample": r.vertices / (sc.width * sc.height * args.spp)})
+                if rho is not None and prec == "f32":
+                    c0 = time.process_time()
+                    bound_sps.append(run_plain(dev, lock, args.spp, i + 1, rho=rho, group=LOCKSTEP_GROUP)[0])
+                    bound_cpu.append(n / (time.process_time() - c0))
+            row = {"scene": name, "precision": prec, "msamples_per_s": med(sps) / 1e6,
+                   "mvertices_per_s": med(vps) / 1e6, "build_seconds": first.build.seconds,
+                   "vertices_per_sample": r.vertices / (sc.width * sc.height * args.spp),
+                   "msamples_per_cpu_s": med(cpu) / 1e6}
+            if bound_sps:
+                row.update(bound_msamples_per_s=med(bound_sps) / 1e6, bound_msamples_per_cpu_s=med(bound_cpu) / 1e6,
+                           ratio_to_bound=med(sps) / med(bound_sps), ratio_to_bound_cpu_time=med(cpu) / med(bound_cpu))
+            rows.append(row)
     pb.close()
     out = {"device": dev.describe(), "runs": args.runs, "spp": args.spp, "resolution": [64, 64], "rows": rows}
     print(f"fredholm bench: median of {args.runs} runs, {args.spp} spp at 64x64, on {out['device']['device']}")
@@ -213,6 +225,10 @@ def main(args) -> int:
           f"{ratio_cpu:.2f} in CPU time ({med(gen_cpu) / 1e6:.2f} / {med(plain_cpu) / 1e6:.2f} Msamples per CPU-s)")
     print(f"general tracer / vectorised lockstep yardstick: {med(gen_cpu) / med(lock_cpu):.2f} in CPU time "
           f"({med(lock_cpu) / 1e6:.2f} Msamples per CPU-s)")
+    for row in rows:
+        if "ratio_to_bound" in row:
+            print(f"general tracer / lockstep bound, {row['scene']} fp32: {row['ratio_to_bound']:.2f} in wall time, "
+                  f"{row['ratio_to_bound_cpu_time']:.2f} in CPU time (bound {row['bound_msamples_per_s']:.2f} Msamples/s)")
     if args.json:
         write_atomic(args.json, json.dumps(out, indent=2))
     return 0
@@ -230,6 +246,7 @@ AGAINST_CASES = [
     ("convex_furnace", "convex_furnace", {"width": 64}, 256),
     ("interior_sphere rho=0.99 (stiff)", "interior_sphere", {"rho": 0.99, "nee": True, "width": 64, "height": 64},
      64),
+    ("mesh_furnace", "mesh_furnace", {}, 64),   # triangle meshes: the BVH against Mitsuba's (Embree-free LLVM) tracing
 ]
 
 

@@ -37,19 +37,26 @@ INLINE real kc_missing(const Bsdf* b, real mu) {
 }
 
 /* F_ms per channel from the tinted average Fresnel albedo·F_avg and E_avg = 1 − M_avg. */
+INLINE real kc_fms1(real fa, real mavg) { return fa * fa * (1 - mavg) / (1 - fa * mavg); }
 INLINE spec kc_fms(const Bsdf* b) {
     real mavg = b->p[4];
-    spec fa = b->albedo * b->p[5];
-    return fa * fa * (1 - mavg) / ((spec)(1) - fa * mavg);
+    spec fa = mul(b->albedo, b->p[5]);
+#ifdef SPECTRAL
+    return v4(kc_fms1(fa.x, mavg), kc_fms1(fa.y, mavg), kc_fms1(fa.z, mavg), kc_fms1(fa.w, mavg));
+#elif defined(GREY)
+    return kc_fms1(fa, mavg);
+#else
+    return v3(kc_fms1(fa.x, mavg), kc_fms1(fa.y, mavg), kc_fms1(fa.z, mavg));
+#endif
 }
 
 INLINE spec compensated_conductor_eval(const Bsdf* b, real3 wi, real3 wo) {
-    if (wi.z * wo.z <= 0) return (spec)(0);
+    if (wi.z * wo.z <= 0) return spec_fill(0);
     spec f = conductor_eval(b, wi, wo);
     real mavg = b->p[4];
     if (!(mavg > 0)) return f;
     real ms = kc_missing(b, fabs(wi.z)) * kc_missing(b, fabs(wo.z)) / ((real)PI * mavg);
-    return f + kc_fms(b) * ms;
+    return add(f, mul(kc_fms(b), ms));
 }
 
 INLINE real compensated_conductor_pdf(const Bsdf* b, real3 wi, real3 wo) {
@@ -63,14 +70,14 @@ INLINE BsdfSample compensated_conductor_sample(const Bsdf* b, real3 wo, real3 u)
     BsdfSample s;
     if (u.z < q) {
         s.flags = 0;
-        s.wi = cosine_direction_beside(u.xy, wo);
+        s.wi = cosine_direction_beside(v2(u.x, u.y), wo);
     } else {
         s = conductor_sample(b, wo, u);
         if (!(s.pdf > 0)) return s;   /* reflected below the horizon: the lost mass of the first lobe */
     }
     s.pdf = compensated_conductor_pdf(b, s.wi, wo);
-    s.weight = (spec)(0);
+    s.weight = spec_fill(0);
     if (!(s.pdf > 0)) return s;   /* 0 (below the horizon), or a NaN handed on to be counted */
-    s.weight = compensated_conductor_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
+    s.weight = mul(compensated_conductor_eval(b, s.wi, wo), fabs(s.wi.z) / s.pdf);
     return s;
 }

@@ -10,25 +10,25 @@
  * Parameters p[0..3]: alpha, distribution (0 GGX, 1 Beckmann), eta n, k. Table in conductor.py. */
 
 INLINE spec conductor_eval(const Bsdf* b, real3 wi, real3 wo) {
-    if (wi.z * wo.z <= 0) return (spec)(0);
+    if (wi.z * wo.z <= 0) return spec_fill(0);
     if (wo.z < 0) { wi.z = -wi.z; wo.z = -wo.z; }
     real alpha = b->p[0]; int dist = (int)b->p[1];
-    real3 h = normalize(wi + wo);
+    real3 h = normalize(add(wi, wo));
     real F = fresnel_conductor(dot(wo, h), b->p[2], b->p[3]);
     real v = F * mf_D(dist, alpha, h) * mf_G2(dist, alpha, wi, wo) / (4 * wi.z * wo.z);
-    return b->albedo * v;
+    return mul(b->albedo, v);
 }
 
 INLINE real conductor_pdf(const Bsdf* b, real3 wi, real3 wo) {
     if (wi.z * wo.z <= 0) return 0;
     if (wo.z < 0) { wi.z = -wi.z; wo.z = -wo.z; }
     real alpha = b->p[0]; int dist = (int)b->p[1];
-    real3 h = normalize(wi + wo);
+    real3 h = normalize(add(wi, wo));
     return mf_G1(dist, alpha, wo) * mf_D(dist, alpha, h) / (4 * wo.z);
 }
 
 INLINE BsdfSample conductor_sample(const Bsdf* b, real3 wo, real3 u) {
-    BsdfSample s; s.flags = 0; s.pdf = 0; s.weight = (spec)(0);
+    BsdfSample s; s.flags = 0; s.pdf = 0; s.weight = spec_fill(0);
     real sg = wo.z < 0 ? -1 : 1;
     real3 w = v3(wo.x, wo.y, sg * wo.z);
     s.wi = v3(0, 0, sg);
@@ -36,11 +36,11 @@ INLINE BsdfSample conductor_sample(const Bsdf* b, real3 wo, real3 u) {
     real alpha = b->p[0]; int dist = (int)b->p[1];
     real3 m = mf_sample_visible(dist, alpha, w, u);
     real om = dot(w, m);
-    real3 wi = 2 * om * m - w;                       /* mirror reflection about m */
+    real3 wi = sub(mul(2 * om, m), w);                 /* mirror reflection about m */
     s.wi = v3(wi.x, wi.y, sg * wi.z);
     if (!(wi.z > 0) || !(om > 0)) return s;
     s.pdf = conductor_pdf(b, s.wi, wo);
     if (!(s.pdf > 0)) return s;   /* 0 (below the horizon), or a NaN handed on to be counted */
-    s.weight = conductor_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
+    s.weight = mul(conductor_eval(b, s.wi, wo), fabs(s.wi.z) / s.pdf);
     return s;
 }

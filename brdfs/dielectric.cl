@@ -8,7 +8,7 @@
  * scattering of refraction; pbrt-v4 §9.5.2). The returned pdf is the discrete probability (F or 1 − F), flagged
  * BSDF_FLAG_DELTA; eval and pdf are zero for every pair of directions. Weights are multiplied by albedo. */
 
-INLINE spec dielectric_eval(const Bsdf* b, real3 wi, real3 wo) { return (spec)(0); }
+INLINE spec dielectric_eval(const Bsdf* b, real3 wi, real3 wo) { return spec_fill(0); }
 INLINE real dielectric_pdf(const Bsdf* b, real3 wi, real3 wo) { return 0; }
 
 INLINE BsdfSample dielectric_sample(const Bsdf* b, real3 wo, real3 u) {
@@ -26,7 +26,7 @@ INLINE BsdfSample dielectric_sample(const Bsdf* b, real3 wo, real3 u) {
         real sg = wo.z >= 0 ? 1 : -1;
         s.wi = normalize(v3(-wo.x / eta, -wo.y / eta, -sg * ct));
         s.pdf = 1 - F;
-        s.weight = b->albedo * (1 / (eta * eta));
+        s.weight = mul(b->albedo, 1 / (eta * eta));
         s.flags |= BSDF_FLAG_TRANSMISSION;
     }
     return s;

@@ -105,7 +105,7 @@ INLINE real2 beckmann_visible_slopes(real cos_t, real sin_t, real3 u) {
         x = xn;
     }
     real y = sqrt(-log(1 - u.y)) * cos((real)(2 * PI) * u.z);
-    return (real2)(x, y);
+    return v2(x, y);
 }
 
 /* Sample m from D_ωo for ω_o in the upper hemisphere. Both samplers stretch the configuration to α = 1
@@ -116,14 +116,14 @@ INLINE real3 mf_sample_visible(int dist, real alpha, real3 wo, real3 u) {
         /* Heitz 2018, listing 1: a uniform disk point, warped to the projected area of the hemisphere of
          * the stretched visible normals seen from vh, lifted onto it. */
         real lensq = vh.x * vh.x + vh.y * vh.y;
-        real3 t1 = lensq > 0 ? v3(-vh.y, vh.x, 0) * (1 / sqrt(lensq)) : v3(1, 0, 0);
+        real3 t1 = lensq > 0 ? mul(v3(-vh.y, vh.x, 0), 1 / sqrt(lensq)) : v3(1, 0, 0);
         real3 t2 = cross(vh, t1);
         real r = sqrt(u.x);
         real2 cs = sincos_turn(u.y);
         real p1 = r * cs.x, p2 = r * cs.y;
         real s = (1 + vh.z) / 2;
         p2 = (1 - s) * sqrt(fmax((real)0, 1 - p1 * p1)) + s * p2;
-        real3 nh = p1 * t1 + p2 * t2 + sqrt(fmax((real)0, 1 - p1 * p1 - p2 * p2)) * vh;
+        real3 nh = add(add(mul(p1, t1), mul(p2, t2)), mul(sqrt(fmax((real)0, 1 - p1 * p1 - p2 * p2)), vh));
         return normalize(v3(alpha * nh.x, alpha * nh.y, fmax((real)0, nh.z)));
     }
     real sin_t = sqrt(vh.x * vh.x + vh.y * vh.y), cos_t = vh.z;

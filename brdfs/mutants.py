@@ -26,7 +26,7 @@ class Mutant:
 
 
 CATALOGUE = [
-    Mutant("missing_inv_pi", "lambert", "lambert.cl", "b->albedo * (real)INV_PI", "b->albedo",
+    Mutant("missing_inv_pi", "lambert", "lambert.cl", "mul(b->albedo, (real)INV_PI)", "b->albedo",
            ("consistency", "twin_agreement"), {}),
     Mutant("pdf_1pct_too_large", "phong", "phong.cl", "return (n + 1) * (real)(0.5 * INV_PI)",
            "return (real)1.01 * (n + 1) * (real)(0.5 * INV_PI)", ("chi2_sampling", "albedo_known"),
@@ -41,22 +41,23 @@ CATALOGUE = [
     Mutant("G1_for_G2", "conductor", "conductor.cl", "mf_G2(dist, alpha, wi, wo) / (4 * wi.z * wo.z)",
            "mf_G1(dist, alpha, wo) / (4 * wi.z * wo.z)", ("reciprocity", "albedo_known"),
            {"alpha": 0.5, "distribution": 1, "eta": 1.5, "k": 0.0}),
-    Mutant("weight_missing_cosine", "oren_nayar", "oren_nayar.cl", "* (fabs(s.wi.z) / s.pdf)", "* (1 / s.pdf)",
+    Mutant("weight_missing_cosine", "oren_nayar", "oren_nayar.cl", "oren_nayar_eval(b, s.wi, wo), fabs(s.wi.z) / s.pdf)",
+           "oren_nayar_eval(b, s.wi, wo), 1 / s.pdf)",
            ("consistency", "albedo_known"), {"roughness": 0.5}),
     Mutant("vndf_wrong_jacobian", "conductor", "conductor.cl",
            "return mf_G1(dist, alpha, wo) * mf_D(dist, alpha, h) / (4 * wo.z);",
            "return mf_G1(dist, alpha, wo) * mf_D(dist, alpha, h) / (4 * wo.z * dot(wo, h));",
            ("chi2_sampling", "consistency"), {"alpha": 0.3, "distribution": 0, "eta": 0.2, "k": 3.0}, 0.6),
-    Mutant("energy_gain_0.5pct", "conductor", "conductor.cl", "    return b->albedo * v;",
-           "    return b->albedo * (v * (real)1.005);", ("albedo_known",),
+    Mutant("energy_gain_0.5pct", "conductor", "conductor.cl", "    return mul(b->albedo, v);",
+           "    return mul(b->albedo, v * (real)1.005);", ("albedo_known",),
            {"alpha": 0.2, "distribution": 0, "eta": 0.2, "k": 3.0}),
     Mutant("beckmann_slope_variance", "conductor", "microfacet.cl", "sqrt(-log(1 - u.y))",
            "sqrt(-2 * log(1 - u.y))", ("chi2_sampling",),
            {"alpha": 0.3, "distribution": 1, "eta": 0.2, "k": 3.0}, 0.6),
     # rough dielectric (Walter 2007): the radiance scaling 1/e² of refraction left out (the importance BTDF
     # used for radiance), the refraction Jacobian without its |ω_i·h|, the transmission pdf 1 % too large
-    Mutant("missing_eta2", "rough_dielectric", "rough_dielectric.cl", "return b->albedo * (v / (e * e));",
-           "return b->albedo * v;", ("generalized_reciprocity", "albedo_known", "albedo_le_1"),
+    Mutant("missing_eta2", "rough_dielectric", "rough_dielectric.cl", "return mul(b->albedo, v / (e * e));",
+           "return mul(b->albedo, v);", ("generalized_reciprocity", "albedo_known", "albedo_le_1"),
            {"alpha": 0.3, "eta": 1.5}, 24),
     Mutant("refraction_jacobian_wrong", "rough_dielectric", "rough_dielectric.cl",
            "return (1 - F) * dvis * oh * fabs(ih) / (den * den);", "return (1 - F) * dvis * oh / (den * den);",

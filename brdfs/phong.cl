@@ -9,10 +9,10 @@
 INLINE real phong_cos_alpha(real3 wi, real3 wo) { return 2 * wi.z * wo.z - dot(wi, wo); }
 
 INLINE spec phong_eval(const Bsdf* b, real3 wi, real3 wo) {
-    if (wi.z * wo.z <= 0) return (spec)(0);
+    if (wi.z * wo.z <= 0) return spec_fill(0);
     real n = b->p[0], ca = phong_cos_alpha(wi, wo);
-    if (ca <= 0) return (spec)(0);
-    return b->albedo * ((n + 2) * (real)(0.5 * INV_PI) * pow(ca, n));
+    if (ca <= 0) return spec_fill(0);
+    return mul(b->albedo, (n + 2) * (real)(0.5 * INV_PI) * pow(ca, n));
 }
 
 INLINE real phong_pdf(const Bsdf* b, real3 wi, real3 wo) {
@@ -23,7 +23,7 @@ INLINE real phong_pdf(const Bsdf* b, real3 wi, real3 wo) {
 }
 
 INLINE BsdfSample phong_sample(const Bsdf* b, real3 wo, real3 u) {
-    BsdfSample s; s.flags = 0; s.pdf = 0; s.weight = (spec)(0);
+    BsdfSample s; s.flags = 0; s.pdf = 0; s.weight = spec_fill(0);
     real n = b->p[0];
     /* cos α = (1 − u₁)^{1/(n+1)} has density (n+1) cosⁿα sin α on [0, π/2]: the CDF of cos α is c^{n+1}. */
     real ca = pow(1 - u.x, 1 / (n + 1));
@@ -33,6 +33,6 @@ INLINE BsdfSample phong_sample(const Bsdf* b, real3 wo, real3 u) {
     s.wi = to_world(&fr, v3(sa * cs.x, sa * cs.y, ca));
     s.pdf = phong_pdf(b, s.wi, wo);
     if (!(s.pdf > 0)) return s;   /* 0 (below the horizon), or a NaN handed on to be counted */
-    s.weight = phong_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
+    s.weight = mul(phong_eval(b, s.wi, wo), fabs(s.wi.z) / s.pdf);
     return s;
 }

@@ -29,9 +29,9 @@
 /* The microfacet normal of a pair of directions in the mirrored frame (w.z > 0), and whether the pair is a
  * refraction: h = normalize(wi + wo) for reflection, normalize(wo + e·wi) for refraction, made to point up. */
 INLINE real3 rough_dielectric_half(real3 wi, real3 w, real e, bool refr) {
-    real3 h = refr ? w + e * wi : wi + w;
+    real3 h = refr ? add(w, mul(e, wi)) : add(wi, w);
     h = normalize(h);
-    return h.z < 0 ? -h : h;
+    return h.z < 0 ? neg(h) : h;
 }
 
 /* What eval and pdf share: for the pair (ω_i, ω_o), the relative index e, the configuration mirrored to
@@ -54,13 +54,13 @@ INLINE bool rough_dielectric_pair(const Bsdf* b, real3* wi, real3* wo, RoughDiel
 
 INLINE spec rough_dielectric_eval(const Bsdf* b, real3 wi, real3 wo) {
     RoughDielectricPair q;
-    if (!rough_dielectric_pair(b, &wi, &wo, &q)) return (spec)(0);
+    if (!rough_dielectric_pair(b, &wi, &wo, &q)) return spec_fill(0);
     real alpha = b->p[0], e = q.e, oh = q.oh, ih = q.ih, F = q.F;
     real DG = mf_D(MF_GGX, alpha, q.h) * mf_G2(MF_GGX, alpha, wi, wo);
-    if (!q.refr) return b->albedo * (F * DG / (4 * wi.z * wo.z));
+    if (!q.refr) return mul(b->albedo, F * DG / (4 * wi.z * wo.z));
     real den = ih + oh / e;
     real v = (1 - F) * DG * fabs(ih) * oh / (fabs(wi.z) * wo.z * den * den);
-    return b->albedo * (v / (e * e));
+    return mul(b->albedo, v / (e * e));
 }
 
 INLINE real rough_dielectric_pdf(const Bsdf* b, real3 wi, real3 wo) {
@@ -74,10 +74,10 @@ INLINE real rough_dielectric_pdf(const Bsdf* b, real3 wi, real3 wo) {
 }
 
 INLINE BsdfSample rough_dielectric_sample(const Bsdf* b, real3 wo, real3 u) {
-    BsdfSample s; s.flags = 0; s.pdf = 0; s.weight = (spec)(0);
+    BsdfSample s; s.flags = 0; s.pdf = 0; s.weight = spec_fill(0);
     real eta = b->p[1];
     if (eta == 1) {   /* no interface: the delta pass-through */
-        s.wi = -wo; s.pdf = 1; s.weight = b->albedo; s.flags = BSDF_FLAG_DELTA | BSDF_FLAG_TRANSMISSION;
+        s.wi = neg(wo); s.pdf = 1; s.weight = b->albedo; s.flags = BSDF_FLAG_DELTA | BSDF_FLAG_TRANSMISSION;
         return s;
     }
     real sg = wo.z < 0 ? -1 : 1;
@@ -92,17 +92,17 @@ INLINE BsdfSample rough_dielectric_sample(const Bsdf* b, real3 wo, real3 u) {
     real F = fresnel_dielectric(om, e);
     real3 wi;
     if (u.z < F) {
-        wi = 2 * om * m - w;                                  /* mirror reflection about m */
+        wi = sub(mul(2 * om, m), w);                            /* mirror reflection about m */
         if (!(wi.z > 0)) { s.wi = v3(wi.x, wi.y, sg * wi.z); return s; }
     } else {
         real ct = sqrt(fmax((real)0, 1 - (1 - om * om) / (e * e)));   /* Snell about m, cos θ_t on the far side */
-        wi = normalize(-w / e + (om / e - ct) * m);
+        wi = normalize(add(div(neg(w), e), mul(om / e - ct, m)));
         s.flags = BSDF_FLAG_TRANSMISSION;
         if (!(wi.z < 0)) { s.wi = v3(wi.x, wi.y, sg * wi.z); return s; }
     }
     s.wi = v3(wi.x, wi.y, sg * wi.z);
     s.pdf = rough_dielectric_pdf(b, s.wi, wo);
     if (!(s.pdf > 0)) return s;   /* 0, or a NaN handed on to be counted */
-    s.weight = rough_dielectric_eval(b, s.wi, wo) * (fabs(s.wi.z) / s.pdf);
+    s.weight = mul(rough_dielectric_eval(b, s.wi, wo), fabs(s.wi.z) / s.pdf);
     return s;
 }

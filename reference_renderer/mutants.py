@@ -35,8 +35,8 @@ SPECTRAL_CASES = ("spectral_sphere", "narrowband_sphere", "colorchecker_furnace"
 RGB_CASES = ("interior_sphere",)
 
 CATALOGUE = [
-    Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);",
-           "s.weight = (s.pdf > 0) ? b->albedo * (real)1.01 : (spec)(0);", "BSDF weight 1 % too large"),
+    Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : spec_fill(0);",
+           "s.weight = (s.pdf > 0) ? mul(b->albedo, (real)1.01) : spec_fill(0);", "BSDF weight 1 % too large"),
     Mutant("rr_no_reweight", "integrator.cl", "beta *= 1 / q;", "beta *= 1;", "roulette survivors not reweighted"),
     Mutant("emission_skipped_at_depth1", "integrator.cl", "ps->L += ps->beta * w * Le;",
            "if (ps->depth != 1) ps->L += ps->beta * w * Le;", "emission lost after the first bounce"),
@@ -63,7 +63,7 @@ CATALOGUE = [
            "Le = emitted_radiance(sc, e, a.p, cos_l > 0 ? a.n : -a.n, -wi);",
            "NEE lights a shading point from the back of a one-sided emitter (its side test flipped there)",
            ("form_factors",)),
-    Mutant("nan_weight", "lambert.cl", "s.flags = 0;", "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = (spec)(NAN);",
+    Mutant("nan_weight", "lambert.cl", "s.flags = 0;", "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = spec_fill(NAN);",
            "1 % of BSDF samples return a NaN weight"),
     Mutant("nan_pdf", "lambert.cl", "s.pdf = fabs(s.wi.z) * (real)INV_PI;",
            "s.pdf = (u.x < (real)0.01) ? (real)NAN : fabs(s.wi.z) * (real)INV_PI;",
@@ -137,8 +137,8 @@ CATALOGUE = [
            "L_e(t) with the phase of the wrong sign", ("time_emission",)),
     # BSDF code as the tracer renders it (brdfs/*.cl is assembled into the tracer): the gate's furnace rows of
     # the rough dielectric and of the compensated conductor must see what the BRDF suite sees
-    Mutant("rough_dielectric_missing_eta2", "rough_dielectric.cl", "return b->albedo * (v / (e * e));",
-           "return b->albedo * v;", "refraction without the radiance scaling 1/e² (the importance BTDF)",
+    Mutant("rough_dielectric_missing_eta2", "rough_dielectric.cl", "return mul(b->albedo, v / (e * e));",
+           "return mul(b->albedo, v);", "refraction without the radiance scaling 1/e² (the importance BTDF)",
            ("bsdf_furnace",)),
     Mutant("compensation_wrong_Eavg", "compensated_conductor.cl",
            "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",

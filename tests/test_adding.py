@@ -229,8 +229,9 @@ PLAN = plans.Plan(configs=(plans.Config({"scale": 0.5}),),
 
 
 def _scaled_cl(text: str) -> str:
-    return (text.replace("lambert_", f"{BSDF}_").replace("b->albedo * (real)INV_PI", "b->albedo * b->p[0] * (real)INV_PI")
-            .replace("s.weight = (s.pdf > 0) ? b->albedo :", "s.weight = (s.pdf > 0) ? b->albedo * b->p[0] :"))
+    return (text.replace("lambert_", f"{BSDF}_")
+            .replace("mul(b->albedo, (real)INV_PI)", "mul(mul(b->albedo, b->p[0]), (real)INV_PI)")
+            .replace("s.weight = (s.pdf > 0) ? b->albedo :", "s.weight = (s.pdf > 0) ? mul(b->albedo, b->p[0]) :"))
 
 
 @pytest.fixture(scope="module")
@@ -329,7 +330,8 @@ def test_a_new_bsdf_passes_its_properties_and_the_suite_catches_a_planted_bug(ne
     mine = {line.split("|")[3].strip() for line in out.splitlines() if line.startswith(f"| {BSDF} |")}
     assert mine >= {"finite_nonnegative", "consistency", "reciprocity", "twin_agreement", "albedo_le_1",
                     "albedo_known", "chi2_sampling"}, out
-    bug = {f"{BSDF}.cl": lambda t: t.replace("b->albedo * b->p[0] * (real)INV_PI", "b->albedo * b->p[0]")}
+    bug = {f"{BSDF}.cl": lambda t: t.replace("mul(mul(b->albedo, b->p[0]), (real)INV_PI)",
+                                             "mul(b->albedo, b->p[0])")}
     failed = {r.property for r in brdf_suite.results([BSDF], quick=True, seed=0, transforms=bug) if not r.passed}
     assert failed & {"consistency", "twin_agreement"}, failed
 

@@ -75,11 +75,12 @@ def test_convex_furnace_image_of_each_model(dev, name, kw, lossless):
 
 def test_user_source_through_probe(dev):
     src = """
-    INLINE spec mine_eval(const Bsdf* b, real3 wi, real3 wo) { return (wi.z * wo.z > 0) ? b->albedo * (real)INV_PI * b->p[0] : (spec)(0); }
+    INLINE spec mine_eval(const Bsdf* b, real3 wi, real3 wo) {
+        return (wi.z * wo.z > 0) ? mul(mul(b->albedo, (real)INV_PI), b->p[0]) : spec_fill(0); }
     INLINE real mine_pdf(const Bsdf* b, real3 wi, real3 wo) { return (wi.z * wo.z > 0) ? fabs(wi.z) * (real)INV_PI : 0; }
     INLINE BsdfSample mine_sample(const Bsdf* b, real3 wo, real3 u) {
-        BsdfSample s; s.wi = square_to_cosine_hemisphere(u.xy); if (wo.z < 0) s.wi.z = -s.wi.z;
-        s.pdf = mine_pdf(b, s.wi, wo); s.weight = b->albedo * b->p[0]; s.flags = 0; return s; }
+        BsdfSample s; s.wi = square_to_cosine_hemisphere(v2(u.x, u.y)); if (wo.z < 0) s.wi.z = -s.wi.z;
+        s.pdf = mine_pdf(b, s.wi, wo); s.weight = mul(b->albedo, b->p[0]); s.flags = 0; return s; }
     """
     from brdfs import properties as P
 

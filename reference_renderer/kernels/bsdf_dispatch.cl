@@ -18,7 +18,7 @@ INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
 INLINE spec bsdf_eval(const Bsdf* b, real3 wi, real3 wo) {
     switch (b->type) {
     BSDF_MODELS(BSDF_CASE_EVAL)
-    default: return (spec)(0);
+    default: return spec_fill(0);
     }
 }
 
@@ -32,6 +32,6 @@ INLINE real bsdf_pdf(const Bsdf* b, real3 wi, real3 wo) {
 INLINE BsdfSample bsdf_sample(const Bsdf* b, real3 wo, real3 u) {
     switch (b->type) {
     BSDF_MODELS(BSDF_CASE_SAMPLE)
-    default: { BsdfSample s; s.wi = (real3)(0, 0, 1); s.weight = (spec)(0); s.pdf = 0; s.flags = 0; return s; }
+    default: { BsdfSample s; s.wi = v3(0, 0, 1); s.weight = spec_fill(0); s.pdf = 0; s.flags = 0; return s; }
     }
 }

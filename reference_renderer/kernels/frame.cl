@@ -14,4 +14,4 @@ INLINE Frame frame_from_normal(real3 n) {
     return f;
 }
 INLINE real3 to_local(const Frame* f, real3 v) { return v3(dot(v, f->t), dot(v, f->b), dot(v, f->n)); }
-INLINE real3 to_world(const Frame* f, real3 v) { return v.x * f->t + v.y * f->b + v.z * f->n; }
+INLINE real3 to_world(const Frame* f, real3 v) { return add(add(mul(v.x, f->t), mul(v.y, f->b)), mul(v.z, f->n)); }

@@ -21,14 +21,14 @@ INLINE real2 sincos_turn(real u) {
     real c = 1 - h2 / 2 * (1 - h2 / 12 * (1 - h2 / 30 * (1 - h2 / 56 * (1 - h2 / 90 * (1 - h2 / 132
                * (1 - h2 / 182))))));
 #endif
-    return (real2)(2 * s * s - 1, -2 * s * c);
+    return v2(2 * s * s - 1, -2 * s * c);
 }
 
 /* Uniform point on the unit disk by the polar map r = √u₁, φ = 2πu₂ (area preserving: pdf 1/π). Cheaper
  * here than Shirley & Chiu's concentric map, whose lower distortion only pays with stratified samples. */
 INLINE real2 square_to_disk(real2 u) {
     real r = sqrt(u.x);
-    return r * sincos_turn(u.y);
+    return mul(r, sincos_turn(u.y));
 }
 
 /* Cosine-weighted hemisphere around +z (Malley's method): lift a uniform disk point; pdf = cos θ / π.
@@ -67,5 +67,5 @@ INLINE real3 square_to_cap(real2 u, real c) {
 /* Uniform barycentrics on a triangle: (1 − √u₁, u₂√u₁) (Turk 1990; pbrt-v4 §A.5.5 uses another fold). */
 INLINE real2 square_to_triangle(real2 u) {
     real s = sqrt(u.x);
-    return (real2)(1 - s, u.y * s);
+    return v2(1 - s, u.y * s);
 }

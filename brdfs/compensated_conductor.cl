@@ -28,7 +28,8 @@
 INLINE real kc_missing(const Bsdf* b, real mu) {
     __global const real* t = b->p + 6;
     real x = (MC_TABLE - 1) * cbrt(fmax((real)0, (mu - MC_MU0) / (1 - MC_MU0)));
-    int j = min((int)x, MC_TABLE - 2);
+    int j = (int)x;
+    if (j > MC_TABLE - 2) j = MC_TABLE - 2;   /* the last interval holds μ = 1 */
     /* linear in μ between the nodes μ_j and μ_{j+1} (not in x) */
     real sj = (real)j / (MC_TABLE - 1), sk = (real)(j + 1) / (MC_TABLE - 1);
     real mj = MC_MU0 + (1 - MC_MU0) * sj * sj * sj, mk = MC_MU0 + (1 - MC_MU0) * sk * sk * sk;

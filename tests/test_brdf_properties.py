@@ -60,7 +60,8 @@ def test_chi2_rejects_samples_where_pdf_is_zero(dev):
     INLINE spec bad_eval(const Bsdf* b, real3 wi, real3 wo) { return spec_fill(0); }
     INLINE real bad_pdf(const Bsdf* b, real3 wi, real3 wo) { return (wi.z > 0) ? wi.z * (real)INV_PI : 0; }
     INLINE BsdfSample bad_sample(const Bsdf* b, real3 wo, real3 u) {
-        BsdfSample s; s.wi = square_to_sphere(v2(u.x, u.y)); s.pdf = (real)INV_4PI; s.weight = spec_fill(0); s.flags = 0; return s; }
+        BsdfSample s; s.wi = square_to_sphere(v2(u.x, u.y)); s.pdf = (real)INV_4PI; s.weight = spec_fill(0);
+        s.flags = 0; return s; }
     """
     p = Probe.from_source("bad", src, "f32", device=dev)
     r = brdf_suite.decide([P.chi2_sampling(p, p.record(), P.direction(1.0), n=20000)])[0]

@@ -26,7 +26,7 @@
 
 /* M(μ) by linear interpolation: the node index is (N − 1)·∛((μ − μ₀)/(1 − μ₀)). */
 INLINE real kc_missing(const Bsdf* b, real mu) {
-    __global const real* t = b->p + 6;
+    MaterialRec t = b->p + 6;
     real x = (MC_TABLE - 1) * cbrt(fmax((real)0, (mu - MC_MU0) / (1 - MC_MU0)));
     int j = (int)x;
     if (j > MC_TABLE - 2) j = MC_TABLE - 2;   /* the last interval holds μ = 1 */

@@ -16,7 +16,7 @@ INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3
     if (!(c > 0 || (er[12] != 0 && c < 0))) return spec_fill(0);
 #ifdef EMIT_CAP
     /* cap profile: emits where the direction from the centre is within the cap around the axis */
-    if (EMITTER_INFO(sc, e)[2] == PROFILE_CAP && dot(normalize(sub(p, load3(er + 8))), load3(er + 3)) < er[6])
+    if (EMITTER_INFO_OF(sc, e)[2] == PROFILE_CAP && dot(normalize(sub(p, load3(er + 8))), load3(er + 3)) < er[6])
         return spec_fill(0);
 #endif
 #ifdef EMIT_TIME
@@ -31,7 +31,7 @@ typedef struct { real3 p, n; int prim; real pdf_area; } AreaSample;
 INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real u3) {
     e = RECORD_INDEX(N_EMITTERS, e);
     EmitterRec er = emitter_rec(sc, e);
-    int prim = EMITTER_INFO(sc, e)[1];
+    int prim = EMITTER_INFO_OF(sc, e)[1];
     AreaSample a;
     a.pdf_area = 1 / er[7];
     a.prim = prim;
@@ -42,7 +42,7 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
         SphereRec s = SPHERE_REC(sc, PRIM_INDEX(prim));
         real3 dir = square_to_sphere(u);
 #ifdef EMIT_CAP
-        if (EMITTER_INFO(sc, e)[2] == PROFILE_CAP) {
+        if (EMITTER_INFO_OF(sc, e)[2] == PROFILE_CAP) {
             Frame f = frame_from_normal(load3(er + 3));
             dir = to_world(&f, square_to_cap(u, er[6]));
         }
@@ -67,7 +67,7 @@ INLINE AreaSample emitter_sample_area(const SceneData* sc, int e, real2 u, real 
 #ifdef HAS_MESHES
     if (kind == PRIM_TRI) {
         /* a triangle by area (binary search of the emitter's CDF), then a uniform point on it */
-        int lo = PRIM_INDEX(prim), hi = lo + EMITTER_INFO(sc, e)[3] - 1;
+        int lo = PRIM_INDEX(prim), hi = lo + EMITTER_INFO_OF(sc, e)[3] - 1;
         while (lo < hi) { int mid = (lo + hi) / 2; if (sc->emit_cdf[mid] <= u3) lo = mid + 1; else hi = mid; }
         __global const real* tr = sc->emit_tris + EMIT_TRI_STRIDE * lo;
         real2 b = square_to_triangle(u);

@@ -94,7 +94,7 @@ typedef struct {
     real material1[MATERIAL_STRIDE];
 #endif
 #ifdef CACHE_EMITTERS
-    real emitter1[EMITTER_STRIDE]; int emitter_info1[4];
+    real emitter1[EMITTER_STRIDE]; int emitter_info1[EMITTER_INFO];
 #endif
 #ifdef CACHE_POINTS
     real point1[6];
@@ -151,10 +151,10 @@ OVERLOAD spec load_spec(const SceneData* sc, const real* p) {   /* a cached reco
 #endif
 #ifdef CACHE_EMITTERS
 #define EMITTER_REC(sc, i) ((EmitterRec)(sc)->emitter1)
-#define EMITTER_INFO(sc, i) ((EmitterInfo)(sc)->emitter_info1)
+#define EMITTER_INFO_OF(sc, i) ((EmitterInfo)(sc)->emitter_info1)
 #else
 #define EMITTER_REC(sc, i) ((sc)->emitters + EMITTER_STRIDE * (i))
-#define EMITTER_INFO(sc, i) ((sc)->emitter_info + 4 * (i))
+#define EMITTER_INFO_OF(sc, i) ((sc)->emitter_info + EMITTER_INFO * (i))
 #endif
 #ifdef CACHE_POINTS
 #define POINT_REC(sc, i) ((PointRec)(sc)->point1)
@@ -178,7 +178,7 @@ INLINE void record_cache_fill(SceneData* sc) {
 #endif
 #ifdef CACHE_EMITTERS
     for (int k = 0; k < EMITTER_STRIDE; ++k) sc->emitter1[k] = sc->emitters[k];
-    for (int k = 0; k < 4; ++k) sc->emitter_info1[k] = sc->emitter_info[k];
+    for (int k = 0; k < EMITTER_INFO; ++k) sc->emitter_info1[k] = sc->emitter_info[k];
 #endif
 #ifdef CACHE_POINTS
     for (int k = 0; k < 6; ++k) sc->point1[k] = sc->points[k];

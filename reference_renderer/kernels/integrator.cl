@@ -91,7 +91,7 @@ INLINE void path_step(const SceneData* sc, Sampler* rng, PathState* ps, int max_
         e = RECORD_INDEX(N_EMITTERS, imin(e, sc->n_emitters - 1));
         real3 wi; real dist, pdf_l = 0; int target = NO_PRIM; spec Le = spec_fill(0);
         Ray sr;
-        if (EMITTER_INFO(sc, e)[0] == EMIT_ENV) {
+        if (EMITTER_INFO_OF(sc, e)[0] == EMIT_ENV) {
             wi = square_to_sphere(u);
             sr = spawn_ray(sc, &ps->hit, wi);
             dist = REAL_INF; pdf_l = sc->env_pdf_select * (real)INV_4PI;

@@ -28,6 +28,12 @@ typedef struct {
  * nearly every load sits under a branch (a hit, a surviving path), and LLVM 14's loop vectoriser turns a load
  * under a branch into one scalar load per path with a branch each, even when every path loads the same address:
  * its cost model then keeps the whole step scalar. Kinds with several records stay in global memory. */
+#ifndef N_MATERIALS   /* a program without a scene (the BRDF probe): no counts, nothing cached */
+#define N_MATERIALS 0
+#endif
+#ifndef N_EMITTERS
+#define N_EMITTERS 0
+#endif
 #if defined(N_SPHERES) && N_SPHERES == 1
 #define CACHE_SPHERES
 typedef const real* SphereRec;

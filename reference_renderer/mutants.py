@@ -37,16 +37,16 @@ RGB_CASES = ("interior_sphere",)
 CATALOGUE = [
     Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : spec_fill(0);",
            "s.weight = (s.pdf > 0) ? mul(b->albedo, (real)1.01) : spec_fill(0);", "BSDF weight 1 % too large"),
-    Mutant("rr_no_reweight", "integrator.cl", "beta *= 1 / q;", "beta *= 1;", "roulette survivors not reweighted"),
-    Mutant("emission_skipped_at_depth1", "integrator.cl", "ps->L += ps->beta * w * Le;",
-           "if (ps->depth != 1) ps->L += ps->beta * w * Le;", "emission lost after the first bounce"),
+    Mutant("rr_no_reweight", "integrator.cl", "beta = mul(ps->beta, 1 / q);", "beta = mul(ps->beta, (real)1);", "roulette survivors not reweighted"),
+    Mutant("emission_skipped_at_depth1", "integrator.cl", "ps->L = add(ps->L, mul(mul(ps->beta, w), Le));",
+           "if (ps->depth != 1) ps->L = add(ps->L, mul(mul(ps->beta, w), Le));", "emission lost after the first bounce"),
     Mutant("mis_weight_one", "integrator.cl", "real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));",
            "real w = 1;", "NEE counted with weight 1 beside weighted BSDF hits (double counting)"),
     Mutant("emission_double_counted", "integrator.cl", """                    w = power_heuristic(ps->pdf_prev, emitter_pdf_solid_angle(sc, ps->hit.emitter, ps->hit.t,
                                                                               dot(ps->hit.n, ps->ray.d)));""",
            """                    w = 1;""", "BSDF-sampled emission at full weight beside weighted NEE"),
-    Mutant("nee_missing_cosine", "integrator.cl", "ps->L += ps->beta * f * fabs(wil.z) * Le * (w / pdf_l);",
-           "ps->L += ps->beta * f * Le * (w / pdf_l);", "NEE contribution without |cos θ_i|"),
+    Mutant("nee_missing_cosine", "integrator.cl", "ps->L = add(ps->L, mul(mul(mul(mul(ps->beta, f), fabs(wil.z)), Le), w / pdf_l));",
+           "ps->L = add(ps->L, mul(mul(mul(ps->beta, f), Le), w / pdf_l));", "NEE contribution without |cos θ_i|"),
     Mutant("light_pdf_off_by_constant", "emitters.cl", "return sc->env_pdf_select * t * t / (emitter_rec(sc, e)[7] * fabs(cos_l));",
            "return (real)1.3 * sc->env_pdf_select * t * t / (emitter_rec(sc, e)[7] * fabs(cos_l));",
            "the MIS light pdf of BSDF hits 30 % too large"),
@@ -59,8 +59,8 @@ CATALOGUE = [
     # its back still see none. A scene with no shading point behind a one-sided emitter renders bitwise as before:
     # only the form-factor rows with the emitter turned away put one there (E = 0 exactly on correct code), so the
     # gate runs those
-    Mutant("nee_back_of_one_sided", "integrator.cl", "Le = emitted_radiance(sc, e, a.p, a.n, -wi);",
-           "Le = emitted_radiance(sc, e, a.p, cos_l > 0 ? a.n : -a.n, -wi);",
+    Mutant("nee_back_of_one_sided", "integrator.cl", "Le = emitted_radiance(sc, e, a.p, a.n, neg(wi));",
+           "Le = emitted_radiance(sc, e, a.p, cos_l > 0 ? a.n : neg(a.n), neg(wi));",
            "NEE lights a shading point from the back of a one-sided emitter (its side test flipped there)",
            ("form_factors",)),
     Mutant("nan_weight", "lambert.cl", "s.flags = 0;",

@@ -70,6 +70,21 @@ class Moments:
             m2 = self.m2 + other.m2 + np.where(n > 0, delta * delta * na * frac, 0.0)
         return Moments(self.n + other.n, mean, m2, self.nan + other.nan, self.inf + other.inf)
 
+    def tree_merge(self) -> "Moments":
+        """The moments of a stack (axis 0) merged into one: neighbours pairwise, level by level, an odd last one
+        carried up; a fixed order for a given stack size, so the result is reproducible bit for bit."""
+        m = self
+        while m.mean.shape[0] > 1:
+            k = m.mean.shape[0] // 2
+            head = Moments(*(a[0:2 * k:2] for a in m.fields())).merge(Moments(*(a[1:2 * k:2] for a in m.fields())))
+            if m.mean.shape[0] % 2:
+                head = Moments(*(np.concatenate([a, b[-1:]]) for a, b in zip(head.fields(), m.fields())))
+            m = head
+        return Moments(*(a[0] for a in m.fields()))
+
+    def fields(self) -> tuple:
+        return self.n, self.mean, self.m2, self.nan, self.inf
+
     @property
     def shape(self) -> tuple[int, ...]:
         return self.mean.shape

@@ -1,8 +1,9 @@
-/* render.cl — the kernel entry: one work-item per pixel (or probe), looping over its samples
- * [sample_begin, sample_begin + sample_count). Per channel it keeps shifted sums S1 = Σ(x − K), S2 = Σ(x − K)²
- * about K = the launch's first sample of the pixel (0 if it is not finite) (so the variance does not cancel catastrophically), the count of
- * finite samples, and the NaN and Inf counts: such samples are counted, never added or replaced. The host
- * turns the sums into mean and M2 and merges launches exactly (Chan, Golub & LeVeque 1979).
+/* render.cl — the kernel entry: one work-item per pixel (or probe) and replica, looping over the replica's chunk
+ * of the launch's samples [sample_begin, sample_begin + sample_count) (below). Per channel it keeps shifted sums
+ * S1 = Σ(x − K), S2 = Σ(x − K)² about K = the chunk's first sample (0 if it is not finite), so that the variance
+ * does not cancel catastrophically, the count of finite samples, and the NaN and Inf counts: such samples are
+ * counted, never added or replaced. The host turns the sums into mean and M2 and merges replicas and launches
+ * exactly (Chan, Golub & LeVeque 1979).
  *
  * It also counts the finite samples of the launch by binary order of magnitude, for the gate's tail diagnostic
  * (fredholm/tails.py): bin 0 holds the zeros, bin 1 + clamp(ilogb|x| + TAIL_OFFSET, 0, TAIL_BINS − 2) the rest,
@@ -95,7 +96,7 @@ __kernel void render(
     __global const real* points, int n_points,
     __global const real* materials,
     __global const real* sensor, int width, int height,
-    uint seed, uint sample_begin, uint sample_count,
+    uint seed, uint sample_begin, uint sample_count, uint replicas,
     int max_depth, int rr_start, real offset_rel,
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
     __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices,
@@ -108,9 +109,18 @@ __kernel void render(
 #endif
     )
 {
-    int pix = get_global_id(0);
+    /* Work-item gid traces pixel gid mod P (P = width · height) over replica r = gid / P of the launch's samples:
+     * the range splits into `replicas` consecutive chunks of q = ⌈count / replicas⌉, so that an image of few
+     * pixels (probes) still fills the groups; the host merges the replicas' sums in a fixed order (render.py). */
+    int gid = get_global_id(0), npix = width * height;
+    int pix = gid % npix, replica = gid / npix;
+    bool in_image = replica < (int)replicas;
+    uint q = (sample_count + replicas - 1) / replicas, skip = (uint)replica * q;
+    skip = skip < sample_count ? skip : sample_count;
+    uint first = sample_begin + skip, count = sample_count - skip;
+    count = !in_image ? 0 : count < q ? count : q;
 #ifndef LOCKSTEP
-    if (pix >= width * height) return;
+    if (!in_image) return;
 #endif
     SceneData sc;
     sc.spheres = spheres; sc.n_spheres = n_spheres;
@@ -163,15 +173,14 @@ __kernel void render(
      * Every LOCKSTEP_CHECK vertices the group stops when no work-item has a path or sample left. A work-item
      * takes its samples in the same order as without lockstep, each with its own counter-based numbers, so the
      * sums are those of the loop below, bit for bit. */
-    bool in_image = pix < width * height;
     __local int busy;
     bool have = false;   /* a path of this work-item is in flight or ended unrecorded */
-    uint s = sample_begin, end = in_image ? sample_begin + sample_count : sample_begin;
+    uint s = first, end = first + count;
     ps.done = true;
     for (;;) {
         for (int k = 0; k < LOCKSTEP_CHECK; ++k) {
             if (ps.done) {
-                if (have) sample_record(&sc, ps.L, virt, s == sample_begin + 1, K, S1, S2, n, nn, ni, tail);
+                if (have) sample_record(&sc, ps.L, virt, s == first + 1, K, S1, S2, n, nn, ni, tail);
                 have = s < end;
                 if (have) { sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt); s++; }
             }
@@ -192,18 +201,18 @@ __kernel void render(
     }
     if (!in_image) return;
 #else
-    for (uint s = sample_begin; s < sample_begin + sample_count; ++s) {
+    for (uint s = first; s < first + count; ++s) {
         sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
         while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
-        sample_record(&sc, ps.L, virt, s == sample_begin, K, S1, S2, n, nn, ni, tail);
+        sample_record(&sc, ps.L, virt, s == first, K, S1, S2, n, nn, ni, tail);
     }
 #endif
     for (int c = 0; c < NCH; ++c) {
         int a = imin(c, NACC - 1);   /* grey: channel 0 to all three */
-        out_shift[NCH * pix + c] = K[a]; out_s1[NCH * pix + c] = S1[a]; out_s2[NCH * pix + c] = S2[a];
-        out_n[NCH * pix + c] = n[a]; out_nan[NCH * pix + c] = nn[a]; out_inf[NCH * pix + c] = ni[a];
+        out_shift[NCH * gid + c] = K[a]; out_s1[NCH * gid + c] = S1[a]; out_s2[NCH * gid + c] = S2[a];
+        out_n[NCH * gid + c] = n[a]; out_nan[NCH * gid + c] = nn[a]; out_inf[NCH * gid + c] = ni[a];
     }
-    out_vertices[pix] = verts;
+    out_vertices[gid] = verts;
     for (int i = 0; i < TAIL_BINS; ++i)
         if (tail[i]) atomic_add(out_tail + i, tail[i]);
 }

@@ -18,9 +18,6 @@ KERNELS = program.KERNELS
 # work-items per group of a lockstep kernel: 8 × the 8 fp32 lanes LLVM vectorises with on 256-bit SIMD
 # (render.cl; docs/architecture.md, "The lockstep tracer")
 LOCKSTEP_GROUP = 64
-# the fewest pixels (probes) a render traces in lockstep: four groups. Below that most lanes of a group would have
-# no pixel, and a work-item's plain loop over its samples (the same sums, bit for bit) is faster
-LOCKSTEP_MIN_PIXELS = 4 * LOCKSTEP_GROUP
 
 
 @dataclass(frozen=True)
@@ -186,7 +183,6 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         acc_fp64=acc_fp64,
         **shape_features,
         n_points=len(scene.point_lights),
-        lockstep=scene.width * scene.height >= LOCKSTEP_MIN_PIXELS,
         n_materials=len(scene.materials),
         n_emitters=sum(s.emission is not None for s in shapes) + env,
         bsdfs=tuple(used),

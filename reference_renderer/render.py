@@ -23,17 +23,18 @@ from .scene import Scene
 
 TAIL_BINS, TAIL_OFFSET = 128, 63  # the sample-magnitude histogram of kernels/render.cl
 SAMPLES_PER_LAUNCH = 1 << 18  # a launch per ~0.02-2 s: progress and Ctrl-C stay responsive
-# An image of fewer pixels than REPLICA_TARGET (probes) traces each launch's samples of a pixel in replicas, one
-# work-item each, so that the work-groups fill: at most ⌈REPLICA_TARGET / pixels⌉ replicas, none given fewer than
-# REPLICA_MIN_SAMPLES samples (kernels/render.cl). The count depends on the image and the launch only, never on
-# the device, so a render and its split over processes (fredholm/cluster.py) fold the same sums.
-REPLICA_TARGET = 4096
-REPLICA_MIN_SAMPLES = 16
+# A launch cuts each pixel's samples into blocks of BLOCK_SAMPLES, which at most MAX_ITEMS work-items take in turn
+# (kernels/render.cl); a pixel's blocks are merged in a fixed order, so the moments depend on the launch plan
+# only, never on the device, the work-group size or the number of work-items.
+BLOCK_SAMPLES = 64
+MAX_ITEMS = 4096
 
 
-def replicas(npix: int, count: int) -> int:
-    """How many replicas trace a launch of ``count`` samples per pixel on ``npix`` pixels."""
-    return max(1, min(-(-REPLICA_TARGET // max(npix, 1)), count // REPLICA_MIN_SAMPLES))
+def launch_blocks(npix: int, count: int) -> tuple[int, int]:
+    """(chunks, blocks) of a launch of ``count`` samples per pixel on ``npix`` pixels: ⌈count / BLOCK_SAMPLES⌉
+    blocks per pixel."""
+    chunks = -(-count // BLOCK_SAMPLES)
+    return chunks, chunks * npix
 _LAUNCHED: set = set()
 
 
@@ -145,39 +146,39 @@ class Tracer:
                   buf(R["emit_tris"]), buf(R["emit_cdf"]), buf(R["points"]), np.int32(C["n_points"]),
                   buf(R["materials"]), buf(R["sensor"]), np.int32(W), np.int32(H)]
         nch = feats.channels
-        rmax = replicas(npix, 1 << 62)   # the outputs hold every replica of a launch
-        self.outs_acc = [np.empty(nch * npix * rmax, acc_t) for _ in range(3)]
-        self.outs_u = [np.empty(nch * npix * rmax, np.uint32) for _ in range(3)]
+        self._acc_t, self._blocks, self._nch = acc_t, 0, nch   # output buffers: the largest launch's (_outputs)
         time_args = [buf(R["tdata"]), buf(I["tmap"])] if feats.time else []  # shutter and motion (motion.py)
-        self.out_v = np.empty(npix * rmax, np.uint32)
+        self.out_v = np.empty(MAX_ITEMS, np.uint32)
+        self.d_next = cl.Buffer(ctx, mf.READ_WRITE, 4)   # the launch's block counter
         # sample magnitudes by power of two, summed over the pixels and launches on the device (render.cl)
         self._tail = np.zeros(TAIL_BINS, np.uint32)
         self.d_tail = cl.Buffer(ctx, mf.READ_WRITE | mf.COPY_HOST_PTR, hostbuf=self._tail)
-        self.d_acc = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in self.outs_acc]
-        self.d_u = [cl.Buffer(ctx, mf.WRITE_ONLY, o.nbytes) for o in self.outs_u]
         self.d_v = cl.Buffer(ctx, mf.WRITE_ONLY, self.out_v.nbytes)
+        self._ctx = ctx
+        self._outputs(npix)
         it = scene.integrator
         max_depth = it.max_depth if it.max_depth >= 0 else 0x7FFFFFFF
         kern = cl.Kernel(prg, "render")
         if local_size is None and feats.lockstep:
             local_size = LOCKSTEP_GROUP
         lsize = (local_size,) if local_size else None
-
-        def shape(reps):
-            items = npix * reps
-            return ((items + local_size - 1) // local_size * local_size,) if local_size else (items,)
-
         extra = [buf(R["spectra"]), buf(R["cmf"]), buf(R["lambda_cdf"])] if feats.spectral else []
-        d_acc, d_u, d_v, d_tail = self.d_acc, self.d_u, self.d_v, self.d_tail
+        zero = np.zeros(1, np.uint32)
 
-        def launch(s, cnt, reps=1):
-            kern(q, shape(reps), lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.uint32(reps),
-                 np.int32(max_depth), np.int32(it.rr_start), real_t(pk.offset_rel), *d_acc, *d_u, d_v, d_tail,
-                 *extra, *time_args)
+        def launch(s, cnt):
+            blocks = launch_blocks(npix, cnt)[1]
+            self._outputs(blocks)
+            items = max(1, min(blocks, MAX_ITEMS))
+            gsize = (-(-items // local_size) * local_size,) if local_size else (items,)
+            cl.enqueue_copy(q, self.d_next, zero)
+            kern(q, gsize, lsize, *inputs, np.uint32(seed), np.uint32(s), np.uint32(cnt), np.uint32(BLOCK_SAMPLES),
+                 self.d_next, np.int32(max_depth), np.int32(it.rr_start), real_t(pk.offset_rel), *self.d_acc,
+                 *self.d_u, self.d_v, self.d_tail, *extra, *time_args)
+            return gsize[0]
 
-        # PoCL compiles the work-group function at the first launch of a kernel for a launch shape: do that with
+        # PoCL compiles the work-group function at the first launch of a kernel for a work-group size: do that with
         # an empty sample range and count it as build time, so that render_seconds is rendering only.
-        key = (id(prg), shape(1), lsize)
+        key = (id(prg), lsize)
         if key not in _LAUNCHED:
             t0 = time.perf_counter()
             launch(0, 0)
@@ -201,21 +202,32 @@ class Tracer:
         if not self._fresh:
             cl.enqueue_copy(q, self.d_tail, np.zeros(TAIL_BINS, np.uint32))
         self._fresh = False
-        sums = self.outs_acc + self.outs_u
         H, W, nch = self.shape
         for s, cnt in launches:
-            reps = replicas(H * W, cnt)
-            self._launch(s, cnt, reps)
+            items = self._launch(s, cnt)
+            chunks, blocks = launch_blocks(H * W, cnt)
+            sums = [a[:blocks * nch] for a in self.outs_acc + self.outs_u]
             for h, d in zip(sums + [self.out_v], self.d_acc + self.d_u + [self.d_v]):
                 cl.enqueue_copy(q, h, d)
             q.finish()
-            vertices = int(self.out_v[:H * W * reps].sum(dtype=np.uint64))
-            if reps == 1:
-                on_launch(s, cnt, [a[:H * W * nch] for a in sums], vertices)
-            else:   # the replicas' moments merged in a fixed binary tree, handed on as sums about their mean
-                m = Moments.from_shifted_sums((reps, H, W, nch), *(a[:reps * H * W * nch] for a in sums))
-                m = m.tree_merge()
-                on_launch(s, cnt, (m.mean, np.zeros_like(m.mean), m.m2, m.n, m.nan, m.inf), vertices)
+            vertices = int(self.out_v[:items].sum(dtype=np.uint64))
+            if chunks > 1:   # a pixel's blocks merged in a fixed binary tree, handed on as sums about their mean
+                m = Moments.from_shifted_sums((chunks, H, W, nch), *sums).tree_merge()
+                sums = (m.mean, np.zeros_like(m.mean), m.m2, m.n, m.nan, m.inf)
+            on_launch(s, cnt, sums, vertices)
+
+    def _outputs(self, blocks: int) -> None:
+        """Output buffers for at least ``blocks`` blocks (kept, and grown when a launch needs more)."""
+        import pyopencl as cl
+
+        if blocks <= self._blocks:
+            return
+        nch, mf = self._nch, cl.mem_flags
+        self.outs_acc = [np.empty(nch * blocks, self._acc_t) for _ in range(3)]
+        self.outs_u = [np.empty(nch * blocks, np.uint32) for _ in range(3)]
+        self.d_acc = [cl.Buffer(self._ctx, mf.WRITE_ONLY, o.nbytes) for o in self.outs_acc]
+        self.d_u = [cl.Buffer(self._ctx, mf.WRITE_ONLY, o.nbytes) for o in self.outs_u]
+        self._blocks = blocks
 
     def tail(self) -> np.ndarray:
         """The sample-magnitude histogram of the last ``run`` (uint64)."""

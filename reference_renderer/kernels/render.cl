@@ -85,6 +85,31 @@ INLINE void sample_record(const SceneData* sc, spec L, bool virt, bool first,
     if (fin) tail[mag == 0 ? 0 : 1 + iclamp(exponent_of(mag) + TAIL_OFFSET, 0, TAIL_BINS - 2)] += 1;
 }
 
+/* Take the next block from the launch's counter: its index j, pixel, sample range [first, end), and fresh sums.
+ * False when every block is taken. */
+INLINE bool block_take(volatile __global uint* next_block, uint blocks, int npix, uint sample_begin,
+                       uint sample_count, uint block_samples, uint* j, int* pix, uint* first, uint* end,
+                       acc_t* K, acc_t* S1, acc_t* S2, uint* n, uint* nn, uint* ni) {
+    uint b = atomic_inc(next_block);
+    if (b >= blocks) return false;
+    *j = b; *pix = (int)(b % (uint)npix);
+    uint skip = (b / (uint)npix) * block_samples, left = sample_count - skip;
+    *first = sample_begin + skip; *end = *first + (left < block_samples ? left : block_samples);
+    for (int c = 0; c < NACC; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
+    return true;
+}
+
+/* A finished block's sums into its slot (grey: the one channel to all three). */
+INLINE void block_write(uint j, const acc_t* K, const acc_t* S1, const acc_t* S2, const uint* n, const uint* nn,
+                        const uint* ni, __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
+                        __global uint* out_n, __global uint* out_nan, __global uint* out_inf) {
+    for (int c = 0; c < NCH; ++c) {
+        int a = imin(c, NACC - 1);
+        out_shift[NCH * j + c] = K[a]; out_s1[NCH * j + c] = S1[a]; out_s2[NCH * j + c] = S2[a];
+        out_n[NCH * j + c] = n[a]; out_nan[NCH * j + c] = nn[a]; out_inf[NCH * j + c] = ni[a];
+    }
+}
+
 __kernel void render(
     __global const real* spheres, int n_spheres,
     __global const real* disks, int n_disks,
@@ -96,7 +121,7 @@ __kernel void render(
     __global const real* points, int n_points,
     __global const real* materials,
     __global const real* sensor, int width, int height,
-    uint seed, uint sample_begin, uint sample_count, uint replicas,
+    uint seed, uint sample_begin, uint sample_count, uint block_samples, volatile __global uint* next_block,
     int max_depth, int rr_start, real offset_rel,
     __global acc_t* out_shift, __global acc_t* out_s1, __global acc_t* out_s2,
     __global uint* out_n, __global uint* out_nan, __global uint* out_inf, __global uint* out_vertices,
@@ -109,19 +134,15 @@ __kernel void render(
 #endif
     )
 {
-    /* Work-item gid traces pixel gid mod P (P = width · height) over replica r = gid / P of the launch's samples:
-     * the range splits into `replicas` consecutive chunks of q = ⌈count / replicas⌉, so that an image of few
-     * pixels (probes) still fills the groups; the host merges the replicas' sums in a fixed order (render.py). */
-    int gid = get_global_id(0), npix = width * height;
-    int pix = gid % npix, replica = gid / npix;
-    bool in_image = replica < (int)replicas;
-    uint q = (sample_count + replicas - 1) / replicas, skip = (uint)replica * q;
-    skip = skip < sample_count ? skip : sample_count;
-    uint first = sample_begin + skip, count = sample_count - skip;
-    count = !in_image ? 0 : count < q ? count : q;
-#ifndef LOCKSTEP
-    if (!in_image) return;
-#endif
+    /* The launch's samples [sample_begin, sample_begin + sample_count) of every pixel are cut into blocks of
+     * block_samples consecutive samples; block j is pixel j mod P (P = width · height) and chunk ⌊j / P⌋. The
+     * work-items take blocks in turn from the counter next_block (an atomic: whichever work-item takes a block,
+     * it traces the block's samples in order and writes the block's sums to slot j, so the output does not
+     * depend on the assignment, the work-group size or the number of work-items). An image of few pixels thus
+     * fills every group, and a work-item done early takes more blocks instead of idling beside a long path.
+     * The host merges a pixel's blocks in a fixed order (render.py). */
+    int npix = width * height;
+    uint chunks = (sample_count + block_samples - 1) / block_samples, blocks = chunks * (uint)npix;
     SceneData sc;
     sc.spheres = spheres; sc.n_spheres = n_spheres;
     sc.disks = disks; sc.n_disks = n_disks;
@@ -158,30 +179,36 @@ __kernel void render(
 
     acc_t K[NACC], S1[NACC], S2[NACC];
     uint n[NACC], nn[NACC], ni[NACC];
-    for (int c = 0; c < NACC; ++c) { K[c] = 0; S1[c] = 0; S2[c] = 0; n[c] = 0; nn[c] = 0; ni[c] = 0; }
     uint verts = 0;
     uint tail[TAIL_BINS];
     for (int i = 0; i < TAIL_BINS; ++i) tail[i] = 0;
     Sampler rng;
     PathState ps;
     bool virt = false;
+    uint j = 0, s = 0, first = 0, end = 0;   /* the block in hand, its next sample and its sample range */
+    int pix = 0;
 #ifdef LOCKSTEP
     /* The work-group's paths advance in lockstep: each pass of the inner loop is one vertex of every path, and
      * the barriers split it in two parts that PoCL runs as loops over the work-items. The first records the
-     * paths that ended and starts the work-item's next sample there (regeneration: a dead path never stalls the
-     * group); the second is path_step, which LLVM vectorises across the work-items, one path per SIMD lane.
-     * Every LOCKSTEP_CHECK vertices the group stops when no work-item has a path or sample left. A work-item
-     * takes its samples in the same order as without lockstep, each with its own counter-based numbers, so the
-     * sums are those of the loop below, bit for bit. */
+     * paths that ended, writes a finished block and takes the next, and starts the next sample (regeneration: a
+     * dead path never stalls the group); the second is path_step, which LLVM vectorises across the work-items,
+     * one path per SIMD lane. Every LOCKSTEP_CHECK vertices the group stops when no work-item has work left. */
     __local int busy;
-    bool have = false;   /* a path of this work-item is in flight or ended unrecorded */
-    uint s = first, end = first + count;
+    bool have = false;   /* a block is in hand: a path of it is in flight or ended unrecorded */
     ps.done = true;
     for (;;) {
         for (int k = 0; k < LOCKSTEP_CHECK; ++k) {
             if (ps.done) {
                 if (have) sample_record(&sc, ps.L, virt, s == first + 1, K, S1, S2, n, nn, ni, tail);
-                have = s < end;
+                if (have && s == end) {
+                    block_write(j, K, S1, S2, n, nn, ni, out_shift, out_s1, out_s2, out_n, out_nan, out_inf);
+                    have = false;
+                }
+                if (!have) {
+                    have = block_take(next_block, blocks, npix, sample_begin, sample_count, block_samples, &j, &pix,
+                                      &first, &end, K, S1, S2, n, nn, ni);
+                    s = first;
+                }
                 if (have) { sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt); s++; }
             }
             barrier(CLK_LOCAL_MEM_FENCE);
@@ -199,20 +226,18 @@ __kernel void render(
         barrier(CLK_LOCAL_MEM_FENCE);
         if (!busy) break;
     }
-    if (!in_image) return;
 #else
-    for (uint s = first; s < first + count; ++s) {
-        sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
-        while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
-        sample_record(&sc, ps.L, virt, s == first, K, S1, S2, n, nn, ni, tail);
+    while (block_take(next_block, blocks, npix, sample_begin, sample_count, block_samples, &j, &pix, &first, &end,
+                      K, S1, S2, n, nn, ni)) {
+        for (s = first; s < end; ++s) {
+            sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
+            while (!ps.done) path_step(&sc, &rng, &ps, max_depth, rr_start, &verts);
+            sample_record(&sc, ps.L, virt, s == first, K, S1, S2, n, nn, ni, tail);
+        }
+        block_write(j, K, S1, S2, n, nn, ni, out_shift, out_s1, out_s2, out_n, out_nan, out_inf);
     }
 #endif
-    for (int c = 0; c < NCH; ++c) {
-        int a = imin(c, NACC - 1);   /* grey: channel 0 to all three */
-        out_shift[NCH * gid + c] = K[a]; out_s1[NCH * gid + c] = S1[a]; out_s2[NCH * gid + c] = S2[a];
-        out_n[NCH * gid + c] = n[a]; out_nan[NCH * gid + c] = nn[a]; out_inf[NCH * gid + c] = ni[a];
-    }
-    out_vertices[gid] = verts;
+    out_vertices[get_global_id(0)] = verts;
     for (int i = 0; i < TAIL_BINS; ++i)
         if (tail[i]) atomic_add(out_tail + i, tail[i]);
 }

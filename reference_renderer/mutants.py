@@ -71,18 +71,18 @@ CATALOGUE = [
            "1 % of BSDF samples return a NaN pdf (a path that ended there would hide it as a darker image)"),
     # the statistics' own foundation: the per-pixel variance the tests divide by (render.cl writes S2, the host
     # forms M2 = S2 − S1²/n); caught by the gate's variance calibration (fredholm/calibration.py)
-    Mutant("variance_x2", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
-           "out_s2[NCH * pix + c] = 2 * S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1);",
+    Mutant("variance_x2", "render.cl", "out_s2[NCH * j + c] = S2[a];",
+           "out_s2[NCH * j + c] = 2 * S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1);",
            "per-pixel M2 doubled: every test's σ √2 too large, its power silently lower"),
-    Mutant("variance_x0.5", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
-           "out_s2[NCH * pix + c] = (S2[a] + S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) / 2;",
+    Mutant("variance_x0.5", "render.cl", "out_s2[NCH * j + c] = S2[a];",
+           "out_s2[NCH * j + c] = (S2[a] + S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) / 2;",
            "per-pixel M2 halved: every z √2 too large"),
-    # M2/n in the moments fold: each launch's M2 = S2 − S1²/n (formed on the host) becomes M2 (n − 1)/n, as if
-    # the launch's s² were M2/n; the launches' merge is untouched (at 16 spp the box's launches hold 4 samples,
+    # M2/n in the moments fold: each block's M2 = S2 − S1²/n (formed on the host) becomes M2 (n − 1)/n, as if
+    # the block's s² were M2/n; the blocks' and launches' merges are untouched (at 16 spp the box's launches hold 4 samples,
     # so its variances read 0.79×). No mean moves, and the pooled calibration, dominated by many-sample checks
     # where n/(n − 1) ≈ 1, does not resolve it: the variance calibration's sample-count classes do
-    Mutant("variance_m2_over_n", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
-           "out_s2[NCH * pix + c] = S2[a] - (S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) "
+    Mutant("variance_m2_over_n", "render.cl", "out_s2[NCH * j + c] = S2[a];",
+           "out_s2[NCH * j + c] = S2[a] - (S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) "
            "/ max((acc_t)n[a], (acc_t)1);",
            "each launch's variance M2/n instead of M2/(n − 1): variances too small by up to (n − 1)/n",
            ("closed_box",)),
@@ -96,7 +96,7 @@ CATALOGUE = [
     # RGB code (neither GREY nor SPECTRAL): a grey scene compiles one real per path, so only the gate's checks
     # with distinct channels (sphere_rgb_*) run it
     Mutant("colour_records_bgr", "hit.cl", "#define load_spec(sc, p) load3(p)",
-           "#define load_spec(sc, p) ((real3)((p)[2], (p)[1], (p)[0]))",
+           "#define load_spec(sc, p) v3((p)[2], (p)[1], (p)[0])",
            "colour records (albedo, radiance, intensity) read in B, G, R order", RGB_CASES),
     # spectral mode (kernels/spectrum.cl, film.cl): caught by the spectral checks of the gate
     Mutant("lambda_pdf_weight", "spectrum.cl", "*w = 1 / (HERO_COUNT * p);",

@@ -4,8 +4,9 @@
  * vector-typed value left in it, LLVM vectorises it: one path per SIMD lane. A work-item whose path ends records it
  * and starts its next sample at its next step; every 16 steps the group checks whether any work-item has samples
  * left. Each sample draws the random numbers plain_sphere.cl draws for it, and the estimator is the same.
- * `fredholm bench` reports it beside the plain yardstick: it shows what vectorising across paths is worth on this
- * CPU, which the general tracer's kernel does not get (its real3 algebra and branches keep the loop vectoriser off). */
+ * `fredholm bench` reports it beside the plain yardstick and beside the general tracer on the same scene: what
+ * vectorising across paths is worth on this CPU, and the bound the general tracer (itself in lockstep, render.cl)
+ * is measured against. */
 
 __kernel void lockstep_sphere(int width, int height, uint spp, uint seed, float rho, float Le,
                               __global float* out_sum, __global float* out_sum2, __global float* out_check) {

@@ -198,6 +198,7 @@ __kernel void render(
     ps.done = true;
     for (;;) {
         for (int k = 0; k < LOCKSTEP_CHECK; ++k) {
+            bool fresh = false;   /* this lane starts sample s now */
             if (ps.done) {
                 if (have) sample_record(&sc, ps.L, virt, s == first + 1, K, S1, S2, n, nn, ni, tail);
                 if (have && s == end) {
@@ -209,7 +210,28 @@ __kernel void render(
                                       &first, &end, K, S1, S2, n, nn, ni);
                     s = first;
                 }
-                if (have) { sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt); s++; }
+                fresh = have;
+            }
+            barrier(CLK_LOCAL_MEM_FENCE);
+            {   /* every lane forms a start and a fresh one keeps it: branch-free, so vectorised like the step */
+                Sampler r0 = rng; PathState p0 = ps; bool v0 = virt;
+#ifdef TIME
+                real t0 = sc.time;
+#endif
+#ifdef SPECTRAL
+                spec l0 = sc.lambda, w0 = sc.lambda_w;
+#endif
+                sample_start(&sc, sensor, pix, width, height, s, seed, &rng, &ps, &virt);
+                if (!fresh) {
+                    rng = r0; ps = p0; virt = v0;
+#ifdef TIME
+                    sc.time = t0;
+#endif
+#ifdef SPECTRAL
+                    sc.lambda = l0; sc.lambda_w = w0;
+#endif
+                }
+                s += fresh;
             }
             barrier(CLK_LOCAL_MEM_FENCE);
             {   /* unconditional: a predicated step would be costed as half a step per path by the vectoriser */

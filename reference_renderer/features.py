@@ -183,6 +183,9 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         acc_fp64=acc_fp64,
         **shape_features,
         n_points=len(scene.point_lights),
+        # a mesh's BVH traversal is a loop inside the step, which keeps the step scalar: the lockstep driver's
+        # barriers and context traffic then cost a quarter of the speed, and the plain loop runs it
+        lockstep=not shape_features.get("meshes", False),
         n_materials=len(scene.materials),
         n_emitters=sum(s.emission is not None for s in shapes) + env,
         bsdfs=tuple(used),

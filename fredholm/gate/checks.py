@@ -50,7 +50,7 @@ QUICK = [
     _c("sphere_rho0.8_nee_f64", "interior_sphere", 1024, "f64", rho=0.8, nee=True, width=64, height=64),
     _c("sphere_rho0.7_depth3_nee", "interior_sphere", 256, rho=0.7, max_depth=3, rr="off", nee=True, width=32,
        height=32),
-    _c("sphere_rho0.99_stiff", "interior_sphere", 256, rho=0.99, width=32, height=32),
+    _c("sphere_rho0.99_stiff", "interior_sphere", 512, rho=0.99, width=32, height=32),
     _c("sphere_scale1e-4", "interior_sphere", 256, rho=0.7, nee=True, radius=1e-4, width=32, height=32),
     _c("sphere_scale1e4", "interior_sphere", 256, rho=0.7, nee=True, radius=1e4, width=32, height=32),
     _c("cap", "interior_cap", 16384),
@@ -97,18 +97,18 @@ QUICK = [
     _c("ff_disk_nee", "form_factors", 262144, geometry="disk", nee=True),
     _c("ff_disk_bsdf", "form_factors", 2097152, geometry="disk", nee=False),
     _c("ff_parallel_nee", "form_factors", 262144, geometry="parallel_rect", nee=True),
-    _c("ff_parallel_bsdf", "form_factors", 2097152, geometry="parallel_rect", nee=False),
+    _c("ff_parallel_bsdf", "form_factors", 4194304, geometry="parallel_rect", nee=False),
     _c("ff_perpendicular_nee", "form_factors", 262144, "f64", geometry="perpendicular_rect", nee=True),
-    _c("ff_perpendicular_bsdf", "form_factors", 2097152, geometry="perpendicular_rect", nee=False),
+    _c("ff_perpendicular_bsdf", "form_factors", 4194304, geometry="perpendicular_rect", nee=False),
     _c("bsdf_furnace_lambert", "bsdf_furnace", 16384, bsdf="lambert"),
     _c("bsdf_furnace_oren_nayar", "bsdf_furnace", 16384, bsdf="oren_nayar"),
     _c("bsdf_furnace_phong", "bsdf_furnace", 16384, bsdf="phong"),
     _c("bsdf_furnace_phong_bsdf_only", "bsdf_furnace", 16384, bsdf="phong", nee=False),
-    _c("bsdf_furnace_ggx", "bsdf_furnace", 16384, bsdf="conductor"),
-    _c("bsdf_furnace_ggx_f64", "bsdf_furnace", 16384, "f64", bsdf="conductor"),
+    _c("bsdf_furnace_ggx", "bsdf_furnace", 65536, bsdf="conductor"),
+    _c("bsdf_furnace_ggx_f64", "bsdf_furnace", 65536, "f64", bsdf="conductor"),
     _c("bsdf_furnace_beckmann_metal", "bsdf_furnace", 16384, bsdf="conductor", distribution=1, alpha=0.05,
        eta=0.2, k=3.0),
-    _c("bsdf_furnace_ggx_alpha1e-4", "bsdf_furnace", 16384, bsdf="conductor", alpha=1e-4),
+    _c("bsdf_furnace_ggx_alpha1e-4", "bsdf_furnace", 65536, bsdf="conductor", alpha=1e-4),
     _c("bsdf_furnace_dielectric_invisible", "bsdf_furnace", 16384, bsdf="dielectric", albedo=1.0),
     _c("bsdf_furnace_dielectric_ior1", "bsdf_furnace", 4096, bsdf="dielectric", albedo=1.0, eta=1.0),
     # the rough dielectric on a disk (a plane: reflection and refraction each leave after one event), from both
@@ -123,16 +123,16 @@ QUICK = [
        alpha=1.0, eta=0.0, k=0.0),
     _c("bsdf_furnace_compensated_tinted", "bsdf_furnace", 8192, bsdf="compensated_conductor", albedo=0.9,
        alpha=0.6, eta=0.2, k=3.0),
-    _c("mirror_sphere", "mirror_sphere", 16384),
-    _c("mirror_sphere_f64", "mirror_sphere", 16384, "f64"),
+    _c("mirror_sphere", "mirror_sphere", 32768),
+    _c("mirror_sphere_f64", "mirror_sphere", 32768, "f64"),
     _c("mirror_sphere_depth5", "mirror_sphere", 16384, max_depth=5),
-    _c("mirror_sphere_grazing", "mirror_sphere", 32768, min_cos=0.005),
+    _c("mirror_sphere_grazing", "mirror_sphere", 163840, min_cos=0.005),
     # a tiny, intense emitter: radiance 1e6 over a solid angle of 1e-6 sr, found by NEE
     _c("ff_tiny_intense_nee", "form_factors", 16384, geometry="disk", nee=True, L=1e6, a=5.6419e-4, h=1.0),
     # spectral (XYZ on all three channels): a reflectance step, lines down to 1 nm at the range's ends, the
     # ColorChecker in D65
-    _c("spectral_step", "spectral_sphere", 1024),
-    _c("spectral_step_f64", "spectral_sphere", 1024, "f64"),
+    _c("spectral_step", "spectral_sphere", 2048),
+    _c("spectral_step_f64", "spectral_sphere", 2048, "f64"),
     _c("spectral_step_D65_depth2", "spectral_sphere", 2048, emission="D65", max_depth=2, width=8,
        height=8),
     _c("narrowband_3nm", "narrowband_sphere", 4096),
@@ -147,8 +147,8 @@ QUICK = [
     _c("moving_box_zero_shutter", "moving_box", 2048, t0=0.37, t1=0.37),
     _c("moving_box_ended_turn", "moving_box", 2048, k0=-2.0, k1=-1.0, theta=90.0, D=0.3),
     _c("moving_box_mesh", "moving_box", 2048, shape="mesh"),
-    _c("time_emission", "time_emission", 512),
-    _c("time_emission_f64", "time_emission", 512, "f64"),
+    _c("time_emission", "time_emission", 2048),
+    _c("time_emission_f64", "time_emission", 2048, "f64"),
 ] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 1024, patch=i) for i in range(24)] + [
     # distinct colour channels, judged on R, G and B: the only checks that compile the RGB kernel (every other
     # RGB check is grey and carries one real, -DGREY). Per channel L_c = L_e,c(1 − ρ_c^{k+1})/(1 − ρ_c). With
@@ -176,8 +176,8 @@ FULL_EXTRA = [
 ]
 
 
-DERIVED_SPP = 1024          # a derived case row: the case at its defaults
-DERIVED_BSDF_SPP = 16384    # a derived bsdf_furnace row: probes, so cheap per sample (as the rows above)
+DERIVED_SPP = 4096          # a derived case row: the case at its defaults
+DERIVED_BSDF_SPP = 65536    # a derived bsdf_furnace row: probes, so cheap per sample (as the rows above)
 
 
 def derived(rows: list[Check]) -> list[Check]:

@@ -148,7 +148,8 @@ class Tracer:
         nch = feats.channels
         self._acc_t, self._blocks, self._nch = acc_t, 0, nch   # output buffers: the largest launch's (_outputs)
         time_args = [buf(R["tdata"]), buf(I["tmap"])] if feats.time else []  # shutter and motion (motion.py)
-        self.out_v = np.empty(MAX_ITEMS, np.uint32)
+        ls = local_size or (LOCKSTEP_GROUP if feats.lockstep else 1)
+        self.out_v = np.empty(-(-MAX_ITEMS // ls) * ls, np.uint32)   # one count per work-item of the largest launch
         self.d_next = cl.Buffer(ctx, mf.READ_WRITE, 4)   # the launch's block counter
         # sample magnitudes by power of two, summed over the pixels and launches on the device (render.cl)
         self._tail = np.zeros(TAIL_BINS, np.uint32)

@@ -33,3 +33,23 @@ def test_different_seeds_differ_and_pixels_decorrelated(dev):
     # neighbouring pixels and the two seeds are uncorrelated (|r| < 5/√N for N = 1024 is far from a false alarm)
     assert abs(np.corrcoef(a, b)[0, 1]) < 5 / np.sqrt(a.size)
     assert abs(np.corrcoef(a[:-1], a[1:])[0, 1]) < 5 / np.sqrt(a.size)
+
+
+def test_blocks_bitwise_identical_whatever_the_number_of_work_items(dev, monkeypatch):
+    """A launch's blocks (render.py, kernels/render.cl) are summed by whichever work-item takes them, each in
+    sample order: two probes with 64 blocks per launch give the same bits from 4096, 64 or 1 work-item, and the
+    blocks' tree merge agrees with the samples' moments of one block per launch to rounding."""
+    from analytic_cases import form_factors
+    from reference_renderer import render as rmod
+
+    sc = form_factors.scene(nee=True)   # two probes
+    ref = render(sc, 4096, seed=3, device=dev)
+    for items in (64, 1):
+        monkeypatch.setattr(rmod, "MAX_ITEMS", items)
+        r = render(sc, 4096, seed=3, device=dev)
+        assert np.array_equal(r.moments.mean, ref.moments.mean) and np.array_equal(r.moments.m2, ref.moments.m2)
+    monkeypatch.setattr(rmod, "MAX_ITEMS", 4096)
+    one = render(sc, 4096, seed=3, device=dev, samples_per_launch=2 * rmod.BLOCK_SAMPLES)   # one block per launch
+    assert np.array_equal(one.moments.n, ref.moments.n)
+    assert np.allclose(one.moments.mean, ref.moments.mean, rtol=1e-12)
+    assert np.allclose(one.moments.m2, ref.moments.m2, rtol=1e-9)

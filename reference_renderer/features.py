@@ -15,6 +15,9 @@ from .model import Probe, Scene
 from .shapes import by_kind
 
 KERNELS = program.KERNELS
+# work-items per group of a lockstep kernel: 8 × the 8 fp32 lanes LLVM vectorises with on 256-bit SIMD
+# (render.cl; docs/architecture.md, "The lockstep tracer")
+LOCKSTEP_GROUP = 64
 
 
 @dataclass(frozen=True)
@@ -27,6 +30,8 @@ class Features:
     n_disks: int = 0
     n_rects: int = 0
     n_points: int = 0
+    n_materials: int = 0     # material and emitter records (N_MATERIALS, N_EMITTERS): with one, its index folds
+    n_emitters: int = 0      # to 0 and every path of a lockstep group loads the same record (real.cl, RECORD_INDEX)
     meshes: bool = False
     bsdfs: tuple[str, ...] = ()
     area_emitters: bool = False
@@ -42,6 +47,7 @@ class Features:
     motion: bool = False     # keyframed rigid motion (MOTION)
     emit_time: bool = False  # time-varying emission L_e(t) (EMIT_TIME)
     grey: bool = False       # every colour of an RGB scene is grey: one channel carries the path (GREY)
+    lockstep: bool = True    # the work-group advances its paths in lockstep (LOCKSTEP, render.cl)
 
     @property
     def spheres(self) -> bool:
@@ -76,13 +82,14 @@ class Features:
                          (self.meshes, "HAS_MESHES"), (self.area_emitters, "HAS_AREA_EMITTERS"),
                          (self.emit_cap, "EMIT_CAP"), (self.sphere_caps, "SPHERE_CAPS"), (self.env, "HAS_ENV"), (self.point_lights, "POINT_LIGHTS"),
                          (self.nee, "NEE"), (self.rr, "RR"), (self.time, "TIME"), (self.motion, "MOTION"),
-                         (self.emit_time, "EMIT_TIME")):
+                         (self.emit_time, "EMIT_TIME"), (self.lockstep, "LOCKSTEP")):
             if on:
                 flags.append(name)
         for n, name in ((self.n_spheres, "N_SPHERES"), (self.n_disks, "N_DISKS"), (self.n_rects, "N_RECTS"),
                         (self.n_points, "N_POINTS")):
             if n:
                 flags.append(f"{name}={n}")
+        flags += [f"N_MATERIALS={self.n_materials}", f"N_EMITTERS={self.n_emitters}"]
         if self.spectral:
             flags.append("SPECTRAL")
             if self.spectral_bins:
@@ -176,6 +183,11 @@ def detect(scene: Scene, precision: str = "f32", acc_fp64: bool = True) -> Featu
         acc_fp64=acc_fp64,
         **shape_features,
         n_points=len(scene.point_lights),
+        # a mesh's BVH traversal is a loop inside the step, which keeps the step scalar: the lockstep driver's
+        # barriers and context traffic then cost a quarter of the speed, and the plain loop runs it
+        lockstep=not shape_features.get("meshes", False),
+        n_materials=len(scene.materials),
+        n_emitters=sum(s.emission is not None for s in shapes) + env,
         bsdfs=tuple(used),
         area_emitters=area,
         emit_cap=any(s.emission is not None and s.emission.profile == "cap" for s in shapes),

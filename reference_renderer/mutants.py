@@ -35,18 +35,18 @@ SPECTRAL_CASES = ("spectral_sphere", "narrowband_sphere", "colorchecker_furnace"
 RGB_CASES = ("interior_sphere",)
 
 CATALOGUE = [
-    Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : (spec)(0);",
-           "s.weight = (s.pdf > 0) ? b->albedo * (real)1.01 : (spec)(0);", "BSDF weight 1 % too large"),
-    Mutant("rr_no_reweight", "integrator.cl", "beta *= 1 / q;", "beta *= 1;", "roulette survivors not reweighted"),
-    Mutant("emission_skipped_at_depth1", "integrator.cl", "ps->L += ps->beta * w * Le;",
-           "if (ps->depth != 1) ps->L += ps->beta * w * Le;", "emission lost after the first bounce"),
+    Mutant("albedo_1pct_high", "lambert.cl", "s.weight = (s.pdf > 0) ? b->albedo : spec_fill(0);",
+           "s.weight = (s.pdf > 0) ? mul(b->albedo, (real)1.01) : spec_fill(0);", "BSDF weight 1 % too large"),
+    Mutant("rr_no_reweight", "integrator.cl", "beta = mul(ps->beta, 1 / q);", "beta = mul(ps->beta, (real)1);", "roulette survivors not reweighted"),
+    Mutant("emission_skipped_at_depth1", "integrator.cl", "ps->L = add(ps->L, mul(mul(ps->beta, w), Le));",
+           "if (ps->depth != 1) ps->L = add(ps->L, mul(mul(ps->beta, w), Le));", "emission lost after the first bounce"),
     Mutant("mis_weight_one", "integrator.cl", "real w = power_heuristic(pdf_l, bsdf_pdf(&b, wil, wo));",
            "real w = 1;", "NEE counted with weight 1 beside weighted BSDF hits (double counting)"),
     Mutant("emission_double_counted", "integrator.cl", """                    w = power_heuristic(ps->pdf_prev, emitter_pdf_solid_angle(sc, ps->hit.emitter, ps->hit.t,
                                                                               dot(ps->hit.n, ps->ray.d)));""",
            """                    w = 1;""", "BSDF-sampled emission at full weight beside weighted NEE"),
-    Mutant("nee_missing_cosine", "integrator.cl", "ps->L += ps->beta * f * fabs(wil.z) * Le * (w / pdf_l);",
-           "ps->L += ps->beta * f * Le * (w / pdf_l);", "NEE contribution without |cos θ_i|"),
+    Mutant("nee_missing_cosine", "integrator.cl", "ps->L = add(ps->L, mul(mul(mul(mul(ps->beta, f), fabs(wil.z)), Le), w / pdf_l));",
+           "ps->L = add(ps->L, mul(mul(mul(ps->beta, f), Le), w / pdf_l));", "NEE contribution without |cos θ_i|"),
     Mutant("light_pdf_off_by_constant", "emitters.cl", "return sc->env_pdf_select * t * t / (emitter_rec(sc, e)[7] * fabs(cos_l));",
            "return (real)1.3 * sc->env_pdf_select * t * t / (emitter_rec(sc, e)[7] * fabs(cos_l));",
            "the MIS light pdf of BSDF hits 30 % too large"),
@@ -59,29 +59,30 @@ CATALOGUE = [
     # its back still see none. A scene with no shading point behind a one-sided emitter renders bitwise as before:
     # only the form-factor rows with the emitter turned away put one there (E = 0 exactly on correct code), so the
     # gate runs those
-    Mutant("nee_back_of_one_sided", "integrator.cl", "Le = emitted_radiance(sc, e, a.p, a.n, -wi);",
-           "Le = emitted_radiance(sc, e, a.p, cos_l > 0 ? a.n : -a.n, -wi);",
+    Mutant("nee_back_of_one_sided", "integrator.cl", "Le = emitted_radiance(sc, e, a.p, a.n, neg(wi));",
+           "Le = emitted_radiance(sc, e, a.p, cos_l > 0 ? a.n : neg(a.n), neg(wi));",
            "NEE lights a shading point from the back of a one-sided emitter (its side test flipped there)",
            ("form_factors",)),
-    Mutant("nan_weight", "lambert.cl", "s.flags = 0;", "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = (spec)(NAN);",
+    Mutant("nan_weight", "lambert.cl", "s.flags = 0;",
+           "s.flags = 0;\n    if (u.x < (real)0.01) s.weight = spec_fill(NAN);",
            "1 % of BSDF samples return a NaN weight"),
     Mutant("nan_pdf", "lambert.cl", "s.pdf = fabs(s.wi.z) * (real)INV_PI;",
            "s.pdf = (u.x < (real)0.01) ? (real)NAN : fabs(s.wi.z) * (real)INV_PI;",
            "1 % of BSDF samples return a NaN pdf (a path that ended there would hide it as a darker image)"),
     # the statistics' own foundation: the per-pixel variance the tests divide by (render.cl writes S2, the host
     # forms M2 = S2 − S1²/n); caught by the gate's variance calibration (fredholm/calibration.py)
-    Mutant("variance_x2", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
-           "out_s2[NCH * pix + c] = 2 * S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1);",
+    Mutant("variance_x2", "render.cl", "out_s2[NCH * j + c] = S2[a];",
+           "out_s2[NCH * j + c] = 2 * S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1);",
            "per-pixel M2 doubled: every test's σ √2 too large, its power silently lower"),
-    Mutant("variance_x0.5", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
-           "out_s2[NCH * pix + c] = (S2[a] + S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) / 2;",
+    Mutant("variance_x0.5", "render.cl", "out_s2[NCH * j + c] = S2[a];",
+           "out_s2[NCH * j + c] = (S2[a] + S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) / 2;",
            "per-pixel M2 halved: every z √2 too large"),
-    # M2/n in the moments fold: each launch's M2 = S2 − S1²/n (formed on the host) becomes M2 (n − 1)/n, as if
-    # the launch's s² were M2/n; the launches' merge is untouched (at 16 spp the box's launches hold 4 samples,
+    # M2/n in the moments fold: each block's M2 = S2 − S1²/n (formed on the host) becomes M2 (n − 1)/n, as if
+    # the block's s² were M2/n; the blocks' and launches' merges are untouched (at 16 spp the box's launches hold 4 samples,
     # so its variances read 0.79×). No mean moves, and the pooled calibration, dominated by many-sample checks
     # where n/(n − 1) ≈ 1, does not resolve it: the variance calibration's sample-count classes do
-    Mutant("variance_m2_over_n", "render.cl", "out_s2[NCH * pix + c] = S2[a];",
-           "out_s2[NCH * pix + c] = S2[a] - (S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) "
+    Mutant("variance_m2_over_n", "render.cl", "out_s2[NCH * j + c] = S2[a];",
+           "out_s2[NCH * j + c] = S2[a] - (S2[a] - S1[a] * S1[a] / max((acc_t)n[a], (acc_t)1)) "
            "/ max((acc_t)n[a], (acc_t)1);",
            "each launch's variance M2/n instead of M2/(n − 1): variances too small by up to (n − 1)/n",
            ("closed_box",)),
@@ -95,7 +96,7 @@ CATALOGUE = [
     # RGB code (neither GREY nor SPECTRAL): a grey scene compiles one real per path, so only the gate's checks
     # with distinct channels (sphere_rgb_*) run it
     Mutant("colour_records_bgr", "hit.cl", "#define load_spec(sc, p) load3(p)",
-           "#define load_spec(sc, p) ((real3)((p)[2], (p)[1], (p)[0]))",
+           "#define load_spec(sc, p) v3((p)[2], (p)[1], (p)[0])",
            "colour records (albedo, radiance, intensity) read in B, G, R order", RGB_CASES),
     # spectral mode (kernels/spectrum.cl, film.cl): caught by the spectral checks of the gate
     Mutant("lambda_pdf_weight", "spectrum.cl", "*w = 1 / (HERO_COUNT * p);",
@@ -114,10 +115,10 @@ CATALOGUE = [
            "wrap_unit(u + (real)1 / 3), wrap_unit(u + (real)2 / 3), wrap_unit(u + (real)1)",
            "hero offsets j/3 instead of j/4: the last companion equals the hero, the stratification lost",
            SPECTRAL_CASES),
-    Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return (spec)(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
-                  spectrum_eval1(s, lam.w));""",
-           """    return (spec)((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)
-                  + spectrum_eval1(s, lam.w)) / 4);""",
+    Mutant("rho_averaged_over_lambda", "spectrum.cl", """    return v4(spectrum_eval1(s, lam.x), spectrum_eval1(s, lam.y), spectrum_eval1(s, lam.z),
+              spectrum_eval1(s, lam.w));""",
+           """    return spec_fill((spectrum_eval1(s, lam.x) + spectrum_eval1(s, lam.y) + spectrum_eval1(s, lam.z)
+                     + spectrum_eval1(s, lam.w)) / 4);""",
            "spectra (albedo) averaged over the path's wavelengths before use", SPECTRAL_CASES),
     # time (time.cl, motion.cl and the MOTION / EMIT_TIME parts of emitters.cl): only scenes with a time
     # dimension compile these lines, so the gate's time cases are the ones that can see them
@@ -129,16 +130,16 @@ CATALOGUE = [
            "NEE samples a moving emitter where it was when the shutter opened, not at the path's time",
            ("time_emission",)),
     Mutant("rotation_wrong_sign", "motion.cl", "p.T = load3(a + 1); p.q = load3(a + 4); p.w = a[7];",
-           "p.T = load3(a + 1); p.q = -load3(a + 4); p.w = a[7];", "keyframe rotations turn the wrong way",
+           "p.T = load3(a + 1); p.q = neg(load3(a + 4)); p.w = a[7];", "keyframe rotations turn the wrong way",
            ("moving_box",)),
-    Mutant("translation_not_interpolated", "motion.cl", "p.T += s * (load3(b + 1) - p.T);", "",
+    Mutant("translation_not_interpolated", "motion.cl", "p.T = add(p.T, mul(s, sub(load3(b + 1), p.T)));", "",
            "the translation holds the previous key's value between keys", ("moving_box",)),
     Mutant("emission_phase_wrong", "time.cl", "sc->time / r[1] + r[2]", "sc->time / r[1] - r[2]",
            "L_e(t) with the phase of the wrong sign", ("time_emission",)),
     # BSDF code as the tracer renders it (brdfs/*.cl is assembled into the tracer): the gate's furnace rows of
     # the rough dielectric and of the compensated conductor must see what the BRDF suite sees
-    Mutant("rough_dielectric_missing_eta2", "rough_dielectric.cl", "return b->albedo * (v / (e * e));",
-           "return b->albedo * v;", "refraction without the radiance scaling 1/e² (the importance BTDF)",
+    Mutant("rough_dielectric_missing_eta2", "rough_dielectric.cl", "return mul(b->albedo, v / (e * e));",
+           "return mul(b->albedo, v);", "refraction without the radiance scaling 1/e² (the importance BTDF)",
            ("bsdf_furnace",)),
     Mutant("compensation_wrong_Eavg", "compensated_conductor.cl",
            "    real mavg = b->p[4];\n    if (!(mavg > 0)) return f;",
@@ -162,7 +163,7 @@ CATALOGUE = [
     Mutant("tri_shifted", "shape_mesh.cl", "real u = dot(tv, pv) * inv;", "real u = dot(tv, pv) * inv - (real)0.01;",
            "triangles shifted in their planes by 1 % of their first edge", ("mesh_furnace",)),
     Mutant("tri_vertex_offset", "shape_mesh.cl", "real3 v0 = load3(tr), e1 = load3(tr + 3), e2 = load3(tr + 6);",
-           "real3 v0 = load3(tr) * (real)1.01, e1 = load3(tr + 3), e2 = load3(tr + 6);",
+           "real3 v0 = mul(load3(tr), (real)1.01), e1 = load3(tr + 3), e2 = load3(tr + 6);",
            "each triangle moved by 1 % of its first vertex's position (the solid opens at its edges)",
            ("mesh_furnace",)),
 ]

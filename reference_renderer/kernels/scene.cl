@@ -13,7 +13,7 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #ifdef HAS_SPHERES
     for (int i = 0; i < sc->n_spheres; ++i) {
         OBJECT_RAY(PRIM_SPHERE, i, ray);
-        if (sphere_intersect(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), oray, tmax, &t)) {
+        if (sphere_intersect(SPHERE_REC(sc, i), PRIM_ID(PRIM_SPHERE, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_SPHERE; index = i;
         }
     }
@@ -21,7 +21,7 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #ifdef HAS_DISKS
     for (int i = 0; i < sc->n_disks; ++i) {
         OBJECT_RAY(PRIM_DISK, i, ray);
-        if (disk_intersect(sc->disks + DISK_STRIDE * i, PRIM_ID(PRIM_DISK, i), oray, tmax, &t)) {
+        if (disk_intersect(DISK_REC(sc, i), PRIM_ID(PRIM_DISK, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_DISK; index = i;
         }
     }
@@ -29,7 +29,7 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
 #ifdef HAS_RECTS
     for (int i = 0; i < sc->n_rects; ++i) {
         OBJECT_RAY(PRIM_RECT, i, ray);
-        if (rect_intersect(sc->rects + RECT_STRIDE * i, PRIM_ID(PRIM_RECT, i), oray, tmax, &t)) {
+        if (rect_intersect(RECT_REC(sc, i), PRIM_ID(PRIM_RECT, i), oray, tmax, &t)) {
             tmax = t; kind = PRIM_RECT; index = i;
         }
     }
@@ -44,37 +44,37 @@ INLINE bool scene_intersect(const SceneData* sc, const Ray* ray, Hit* hit) {
     if (mesh >= 0) kind = PRIM_TRI;
 #endif
 #endif
-    switch (kind) {
-#ifdef HAS_SPHERES
-    case PRIM_SPHERE: {
-        OBJECT_RAY(PRIM_SPHERE, index, ray);
-        sphere_fill_hit(sc->spheres + SPHERE_STRIDE * index, PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
-        break;
-    }
-#endif
-#ifdef HAS_DISKS
-    case PRIM_DISK: {
-        OBJECT_RAY(PRIM_DISK, index, ray);
-        disk_fill_hit(sc->disks + DISK_STRIDE * index, PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
-        break;
-    }
-#endif
-#ifdef HAS_RECTS
-    case PRIM_RECT: {
-        OBJECT_RAY(PRIM_RECT, index, ray);
-        rect_fill_hit(sc->rects + RECT_STRIDE * index, PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
-        break;
-    }
-#endif
+    /* an if chain, not a switch: the lockstep step must be if-convertible (render.cl) */
 #ifdef HAS_MESHES
-    case PRIM_TRI:
+    if (kind == PRIM_TRI) {
 #ifdef MOTION
         if (mesh >= 0) { moving_mesh_fill_hit(sc, mesh, index, ray, tmax, hit); return true; }
 #endif
         tri_fill_hit(sc, index, ray, tmax, hit); return true;
-#endif
-    default: return false;
     }
+#endif
+    if (kind < 0) return false;
+#ifdef HAS_SPHERES
+    if (kind == PRIM_SPHERE) {
+        index = RECORD_INDEX(N_SPHERES, index);
+        OBJECT_RAY(PRIM_SPHERE, index, ray);
+        sphere_fill_hit(SPHERE_REC(sc, index), PRIM_ID(PRIM_SPHERE, index), oray, tmax, hit);
+    }
+#endif
+#ifdef HAS_DISKS
+    if (kind == PRIM_DISK) {
+        index = RECORD_INDEX(N_DISKS, index);
+        OBJECT_RAY(PRIM_DISK, index, ray);
+        disk_fill_hit(DISK_REC(sc, index), PRIM_ID(PRIM_DISK, index), oray, tmax, hit);
+    }
+#endif
+#ifdef HAS_RECTS
+    if (kind == PRIM_RECT) {
+        index = RECORD_INDEX(N_RECTS, index);
+        OBJECT_RAY(PRIM_RECT, index, ray);
+        rect_fill_hit(RECT_REC(sc, index), PRIM_ID(PRIM_RECT, index), oray, tmax, hit);
+    }
+#endif
 #ifdef MOTION
     hit_to_world(sc, kind, index, hit);   /* the analytic shapes were hit in object space (motion.cl) */
 #endif
@@ -88,7 +88,7 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
 #ifdef HAS_SPHERES
     for (int i = 0; i < sc->n_spheres; ++i) {
         OBJECT_RAY(PRIM_SPHERE, i, &r);
-        if (sphere_blocks(sc->spheres + SPHERE_STRIDE * i, PRIM_ID(PRIM_SPHERE, i), oray->o, oray->d, dist, skip_o,
+        if (sphere_blocks(SPHERE_REC(sc, i), PRIM_ID(PRIM_SPHERE, i), oray->o, oray->d, dist, skip_o,
                           skip_q))
             return true;
     }
@@ -97,14 +97,14 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
     for (int i = 0; i < sc->n_disks; ++i) {
         int id = PRIM_ID(PRIM_DISK, i);
         OBJECT_RAY(PRIM_DISK, i, &r);
-        if (id != skip_q && disk_intersect(sc->disks + DISK_STRIDE * i, id, oray, dist, &t)) return true;
+        if (id != skip_q && disk_intersect(DISK_REC(sc, i), id, oray, dist, &t)) return true;
     }
 #endif
 #ifdef HAS_RECTS
     for (int i = 0; i < sc->n_rects; ++i) {
         int id = PRIM_ID(PRIM_RECT, i);
         OBJECT_RAY(PRIM_RECT, i, &r);
-        if (id != skip_q && rect_intersect(sc->rects + RECT_STRIDE * i, id, oray, dist, &t)) return true;
+        if (id != skip_q && rect_intersect(RECT_REC(sc, i), id, oray, dist, &t)) return true;
     }
 #endif
 #ifdef HAS_MESHES
@@ -112,7 +112,7 @@ INLINE bool scene_occluded(const SceneData* sc, real3 o, real3 d, real dist, int
         /* A target on a triangle: stop short of it by the same relative offset the origins use. */
         real tm = dist;
         if (PRIM_KIND(skip_q) == PRIM_TRI && skip_q != NO_PRIM)
-            tm = dist - sc->offset_rel * maxabs3(o + dist * d);
+            tm = dist - sc->offset_rel * maxabs3(add(o, mul(dist, d)));
         if (tm > 0 && bvh_traverse(sc, &r, &tm, true) >= 0) return true;
 #ifdef MOTION
         if (tm > 0 && moving_meshes_occluded(sc, &r, tm)) return true;
@@ -127,7 +127,7 @@ INLINE Ray spawn_ray(const SceneData* sc, const Hit* h, real3 w) {
     Ray r; r.o = h->p; r.d = w; r.skip = h->prim;
 #ifdef HAS_MESHES
     if (h->prim != NO_PRIM && PRIM_KIND(h->prim) == PRIM_TRI)
-        r.o += copysign(sc->offset_rel * maxabs3(h->p), dot(w, h->n)) * h->n;
+        r.o = add(r.o, mul(copysign(sc->offset_rel * maxabs3(h->p), dot(w, h->n)), h->n));
 #endif
     return r;
 }
@@ -135,12 +135,12 @@ INLINE Ray spawn_ray(const SceneData* sc, const Hit* h, real3 w) {
 /* A shadow ray from the hit towards the point q: spawned as spawn_ray does, then aimed at q from its actual
  * origin; *dist is the distance to q. False when q is the origin itself (measure zero: nothing to connect). */
 INLINE bool connect_to(const SceneData* sc, const Hit* h, real3 q, Ray* r, real* dist) {
-    real3 dv = q - h->p;
+    real3 dv = sub(q, h->p);
     real d2 = dot(dv, dv);
     if (!(d2 > 0)) return false;
-    *r = spawn_ray(sc, h, dv * (1 / sqrt(d2)));
-    dv = q - r->o;
+    *r = spawn_ray(sc, h, mul(dv, 1 / sqrt(d2)));
+    dv = sub(q, r->o);
     *dist = length(dv);
-    r->d = dv * (1 / *dist);
+    r->d = mul(dv, 1 / *dist);
     return true;
 }

@@ -156,9 +156,10 @@ typedef real3 spec;
 OVERLOAD real3 load3(__global const real* p) { return v3(p[0], p[ONE_], p[ONE_ + ONE_]); }
 OVERLOAD real3 load3(const real* p) { return v3(p[0], p[1], p[2]); }   /* a cached record (hit.cl) */
 /* The index of a record among n of its kind, folded to 0 when the scene has exactly one (n is a compile-time
- * count: N_SPHERES, N_MATERIALS, N_EMITTERS ...): the record's loads then have one address for every path of
- * the work-group, scalar loads the vectorised step shares, where per-path addresses would be gathers, which
- * LLVM 14 does not emit for CPUs without fast gathers (AMD's, or Intel's before AVX-512) and scalarises. */
+ * count: N_SPHERES, N_MATERIALS, N_EMITTERS ...), so that what is computed from it is the same for every path of
+ * the work-group (a primitive id, the emitter's table entries of time.cl and motion.cl). Such a record itself is
+ * read from the record cache (hit.cl): per-path addresses would be gathers, which LLVM 14 does not emit for
+ * CPUs without fast gathers (AMD's, or Intel's before AVX-512) and scalarises. */
 #define RECORD_INDEX(n, i) ((n) == 1 ? 0 : (i))
 /* integer min, max and clamp, and ilogb of a finite non-zero x (or ≤ −127 / −1023 for subnormals), inline:
  * PoCL calls its builtins for these out of line, and a call keeps the lockstep step scalar */

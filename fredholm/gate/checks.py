@@ -147,8 +147,8 @@ QUICK = [
     _c("moving_box_zero_shutter", "moving_box", 2048, t0=0.37, t1=0.37),
     _c("moving_box_ended_turn", "moving_box", 2048, k0=-2.0, k1=-1.0, theta=90.0, D=0.3),
     _c("moving_box_mesh", "moving_box", 2048, shape="mesh"),
-    _c("time_emission", "time_emission", 2048),
-    _c("time_emission_f64", "time_emission", 2048, "f64"),
+    _c("time_emission", "time_emission", 1024),
+    _c("time_emission_f64", "time_emission", 1024, "f64"),
 ] + [_c(f"colorchecker_{i:02d}", "colorchecker_furnace", 1024, patch=i) for i in range(24)] + [
     # distinct colour channels, judged on R, G and B: the only checks that compile the RGB kernel (every other
     # RGB check is grey and carries one real, -DGREY). Per channel L_c = L_e,c(1 − ρ_c^{k+1})/(1 − ρ_c). With

@@ -1,9 +1,9 @@
-/* render.cl — the kernel entry: one work-item per pixel (or probe) and replica, looping over the replica's chunk
- * of the launch's samples [sample_begin, sample_begin + sample_count) (below). Per channel it keeps shifted sums
- * S1 = Σ(x − K), S2 = Σ(x − K)² about K = the chunk's first sample (0 if it is not finite), so that the variance
- * does not cancel catastrophically, the count of finite samples, and the NaN and Inf counts: such samples are
- * counted, never added or replaced. The host turns the sums into mean and M2 and merges replicas and launches
- * exactly (Chan, Golub & LeVeque 1979).
+/* render.cl — the kernel entry: work-items take blocks of a pixel's (or probe's) samples of the launch
+ * [sample_begin, sample_begin + sample_count) in turn (below). Per block and channel a work-item keeps shifted
+ * sums S1 = Σ(x − K), S2 = Σ(x − K)² about K = the block's first sample (0 if it is not finite), so that the
+ * variance does not cancel catastrophically, the count of finite samples, and the NaN and Inf counts: such
+ * samples are counted, never added or replaced. The host turns the sums into mean and M2 and merges blocks and
+ * launches exactly (Chan, Golub & LeVeque 1979).
  *
  * It also counts the finite samples of the launch by binary order of magnitude, for the gate's tail diagnostic
  * (fredholm/tails.py): bin 0 holds the zeros, bin 1 + clamp(ilogb|x| + TAIL_OFFSET, 0, TAIL_BINS − 2) the rest,

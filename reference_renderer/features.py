@@ -30,8 +30,8 @@ class Features:
     n_disks: int = 0
     n_rects: int = 0
     n_points: int = 0
-    n_materials: int = 0     # material and emitter records (N_MATERIALS, N_EMITTERS): with one, its index folds
-    n_emitters: int = 0      # to 0 and every path of a lockstep group loads the same record (real.cl, RECORD_INDEX)
+    n_materials: int = 0     # material and emitter records (N_MATERIALS, N_EMITTERS): a kind with one is read from
+    n_emitters: int = 0      # the record cache (kernels/hit.cl) and its index folds to 0 (real.cl, RECORD_INDEX)
     meshes: bool = False
     bsdfs: tuple[str, ...] = ()
     area_emitters: bool = False

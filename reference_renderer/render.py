@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import device as devmod, program
+from . import device as devmod, layout, program
 from .errors import InputError
 from .features import LOCKSTEP_GROUP, Features, detect
 from .moments import Moments
@@ -123,7 +123,7 @@ class Tracer:
         feats = detect(scene, precision, acc_fp64=dev.fp64)
         prg, binfo = build_program(dev, feats, mutant)
         pk = pack(scene, precision)
-        packed = {**pk.counts, "n_materials": len(scene.materials)}
+        packed = {**pk.counts, "n_materials": pk.reals["materials"].size // layout.MATERIAL_STRIDE}
         for kind in ("spheres", "disks", "rects", "points", "materials", "emitters"):
             if getattr(feats, "n_" + kind) != packed["n_" + kind]:   # the kernel's compile-time counts are the packed ones
                 raise RuntimeError(f"{kind}: {getattr(feats, 'n_' + kind)} compiled, {packed['n_' + kind]} packed")
@@ -148,7 +148,9 @@ class Tracer:
         nch = feats.channels
         self._acc_t, self._blocks, self._nch = acc_t, 0, nch   # output buffers: the largest launch's (_outputs)
         time_args = [buf(R["tdata"]), buf(I["tmap"])] if feats.time else []  # shutter and motion (motion.py)
-        ls = local_size or (LOCKSTEP_GROUP if feats.lockstep else 1)
+        if local_size is None and feats.lockstep:
+            local_size = LOCKSTEP_GROUP
+        ls = local_size or 1
         self.out_v = np.empty(-(-MAX_ITEMS // ls) * ls, np.uint32)   # one count per work-item of the largest launch
         self.d_next = cl.Buffer(ctx, mf.READ_WRITE, 4)   # the launch's block counter
         # sample magnitudes by power of two, summed over the pixels and launches on the device (render.cl)
@@ -160,8 +162,6 @@ class Tracer:
         it = scene.integrator
         max_depth = it.max_depth if it.max_depth >= 0 else 0x7FFFFFFF
         kern = cl.Kernel(prg, "render")
-        if local_size is None and feats.lockstep:
-            local_size = LOCKSTEP_GROUP
         lsize = (local_size,) if local_size else None
         extra = [buf(R["spectra"]), buf(R["cmf"]), buf(R["lambda_cdf"])] if feats.spectral else []
         zero = np.zeros(1, np.uint32)

@@ -3,7 +3,7 @@
  * per model, calling <name>_eval, <name>_pdf, <name>_sample of its .cl file. */
 
 INLINE Bsdf bsdf_load(const SceneData* sc, int m) {
-    MaterialRec r = MATERIAL_REC(sc, RECORD_INDEX(N_MATERIALS, m));
+    MaterialRec r = MATERIAL_REC(sc, m);
     Bsdf b;
     b.type = (int)r[0];
     b.albedo = load_spec(sc, r + 1);

@@ -6,7 +6,7 @@
  * centre xyz, -, two-sided, ...), kinds EMIT_AREA / EMIT_ENV, profiles PROFILE_UNIFORM / PROFILE_CAP, and
  * EMIT_TRI_STRIDE reals per emitting triangle (v0, e1, e2, triangle id in the BVH order). */
 
-INLINE EmitterRec emitter_rec(const SceneData* sc, int e) { return EMITTER_REC(sc, RECORD_INDEX(N_EMITTERS, e)); }
+INLINE EmitterRec emitter_rec(const SceneData* sc, int e) { return EMITTER_REC(sc, e); }
 
 /* Radiance leaving emitter e at point p (normal n) in the unit direction w. */
 INLINE spec emitted_radiance(const SceneData* sc, int e, real3 p, real3 n, real3 w) {

@@ -189,10 +189,11 @@ __kernel void render(
     int pix = 0;
 #ifdef LOCKSTEP
     /* The work-group's paths advance in lockstep: each pass of the inner loop is one vertex of every path, and
-     * the barriers split it in two parts that PoCL runs as loops over the work-items. The first records the
-     * paths that ended, writes a finished block and takes the next, and starts the next sample (regeneration: a
-     * dead path never stalls the group); the second is path_step, which LLVM vectorises across the work-items,
-     * one path per SIMD lane. Every LOCKSTEP_CHECK vertices the group stops when no work-item has work left. */
+     * the barriers split it in three parts that PoCL runs as loops over the work-items. The first records the
+     * paths that ended and writes a finished block and takes the next; the second starts the next sample there
+     * (regeneration: a dead path never stalls the group); the third is path_step, which LLVM vectorises across
+     * the work-items, one path per SIMD lane. Every LOCKSTEP_CHECK vertices the group stops when no work-item
+     * has work left. */
     __local int busy;
     bool have = false;   /* a block is in hand: a path of it is in flight or ended unrecorded */
     ps.done = true;
@@ -213,7 +214,7 @@ __kernel void render(
                 fresh = have;
             }
             barrier(CLK_LOCAL_MEM_FENCE);
-            {   /* every lane forms a start and a fresh one keeps it: branch-free, so vectorised like the step */
+            {   /* every lane forms a start and a fresh one keeps it: branch-free, so that LLVM can vectorise it */
                 Sampler r0 = rng; PathState p0 = ps; bool v0 = virt;
 #ifdef TIME
                 real t0 = sc.time;
